@@ -1,0 +1,237 @@
+//! The acceleration structure: every triangle and analytic sphere of the scene
+//! in one 8-wide compressed BVH (obvhs `CwBvh`), with closest-hit and occlusion
+//! queries. Primitives are stored in BVH order, so a leaf's primitives are
+//! contiguous in memory.
+//!
+//! Each primitive also has a *canonical id*: triangles numbered mesh by mesh in
+//! scene order, then spheres. Lights and materials are indexed by it, so nothing
+//! outside this module depends on the BVH's internal order.
+
+use std::time::Duration;
+
+use glam::{Vec2, Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::builder::build_cwbvh;
+use obvhs::ray::{Ray, RayHit};
+use obvhs::rt_triangle::RtTriangle;
+use obvhs::{Boundable, BvhBuildParams};
+
+use crate::scene::Scene;
+use crate::shape::intersect_sphere;
+
+#[derive(Clone, Copy)]
+enum Prim {
+    Tri(RtTriangle),
+    Sphere { center: Vec3A, radius: f32 },
+}
+
+impl Boundable for Prim {
+    fn aabb(&self) -> Aabb {
+        match self {
+            Prim::Tri(t) => t.aabb(),
+            Prim::Sphere { center, radius } => Aabb::new(
+                *center - Vec3A::splat(*radius),
+                *center + Vec3A::splat(*radius),
+            ),
+        }
+    }
+}
+
+/// Per-triangle shading data, by canonical id.
+#[derive(Clone, Copy)]
+struct TriShading {
+    /// World-space unit vertex normals, if the mesh has them.
+    normals: Option<[Vec3; 3]>,
+    uvs: [Vec2; 3],
+}
+
+/// A surface point found by [`Accel::intersect`].
+#[derive(Debug, Clone, Copy)]
+pub struct Hit {
+    pub t: f32,
+    pub p: Vec3A,
+    /// Unit geometric normal: the winding normal (v1-v0)x(v2-v0) for triangles,
+    /// outward for spheres. One-sided emitters emit on this side.
+    pub ng: Vec3A,
+    /// Unit shading normal (interpolated vertex normal, else `ng`).
+    pub ns: Vec3A,
+    pub uv: Vec2,
+    /// Canonical primitive id.
+    pub prim: u32,
+    pub material: u32,
+}
+
+pub struct Accel {
+    bvh: Option<CwBvh>,
+    /// Primitives in BVH order.
+    prims: Vec<Prim>,
+    /// BVH order -> canonical id.
+    canonical: Vec<u32>,
+    /// Canonical id -> material.
+    materials: Vec<u32>,
+    tri_shading: Vec<TriShading>,
+    /// Time spent building the BVH (core build, as obvhs reports it).
+    pub build_time: Duration,
+}
+
+/// Which BVH build preset to use (exposed for the benchmarks).
+pub fn default_build_params() -> BvhBuildParams {
+    BvhBuildParams::medium_build()
+}
+
+impl Accel {
+    pub fn build(scene: &Scene) -> Self {
+        Self::build_with(scene, default_build_params())
+    }
+
+    pub fn build_with(scene: &Scene, params: BvhBuildParams) -> Self {
+        let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
+        let mut materials = Vec::with_capacity(prims.capacity());
+        let mut tri_shading = Vec::with_capacity(scene.triangle_count());
+        for mesh in &scene.meshes {
+            let p: Vec<Vec3A> = mesh.world_positions().collect();
+            let nm = mesh.normal_matrix();
+            let n: Vec<Vec3> = mesh
+                .normals
+                .iter()
+                .map(|&n| Vec3::from(nm * Vec3A::from(n)).normalize())
+                .collect();
+            for &[a, b, c] in &mesh.indices {
+                let (a, b, c) = (a as usize, b as usize, c as usize);
+                prims.push(Prim::Tri(RtTriangle::new(p[a], p[b], p[c])));
+                materials.push(mesh.material);
+                let uvs = if mesh.uvs.is_empty() {
+                    [Vec2::ZERO, Vec2::X, Vec2::Y]
+                } else {
+                    [mesh.uvs[a], mesh.uvs[b], mesh.uvs[c]]
+                };
+                tri_shading.push(TriShading {
+                    normals: (!n.is_empty()).then(|| [n[a], n[b], n[c]]),
+                    uvs,
+                });
+            }
+        }
+        for s in &scene.spheres {
+            prims.push(Prim::Sphere {
+                center: s.center,
+                radius: s.radius,
+            });
+            materials.push(s.material);
+        }
+
+        let mut build_time = Duration::ZERO;
+        if prims.is_empty() {
+            return Self {
+                bvh: None,
+                prims,
+                canonical: Vec::new(),
+                materials,
+                tri_shading,
+                build_time,
+            };
+        }
+        let bvh = build_cwbvh(&prims, params, &mut build_time);
+        let canonical = bvh.primitive_indices.clone();
+        let ordered = canonical.iter().map(|&i| prims[i as usize]).collect();
+        Self {
+            bvh: Some(bvh),
+            prims: ordered,
+            canonical,
+            materials,
+            tri_shading,
+            build_time,
+        }
+    }
+
+    /// Number of primitives (triangles + spheres).
+    pub fn len(&self) -> usize {
+        self.prims.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.prims.is_empty()
+    }
+
+    #[inline(always)]
+    fn test(&self, ray: &Ray, id: usize) -> f32 {
+        match &self.prims[id] {
+            Prim::Tri(t) => t.intersect(ray),
+            Prim::Sphere { center, radius } => intersect_sphere(*center, *radius, ray),
+        }
+    }
+
+    /// Closest hit along `origin + t*dir`, t in [0, tmax]; `dir` must be unit length.
+    #[inline]
+    pub fn intersect(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<Hit> {
+        let bvh = self.bvh.as_ref()?;
+        let ray = Ray::new(origin, dir, 0.0, tmax);
+        let mut hit = RayHit::none();
+        if !bvh.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)) {
+            return None;
+        }
+        Some(self.surface(&ray, hit.primitive_id as usize, hit.t))
+    }
+
+    /// True if anything lies on the segment `origin + t*dir`, t in [0, tmax].
+    #[inline]
+    pub fn occluded(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> bool {
+        let Some(bvh) = self.bvh.as_ref() else {
+            return false;
+        };
+        let ray = Ray::new(origin, dir, 0.0, tmax);
+        !bvh.ray_traverse_miss(ray, |r, id| self.test(r, id))
+    }
+
+    fn surface(&self, ray: &Ray, bvh_id: usize, t: f32) -> Hit {
+        let prim = self.canonical[bvh_id];
+        let material = self.materials[prim as usize];
+        match &self.prims[bvh_id] {
+            Prim::Tri(tri) => {
+                let b = tri.compute_barycentric(ray);
+                let (b1, b2) = (b.x, b.y);
+                let b0 = 1.0 - b1 - b2;
+                // from the vertices, not o + t d: its error scales with |p|, as the ray offset assumes
+                let p = tri.v0 - b1 * tri.e1 + b2 * tri.e2;
+                let ng = tri.compute_normal();
+                let sh = &self.tri_shading[prim as usize];
+                let uv = sh.uvs[0] * b0 + sh.uvs[1] * b1 + sh.uvs[2] * b2;
+                let ns = match sh.normals {
+                    Some(n) => {
+                        let ns = Vec3A::from(n[0] * b0 + n[1] * b1 + n[2] * b2).normalize_or_zero();
+                        if ns == Vec3A::ZERO { ng } else { ns }
+                    }
+                    None => ng,
+                };
+                Hit {
+                    t,
+                    p,
+                    ng,
+                    ns,
+                    uv,
+                    prim,
+                    material,
+                }
+            }
+            Prim::Sphere { center, radius } => {
+                let p0 = ray.origin + t * ray.direction;
+                let ng = (p0 - *center).normalize();
+                // reproject onto the surface to remove the error of t
+                let p = *center + ng * *radius;
+                let uv = Vec2::new(
+                    (ng.z.atan2(ng.x) / std::f32::consts::TAU).rem_euclid(1.0),
+                    ng.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
+                );
+                Hit {
+                    t,
+                    p,
+                    ng,
+                    ns: ng,
+                    uv,
+                    prim,
+                    material,
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! The film: per-pixel running statistics of the samples, in f64.
+//!
+//! Each pixel is the plain mean of its samples (a box filter over the pixel),
+//! and carries Welford's running variance (Welford 1962; Knuth TAOCP vol. 2,
+//! 4.2.2), so every pixel has a standard error: sqrt(variance / n).
+
+use glam::{DVec3, Vec3A};
+
+use crate::integrator::PathSample;
+
+/// Running mean and sum of squared deviations of an RGB quantity.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Welford {
+    pub mean: DVec3,
+    pub m2: DVec3,
+}
+
+impl Welford {
+    /// Adds the `n`-th sample (n counts this one).
+    #[inline]
+    pub fn push(&mut self, n: u32, x: Vec3A) {
+        let x = DVec3::new(x.x as f64, x.y as f64, x.z as f64);
+        let delta = x - self.mean;
+        self.mean += delta / n as f64;
+        self.m2 += delta * (x - self.mean);
+    }
+
+    /// Unbiased sample variance of one sample (zero for fewer than two samples).
+    pub fn sample_variance(&self, n: u32) -> DVec3 {
+        if n < 2 {
+            DVec3::ZERO
+        } else {
+            self.m2 / (n - 1) as f64
+        }
+    }
+
+    /// Estimated variance of the mean: sample variance / n.
+    pub fn variance_of_mean(&self, n: u32) -> DVec3 {
+        if n < 2 {
+            DVec3::ZERO
+        } else {
+            self.sample_variance(n) / n as f64
+        }
+    }
+}
+
+/// Everything one pixel accumulates.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Pixel {
+    pub n: u32,
+    pub beauty: Welford,
+    pub emitted: Welford,
+    pub direct: Welford,
+    pub indirect: Welford,
+    pub albedo: DVec3,
+    pub normal: DVec3,
+}
+
+impl Pixel {
+    #[inline]
+    pub fn add(&mut self, s: &PathSample) {
+        self.n += 1;
+        let n = self.n;
+        self.beauty.push(n, s.radiance());
+        self.emitted.push(n, s.emitted);
+        self.direct.push(n, s.direct);
+        self.indirect.push(n, s.indirect);
+        // AOVs are plain means
+        let k = 1.0 / n as f64;
+        self.albedo +=
+            (DVec3::new(s.albedo.x as f64, s.albedo.y as f64, s.albedo.z as f64) - self.albedo) * k;
+        self.normal +=
+            (DVec3::new(s.normal.x as f64, s.normal.y as f64, s.normal.z as f64) - self.normal) * k;
+    }
+}
+
+/// A width x height grid of pixels, rows top to bottom.
+#[derive(Debug, Clone)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<Pixel>,
+}
+
+/// One named RGB plane extracted from the film.
+pub type Plane = Vec<[f32; 3]>;
+
+impl Film {
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            width,
+            height,
+            pixels: vec![Pixel::default(); width as usize * height as usize],
+        }
+    }
+
+    pub fn plane(&self, f: impl Fn(&Pixel) -> DVec3) -> Plane {
+        self.pixels
+            .iter()
+            .map(|p| f(p).as_vec3().to_array())
+            .collect()
+    }
+
+    /// The mean image (the estimate of the pixel integrals).
+    pub fn beauty(&self) -> Plane {
+        self.plane(|p| p.beauty.mean)
+    }
+
+    /// Mean of the whole image, per channel.
+    pub fn image_mean(&self) -> DVec3 {
+        self.pixels.iter().map(|p| p.beauty.mean).sum::<DVec3>() / self.pixels.len().max(1) as f64
+    }
+
+    /// Fewest and most samples any pixel has (they differ after an interruption).
+    pub fn sample_range(&self) -> (u32, u32) {
+        let min = self.pixels.iter().map(|p| p.n).min().unwrap_or(0);
+        let max = self.pixels.iter().map(|p| p.n).max().unwrap_or(0);
+        (min, max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn welford_matches_two_pass_statistics() {
+        let xs = [1.0f32, 4.0, 2.5, 8.0, -3.0];
+        let mut w = Welford::default();
+        for (i, &x) in xs.iter().enumerate() {
+            w.push(i as u32 + 1, Vec3A::splat(x));
+        }
+        let mean = xs.iter().map(|&x| x as f64).sum::<f64>() / 5.0;
+        let var = xs.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / 4.0;
+        assert!((w.mean.x - mean).abs() < 1e-12);
+        assert!((w.sample_variance(5).y - var).abs() < 1e-12);
+        assert!((w.variance_of_mean(5).z - var / 5.0).abs() < 1e-12);
+    }
+}

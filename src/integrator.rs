@@ -1,0 +1,221 @@
+//! Unidirectional path tracing of the rendering equation
+//!
+//!   L(x, wo) = Le(x, wo) + \int_{H^2} f(x, wi, wo) L(x', -wi) cos(theta_i) dwi
+//!
+//! with next-event estimation on the lights, BSDF sampling, and the two combined
+//! by multiple importance sampling with the power heuristic (Veach and Guibas
+//! 1995; pbrt-v4 `PathIntegrator`). Russian roulette ends paths with a survival
+//! probability equal to the throughput's largest channel, capped at 1, and the
+//! survivors are reweighted, so the estimator stays unbiased. Nothing is clamped.
+//!
+//! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
+//! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
+
+use glam::Vec3A;
+
+use crate::accel::{Accel, Hit};
+use crate::frame::Frame;
+use crate::light::LightSet;
+use crate::material::Material;
+use crate::sampler::Sampler;
+use crate::sampling::power_heuristic;
+use crate::shape::offset_ray_origin;
+
+/// Which estimator of the light transport to use. All three are unbiased
+/// estimates of the same integral, which the tests use to cross-check each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Strategy {
+    /// Light sampling and BSDF sampling combined by MIS (the default).
+    #[default]
+    Mis,
+    /// Light sampling only; emitters hit by BSDF-sampled rays are ignored
+    /// (except when seen directly from the camera).
+    Nee,
+    /// BSDF sampling only; lights are found only by hitting them.
+    Bsdf,
+}
+
+/// Bounces before Russian roulette may end a path.
+const RR_START_DEPTH: u32 = 3;
+
+/// One camera path's estimate, split by the number of path vertices between
+/// the camera and the emitter (the light decomposition). `emitted + direct +
+/// indirect` is the full radiance, exactly, sample by sample.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PathSample {
+    /// Emitters seen directly (light vertex 1).
+    pub emitted: Vec3A,
+    /// One bounce (light vertex 2).
+    pub direct: Vec3A,
+    /// Two and more bounces (light vertex >= 3).
+    pub indirect: Vec3A,
+    /// Diffuse albedo and shading normal at the first hit (zero on a miss).
+    pub albedo: Vec3A,
+    pub normal: Vec3A,
+    /// Rays traced for this sample (camera, bounce and shadow rays).
+    pub rays: u32,
+}
+
+impl PathSample {
+    #[inline]
+    pub fn radiance(&self) -> Vec3A {
+        self.emitted + self.direct + self.indirect
+    }
+
+    #[inline]
+    fn add(&mut self, light_vertex: u32, l: Vec3A) {
+        match light_vertex {
+            0 | 1 => self.emitted += l,
+            2 => self.direct += l,
+            _ => self.indirect += l,
+        }
+    }
+}
+
+pub struct PathIntegrator<'a> {
+    pub accel: &'a Accel,
+    pub lights: &'a LightSet,
+    pub materials: &'a [Material],
+    pub max_depth: i32,
+    pub strategy: Strategy,
+}
+
+/// The surface frame at a hit, turned to the side the path arrives from
+/// (scattering surfaces are two-sided).
+struct Shading {
+    ng: Vec3A,
+    frame: Frame,
+}
+
+impl Shading {
+    #[inline]
+    fn new(hit: &Hit, wo: Vec3A) -> Self {
+        let ng = if hit.ng.dot(wo) >= 0.0 {
+            hit.ng
+        } else {
+            -hit.ng
+        };
+        let ns = if hit.ns.dot(ng) >= 0.0 {
+            hit.ns
+        } else {
+            -hit.ns
+        };
+        Self {
+            ng,
+            frame: Frame::from_normal(ns),
+        }
+    }
+}
+
+impl PathIntegrator<'_> {
+    /// True if the path may still have a vertex with index `vertex`.
+    #[inline]
+    fn allows(&self, vertex: u32) -> bool {
+        self.max_depth < 0 || vertex as i64 <= self.max_depth as i64
+    }
+
+    /// Traces one camera path from `origin` along unit direction `dir`.
+    pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
+        let mut out = PathSample::default();
+        let mut beta = Vec3A::ONE;
+        let mut ray_o = origin;
+        let mut ray_d = dir;
+        // the previous vertex and the BSDF density of the direction that left it
+        let mut prev_p = origin;
+        let mut prev_pdf = 0.0f32;
+        let mut depth = 0u32; // index of the vertex just found (1 = first hit)
+
+        loop {
+            out.rays += 1;
+            let Some(hit) = self.accel.intersect(ray_o, ray_d, f32::INFINITY) else {
+                break;
+            };
+            depth += 1;
+            let mat = &self.materials[hit.material as usize];
+            let wo = -ray_d;
+            if depth == 1 {
+                out.albedo = mat.bsdf.albedo();
+                out.normal = hit.ns;
+            }
+
+            // emission found by the ray (camera ray, or a BSDF sample)
+            if mat.is_emissive() {
+                let le = mat.emitted(hit.ng, wo);
+                if le != Vec3A::ZERO {
+                    let w = match (depth, self.strategy) {
+                        (1, _) | (_, Strategy::Bsdf) => 1.0,
+                        (_, Strategy::Nee) => 0.0,
+                        (_, Strategy::Mis) => {
+                            power_heuristic(prev_pdf, self.lights.pdf(prev_p, &hit))
+                        }
+                    };
+                    out.add(depth, beta * le * w);
+                }
+            }
+            if !self.allows(depth + 1) {
+                break;
+            }
+
+            let sh = Shading::new(&hit, wo);
+            let bsdf = mat.bsdf;
+            let wo_local = sh.frame.to_local(wo);
+
+            // next-event estimation
+            if self.strategy != Strategy::Bsdf {
+                let (u_sel, u_light) = (sampler.next_1d(), sampler.next_2d());
+                if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
+                    let wi_local = sh.frame.to_local(ls.wi);
+                    // reject light behind the geometric surface even if the shading normal allows it
+                    if ls.wi.dot(sh.ng) > 0.0 {
+                        let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
+                        if f != Vec3A::ZERO {
+                            let o = offset_ray_origin(hit.p, sh.ng);
+                            let target = offset_ray_origin(
+                                ls.p,
+                                if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n },
+                            );
+                            let d = target - o;
+                            let dist = d.length();
+                            out.rays += 1;
+                            if dist > 0.0 && !self.accel.occluded(o, d / dist, dist) {
+                                let w = if self.strategy == Strategy::Mis {
+                                    power_heuristic(ls.pdf, bsdf.pdf(wo_local, wi_local))
+                                } else {
+                                    1.0
+                                };
+                                out.add(depth + 1, beta * f * ls.li * (w / ls.pdf));
+                            }
+                        }
+                    }
+                }
+            }
+
+            // BSDF sampling for the next vertex
+            let (uc, u) = (sampler.next_1d(), sampler.next_2d());
+            let Some(bs) = bsdf.sample(wo_local, uc, u) else {
+                break;
+            };
+            let wi = sh.frame.to_world(bs.wi);
+            if wi.dot(sh.ng) <= 0.0 {
+                break; // below the geometric surface: a shading-normal artefact, no energy
+            }
+            beta *= bs.weight;
+            prev_p = hit.p;
+            prev_pdf = bs.pdf;
+
+            if depth >= RR_START_DEPTH {
+                let q = beta.max_element().min(1.0);
+                if q <= 0.0 || sampler.next_1d() >= q {
+                    break;
+                }
+                beta /= q;
+            }
+            if beta == Vec3A::ZERO {
+                break;
+            }
+            ray_o = offset_ray_origin(hit.p, sh.ng);
+            ray_d = wi.normalize();
+        }
+        out
+    }
+}

@@ -1,0 +1,23 @@
+//! rendeq: a physically based CPU path tracer that checks the rendering
+//! equation, and a classic local-lighting rasterizer
+//! to compare against it.
+//!
+//! Data flows one way: scene file ([`scene::file`]) -> [`scene::Scene`] ->
+//! [`accel::Accel`] + [`light::LightSet`] -> [`integrator`] -> [`film::Film`] ->
+//! [`output`] (EXR, PNG).
+
+pub mod accel;
+pub mod bsdf;
+pub mod camera;
+pub mod color;
+pub mod film;
+pub mod frame;
+pub mod integrator;
+pub mod light;
+pub mod material;
+pub mod output;
+pub mod render;
+pub mod sampler;
+pub mod sampling;
+pub mod scene;
+pub mod shape;

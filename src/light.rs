@@ -1,0 +1,290 @@
+//! Lights for next-event estimation. Area lights are the emissive primitives
+//! (triangles sampled uniformly by area, spheres by the solid angle they subtend);
+//! one light is chosen per estimate with probability proportional to its power.
+//!
+//! All densities returned here are solid-angle densities at the reference point
+//! and include the probability of choosing the light, so the integrator can use
+//! them directly in MIS weights.
+
+use std::f32::consts::PI;
+
+use glam::{Vec2, Vec3A};
+
+use crate::accel::Hit;
+use crate::color::luminance;
+use crate::frame::Frame;
+use crate::sampling::{Distribution1D, square_to_triangle, square_to_uniform_sphere};
+use crate::scene::Scene;
+
+/// The geometry of an area light, in world space.
+#[derive(Debug, Clone, Copy)]
+pub enum AreaShape {
+    /// p = p0 + b1 e1 + b2 e2; `n` is the unit winding normal.
+    Triangle {
+        p0: Vec3A,
+        e1: Vec3A,
+        e2: Vec3A,
+        n: Vec3A,
+        area: f32,
+    },
+    Sphere {
+        center: Vec3A,
+        radius: f32,
+    },
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct AreaLight {
+    pub shape: AreaShape,
+    pub radiance: Vec3A,
+    pub two_sided: bool,
+}
+
+/// A light sample seen from a reference point.
+#[derive(Debug, Clone, Copy)]
+pub struct LightSample {
+    /// Unit direction from the reference point to the light point.
+    pub wi: Vec3A,
+    pub p: Vec3A,
+    /// Unit normal at the light point (facing the reference point for one-sided lights).
+    pub n: Vec3A,
+    /// Radiance arriving along `wi` if unoccluded.
+    pub li: Vec3A,
+    /// Solid-angle density, including the light-selection probability.
+    pub pdf: f32,
+}
+
+impl AreaLight {
+    pub fn area(&self) -> f32 {
+        match self.shape {
+            AreaShape::Triangle { area, .. } => area,
+            AreaShape::Sphere { radius, .. } => 4.0 * PI * radius * radius,
+        }
+    }
+
+    /// Emitted power (luminance of radiant flux): pi * A * L, twice for two-sided emitters.
+    pub fn power(&self) -> f32 {
+        let sides = if self.two_sided { 2.0 } else { 1.0 };
+        PI * self.area() * luminance(self.radiance) * sides
+    }
+
+    fn emits_towards(&self, n: Vec3A, w: Vec3A) -> bool {
+        self.two_sided || n.dot(w) > 0.0
+    }
+
+    /// True if `p` is inside (or on) the sphere, where cone sampling is undefined.
+    fn inside_sphere(center: Vec3A, radius: f32, p: Vec3A) -> bool {
+        (p - center).length_squared() <= radius * radius * (1.0 + 1e-4)
+    }
+
+    /// Samples a point on the light as seen from `p_ref`; density without selection probability.
+    fn sample(&self, p_ref: Vec3A, u: Vec2) -> Option<LightSample> {
+        let (p, n, pdf) = match self.shape {
+            AreaShape::Triangle {
+                p0,
+                e1,
+                e2,
+                n,
+                area,
+            } => {
+                let b = square_to_triangle(u);
+                let p = p0 + b.x * e1 + b.y * e2;
+                let d = p - p_ref;
+                let dist2 = d.length_squared();
+                let cos_l = n.dot(-d).abs() / dist2.sqrt();
+                if cos_l <= 0.0 || dist2 == 0.0 {
+                    return None;
+                }
+                (p, n, dist2 / (cos_l * area))
+            }
+            AreaShape::Sphere { center, radius } => {
+                if Self::inside_sphere(center, radius, p_ref) {
+                    let n = square_to_uniform_sphere(u);
+                    let p = center + radius * n;
+                    let d = p - p_ref;
+                    let dist2 = d.length_squared();
+                    let cos_l = n.dot(d).abs() / dist2.sqrt();
+                    if cos_l <= 0.0 || dist2 == 0.0 {
+                        return None;
+                    }
+                    (p, n, dist2 / (cos_l * self.area()))
+                } else {
+                    // uniform in the subtended cone: pbrt-v4 Sphere::Sample(ctx, u)
+                    let dc = (center - p_ref).length();
+                    let sin_max = radius / dc;
+                    let sin2_max = sin_max * sin_max;
+                    let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
+                    let mut one_minus_cos_max = 1.0 - cos_max;
+                    let mut cos_t = (cos_max - 1.0) * u.x + 1.0;
+                    let mut sin2_t = 1.0 - cos_t * cos_t;
+                    if sin2_max < 0.000_685_23 {
+                        // small cone: Taylor expansion keeps precision
+                        sin2_t = sin2_max * u.x;
+                        cos_t = (1.0 - sin2_t).sqrt();
+                        one_minus_cos_max = sin2_max / 2.0;
+                    }
+                    let cos_a =
+                        sin2_t / sin_max + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
+                    let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
+                    let phi = 2.0 * PI * u.y;
+                    let w = Vec3A::new(sin_a * phi.cos(), sin_a * phi.sin(), cos_a);
+                    let frame = Frame::from_normal((center - p_ref) / dc);
+                    let n = frame.to_world(-w);
+                    let p = center + radius * n;
+                    (p, n, 1.0 / (2.0 * PI * one_minus_cos_max))
+                }
+            }
+        };
+        let d = p - p_ref;
+        let wi = d.normalize();
+        if !self.emits_towards(n, -wi) || !pdf.is_finite() {
+            return None;
+        }
+        Some(LightSample {
+            wi,
+            p,
+            n,
+            li: self.radiance,
+            pdf,
+        })
+    }
+
+    /// Density (without selection probability) of sampling the point `p_light`
+    /// (normal `n_light`) from `p_ref` with [`AreaLight::sample`].
+    fn pdf(&self, p_ref: Vec3A, p_light: Vec3A, n_light: Vec3A) -> f32 {
+        let d = p_light - p_ref;
+        let dist2 = d.length_squared();
+        let area_to_solid = |area: f32| {
+            let cos_l = n_light.dot(d).abs() / dist2.sqrt();
+            if cos_l > 0.0 {
+                dist2 / (cos_l * area)
+            } else {
+                0.0
+            }
+        };
+        match self.shape {
+            AreaShape::Triangle { area, .. } => area_to_solid(area),
+            AreaShape::Sphere { center, radius } => {
+                if Self::inside_sphere(center, radius, p_ref) {
+                    area_to_solid(self.area())
+                } else {
+                    let dc2 = (center - p_ref).length_squared();
+                    let sin2_max = radius * radius / dc2;
+                    let one_minus_cos_max = if sin2_max < 0.000_685_23 {
+                        sin2_max / 2.0
+                    } else {
+                        1.0 - (1.0 - sin2_max).max(0.0).sqrt()
+                    };
+                    1.0 / (2.0 * PI * one_minus_cos_max)
+                }
+            }
+        }
+    }
+}
+
+/// All lights of a scene and the distribution that picks among them.
+pub struct LightSet {
+    lights: Vec<AreaLight>,
+    select: Option<Distribution1D>,
+    /// Canonical primitive id -> light index (u32::MAX if not an emitter).
+    light_of_prim: Vec<u32>,
+}
+
+impl LightSet {
+    /// Collects every emissive triangle and sphere, numbered like the
+    /// acceleration structure's canonical ids (triangles mesh by mesh, then spheres).
+    pub fn build(scene: &Scene) -> Self {
+        let mut lights = Vec::new();
+        let mut light_of_prim = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
+        for mesh in &scene.meshes {
+            let mat = &scene.materials[mesh.material as usize];
+            let p: Vec<Vec3A> = mesh.world_positions().collect();
+            for &[a, b, c] in &mesh.indices {
+                if !mat.is_emissive() {
+                    light_of_prim.push(u32::MAX);
+                    continue;
+                }
+                let (p0, p1, p2) = (p[a as usize], p[b as usize], p[c as usize]);
+                let (e1, e2) = (p1 - p0, p2 - p0);
+                let cross = e1.cross(e2);
+                let area = 0.5 * cross.length();
+                if !(area > 0.0) {
+                    light_of_prim.push(u32::MAX);
+                    continue;
+                }
+                light_of_prim.push(lights.len() as u32);
+                lights.push(AreaLight {
+                    shape: AreaShape::Triangle {
+                        p0,
+                        e1,
+                        e2,
+                        n: cross.normalize(),
+                        area,
+                    },
+                    radiance: mat.emission,
+                    two_sided: mat.two_sided,
+                });
+            }
+        }
+        for s in &scene.spheres {
+            let mat = &scene.materials[s.material as usize];
+            if mat.is_emissive() {
+                light_of_prim.push(lights.len() as u32);
+                lights.push(AreaLight {
+                    shape: AreaShape::Sphere {
+                        center: s.center,
+                        radius: s.radius,
+                    },
+                    radiance: mat.emission,
+                    two_sided: mat.two_sided,
+                });
+            } else {
+                light_of_prim.push(u32::MAX);
+            }
+        }
+        let powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
+        Self {
+            select: Distribution1D::new(&powers),
+            lights,
+            light_of_prim,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.lights.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.lights.is_empty()
+    }
+
+    pub fn lights(&self) -> &[AreaLight] {
+        &self.lights
+    }
+
+    /// Picks a light by power and samples a point on it as seen from `p_ref`.
+    #[inline]
+    pub fn sample(&self, p_ref: Vec3A, u_select: f32, u: Vec2) -> Option<LightSample> {
+        let select = self.select.as_ref()?;
+        let (i, pmf, _) = select.sample_discrete(u_select);
+        let mut s = self.lights[i].sample(p_ref, u)?;
+        s.pdf *= pmf;
+        Some(s)
+    }
+
+    /// Density with which [`LightSet::sample`] from `p_ref` produces the emitter
+    /// point `hit` (found by a BSDF-sampled ray); 0 if `hit` is not on a light.
+    #[inline]
+    pub fn pdf(&self, p_ref: Vec3A, hit: &Hit) -> f32 {
+        let (Some(select), Some(&li)) = (
+            self.select.as_ref(),
+            self.light_of_prim.get(hit.prim as usize),
+        ) else {
+            return 0.0;
+        };
+        if li == u32::MAX {
+            return 0.0;
+        }
+        select.pmf(li as usize) * self.lights[li as usize].pdf(p_ref, hit.p, hit.ng)
+    }
+}

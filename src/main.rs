@@ -1,0 +1,204 @@
+//! The `rendeq` command line.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+
+use rendeq::integrator::Strategy;
+use rendeq::output::{film_channels, write_exr, write_png};
+use rendeq::render::{RenderOptions, render};
+use rendeq::scene::{Scene, load_scene};
+
+#[derive(Parser)]
+#[command(
+    name = "rendeq",
+    version,
+    about = "A reference path tracer that checks the rendering equation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Path-trace a scene to a float EXR and an sRGB PNG.
+    Render(RenderArgs),
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum StrategyArg {
+    /// Light sampling and BSDF sampling combined by MIS.
+    Mis,
+    /// Light sampling (next-event estimation) only.
+    Nee,
+    /// BSDF sampling only.
+    Bsdf,
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Output EXR (default: the scene's name with .exr, in the current directory).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Output PNG (default: the EXR's path with .png).
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Samples per pixel (overrides [render] spp).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Path vertices after the camera: 1 = emitters only, 2 = direct light, -1 = unlimited.
+    #[arg(long, allow_hyphen_values = true)]
+    max_depth: Option<i32>,
+    /// Random seed (overrides [render] seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Image size as WxH (overrides [camera] resolution).
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// PNG exposure in stops (the PNG shows radiance * 2^exposure).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    exposure: f32,
+    /// Estimator: MIS (default), light sampling only, or BSDF sampling only.
+    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
+    strategy: StrategyArg,
+    /// Also write the emitted / direct / indirect light layers into the EXR.
+    #[arg(long)]
+    layers: bool,
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, e.g. 256x256, got \"{s}\""))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in \"{s}\""))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in \"{s}\""))?;
+    if w == 0 || h == 0 {
+        return Err(format!("resolution must be at least 1x1, got \"{s}\""));
+    }
+    Ok((w, h))
+}
+
+fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
+    if let Some(spp) = a.spp {
+        if spp == 0 {
+            bail!("--spp must be >= 1");
+        }
+        scene.render.spp = spp;
+    }
+    if let Some(d) = a.max_depth {
+        if d != -1 && d < 1 {
+            bail!("--max-depth must be -1 (unlimited) or >= 1, got {d}");
+        }
+        scene.render.max_depth = d;
+    }
+    if let Some(s) = a.seed {
+        scene.render.seed = s;
+    }
+    if let Some((w, h)) = a.resolution {
+        scene.set_resolution(w, h)?;
+    }
+    Ok(())
+}
+
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map(|s| s.to_os_string())
+        .unwrap_or_else(|| "render".into());
+    PathBuf::from(stem).with_extension("exr")
+}
+
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // a second Ctrl-C while stopping is ignored; the partial image is written first
+    let _ = ctrlc::set_handler(move || {
+        if !f.swap(true, Ordering::Relaxed) {
+            eprintln!(
+                "\ninterrupted: finishing the rows in flight, then writing what was computed"
+            );
+        }
+    });
+    flag
+}
+
+fn run_render(a: RenderArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    let mut scene = load_scene(&a.scene)?;
+    apply_overrides(&mut scene, &a)?;
+    let exr_path = a.output.clone().unwrap_or_else(|| default_output(&a.scene));
+    let png_path = a
+        .png
+        .clone()
+        .unwrap_or_else(|| exr_path.with_extension("png"));
+    let strategy = match a.strategy {
+        StrategyArg::Mis => Strategy::Mis,
+        StrategyArg::Nee => Strategy::Nee,
+        StrategyArg::Bsdf => Strategy::Bsdf,
+    };
+    let opts = RenderOptions {
+        threads: a.threads,
+        strategy,
+        progress: true,
+        stop: Some(stop_flag()),
+    };
+    let (film, stats) = render(&scene, &opts)?;
+    let (w, h) = scene.resolution();
+    write_exr(&exr_path, w, h, film_channels(&film, a.layers))?;
+    write_png(&png_path, w, h, &film.beauty(), a.exposure).with_context(|| "writing the PNG")?;
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    if stats.interrupted {
+        let (lo, hi) = film.sample_range();
+        eprintln!(
+            "warning: interrupted; pixels hold {lo} to {hi} samples (see the EXR's samples.Y channel)"
+        );
+    }
+    let mean = film.image_mean();
+    eprintln!("wrote {} and {}", exr_path.display(), png_path.display());
+    eprintln!(
+        "image mean RGB ({:.6}, {:.6}, {:.6})",
+        mean.x, mean.y, mean.z
+    );
+    println!(
+        "rendered {w}x{h} at {} spp, max_depth {}, {threads} thread(s): {:.3} s wall (+{:.3} s BVH build), {:.3} M samples/s, {:.3} M rays/s",
+        scene.render.spp,
+        scene.render.max_depth,
+        stats.wall.as_secs_f64(),
+        stats.bvh_build.as_secs_f64(),
+        stats.samples_per_second() / 1e6,
+        stats.rays_per_second() / 1e6,
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => run_render(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

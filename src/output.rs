@@ -1,0 +1,177 @@
+//! Writing and reading images. Files are written to a temporary file in the
+//! target directory and renamed into place, so an output file is either whole
+//! or absent (an interrupted or failed write never leaves half an image).
+//!
+//! EXR layout (one part, f32): the beauty image as plain `R`, `G`, `B` (every
+//! viewer shows it), further layers as `<layer>.<channel>`; see [`film_channels`].
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::{Context, Result, anyhow, ensure};
+use exr::prelude::*;
+use glam::DVec3;
+
+use crate::color::linear_to_srgb;
+use crate::film::{Film, Plane};
+
+/// A named f32 channel, rows top to bottom.
+pub type Channel = (String, Vec<f32>);
+
+fn rgb_channels(prefix: &str, plane: &Plane, names: [&str; 3]) -> [Channel; 3] {
+    let dot = if prefix.is_empty() {
+        String::new()
+    } else {
+        format!("{prefix}.")
+    };
+    [0, 1, 2].map(|c| {
+        (
+            format!("{dot}{}", names[c]),
+            plane.iter().map(|p| p[c]).collect(),
+        )
+    })
+}
+
+/// The channels rendeq writes for a path-traced film:
+/// - `R G B`: mean radiance (beauty);
+/// - `variance.R/G/B`: variance of each pixel's mean (its squared standard error);
+/// - `albedo.R/G/B`, `normal.X/Y/Z`: first-hit AOVs (means);
+/// - `samples.Y`: samples in the pixel;
+/// - with `layers`: `emitted`, `direct`, `indirect` (`.R/G/B`) and their
+///   `emitted_variance`, `direct_variance`, `indirect_variance`.
+pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
+    let mut ch = Vec::new();
+    ch.extend(rgb_channels("", &film.beauty(), ["R", "G", "B"]));
+    ch.extend(rgb_channels(
+        "variance",
+        &film.plane(|p| p.beauty.variance_of_mean(p.n)),
+        ["R", "G", "B"],
+    ));
+    ch.extend(rgb_channels(
+        "albedo",
+        &film.plane(|p| p.albedo),
+        ["R", "G", "B"],
+    ));
+    ch.extend(rgb_channels(
+        "normal",
+        &film.plane(|p| p.normal),
+        ["X", "Y", "Z"],
+    ));
+    ch.push((
+        "samples.Y".into(),
+        film.pixels.iter().map(|p| p.n as f32).collect(),
+    ));
+    if layers {
+        type Get = fn(&crate::film::Pixel) -> &crate::film::Welford;
+        let parts: [(&str, Get); 3] = [
+            ("emitted", |p| &p.emitted),
+            ("direct", |p| &p.direct),
+            ("indirect", |p| &p.indirect),
+        ];
+        for (name, get) in parts {
+            ch.extend(rgb_channels(
+                name,
+                &film.plane(|p| get(p).mean),
+                ["R", "G", "B"],
+            ));
+            ch.extend(rgb_channels(
+                &format!("{name}_variance"),
+                &film.plane(|p| get(p).variance_of_mean(p.n)),
+                ["R", "G", "B"],
+            ));
+        }
+    }
+    ch
+}
+
+/// Writes named f32 channels as a single-part EXR (ZIP compression), atomically.
+pub fn write_exr(path: &Path, width: u32, height: u32, channels: Vec<Channel>) -> Result<()> {
+    let n = width as usize * height as usize;
+    ensure!(
+        channels.iter().all(|(_, v)| v.len() == n),
+        "internal: channel size does not match {width}x{height}"
+    );
+    let list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
+        .into_iter()
+        .map(|(name, v)| AnyChannel::new(name.as_str(), FlatSamples::F32(v)))
+        .collect();
+    let layer = Layer::new(
+        (width as usize, height as usize),
+        LayerAttributes::default(),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    let image = Image::from_layer(layer);
+    write_atomically(path, |tmp| {
+        image.write().to_file(tmp).map_err(|e| anyhow!("{e}"))
+    })
+}
+
+/// Reads every f32/f16 channel of the first part of an EXR by name, with its size.
+pub fn read_exr(path: &Path) -> Result<(u32, u32, BTreeMap<String, Vec<f32>>)> {
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| anyhow!("cannot read EXR {}: {e}", path.display()))?;
+    let size = image.layer_data.size;
+    let map = image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+        .collect();
+    Ok((size.0 as u32, size.1 as u32, map))
+}
+
+/// 8-bit sRGB PNG of linear RGB, scaled by 2^exposure and clamped to [0, 1]
+/// (the clamp is for display only; the EXR keeps the full range).
+pub fn write_png(path: &Path, width: u32, height: u32, rgb: &Plane, exposure: f32) -> Result<()> {
+    let scale = 2f32.powf(exposure);
+    let bytes: Vec<u8> = rgb
+        .iter()
+        .flat_map(|p| p.map(|c| (linear_to_srgb(c * scale) * 255.0 + 0.5) as u8))
+        .collect();
+    write_atomically(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            &bytes,
+            width,
+            height,
+            image::ExtendedColorType::Rgb8,
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| anyhow!("{e}"))
+    })
+}
+
+/// Calls `write` on a temporary path next to `path`, then renames it over `path`.
+pub fn write_atomically(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create directory {}", dir.display()))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".rendeq-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .with_context(|| format!("cannot create a file in {}", dir.display()))?;
+    write(tmp.path()).with_context(|| format!("cannot write {}", path.display()))?;
+    tmp.persist(path)
+        .map_err(|e| anyhow!("cannot write {}: {}", path.display(), e.error))?;
+    Ok(())
+}
+
+/// Mean of an RGB plane, per channel.
+pub fn plane_mean(p: &Plane) -> DVec3 {
+    p.iter()
+        .map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64))
+        .sum::<DVec3>()
+        / p.len().max(1) as f64
+}

@@ -1,0 +1,171 @@
+//! Drives the path tracer over the film: passes of samples per pixel, rows in
+//! parallel over rayon, a progress bar with ETA, and a stop flag (Ctrl-C) that
+//! ends the render early while keeping every sample already taken.
+//!
+//! Determinism: pixel (x, y)'s samples are taken in index order, each from a
+//! sampler that depends only on (seed, pixel, sample index), and accumulate
+//! into that pixel alone, so the image bits do not depend on the thread count.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::accel::Accel;
+use crate::film::Film;
+use crate::integrator::{PathIntegrator, Strategy};
+use crate::light::LightSet;
+use crate::sampler::Sampler;
+use crate::scene::Scene;
+
+#[derive(Debug, Clone, Default)]
+pub struct RenderOptions {
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    pub strategy: Strategy,
+    /// Draw a progress bar on stderr (only when stderr is a terminal).
+    pub progress: bool,
+    /// Set to stop early; the film keeps what was computed.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub struct RenderStats {
+    /// Wall time of the sampling (BVH build excluded).
+    pub wall: Duration,
+    pub bvh_build: Duration,
+    pub samples: u64,
+    pub rays: u64,
+    pub interrupted: bool,
+}
+
+impl RenderStats {
+    pub fn samples_per_second(&self) -> f64 {
+        self.samples as f64 / self.wall.as_secs_f64().max(1e-9)
+    }
+    pub fn rays_per_second(&self) -> f64 {
+        self.rays as f64 / self.wall.as_secs_f64().max(1e-9)
+    }
+}
+
+/// Sample-count boundaries of the passes: 1, 2, 4, ... up to 64 spp per pass,
+/// so a stop request is honoured quickly and early passes show progress soon.
+fn passes(spp: u32) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    let (mut start, mut size) = (0, 1);
+    while start < spp {
+        let end = (start + size).min(spp);
+        out.push((start, end));
+        start = end;
+        size = (size * 2).min(64);
+    }
+    out
+}
+
+/// Renders `scene` with its [`crate::scene::RenderSettings`].
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().context("cannot start the worker threads")?;
+    pool.install(|| render_in_pool(scene, opts))
+}
+
+fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    let accel = Accel::build(scene);
+    let lights = LightSet::build(scene);
+    let integrator = PathIntegrator {
+        accel: &accel,
+        lights: &lights,
+        materials: &scene.materials,
+        max_depth: scene.render.max_depth,
+        strategy: opts.strategy,
+    };
+    let cam = &scene.camera;
+    let (w, h) = (cam.width, cam.height);
+    let settings = scene.render;
+    let mut film = Film::new(w, h);
+
+    let total = w as u64 * h as u64 * settings.spp as u64;
+    let bar = if opts.progress {
+        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg} ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let rays = AtomicU64::new(0);
+    let samples = AtomicU64::new(0);
+    let stopped = || {
+        opts.stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+    };
+    let start = Instant::now();
+
+    for (s0, s1) in passes(settings.spp) {
+        bar.set_message(format!("spp {s1}/{}", settings.spp));
+        film.pixels
+            .par_chunks_mut(w as usize)
+            .enumerate()
+            .for_each(|(y, row)| {
+                if stopped() {
+                    return;
+                }
+                let mut row_rays = 0u64;
+                for (x, px) in row.iter_mut().enumerate() {
+                    let pixel_index = y as u64 * w as u64 + x as u64;
+                    for s in s0..s1 {
+                        let mut sampler = Sampler::new(settings.seed, pixel_index, s as u64);
+                        let jitter = sampler.next_2d();
+                        let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
+                        let ps = integrator.sample(cam.position, dir, &mut sampler);
+                        row_rays += ps.rays as u64;
+                        px.add(&ps);
+                    }
+                }
+                let n = row.len() as u64 * (s1 - s0) as u64;
+                rays.fetch_add(row_rays, Ordering::Relaxed);
+                samples.fetch_add(n, Ordering::Relaxed);
+                bar.inc(n);
+            });
+        if stopped() {
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    let stats = RenderStats {
+        wall: start.elapsed(),
+        bvh_build: accel.build_time,
+        samples: samples.into_inner(),
+        rays: rays.into_inner(),
+        interrupted: stopped(),
+    };
+    Ok((film, stats))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::passes;
+    #[test]
+    fn passes_cover_every_sample_once() {
+        for spp in [1, 2, 7, 64, 300] {
+            let p = passes(spp);
+            assert_eq!(p[0].0, 0);
+            assert_eq!(p.last().unwrap().1, spp);
+            assert!(
+                p.windows(2)
+                    .all(|w| w[0].1 == w[1].0 && w[1].1 - w[1].0 <= 64)
+            );
+        }
+    }
+}

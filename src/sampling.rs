@@ -1,0 +1,228 @@
+//! Sample warps from the unit square to the domains the renderer integrates over,
+//! each with its density, plus MIS weights and a piecewise-constant 1D distribution.
+//! The formulas follow pbrt-v4 (Pharr, Jakob, Humphreys), chapters A.5 and 2.
+
+use std::f32::consts::{FRAC_1_PI, PI};
+
+use glam::{Vec2, Vec3A};
+
+/// Concentric square-to-disk map (Shirley and Chiu 1997).
+#[inline]
+pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
+    let o = 2.0 * u - Vec2::ONE;
+    if o.x == 0.0 && o.y == 0.0 {
+        return Vec2::ZERO;
+    }
+    let (r, theta) = if o.x.abs() > o.y.abs() {
+        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
+    } else {
+        (
+            o.y,
+            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y),
+        )
+    };
+    r * Vec2::new(theta.cos(), theta.sin())
+}
+
+/// Cosine-weighted hemisphere about +z (Malley's method); pdf = cos(theta)/pi.
+#[inline]
+pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3A {
+    let d = square_to_disk_concentric(u);
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3A::new(d.x, d.y, z)
+}
+
+#[inline]
+pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+    cos_theta.max(0.0) * FRAC_1_PI
+}
+
+/// Uniform direction on the unit sphere; pdf = 1/(4 pi).
+#[inline]
+pub fn square_to_uniform_sphere(u: Vec2) -> Vec3A {
+    let z = 1.0 - 2.0 * u.x;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    Vec3A::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+pub const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
+
+/// Uniform direction in the cone of half-angle acos(cos_max) about +z;
+/// pdf = 1 / (2 pi (1 - cos_max)).
+#[inline]
+pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
+    let cos_t = 1.0 - u.x * (1.0 - cos_max);
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let phi = 2.0 * PI * u.y;
+    Vec3A::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+}
+
+#[inline]
+pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
+    1.0 / (2.0 * PI * (1.0 - cos_max))
+}
+
+/// Uniform barycentrics (b0, b1) on a triangle; the point is
+/// b0 v0 + b1 v1 + (1 - b0 - b1) v2. Low-distortion map of Heitz (2019),
+/// "A Low-Distortion Map Between Triangle and Square".
+#[inline]
+pub fn square_to_triangle(u: Vec2) -> Vec2 {
+    let (mut b0, mut b1);
+    if u.x < u.y {
+        b0 = u.x / 2.0;
+        b1 = u.y - b0;
+    } else {
+        b1 = u.y / 2.0;
+        b0 = u.x - b1;
+    }
+    // keep inside the triangle despite rounding
+    b0 = b0.clamp(0.0, 1.0);
+    b1 = b1.clamp(0.0, 1.0 - b0);
+    Vec2::new(b0, b1)
+}
+
+/// Veach's power heuristic with beta = 2 for two one-sample strategies.
+#[inline]
+pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
+    let a = pdf_a * pdf_a;
+    let b = pdf_b * pdf_b;
+    if a.is_infinite() {
+        return 1.0;
+    }
+    if a + b == 0.0 { 0.0 } else { a / (a + b) }
+}
+
+/// A piecewise-constant distribution over n bins of [0, 1), for choosing
+/// lights by power and for the rows/columns of environment maps.
+#[derive(Debug, Clone)]
+pub struct Distribution1D {
+    /// Non-negative bin weights.
+    func: Vec<f32>,
+    /// Normalized CDF with n + 1 entries, cdf[0] = 0, cdf[n] = 1.
+    cdf: Vec<f64>,
+    /// Sum of the weights (the unnormalized integral times n).
+    total: f64,
+}
+
+impl Distribution1D {
+    /// `None` when there are no bins or all weights are zero.
+    pub fn new(weights: &[f32]) -> Option<Self> {
+        let mut cdf = Vec::with_capacity(weights.len() + 1);
+        cdf.push(0.0f64);
+        let mut total = 0.0f64;
+        for &w in weights {
+            debug_assert!(w >= 0.0 && w.is_finite());
+            total += w.max(0.0) as f64;
+            cdf.push(total);
+        }
+        if !(total > 0.0) {
+            return None;
+        }
+        for c in &mut cdf {
+            *c /= total;
+        }
+        Some(Self {
+            func: weights.to_vec(),
+            cdf,
+            total,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.func.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.func.is_empty()
+    }
+
+    /// Sum of all weights.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Probability of choosing bin `i` (discrete).
+    #[inline]
+    pub fn pmf(&self, i: usize) -> f32 {
+        (self.func[i] as f64 / self.total) as f32
+    }
+
+    /// Chooses a bin with probability proportional to its weight. Returns the bin,
+    /// its probability and `u` remapped to [0, 1) within the bin (for reuse).
+    #[inline]
+    pub fn sample_discrete(&self, u: f32) -> (usize, f32, f32) {
+        let u = u as f64;
+        // first index whose cdf exceeds u, minus one
+        let i = self
+            .cdf
+            .partition_point(|&c| c <= u)
+            .saturating_sub(1)
+            .min(self.func.len() - 1);
+        let lo = self.cdf[i];
+        let width = self.cdf[i + 1] - lo;
+        let remapped = if width > 0.0 {
+            ((u - lo) / width).clamp(0.0, 1.0 - f64::EPSILON)
+        } else {
+            0.0
+        };
+        (i, self.pmf(i), remapped as f32)
+    }
+
+    /// Continuous sample on [0, 1): returns x and its density func(x)/integral.
+    #[inline]
+    pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
+        let (i, pmf, du) = self.sample_discrete(u);
+        let n = self.func.len() as f32;
+        let x = ((i as f32 + du) / n).min(1.0 - f32::EPSILON);
+        (x, pmf * n, i)
+    }
+
+    /// Density of the continuous distribution at bin `i`.
+    #[inline]
+    pub fn pdf_continuous(&self, i: usize) -> f32 {
+        self.pmf(i) * self.func.len() as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distribution_1d_pmf_and_inverse() {
+        let d = Distribution1D::new(&[1.0, 0.0, 3.0]).unwrap();
+        assert!(
+            (d.pmf(0) - 0.25).abs() < 1e-6 && d.pmf(1) == 0.0 && (d.pmf(2) - 0.75).abs() < 1e-6
+        );
+        assert_eq!(d.sample_discrete(0.1).0, 0);
+        assert_eq!(d.sample_discrete(0.26).0, 2);
+        assert_eq!(d.sample_discrete(0.999_999).0, 2);
+        let (_, _, du) = d.sample_discrete(0.625);
+        assert!((du - 0.5).abs() < 1e-5);
+        assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
+        assert!(Distribution1D::new(&[]).is_none());
+    }
+
+    #[test]
+    fn warps_land_in_their_domains() {
+        for i in 0..64 {
+            for j in 0..64 {
+                let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0);
+                let w = square_to_cosine_hemisphere(u);
+                assert!(w.z >= 0.0 && (w.length() - 1.0).abs() < 1e-4);
+                let c = square_to_uniform_cone(u, 0.8);
+                assert!(c.z >= 0.8 - 1e-6 && (c.length() - 1.0).abs() < 1e-4);
+                let b = square_to_triangle(u);
+                assert!(b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 + 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn power_heuristic_weights_sum_to_one() {
+        for (a, b) in [(1.0, 2.0), (0.3, 0.0), (5.0, 5.0)] {
+            assert!((power_heuristic(a, b) + power_heuristic(b, a) - 1.0).abs() < 1e-6);
+        }
+    }
+}

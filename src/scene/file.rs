@@ -1,0 +1,155 @@
+//! The scene file: TOML, read with serde. Every struct denies unknown fields so a
+//! typo (`albdo = ...`) is an error with its line and column, never silently ignored.
+//!
+//! This module only describes the file; [`super::load`] turns it into a [`super::Scene`].
+
+use serde::Deserialize;
+
+/// `[camera]`: a pinhole camera.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    pub position: [f32; 3],
+    pub look_at: [f32; 3],
+    #[serde(default = "default_up")]
+    pub up: [f32; 3],
+    /// Horizontal field of view in degrees.
+    pub fov: f32,
+    /// `[width, height]` in pixels.
+    pub resolution: [u32; 2],
+}
+
+fn default_up() -> [f32; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// `[render]`: path tracer settings (CLI flags override them).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderDesc {
+    #[serde(default = "default_spp")]
+    pub spp: u32,
+    /// Mitsuba 3 convention: path vertices after the camera; 1 = emitters seen
+    /// directly, 2 = direct lighting, -1 = unlimited.
+    #[serde(default = "default_max_depth")]
+    pub max_depth: i32,
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_spp() -> u32 {
+    16
+}
+fn default_max_depth() -> i32 {
+    -1
+}
+
+impl Default for RenderDesc {
+    fn default() -> Self {
+        Self {
+            spp: default_spp(),
+            max_depth: default_max_depth(),
+            seed: 0,
+        }
+    }
+}
+
+/// `[[material]]`, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MaterialDesc {
+    /// Lambertian reflector, f = albedo / pi.
+    Lambert {
+        name: String,
+        #[serde(default = "default_albedo")]
+        albedo: [f32; 3],
+        #[serde(default)]
+        emission: Option<[f32; 3]>,
+        #[serde(default)]
+        two_sided: bool,
+    },
+}
+
+fn default_albedo() -> [f32; 3] {
+    [0.8, 0.8, 0.8]
+}
+
+impl MaterialDesc {
+    pub fn name(&self) -> &str {
+        match self {
+            MaterialDesc::Lambert { name, .. } => name,
+        }
+    }
+}
+
+/// An optional object-to-world transform. Either `matrix` (16 numbers, row-major,
+/// acting on column vectors) or any of `scale`, `rotate`, `translate`, applied in
+/// that order (scale first).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransformDesc {
+    pub matrix: Option<[f32; 16]>,
+    pub scale: Option<Scale>,
+    pub rotate: Option<RotateDesc>,
+    pub translate: Option<[f32; 3]>,
+}
+
+/// Uniform (`scale = 2`) or per-axis (`scale = [1, 2, 1]`) scale.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum Scale {
+    Uniform(f32),
+    PerAxis([f32; 3]),
+}
+
+/// Rotation by `angle` degrees about `axis` (right-handed).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotateDesc {
+    pub axis: [f32; 3],
+    pub angle: f32,
+}
+
+/// `[[shape]]`, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeDesc {
+    /// A Wavefront OBJ mesh; `file` is relative to the scene file. Without
+    /// `material`, the OBJ's MTL materials are used.
+    Obj {
+        file: String,
+        #[serde(default)]
+        material: Option<String>,
+        #[serde(default)]
+        transform: Option<TransformDesc>,
+    },
+    /// An analytic sphere.
+    Sphere {
+        center: [f32; 3],
+        radius: f32,
+        material: String,
+    },
+    /// A parallelogram `corner + s*edge_u + t*edge_v`, s,t in [0,1]; its
+    /// geometric normal is `edge_u x edge_v`.
+    Quad {
+        corner: [f32; 3],
+        edge_u: [f32; 3],
+        edge_v: [f32; 3],
+        material: String,
+        #[serde(default)]
+        transform: Option<TransformDesc>,
+    },
+}
+
+/// The whole file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    pub camera: CameraDesc,
+    #[serde(default)]
+    pub render: RenderDesc,
+    #[serde(default, rename = "material")]
+    pub materials: Vec<MaterialDesc>,
+    #[serde(default, rename = "shape")]
+    pub shapes: Vec<ShapeDesc>,
+}

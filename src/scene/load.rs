@@ -1,0 +1,428 @@
+//! Reading and checking a scene file. Every error names the scene file and the
+//! offending entry (`shape #3 (obj "floor.obj")`, `material "white"`), and, for
+//! TOML syntax or type errors, the line and column.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail, ensure};
+use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
+
+use super::file::{MaterialDesc, Scale, SceneFile, ShapeDesc, TransformDesc};
+use super::{Mesh, RenderSettings, Scene, SphereDesc};
+use crate::bsdf::Bsdf;
+use crate::camera::Camera;
+use crate::material::Material;
+
+/// Reads and validates the scene at `path`.
+pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read scene file {}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    parse_scene(&text, path, &base)
+}
+
+/// Parses scene text; `source` is only used in messages, `base` resolves relative files.
+pub fn parse_scene(text: &str, source: &Path, base: &Path) -> Result<Scene> {
+    let file: SceneFile = toml::from_str(text)
+        .map_err(|e| anyhow!("{}: {}", source.display(), e.to_string().trim_end()))?;
+    build(file, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
+}
+
+fn v3(a: [f32; 3]) -> Vec3 {
+    Vec3::from_array(a)
+}
+
+fn finite3(a: [f32; 3], what: &str) -> Result<Vec3> {
+    ensure!(
+        a.iter().all(|x| x.is_finite()),
+        "{what} must be finite, got {a:?}"
+    );
+    Ok(v3(a))
+}
+
+fn nonneg_rgb(a: [f32; 3], what: &str) -> Result<Vec3A> {
+    ensure!(
+        a.iter().all(|x| x.is_finite() && *x >= 0.0),
+        "{what} must be finite and >= 0, got {a:?}"
+    );
+    Ok(Vec3A::from_array(a))
+}
+
+fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
+    let c = &file.camera;
+    let camera = Camera::look_at(
+        finite3(c.position, "camera.position")?,
+        finite3(c.look_at, "camera.look_at")?,
+        finite3(c.up, "camera.up")?,
+        c.fov,
+        c.resolution[0],
+        c.resolution[1],
+    )
+    .map_err(|e| anyhow!("[camera]: {e}"))?;
+
+    let r = &file.render;
+    ensure!(r.spp > 0, "[render] spp must be >= 1, got {}", r.spp);
+    ensure!(
+        r.max_depth == -1 || r.max_depth >= 1,
+        "[render] max_depth must be -1 (unlimited) or >= 1, got {}",
+        r.max_depth
+    );
+    let render = RenderSettings {
+        spp: r.spp,
+        max_depth: r.max_depth,
+        seed: r.seed,
+    };
+
+    let mut materials = Vec::new();
+    let mut by_name = HashMap::new();
+    for desc in &file.materials {
+        let name = desc.name().to_string();
+        let m = material(desc).with_context(|| format!("material \"{name}\""))?;
+        ensure!(
+            by_name
+                .insert(name.clone(), materials.len() as u32)
+                .is_none(),
+            "material \"{name}\" is defined twice"
+        );
+        materials.push(m);
+    }
+
+    let mut scene = Scene {
+        source: source.to_path_buf(),
+        camera,
+        render,
+        materials,
+        meshes: Vec::new(),
+        spheres: Vec::new(),
+    };
+    for (i, shape) in file.shapes.iter().enumerate() {
+        add_shape(&mut scene, &mut by_name, shape, base)
+            .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
+    }
+    check_emitters(&scene)?;
+    Ok(scene)
+}
+
+fn shape_label(s: &ShapeDesc) -> String {
+    match s {
+        ShapeDesc::Obj { file, .. } => format!("obj \"{file}\""),
+        ShapeDesc::Sphere { .. } => "sphere".into(),
+        ShapeDesc::Quad { .. } => "quad".into(),
+    }
+}
+
+fn material(desc: &MaterialDesc) -> Result<Material> {
+    match desc {
+        MaterialDesc::Lambert {
+            name,
+            albedo,
+            emission,
+            two_sided,
+        } => {
+            let albedo = nonneg_rgb(*albedo, "albedo")?;
+            ensure!(
+                albedo.max_element() <= 1.0,
+                "albedo must be <= 1 per channel (energy conservation), got {albedo}"
+            );
+            Ok(Material {
+                name: name.clone(),
+                bsdf: Bsdf::Lambert { albedo },
+                emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
+                two_sided: *two_sided,
+            })
+        }
+    }
+}
+
+fn lookup(by_name: &HashMap<String, u32>, name: &str) -> Result<u32> {
+    by_name.get(name).copied().ok_or_else(|| {
+        let mut known: Vec<_> = by_name.keys().cloned().collect();
+        known.sort();
+        anyhow!(
+            "unknown material \"{name}\" (defined: {})",
+            if known.is_empty() {
+                "none".into()
+            } else {
+                known.join(", ")
+            }
+        )
+    })
+}
+
+/// Object-to-world transform: `matrix`, or scale, then rotate, then translate.
+pub(crate) fn transform(t: &Option<TransformDesc>) -> Result<Affine3A> {
+    let Some(t) = t else {
+        return Ok(Affine3A::IDENTITY);
+    };
+    let m = if let Some(m) = t.matrix {
+        ensure!(
+            t.scale.is_none() && t.rotate.is_none() && t.translate.is_none(),
+            "transform: give either `matrix` or scale/rotate/translate, not both"
+        );
+        ensure!(
+            m.iter().all(|x| x.is_finite()),
+            "transform.matrix must be finite"
+        );
+        let mat = Mat4::from_cols_array(&m).transpose(); // file is row-major
+        ensure!(
+            mat.row(3).abs_diff_eq(glam::Vec4::W, 1e-6),
+            "transform.matrix must be affine (last row 0 0 0 1), got {}",
+            mat.row(3)
+        );
+        Affine3A::from_mat4(mat)
+    } else {
+        let s = match &t.scale {
+            None => Vec3::ONE,
+            Some(Scale::Uniform(s)) => Vec3::splat(*s),
+            Some(Scale::PerAxis(a)) => v3(*a),
+        };
+        let q = match &t.rotate {
+            None => Quat::IDENTITY,
+            Some(r) => {
+                let axis = finite3(r.axis, "transform.rotate.axis")?.normalize_or_zero();
+                ensure!(axis != Vec3::ZERO, "transform.rotate.axis must not be zero");
+                ensure!(r.angle.is_finite(), "transform.rotate.angle must be finite");
+                Quat::from_axis_angle(axis, r.angle.to_radians())
+            }
+        };
+        let tr = finite3(t.translate.unwrap_or([0.0; 3]), "transform.translate")?;
+        Affine3A::from_scale_rotation_translation(s, q, tr)
+    };
+    let det = m.matrix3.determinant();
+    ensure!(
+        det.is_finite() && det.abs() > 1e-12,
+        "transform is singular (determinant {det})"
+    );
+    Ok(m)
+}
+
+fn add_shape(
+    scene: &mut Scene,
+    by_name: &mut HashMap<String, u32>,
+    shape: &ShapeDesc,
+    base: &Path,
+) -> Result<()> {
+    match shape {
+        ShapeDesc::Sphere {
+            center,
+            radius,
+            material,
+        } => {
+            ensure!(
+                radius.is_finite() && *radius > 0.0,
+                "radius must be > 0, got {radius}"
+            );
+            scene.spheres.push(SphereDesc {
+                center: finite3(*center, "center")?.into(),
+                radius: *radius,
+                material: lookup(by_name, material)?,
+            });
+        }
+        ShapeDesc::Quad {
+            corner,
+            edge_u,
+            edge_v,
+            material,
+            transform: t,
+        } => {
+            let c = finite3(*corner, "corner")?;
+            let u = finite3(*edge_u, "edge_u")?;
+            let v = finite3(*edge_v, "edge_v")?;
+            ensure!(
+                u.cross(v).length() > 0.0,
+                "edge_u and edge_v are parallel: the quad has zero area"
+            );
+            let n = u.cross(v).normalize();
+            scene.meshes.push(Mesh {
+                name: format!("quad #{}", scene.meshes.len() + 1),
+                positions: vec![c, c + u, c + u + v, c + v],
+                normals: vec![n; 4],
+                uvs: vec![
+                    Vec2::new(0.0, 0.0),
+                    Vec2::new(1.0, 0.0),
+                    Vec2::new(1.0, 1.0),
+                    Vec2::new(0.0, 1.0),
+                ],
+                indices: vec![[0, 1, 2], [0, 2, 3]],
+                material: lookup(by_name, material)?,
+                to_world: transform(t)?,
+            });
+        }
+        ShapeDesc::Obj {
+            file,
+            material,
+            transform: t,
+        } => {
+            let path = base.join(file);
+            let to_world = transform(t)?;
+            let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
+            load_obj(scene, by_name, &path, file, forced, to_world)?;
+        }
+    }
+    Ok(())
+}
+
+fn load_obj(
+    scene: &mut Scene,
+    by_name: &mut HashMap<String, u32>,
+    path: &PathBuf,
+    label: &str,
+    forced: Option<u32>,
+    to_world: Affine3A,
+) -> Result<()> {
+    ensure!(path.is_file(), "OBJ file {} not found", path.display());
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
+    let (models, mtl) = tobj::load_obj(path, &opts)
+        .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+    // Materials from the MTL are registered under "<obj file>:<mtl name>".
+    let mut mtl_ids = Vec::new();
+    if forced.is_none() {
+        let mtls = mtl.map_err(|e| {
+            anyhow!(
+                "{}: no `material` given and its MTL could not be loaded: {e}",
+                path.display()
+            )
+        })?;
+        for m in &mtls {
+            let key = format!("{label}:{}", m.name);
+            let id = scene.materials.len() as u32;
+            let albedo = nonneg_rgb(m.diffuse.unwrap_or([0.8; 3]), "Kd")
+                .with_context(|| format!("MTL material \"{}\"", m.name))?;
+            let emission = nonneg_rgb(m.emissive.unwrap_or([0.0; 3]), "Ke")
+                .with_context(|| format!("MTL material \"{}\"", m.name))?;
+            ensure!(
+                albedo.max_element() <= 1.0,
+                "MTL material \"{}\": Kd must be <= 1 per channel, got {albedo}",
+                m.name
+            );
+            scene.materials.push(Material {
+                name: key.clone(),
+                bsdf: Bsdf::Lambert { albedo },
+                emission,
+                two_sided: false,
+            });
+            by_name.insert(key, id);
+            mtl_ids.push(id);
+        }
+    }
+    let mut degenerate = 0usize;
+    for model in models {
+        let m = &model.mesh;
+        let material = match forced {
+            Some(id) => id,
+            None => {
+                let id = m.material_id.ok_or_else(|| anyhow!("{}: object \"{}\" has no usemtl material and the shape gives no `material`", path.display(), model.name))?;
+                *mtl_ids.get(id).ok_or_else(|| {
+                    anyhow!(
+                        "{}: object \"{}\" names a missing MTL material",
+                        path.display(),
+                        model.name
+                    )
+                })?
+            }
+        };
+        let positions: Vec<Vec3> = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+            .collect();
+        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+            bail!(
+                "{}: vertex {} of object \"{}\" is not finite: {}",
+                path.display(),
+                i + 1,
+                model.name,
+                positions[i]
+            );
+        }
+        let normals: Vec<Vec3> = m
+            .normals
+            .chunks_exact(3)
+            .map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero())
+            .collect();
+        let normals = if normals.len() == positions.len()
+            && normals.iter().all(|n| n.is_finite() && *n != Vec3::ZERO)
+        {
+            normals
+        } else {
+            Vec::new()
+        };
+        let uvs: Vec<Vec2> = m
+            .texcoords
+            .chunks_exact(2)
+            .map(|t| Vec2::new(t[0], t[1]))
+            .collect();
+        let uvs = if uvs.len() == positions.len() && uvs.iter().all(|t| t.is_finite()) {
+            uvs
+        } else {
+            Vec::new()
+        };
+        let mut indices = Vec::with_capacity(m.indices.len() / 3);
+        for tri in m.indices.chunks_exact(3) {
+            let t = [tri[0], tri[1], tri[2]];
+            ensure!(
+                t.iter().all(|&i| (i as usize) < positions.len()),
+                "{}: face index out of range in object \"{}\"",
+                path.display(),
+                model.name
+            );
+            let [a, b, c] =
+                t.map(|i| Vec3A::from(to_world.transform_point3(positions[i as usize])));
+            if (b - a).cross(c - a).length_squared() > 0.0 {
+                indices.push(t);
+            } else {
+                degenerate += 1;
+            }
+        }
+        scene.meshes.push(Mesh {
+            name: format!("{label}:{}", model.name),
+            positions,
+            normals,
+            uvs,
+            indices,
+            material,
+            to_world,
+        });
+    }
+    if degenerate > 0 {
+        eprintln!(
+            "warning: {}: skipped {degenerate} degenerate (zero-area) triangle(s)",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// An emitter must have area: a zero-area emitter would have infinite radiance
+/// per unit power and breaks light sampling.
+fn check_emitters(scene: &Scene) -> Result<()> {
+    for mesh in &scene.meshes {
+        let mat = &scene.materials[mesh.material as usize];
+        if !mat.is_emissive() {
+            continue;
+        }
+        let p: Vec<Vec3A> = mesh.world_positions().collect();
+        let area: f32 = mesh
+            .indices
+            .iter()
+            .map(|&[a, b, c]| {
+                0.5 * (p[b as usize] - p[a as usize])
+                    .cross(p[c as usize] - p[a as usize])
+                    .length()
+            })
+            .sum();
+        ensure!(
+            area > 0.0 && area.is_finite(),
+            "emitter {} (material \"{}\") has zero area",
+            mesh.name,
+            mat.name
+        );
+    }
+    Ok(())
+}

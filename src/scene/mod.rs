@@ -1,0 +1,96 @@
+//! The scene: what the renderers see after the scene file has been read and
+//! checked. Data flows one way: [`file::SceneFile`] (serde) -> [`Scene`] (this
+//! module, validated, in world units) -> acceleration structure and lights.
+
+pub mod file;
+mod load;
+
+use std::path::PathBuf;
+
+use glam::{Affine3A, Vec2, Vec3, Vec3A};
+
+use crate::camera::Camera;
+use crate::material::Material;
+
+pub use load::{load_scene, parse_scene};
+
+/// Path tracer settings after CLI overrides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderSettings {
+    pub spp: u32,
+    /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
+    pub max_depth: i32,
+    pub seed: u64,
+}
+
+/// A triangle mesh in object space with its object-to-world transform.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    /// Where it came from (for messages), e.g. `cornell/floor.obj` or `quad #2`.
+    pub name: String,
+    pub positions: Vec<Vec3>,
+    /// Per-vertex normals in object space; empty if the mesh has none.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates; empty if the mesh has none.
+    pub uvs: Vec<Vec2>,
+    pub indices: Vec<[u32; 3]>,
+    pub material: u32,
+    pub to_world: Affine3A,
+}
+
+impl Mesh {
+    /// Vertex positions in world space.
+    pub fn world_positions(&self) -> impl Iterator<Item = Vec3A> + '_ {
+        self.positions
+            .iter()
+            .map(|&p| self.to_world.transform_point3a(p.into()))
+    }
+
+    /// The matrix that carries normals to world space: the inverse transpose of
+    /// the linear part (normals must stay perpendicular under non-uniform scale).
+    pub fn normal_matrix(&self) -> glam::Mat3A {
+        self.to_world.matrix3.inverse().transpose()
+    }
+}
+
+/// An analytic sphere in world space.
+#[derive(Debug, Clone, Copy)]
+pub struct SphereDesc {
+    pub center: Vec3A,
+    pub radius: f32,
+    pub material: u32,
+}
+
+/// A loaded, validated scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The scene file it was read from (for messages).
+    pub source: PathBuf,
+    pub camera: Camera,
+    pub render: RenderSettings,
+    pub materials: Vec<Material>,
+    pub meshes: Vec<Mesh>,
+    pub spheres: Vec<SphereDesc>,
+}
+
+impl Scene {
+    /// Image size in pixels.
+    pub fn resolution(&self) -> (u32, u32) {
+        (self.camera.width, self.camera.height)
+    }
+
+    /// Replaces the resolution (CLI `--resolution`), keeping the horizontal field of view.
+    pub fn set_resolution(&mut self, width: u32, height: u32) -> anyhow::Result<()> {
+        anyhow::ensure!(
+            width > 0 && height > 0,
+            "resolution must be at least 1x1, got {width}x{height}"
+        );
+        self.camera = self.camera.with_resolution(width, height);
+        Ok(())
+    }
+
+    /// Total triangle count, for reports.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.indices.len()).sum()
+    }
+}

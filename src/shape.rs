@@ -1,0 +1,85 @@
+//! Analytic shape routines: robust ray-sphere intersection and the geometry
+//! helpers shared by the acceleration structure and the lights.
+
+use glam::Vec3A;
+use obvhs::ray::Ray;
+
+/// Ray-sphere intersection in the numerically careful form of Haines et al.,
+/// "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems ch. 7:
+/// the discriminant is computed from the distance of the centre to the ray line,
+/// which avoids catastrophic cancellation for distant or grazing rays.
+/// `ray.direction` must be unit length. Returns the nearest t in [tmin, tmax] or infinity.
+#[inline]
+pub fn intersect_sphere(center: Vec3A, radius: f32, ray: &Ray) -> f32 {
+    let f = ray.origin - center;
+    let b = -f.dot(ray.direction);
+    let c = f.length_squared() - radius * radius;
+    let l = f + b * ray.direction; // centre-to-line offset
+    let disc = radius * radius - l.length_squared();
+    if disc < 0.0 {
+        return f32::INFINITY;
+    }
+    let q = b + b.signum() * disc.sqrt();
+    let (mut t0, mut t1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    if t0 >= ray.tmin && t0 <= ray.tmax {
+        t0
+    } else if t1 >= ray.tmin && t1 <= ray.tmax {
+        t1
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Offsets a surface point along its geometric normal `n` so a ray leaving it
+/// does not re-hit the same surface: Wächter and Binder, "A Fast and Robust
+/// Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6. The offset is
+/// a fixed number of ULPs of each coordinate, so it scales with the point's
+/// magnitude (a millimetre-scale Cornell box and a unit sphere both stay closed).
+/// `n` must point to the side the new ray leaves on.
+#[inline]
+pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
+    const ORIGIN: f32 = 1.0 / 32.0;
+    const FLOAT_SCALE: f32 = 1.0 / 65536.0;
+    const INT_SCALE: f32 = 256.0;
+    let off = |p: f32, n: f32| -> f32 {
+        if p.abs() < ORIGIN {
+            p + FLOAT_SCALE * n
+        } else {
+            let of_i = (INT_SCALE * n) as i32;
+            let bits = p.to_bits() as i32;
+            f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
+        }
+    };
+    Vec3A::new(off(p.x, n.x), off(p.y, n.y), off(p.z, n.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_hits_from_outside_and_inside() {
+        let c = Vec3A::new(0.0, 0.0, 5.0);
+        let r = Ray::new(Vec3A::ZERO, Vec3A::Z, 0.0, f32::INFINITY);
+        assert!((intersect_sphere(c, 1.0, &r) - 4.0).abs() < 1e-5);
+        let inside = Ray::new(c, Vec3A::X, 0.0, f32::INFINITY);
+        assert!((intersect_sphere(c, 1.0, &inside) - 1.0).abs() < 1e-5);
+        let miss = Ray::new(Vec3A::ZERO, Vec3A::X, 0.0, f32::INFINITY);
+        assert_eq!(intersect_sphere(c, 1.0, &miss), f32::INFINITY);
+        let short = Ray::new(Vec3A::ZERO, Vec3A::Z, 0.0, 3.0);
+        assert_eq!(intersect_sphere(c, 1.0, &short), f32::INFINITY);
+    }
+
+    #[test]
+    fn offset_moves_to_the_normal_side_at_any_scale() {
+        for scale in [1e-3f32, 1.0, 500.0, 1e5] {
+            let p = Vec3A::new(0.3, -0.7, 0.2) * scale;
+            let n = Vec3A::new(0.0, 1.0, 0.0);
+            let q = offset_ray_origin(p, n);
+            assert!(q.y > p.y && (q - p).length() < 1e-3 * scale.max(1.0));
+        }
+    }
+}
