@@ -8,12 +8,17 @@
 //! probability equal to the throughput's largest channel, capped at 1, and the
 //! survivors are reweighted, so the estimator stays unbiased. Nothing is clamped.
 //!
+//! Punctual lights are delta lights: at every vertex each one is estimated with
+//! one shadow ray, whatever the strategy (BSDF sampling cannot find them, so
+//! they get no MIS weight).
+//!
 //! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
 //! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
 
 use glam::Vec3A;
 
 use crate::accel::{Accel, Hit};
+use crate::bsdf::Bsdf;
 use crate::frame::Frame;
 use crate::light::LightSet;
 use crate::material::Material;
@@ -108,6 +113,42 @@ impl Shading {
 }
 
 impl PathIntegrator<'_> {
+    /// Reflected radiance from every punctual light at `hit` (before the path
+    /// throughput) and the number of shadow rays traced:
+    /// sum_k f(wo, l_k) * I_k * c_spot * d(r) * cos(theta_k), unoccluded lights only.
+    fn delta_lights(&self, hit: &Hit, sh: &Shading, bsdf: &Bsdf, wo_local: Vec3A) -> (Vec3A, u32) {
+        let mut l = Vec3A::ZERO;
+        let mut rays = 0;
+        for light in self.lights.punctual() {
+            let Some(inc) = light.incidence(hit.p) else {
+                continue;
+            };
+            if inc.l.dot(sh.ng) <= 0.0 {
+                continue;
+            }
+            let wi_local = sh.frame.to_local(inc.l);
+            let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
+            if f == Vec3A::ZERO {
+                continue;
+            }
+            let o = offset_ray_origin(hit.p, sh.ng);
+            let (dir, tmax) = match light.position() {
+                // stop just short of the light, which may sit on a surface
+                Some(pos) => {
+                    let d = pos - o;
+                    let dist = d.length();
+                    (d / dist, dist * (1.0 - 1e-4))
+                }
+                None => (inc.l, f32::INFINITY),
+            };
+            rays += 1;
+            if !self.accel.occluded(o, dir, tmax) {
+                l += f * light.intensity * inc.factor;
+            }
+        }
+        (l, rays)
+    }
+
     /// True if the path may still have a vertex with index `vertex`.
     #[inline]
     fn allows(&self, vertex: u32) -> bool {
@@ -189,6 +230,10 @@ impl PathIntegrator<'_> {
                     }
                 }
             }
+
+            let (l_delta, rays) = self.delta_lights(&hit, &sh, &bsdf, wo_local);
+            out.add(depth + 1, beta * l_delta);
+            out.rays += rays;
 
             // BSDF sampling for the next vertex
             let (uc, u) = (sampler.next_1d(), sampler.next_2d());

@@ -16,6 +16,8 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod output;
+pub mod punctual;
+pub mod raster;
 pub mod render;
 pub mod sampler;
 pub mod sampling;

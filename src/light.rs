@@ -2,6 +2,12 @@
 //! (triangles sampled uniformly by area, spheres by the solid angle they subtend);
 //! one light is chosen per estimate with probability proportional to its power.
 //!
+//! Punctual (delta) lights ([`crate::punctual`]) are kept beside the area lights
+//! and are not part of the selection: the integrator estimates each of them at
+//! every vertex with one shadow ray ([`LightSet::punctual`]), which is exact
+//! (zero variance) for their unoccluded contribution and needs no MIS, since
+//! BSDF sampling can never hit them.
+//!
 //! All densities returned here are solid-angle densities at the reference point
 //! and include the probability of choosing the light, so the integrator can use
 //! them directly in MIS weights.
@@ -13,6 +19,7 @@ use glam::{Vec2, Vec3A};
 use crate::accel::Hit;
 use crate::color::luminance;
 use crate::frame::Frame;
+use crate::punctual::PunctualLight;
 use crate::sampling::{Distribution1D, square_to_triangle, square_to_uniform_sphere};
 use crate::scene::Scene;
 
@@ -188,6 +195,8 @@ pub struct LightSet {
     select: Option<Distribution1D>,
     /// Canonical primitive id -> light index (u32::MAX if not an emitter).
     light_of_prim: Vec<u32>,
+    /// Delta lights, each estimated deterministically (see the module docs).
+    punctual: Vec<PunctualLight>,
 }
 
 impl LightSet {
@@ -247,7 +256,13 @@ impl LightSet {
             select: Distribution1D::new(&powers),
             lights,
             light_of_prim,
+            punctual: scene.lights.clone(),
         }
+    }
+
+    /// The punctual (delta) lights; not counted by [`LightSet::len`].
+    pub fn punctual(&self) -> &[PunctualLight] {
+        &self.punctual
     }
 
     pub fn len(&self) -> usize {

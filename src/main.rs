@@ -1,5 +1,7 @@
 //! The `rendeq` command line.
 
+mod raster_cli;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -28,6 +30,8 @@ struct Cli {
 enum Command {
     /// Path-trace a scene to a float EXR and an sRGB PNG.
     Render(RenderArgs),
+    /// Rasterize a scene with the lecture's local lighting model to a PNG and a float EXR.
+    Raster(raster_cli::RasterArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -193,6 +197,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => run_render(a),
+        Command::Raster(a) => raster_cli::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

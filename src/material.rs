@@ -13,6 +13,9 @@ pub struct Material {
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.
     pub two_sided: bool,
+    /// The rasterizer's ambient reflectance k_amb; `None` means "the diffuse
+    /// colour" (the path tracer ignores it).
+    pub k_amb: Option<Vec3A>,
 }
 
 impl Material {

@@ -67,6 +67,9 @@ pub enum MaterialDesc {
         emission: Option<[f32; 3]>,
         #[serde(default)]
         two_sided: bool,
+        /// The rasterizer's ambient reflectance k_amb (default: the albedo).
+        #[serde(default)]
+        k_amb: Option<[f32; 3]>,
     },
 }
 
@@ -78,6 +81,138 @@ impl MaterialDesc {
     pub fn name(&self) -> &str {
         match self {
             MaterialDesc::Lambert { name, .. } => name,
+        }
+    }
+}
+
+/// `[[light]]`: a punctual light, tagged by `type`. `direction` is the way the
+/// light travels (X3D), angles are in degrees.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LightDesc {
+    Directional {
+        direction: [f32; 3],
+        #[serde(default = "default_light_color")]
+        color: [f32; 3],
+        #[serde(default = "default_light_intensity")]
+        intensity: f32,
+        #[serde(default)]
+        ambient: Option<AmbientDesc>,
+    },
+    Point {
+        position: [f32; 3],
+        #[serde(default = "default_light_color")]
+        color: [f32; 3],
+        #[serde(default = "default_light_intensity")]
+        intensity: f32,
+        /// `[sc, sl, sq]`: d = 1 / (sc + sl r + sq r^2).
+        #[serde(default = "default_attenuation")]
+        attenuation: [f32; 3],
+        #[serde(default)]
+        ambient: Option<AmbientDesc>,
+    },
+    Spot {
+        position: [f32; 3],
+        direction: [f32; 3],
+        #[serde(default = "default_light_color")]
+        color: [f32; 3],
+        #[serde(default = "default_light_intensity")]
+        intensity: f32,
+        #[serde(default = "default_attenuation")]
+        attenuation: [f32; 3],
+        /// Half-angle of full intensity, degrees.
+        beam_width: f32,
+        /// Half-angle beyond which the spot gives nothing, degrees.
+        cut_off_angle: f32,
+        #[serde(default)]
+        ambient: Option<AmbientDesc>,
+    },
+}
+
+/// A light's ambient intensity I_amb: a number (X3D `ambientIntensity`,
+/// multiplied by the light's `color`) or an RGB triple used as is.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(untagged)]
+pub enum AmbientDesc {
+    Scalar(f32),
+    Rgb([f32; 3]),
+}
+
+fn default_light_color() -> [f32; 3] {
+    [1.0, 1.0, 1.0]
+}
+fn default_light_intensity() -> f32 {
+    1.0
+}
+fn default_attenuation() -> [f32; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+/// `[raster]`: rasterizer settings (CLI flags override them).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RasterDesc {
+    /// A white point light of intensity 1 at the camera, without attenuation.
+    #[serde(default)]
+    pub headlight: bool,
+    /// The global ambient light a_glob.
+    #[serde(default)]
+    pub ambient: [f32; 3],
+    #[serde(default)]
+    pub model: ModelDesc,
+    #[serde(default)]
+    pub shading: ShadingDesc,
+    /// true: clamp each channel to 1; false: scale colours above 1 down by their largest channel.
+    #[serde(default = "default_true")]
+    pub clamp: bool,
+    #[serde(default)]
+    pub backface_culling: bool,
+    /// n gives n x n samples per pixel.
+    #[serde(default = "default_supersampling")]
+    pub supersampling: u32,
+    /// Longitudinal segments of tessellated spheres.
+    #[serde(default = "default_sphere_segments")]
+    pub sphere_segments: u32,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelDesc {
+    Phong,
+    #[default]
+    BlinnPhong,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShadingDesc {
+    Flat,
+    Gouraud,
+    #[default]
+    Phong,
+}
+
+fn default_true() -> bool {
+    true
+}
+fn default_supersampling() -> u32 {
+    1
+}
+fn default_sphere_segments() -> u32 {
+    48
+}
+
+impl Default for RasterDesc {
+    fn default() -> Self {
+        Self {
+            headlight: false,
+            ambient: [0.0; 3],
+            model: ModelDesc::default(),
+            shading: ShadingDesc::default(),
+            clamp: true,
+            backface_culling: false,
+            supersampling: default_supersampling(),
+            sphere_segments: default_sphere_segments(),
         }
     }
 }
@@ -152,4 +287,8 @@ pub struct SceneFile {
     pub materials: Vec<MaterialDesc>,
     #[serde(default, rename = "shape")]
     pub shapes: Vec<ShapeDesc>,
+    #[serde(default, rename = "light")]
+    pub lights: Vec<LightDesc>,
+    #[serde(default)]
+    pub raster: RasterDesc,
 }

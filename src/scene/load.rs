@@ -9,6 +9,7 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 
 use super::file::{MaterialDesc, Scale, SceneFile, ShapeDesc, TransformDesc};
+use super::lights::{light_label, punctual_light, raster_settings};
 use super::{Mesh, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
 use crate::camera::Camera;
@@ -89,6 +90,14 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         materials.push(m);
     }
 
+    let lights = file
+        .lights
+        .iter()
+        .enumerate()
+        .map(|(i, d)| punctual_light(d).with_context(|| light_label(i, d)))
+        .collect::<Result<Vec<_>>>()?;
+    let raster = raster_settings(&file.raster)?;
+
     let mut scene = Scene {
         source: source.to_path_buf(),
         camera,
@@ -96,6 +105,8 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         materials,
         meshes: Vec::new(),
         spheres: Vec::new(),
+        lights,
+        raster,
     };
     for (i, shape) in file.shapes.iter().enumerate() {
         add_shape(&mut scene, &mut by_name, shape, base)
@@ -120,6 +131,7 @@ fn material(desc: &MaterialDesc) -> Result<Material> {
             albedo,
             emission,
             two_sided,
+            k_amb,
         } => {
             let albedo = nonneg_rgb(*albedo, "albedo")?;
             ensure!(
@@ -131,6 +143,7 @@ fn material(desc: &MaterialDesc) -> Result<Material> {
                 bsdf: Bsdf::Lambert { albedo },
                 emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
                 two_sided: *two_sided,
+                k_amb: k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
             })
         }
     }
@@ -306,6 +319,7 @@ fn load_obj(
                 bsdf: Bsdf::Lambert { albedo },
                 emission,
                 two_sided: false,
+                k_amb: None,
             });
             by_name.insert(key, id);
             mtl_ids.push(id);

@@ -3,6 +3,7 @@
 //! module, validated, in world units) -> acceleration structure and lights.
 
 pub mod file;
+mod lights;
 mod load;
 
 use std::path::PathBuf;
@@ -11,6 +12,8 @@ use glam::{Affine3A, Vec2, Vec3, Vec3A};
 
 use crate::camera::Camera;
 use crate::material::Material;
+use crate::punctual::PunctualLight;
+use crate::raster::RasterSettings;
 
 pub use load::{load_scene, parse_scene};
 
@@ -71,6 +74,10 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
     pub spheres: Vec<SphereDesc>,
+    /// Punctual lights (`[[light]]`), used by both renderers.
+    pub lights: Vec<PunctualLight>,
+    /// The rasterizer's settings (`[raster]`); the path tracer ignores them.
+    pub raster: RasterSettings,
 }
 
 impl Scene {

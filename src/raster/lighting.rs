@@ -1,0 +1,236 @@
+//! The lecture's local lighting equation (slide "Mehrere Lichtquellen", the
+//! OpenGL fixed-function form):
+//!
+//!   I_ges = m_em + a_glob (x) m_amb + sum_k d^k c_spot^k (I_amb^k + I_diff^k + I_spec^k)
+//!
+//! with, for light k of ambient intensity L_amb^k and intensity L^k (its
+//! `color * intensity`, used for L_diff^k and L_spec^k alike):
+//!
+//!   I_amb^k  = k_amb (x) L_amb^k
+//!   I_diff^k = k_diff (x) L^k max(n.l, 0)
+//!   I_spec^k = k_spec (x) L^k max(n.h, 0)^shi,  h = (l + v)/|l + v|   (Blinn-Phong)
+//!            = k_spec (x) L^k max(v.r, 0)^shi,  r = 2(n.l)n - l        (Phong)
+//!
+//! d^k = 1/(sc + sl r + sq r^2) for positional lights, 1 for directional ones;
+//! c_spot^k the spot ramp ([`crate::punctual::spot_multiplier`]); m_amb = k_amb.
+//! All vectors are unit vectors in eye space; (x) is the component-wise product.
+//!
+//! As on the slide, the specular term is not gated by n.l > 0 (OpenGL's
+//! fixed-function pipeline multiplies it by f = [n.l > 0]; X3D does not).
+//!
+//! Because (x) distributes over the sum, the equation factors into light-side
+//! sums that do not depend on k_amb, k_diff, k_spec ([`LitTerms`]); Gouraud
+//! shading interpolates those, so a texture can still modulate k_diff per pixel.
+
+use glam::Vec3A;
+
+use super::settings::{LightingModel, OutputMode};
+use crate::punctual::PunctualLight;
+
+/// The material side of the lighting equation, as plain values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceInputs {
+    pub kd: Vec3A,
+    pub ks: Vec3A,
+    pub shininess: f32,
+    /// k_amb = m_amb.
+    pub k_amb: Vec3A,
+    pub m_em: Vec3A,
+}
+
+/// The light-side sums of the equation at one point:
+/// I_ges = m_em + k_amb (x) ambient + k_diff (x) diffuse + k_spec (x) specular.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LitTerms {
+    /// a_glob + sum_k d^k c_spot^k L_amb^k.
+    pub ambient: Vec3A,
+    /// sum_k d^k c_spot^k L^k max(n.l, 0).
+    pub diffuse: Vec3A,
+    /// sum_k d^k c_spot^k L^k max(n.h, 0)^shi (or max(v.r, 0)^shi).
+    pub specular: Vec3A,
+}
+
+impl LitTerms {
+    /// The full colour I_ges for the given material values.
+    #[inline]
+    pub fn combine(&self, kd: Vec3A, ks: Vec3A, k_amb: Vec3A, m_em: Vec3A) -> Vec3A {
+        m_em + k_amb * self.ambient + kd * self.diffuse + ks * self.specular
+    }
+}
+
+/// Evaluates the light-side sums at eye-space point `p` with unit normal `n`
+/// and unit direction to the viewer `v`. `lights` are in the same space as `p`.
+#[inline]
+pub fn light_terms(
+    p: Vec3A,
+    n: Vec3A,
+    v: Vec3A,
+    lights: &[PunctualLight],
+    a_glob: Vec3A,
+    model: LightingModel,
+    shininess: f32,
+) -> LitTerms {
+    let mut t = LitTerms {
+        ambient: a_glob,
+        ..Default::default()
+    };
+    for light in lights {
+        let Some(inc) = light.incidence(p) else {
+            continue;
+        };
+        let l = inc.l;
+        let n_dot_l = n.dot(l);
+        let spec = match model {
+            LightingModel::BlinnPhong => {
+                let h = (l + v).normalize_or_zero();
+                n.dot(h).max(0.0).powf(shininess)
+            }
+            LightingModel::Phong => {
+                let r = 2.0 * n_dot_l * n - l;
+                v.dot(r).max(0.0).powf(shininess)
+            }
+        };
+        let f = inc.factor; // d^k c_spot^k
+        t.ambient += f * light.ambient;
+        t.diffuse += (f * n_dot_l.max(0.0)) * light.intensity;
+        t.specular += (f * spec) * light.intensity;
+    }
+    t
+}
+
+/// The whole equation: I_ges at `p` for the material values `m`.
+#[inline]
+pub fn lighting(
+    p: Vec3A,
+    n: Vec3A,
+    v: Vec3A,
+    lights: &[PunctualLight],
+    a_glob: Vec3A,
+    model: LightingModel,
+    m: &SurfaceInputs,
+) -> Vec3A {
+    light_terms(p, n, v, lights, a_glob, model, m.shininess).combine(m.kd, m.ks, m.k_amb, m.m_em)
+}
+
+/// The output stage for sums above 1 (slide "Mehrere Lichtquellen": clamp to 1,
+/// or scale proportionally). Negative channels (never produced by the
+/// equation) are clamped to 0 in both modes.
+#[inline]
+pub fn output_color(c: Vec3A, mode: OutputMode) -> Vec3A {
+    let c = c.max(Vec3A::ZERO);
+    match mode {
+        OutputMode::Clamp => c.min(Vec3A::ONE),
+        OutputMode::Scale => {
+            let m = c.max_element();
+            if m > 1.0 { c / m } else { c }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::punctual::PunctualKind;
+
+    /// The headlight of the slide "Headlight": a white point light at the eye
+    /// without attenuation, so l = v.
+    fn headlight_at(eye: Vec3A) -> PunctualLight {
+        PunctualLight {
+            kind: PunctualKind::Point {
+                position: eye,
+                attenuation: [1.0, 0.0, 0.0],
+            },
+            intensity: Vec3A::ONE,
+            ambient: Vec3A::ZERO,
+        }
+    }
+
+    /// Übungsaufgabe 3 of the lecture: c = (0.1824, 0.3624, 0.5424).
+    #[test]
+    fn lecture_exercise_3() {
+        let (a, b, c) = (Vec3A::X, Vec3A::Y, Vec3A::ZERO);
+        let n = (a - c).cross(b - c).normalize();
+        assert_eq!(n, Vec3A::Z);
+        let v = Vec3A::new(0.8, 0.0, 0.6);
+        let p = (a + b + c) / 3.0;
+        let m = SurfaceInputs {
+            kd: Vec3A::new(0.3, 0.6, 0.9),
+            ks: Vec3A::splat(0.4),
+            shininess: 10.0,
+            k_amb: Vec3A::new(0.3, 0.6, 0.9),
+            m_em: Vec3A::ZERO,
+        };
+        let lights = [headlight_at(p + 7.0 * v)];
+        let got = lighting(p, n, v, &lights, Vec3A::ZERO, LightingModel::BlinnPhong, &m);
+        let want = Vec3A::new(0.1824, 0.3624, 0.5424);
+        assert!((got - want).abs().max_element() < 1e-4, "{got} vs {want}");
+        // with l = v, Phong's r = 2(n.l)n - l gives v.r = 2(n.v)^2 - 1 = -0.28 < 0: no highlight
+        let phong = lighting(p, n, v, &lights, Vec3A::ZERO, LightingModel::Phong, &m);
+        assert!((phong - Vec3A::new(0.18, 0.36, 0.54)).abs().max_element() < 1e-5);
+    }
+
+    #[test]
+    fn ambient_terms_attenuation_and_emission() {
+        let p = Vec3A::ZERO;
+        let light = PunctualLight {
+            kind: PunctualKind::Point {
+                position: Vec3A::new(0.0, 0.0, 2.0),
+                attenuation: [0.0, 0.0, 1.0],
+            },
+            intensity: Vec3A::splat(4.0),
+            ambient: Vec3A::new(0.4, 0.0, 0.0),
+        };
+        let m = SurfaceInputs {
+            kd: Vec3A::splat(0.5),
+            ks: Vec3A::ZERO,
+            shininess: 1.0,
+            k_amb: Vec3A::new(1.0, 0.5, 0.25),
+            m_em: Vec3A::new(0.0, 0.0, 0.1),
+        };
+        let a_glob = Vec3A::splat(0.2);
+        let got = lighting(
+            p,
+            Vec3A::Z,
+            Vec3A::Z,
+            &[light],
+            a_glob,
+            LightingModel::BlinnPhong,
+            &m,
+        );
+        // d = 1/4: m_em + a_glob k_amb + d (k_amb L_amb + kd L n.l)
+        let want = m.m_em + a_glob * m.k_amb + 0.25 * (m.k_amb * light.ambient + 0.5 * 4.0);
+        assert!((got - want).abs().max_element() < 1e-6, "{got} vs {want}");
+    }
+
+    #[test]
+    fn phong_and_blinn_phong_peak_at_the_mirror_direction() {
+        let l = Vec3A::new(1.0, 0.0, 1.0).normalize();
+        let v = Vec3A::new(-1.0, 0.0, 1.0).normalize();
+        let light = PunctualLight {
+            kind: PunctualKind::Directional { direction: -l },
+            intensity: Vec3A::ONE,
+            ambient: Vec3A::ZERO,
+        };
+        for model in [LightingModel::Phong, LightingModel::BlinnPhong] {
+            let t = light_terms(Vec3A::ZERO, Vec3A::Z, v, &[light], Vec3A::ZERO, model, 50.0);
+            assert!((t.specular - Vec3A::ONE).abs().max_element() < 1e-5);
+            assert!((t.diffuse - Vec3A::splat(l.z)).abs().max_element() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn output_stage_clamps_or_scales() {
+        let c = Vec3A::new(2.0, 1.0, 0.5);
+        assert_eq!(
+            output_color(c, OutputMode::Clamp),
+            Vec3A::new(1.0, 1.0, 0.5)
+        );
+        assert_eq!(
+            output_color(c, OutputMode::Scale),
+            Vec3A::new(1.0, 0.5, 0.25)
+        );
+        let dim = Vec3A::new(0.2, 0.3, 0.4);
+        assert_eq!(output_color(dim, OutputMode::Scale), dim);
+        assert_eq!(output_color(dim, OutputMode::Clamp), dim);
+    }
+}

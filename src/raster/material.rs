@@ -1,0 +1,65 @@
+//! The rasterizer's view of a material: the inputs of the lecture's lighting
+//! equation (k_diff, k_spec, shi, k_amb, m_em) plus optional maps.
+
+use std::sync::Arc;
+
+use glam::Vec3A;
+
+use super::texture::Texture;
+use crate::bsdf::Bsdf;
+use crate::material::Material;
+
+/// Material inputs of [`super::lighting`], derived from a scene [`Material`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RasterMaterial {
+    pub kd: Vec3A,
+    pub ks: Vec3A,
+    pub shininess: f32,
+    /// k_amb = m_amb; `None` follows the diffuse colour (after texturing).
+    pub k_amb: Option<Vec3A>,
+    pub m_em: Vec3A,
+    /// Reflectance of the environment map (mirror term k_refl (x) env(r)), 0 = none.
+    pub k_refl: Vec3A,
+    /// Colour map, multiplied into kd (OpenGL's GL_MODULATE); its alpha makes
+    /// the material transparent.
+    pub color_map: Option<Arc<Texture>>,
+    /// Tangent-space normal map (also what a bump map becomes,
+    /// [`Texture::normal_map_from_height`]); used by Phong shading only.
+    pub normal_map: Option<Arc<Texture>>,
+}
+
+impl RasterMaterial {
+    /// A plain material with the lecture's inputs and nothing else.
+    pub fn new(kd: Vec3A, ks: Vec3A, shininess: f32) -> Self {
+        Self {
+            kd,
+            ks,
+            shininess,
+            k_amb: None,
+            m_em: Vec3A::ZERO,
+            k_refl: Vec3A::ZERO,
+            color_map: None,
+            normal_map: None,
+        }
+    }
+
+    /// Derives (kd, ks, shininess, k_amb, m_em) from a scene material. The
+    /// path tracer's energy limits do not apply here: the lecture's own
+    /// exercise has kd + ks > 1.
+    /// - Lambert: kd = albedo, ks = 0.
+    pub fn from_material(m: &Material) -> Self {
+        let (kd, ks, shininess) = match m.bsdf {
+            Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
+        };
+        Self {
+            k_amb: m.k_amb,
+            m_em: m.emission,
+            ..Self::new(kd, ks, shininess)
+        }
+    }
+
+    /// True if the material needs the sorted, blended transparent pass.
+    pub fn is_transparent(&self) -> bool {
+        self.color_map.as_ref().is_some_and(|t| t.is_transparent())
+    }
+}

@@ -1,0 +1,24 @@
+//! The software rasterizer: the real-time local lighting pipeline of the
+//! lecture (flat, Gouraud and Phong shading of the Phong / Blinn-Phong
+//! lighting equation with ambient, distance attenuation, spot lights and a
+//! headlight; textures, normal and bump maps, environment mapping), reading
+//! the same scenes as the path tracer so the two can be compared.
+//!
+//! Data flows one way: [`crate::scene::Scene`] -> [`RasterScene`] (meshes,
+//! spheres tessellated, [`RasterMaterial`]s) -> [`render`] -> [`RasterImage`].
+
+pub mod clip;
+pub mod geometry;
+pub mod lighting;
+pub mod material;
+pub mod pipeline;
+pub mod settings;
+pub mod texture;
+
+pub use geometry::RasterMesh;
+pub use material::RasterMaterial;
+pub use pipeline::{
+    Environment, FrameOptions, RasterImage, RasterScene, no_environment, normal_matrix, render,
+};
+pub use settings::{LightingModel, OutputMode, RasterSettings, Shading};
+pub use texture::Texture;

@@ -1,0 +1,67 @@
+//! Rasterizer settings: the `[raster]` table after validation, with CLI overrides.
+
+/// Where the lighting equation is evaluated (slide "Flat-, Gouraud- & Phong-Shading").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// Once per triangle, with the face normal, at the triangle's centroid.
+    Flat,
+    /// Once per vertex with the vertex normal; the result is interpolated.
+    Gouraud,
+    /// Per pixel, with the interpolated (renormalized) normal.
+    #[default]
+    Phong,
+}
+
+/// The specular term of the lighting equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LightingModel {
+    /// k_s (x) I_s max(v.r, 0)^shi with r = 2(n.l)n - l.
+    Phong,
+    /// k_s (x) I_s max(n.h, 0)^shi with h = (l + v)/|l + v| (the slide's base equation).
+    #[default]
+    BlinnPhong,
+}
+
+/// What happens to a colour whose channels exceed 1 (slide "Mehrere
+/// Lichtquellen": "an 1 clampen" or "anteilig skalieren").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OutputMode {
+    /// Each channel is clamped to [0, 1] (hues may shift).
+    #[default]
+    Clamp,
+    /// The colour is divided by its largest channel when that exceeds 1 (keeps the hue).
+    Scale,
+}
+
+/// The validated `[raster]` table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RasterSettings {
+    /// Adds a white point light of intensity 1 at the camera, without attenuation.
+    pub headlight: bool,
+    /// a_glob, the global ambient light.
+    pub ambient: glam::Vec3A,
+    pub model: LightingModel,
+    pub shading: Shading,
+    pub output: OutputMode,
+    /// Discard triangles whose front face (counter-clockwise winding) looks away.
+    pub backface_culling: bool,
+    /// Samples per pixel along each axis (1 = no anti-aliasing, n = n x n supersampling).
+    pub supersampling: u32,
+    /// Longitudinal segments of tessellated spheres (latitudinal: half of it).
+    pub sphere_segments: u32,
+}
+
+impl Default for RasterSettings {
+    fn default() -> Self {
+        Self {
+            headlight: false,
+            ambient: glam::Vec3A::ZERO,
+            model: LightingModel::default(),
+            shading: Shading::default(),
+            output: OutputMode::default(),
+            backface_culling: false,
+            supersampling: 1,
+            sphere_segments: 48,
+        }
+    }
+}

@@ -1,0 +1,169 @@
+//! `rendeq raster`: the rasterizer's command line.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::ValueEnum;
+
+use rendeq::output::{Channel, write_exr, write_png};
+use rendeq::raster::{
+    FrameOptions, LightingModel, OutputMode, RasterScene, Shading, no_environment, render,
+};
+use rendeq::scene::load_scene;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ShadingArg {
+    /// Lit once per triangle with the face normal.
+    Flat,
+    /// Lit per vertex, colour interpolated.
+    Gouraud,
+    /// Normal interpolated, lit per pixel.
+    Phong,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ModelArg {
+    /// Specular max(v.r, 0)^shi.
+    Phong,
+    /// Specular max(n.h, 0)^shi.
+    BlinnPhong,
+}
+
+#[derive(clap::Args)]
+pub struct RasterArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Output image, .png or .exr; the other format is written beside it
+    /// (default: the scene's name with .png, in the current directory).
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Shading method (overrides [raster] shading).
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+    /// Specular term (overrides [raster] model).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
+    /// Image size as WxH (overrides [camera] resolution).
+    #[arg(long, value_parser = crate::parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// true: clamp colours to 1; false: scale them down by their largest channel
+    /// (overrides [raster] clamp).
+    #[arg(long)]
+    clamp: Option<bool>,
+    /// n x n samples per pixel (overrides [raster] supersampling).
+    #[arg(long)]
+    supersampling: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// The PNG and EXR paths: the extension of `-o` picks the primary file.
+fn output_paths(a: &RasterArgs) -> Result<(PathBuf, PathBuf)> {
+    let primary = a.output.clone().unwrap_or_else(|| {
+        let stem = a.scene.file_stem().unwrap_or("raster".as_ref());
+        Path::new(stem).with_extension("png")
+    });
+    let ext = primary
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("png") => Ok((primary.clone(), primary.with_extension("exr"))),
+        Some("exr") => Ok((primary.with_extension("png"), primary)),
+        _ => bail!(
+            "-o {}: the output must end in .png or .exr",
+            primary.display()
+        ),
+    }
+}
+
+pub fn run(a: RasterArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    if let Some(n) = a.supersampling {
+        if !(1..=16).contains(&n) {
+            bail!("--supersampling must be in 1..=16, got {n}");
+        }
+    }
+    let (png_path, exr_path) = output_paths(&a)?;
+    let mut scene = load_scene(&a.scene)?;
+    if let Some((w, h)) = a.resolution {
+        scene.set_resolution(w, h)?;
+    }
+    let s = &mut scene.raster;
+    if let Some(sh) = a.shading {
+        s.shading = match sh {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        };
+    }
+    if let Some(m) = a.model {
+        s.model = match m {
+            ModelArg::Phong => LightingModel::Phong,
+            ModelArg::BlinnPhong => LightingModel::BlinnPhong,
+        };
+    }
+    if let Some(c) = a.clamp {
+        s.output = if c {
+            OutputMode::Clamp
+        } else {
+            OutputMode::Scale
+        };
+    }
+    if let Some(n) = a.supersampling {
+        s.supersampling = n;
+    }
+
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().context("cannot start the worker threads")?;
+    let t0 = Instant::now();
+    let rs = RasterScene::from_scene(&scene);
+    let t_build = t0.elapsed();
+    let t1 = Instant::now();
+    let img = pool.install(|| {
+        render(
+            &rs,
+            &scene.camera,
+            &no_environment,
+            &FrameOptions::default(),
+        )
+    });
+    let t_frame = t1.elapsed();
+
+    let (w, h) = (img.width, img.height);
+    let plane = |p: &rendeq::film::Plane, prefix: &str| -> [Channel; 3] {
+        ["R", "G", "B"].map(|c| {
+            let k = match c {
+                "R" => 0,
+                "G" => 1,
+                _ => 2,
+            };
+            (format!("{prefix}{c}"), p.iter().map(|v| v[k]).collect())
+        })
+    };
+    let mut channels: Vec<Channel> = plane(&img.color, "").into();
+    channels.extend(plane(&img.raw, "raw."));
+    write_exr(&exr_path, w, h, channels)?;
+    write_png(&png_path, w, h, &img.color, 0.0).context("writing the PNG")?;
+    let s = &scene.raster;
+    eprintln!("wrote {} and {}", png_path.display(), exr_path.display());
+    println!(
+        "rasterized {w}x{h} ({:?} shading, {:?}, {}x{} supersampling): {} triangles ({} after clipping and culling), {:.2} ms per frame (+{:.2} ms scene setup)",
+        s.shading,
+        s.model,
+        s.supersampling,
+        s.supersampling,
+        img.triangles,
+        img.rasterized,
+        t_frame.as_secs_f64() * 1e3,
+        t_build.as_secs_f64() * 1e3,
+    );
+    Ok(())
+}
