@@ -39,7 +39,12 @@ fn emissive(c: Vec3A) -> RasterMaterial {
     }
 }
 
-fn scene(meshes: Vec<RasterMesh>, materials: Vec<RasterMaterial>, lights: Vec<PunctualLight>, settings: RasterSettings) -> RasterScene {
+fn scene(
+    meshes: Vec<RasterMesh>,
+    materials: Vec<RasterMaterial>,
+    lights: Vec<PunctualLight>,
+    settings: RasterSettings,
+) -> RasterScene {
     RasterScene {
         meshes,
         materials,
@@ -177,7 +182,14 @@ fn highlight_scene(shading: Shading) -> (RasterScene, Camera) {
             ..Default::default()
         },
     );
-    let cam = camera(Vec3::new(0.0, 4.0, 0.0), Vec3::ZERO, Vec3::NEG_Z, 90.0, 33, 33);
+    let cam = camera(
+        Vec3::new(0.0, 4.0, 0.0),
+        Vec3::ZERO,
+        Vec3::NEG_Z,
+        90.0,
+        33,
+        33,
+    );
     (s, cam)
 }
 
@@ -192,7 +204,10 @@ fn phong_shading_shows_the_highlight_gouraud_misses_it_flat_is_constant() {
 
     // Phong at the centre: n = l = v = h = +Y, d = 1: kd + ks = 1
     let c = phong.raw_pixel(16, 16);
-    assert!((c - Vec3A::ONE).abs().max_element() < 1e-4, "Phong centre {c}");
+    assert!(
+        (c - Vec3A::ONE).abs().max_element() < 1e-4,
+        "Phong centre {c}"
+    );
     // and the highlight is local: at the image corner it has faded
     assert!(phong.raw_pixel(0, 0).x < 0.3);
 
@@ -213,12 +228,23 @@ fn phong_shading_shows_the_highlight_gouraud_misses_it_flat_is_constant() {
         .iter()
         .map(|&p| {
             let pe = view.transform_point3a(p);
-            lighting(pe, n_eye, (-pe).normalize(), &light, Vec3A::ZERO, LightingModel::BlinnPhong, &m)
+            lighting(
+                pe,
+                n_eye,
+                (-pe).normalize(),
+                &light,
+                Vec3A::ZERO,
+                LightingModel::BlinnPhong,
+                &m,
+            )
         })
         .sum::<Vec3A>()
         / 3.0;
     let g = gouraud.raw_pixel(16, 16);
-    assert!((g - mean).abs().max_element() < 1e-5, "Gouraud centre {g} vs {mean}");
+    assert!(
+        (g - mean).abs().max_element() < 1e-5,
+        "Gouraud centre {g} vs {mean}"
+    );
     assert!(c.x - g.x > 0.9, "Gouraud should miss the highlight: {g}");
 
     // flat: one colour for the whole face, the lighting at its centroid
@@ -236,28 +262,77 @@ fn phong_shading_shows_the_highlight_gouraud_misses_it_flat_is_constant() {
 #[test]
 fn nearer_triangle_wins_whatever_the_draw_order() {
     let cam = camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 24, 24);
-    let near = quad(Vec3A::new(-1.0, -1.0, 1.0), Vec3A::X * 2.0, Vec3A::Y * 2.0, 0);
-    let far = quad(Vec3A::new(-4.0, -4.0, -1.0), Vec3A::X * 8.0, Vec3A::Y * 8.0, 1);
+    let near = quad(
+        Vec3A::new(-1.0, -1.0, 1.0),
+        Vec3A::X * 2.0,
+        Vec3A::Y * 2.0,
+        0,
+    );
+    let far = quad(
+        Vec3A::new(-4.0, -4.0, -1.0),
+        Vec3A::X * 8.0,
+        Vec3A::Y * 8.0,
+        1,
+    );
     let mats = vec![emissive(Vec3A::X), emissive(Vec3A::Y)];
-    let a = draw(&scene(vec![near.clone(), far.clone()], mats.clone(), vec![], Default::default()), &cam);
+    let a = draw(
+        &scene(
+            vec![near.clone(), far.clone()],
+            mats.clone(),
+            vec![],
+            Default::default(),
+        ),
+        &cam,
+    );
     let mut b_mats = mats.clone();
     b_mats.swap(0, 1);
     let (mut near_b, mut far_b) = (near, far);
     near_b.material = 1;
     far_b.material = 0;
-    let b = draw(&scene(vec![far_b, near_b], b_mats, vec![], Default::default()), &cam);
+    let b = draw(
+        &scene(vec![far_b, near_b], b_mats, vec![], Default::default()),
+        &cam,
+    );
     assert_eq!(a.color, b.color);
-    assert_eq!(a.pixel(12, 12), Vec3A::X, "centre shows the near (red) quad");
-    assert_eq!(a.pixel(1, 12), Vec3A::Y, "outside the near quad the far one shows");
+    assert_eq!(
+        a.pixel(12, 12),
+        Vec3A::X,
+        "centre shows the near (red) quad"
+    );
+    assert_eq!(
+        a.pixel(1, 12),
+        Vec3A::Y,
+        "outside the near quad the far one shows"
+    );
 }
 
 /// Renders an emissive triangle and checks its coverage pixel by pixel against
 /// ray casting: covered iff the ray through the pixel centre hits the triangle
 /// at an eye depth >= near. Pixels within `margin` of the boundary are skipped.
 fn check_coverage(tri: [Vec3A; 3], cam: &Camera, near: f32) -> (usize, usize) {
-    let mesh = RasterMesh::new(tri.to_vec(), vec![], vec![], vec![[0, 1, 2]], 0, Affine3A::IDENTITY);
-    let s = scene(vec![mesh], vec![emissive(Vec3A::ONE)], vec![], Default::default());
-    let img = render(&s, cam, &no_environment, &FrameOptions { near: Some(near), far: Some(100.0) });
+    let mesh = RasterMesh::new(
+        tri.to_vec(),
+        vec![],
+        vec![],
+        vec![[0, 1, 2]],
+        0,
+        Affine3A::IDENTITY,
+    );
+    let s = scene(
+        vec![mesh],
+        vec![emissive(Vec3A::ONE)],
+        vec![],
+        Default::default(),
+    );
+    let img = render(
+        &s,
+        cam,
+        &no_environment,
+        &FrameOptions {
+            near: Some(near),
+            far: Some(100.0),
+        },
+    );
     let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
     let (mut inside, mut outside) = (0, 0);
     for y in 0..cam.height {
@@ -295,21 +370,43 @@ fn check_coverage(tri: [Vec3A; 3], cam: &Camera, near: f32) -> (usize, usize) {
 #[test]
 fn triangles_crossing_the_near_plane_are_cut_not_dropped_or_wrapped() {
     // a floor triangle with two vertices behind the camera
-    let cam = camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.2, -5.0), Vec3::Y, 90.0, 48, 48);
-    let floor = [Vec3A::new(0.0, 0.0, -20.0), Vec3A::new(-10.0, 0.0, 5.0), Vec3A::new(10.0, 0.0, 5.0)];
-    let floor = if (floor[1] - floor[0]).cross(floor[2] - floor[0]).y > 0.0 { floor } else { [floor[0], floor[2], floor[1]] };
+    let cam = camera(
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.2, -5.0),
+        Vec3::Y,
+        90.0,
+        48,
+        48,
+    );
+    let floor = [
+        Vec3A::new(0.0, 0.0, -20.0),
+        Vec3A::new(-10.0, 0.0, 5.0),
+        Vec3A::new(10.0, 0.0, 5.0),
+    ];
+    let floor = if (floor[1] - floor[0]).cross(floor[2] - floor[0]).y > 0.0 {
+        floor
+    } else {
+        [floor[0], floor[2], floor[1]]
+    };
     let (i, o) = check_coverage(floor, &cam, 0.1);
     assert!(i > 200 && o > 200, "inside {i}, outside {o}");
 
     // a wall triangle whose lower vertex is closer than the near plane (depth 1
     // < near 2): the part nearer than 2 is cut away, the rest is drawn
     let cam = camera(Vec3::ZERO, Vec3::NEG_Z, Vec3::Y, 90.0, 48, 48);
-    let wall = [Vec3A::new(-3.0, 2.0, -5.0), Vec3A::new(0.0, -0.5, -1.0), Vec3A::new(3.0, 2.0, -5.0)];
+    let wall = [
+        Vec3A::new(-3.0, 2.0, -5.0),
+        Vec3A::new(0.0, -0.5, -1.0),
+        Vec3A::new(3.0, 2.0, -5.0),
+    ];
     let (i, o) = check_coverage(wall, &cam, 2.0);
     assert!(i > 100 && o > 100, "inside {i}, outside {o}");
     // the same triangle with a near plane in front of all of it is drawn whole
     let (i_whole, _) = check_coverage(wall, &cam, 0.5);
-    assert!(i_whole > i, "cutting at depth 2 must remove pixels: {i_whole} vs {i}");
+    assert!(
+        i_whole > i,
+        "cutting at depth 2 must remove pixels: {i_whole} vs {i}"
+    );
 }
 
 #[test]
@@ -320,7 +417,11 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
     let texels = (0..n * n)
         .map(|k| {
             let (x, y) = (k % n, k / n);
-            if (x / 8 + y / 8) % 2 == 0 { Vec4::ONE } else { Vec4::new(0.0, 0.0, 0.0, 1.0) }
+            if (x / 8 + y / 8) % 2 == 0 {
+                Vec4::ONE
+            } else {
+                Vec4::new(0.0, 0.0, 0.0, 1.0)
+            }
         })
         .collect();
     let tex = Arc::new(Texture::from_linear_rgba(n, n, texels).unwrap());
@@ -329,8 +430,20 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
         ..RasterMaterial::new(Vec3A::ONE, Vec3A::ZERO, 1.0)
     };
     // floor quad x in [-2, 2], z in [-1, -13]; u along +x, v along -z
-    let q = quad(Vec3A::new(-2.0, 0.0, -1.0), Vec3A::new(4.0, 0.0, 0.0), Vec3A::new(0.0, 0.0, -12.0), 0);
-    let cam = camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, -6.0), Vec3::Y, 60.0, 96, 96);
+    let q = quad(
+        Vec3A::new(-2.0, 0.0, -1.0),
+        Vec3A::new(4.0, 0.0, 0.0),
+        Vec3A::new(0.0, 0.0, -12.0),
+        0,
+    );
+    let cam = camera(
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.0, -6.0),
+        Vec3::Y,
+        60.0,
+        96,
+        96,
+    );
     let s = scene(
         vec![q],
         vec![mat],
@@ -350,7 +463,10 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
     let project = |p: Vec3A| {
         let e = Affine3A::from_mat4(cam.view_matrix()).transform_point3a(p);
         let t = (cam.fov_x.to_radians() * 0.5).tan();
-        Vec2::new((e.x / -e.z / t * 0.5 + 0.5) * 96.0, (0.5 - e.y / -e.z / t * 0.5) * 96.0)
+        Vec2::new(
+            (e.x / -e.z / t * 0.5 + 0.5) * 96.0,
+            (0.5 - e.y / -e.z / t * 0.5) * 96.0,
+        )
     };
     let corners = [
         Vec3A::new(-2.0, 0.0, -1.0),
@@ -367,7 +483,9 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
             let w1 = (c - s).perp_dot(a - s) / area;
             let w2 = 1.0 - w0 - w1;
             if w0 >= 0.0 && w1 >= 0.0 && w2 >= 0.0 {
-                return Some(uv_corners[tri[0]] * w0 + uv_corners[tri[1]] * w1 + uv_corners[tri[2]] * w2);
+                return Some(
+                    uv_corners[tri[0]] * w0 + uv_corners[tri[1]] * w1 + uv_corners[tri[2]] * w2,
+                );
             }
         }
         None
@@ -375,7 +493,9 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
     let (mut checked, mut affine_wrong) = (0, 0);
     for y in 0..96 {
         for x in 0..96 {
-            let Some(p) = floor_point(&cam, x, y) else { continue };
+            let Some(p) = floor_point(&cam, x, y) else {
+                continue;
+            };
             let uv = uv_at(p);
             // the near part, where the level of detail stays <= about 1
             if !(0.0..1.0).contains(&uv.x) || !(0.0..1.0).contains(&uv.y) || p.z < -5.0 {
@@ -389,7 +509,10 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
             }
             let want = if square(uv) { 1.0 } else { 0.0 };
             let got = img.pixel(x, y).x;
-            assert!((got - want).abs() < 1e-3, "pixel ({x}, {y}) uv {uv}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 1e-3,
+                "pixel ({x}, {y}) uv {uv}: {got} vs {want}"
+            );
             checked += 1;
             if let Some(a) = affine_uv(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)) {
                 if square(a) != square(uv) {
@@ -399,7 +522,10 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
         }
     }
     assert!(checked > 500, "checked {checked}");
-    assert!(affine_wrong > 100, "affine interpolation disagrees at only {affine_wrong} pixels");
+    assert!(
+        affine_wrong > 100,
+        "affine interpolation disagrees at only {affine_wrong} pixels"
+    );
 }
 
 #[test]
@@ -416,18 +542,36 @@ fn mirror_sphere_centre_pixel_reflects_what_is_behind_the_camera() {
     let env = |d: Vec3A| d * 0.5 + Vec3A::splat(0.5);
     let img = render(&s, &cam, &env, &FrameOptions::default());
     let c = img.raw_pixel(16, 16);
-    assert!((c - Vec3A::new(0.5, 0.5, 1.0)).length() < 0.01, "centre reflects {c}");
+    assert!(
+        (c - Vec3A::new(0.5, 0.5, 1.0)).length() < 0.01,
+        "centre reflects {c}"
+    );
     // right of centre on the sphere the normal tilts to +X, so the reflection does too
     let r = img.raw_pixel(22, 16);
-    assert!(r.x > 0.6 && (r.y - 0.5).abs() < 0.02, "right of centre reflects {r}");
+    assert!(
+        r.x > 0.6 && (r.y - 0.5).abs() < 0.02,
+        "right of centre reflects {r}"
+    );
     // above centre: the reflection tilts up
     assert!(img.raw_pixel(16, 10).y > 0.6);
 }
 
 #[test]
 fn spot_outside_its_cone_lights_nothing_and_inside_follows_the_ramp() {
-    let floor = quad(Vec3A::new(-6.0, 0.0, 6.0), Vec3A::new(12.0, 0.0, 0.0), Vec3A::new(0.0, 0.0, -12.0), 0);
-    let cam = camera(Vec3::new(0.0, 6.0, 0.0), Vec3::ZERO, Vec3::NEG_Z, 40.0, 40, 40);
+    let floor = quad(
+        Vec3A::new(-6.0, 0.0, 6.0),
+        Vec3A::new(12.0, 0.0, 0.0),
+        Vec3A::new(0.0, 0.0, -12.0),
+        0,
+    );
+    let cam = camera(
+        Vec3::new(0.0, 6.0, 0.0),
+        Vec3::ZERO,
+        Vec3::NEG_Z,
+        40.0,
+        40,
+        40,
+    );
     let spot = |direction: Vec3A| PunctualLight {
         kind: PunctualKind::Spot {
             position: Vec3A::new(0.0, 2.0, 0.0),
@@ -441,12 +585,25 @@ fn spot_outside_its_cone_lights_nothing_and_inside_follows_the_ramp() {
     };
     let mat = RasterMaterial::new(Vec3A::splat(0.5), Vec3A::ZERO, 1.0);
     // pointing up: the floor is outside the cone, and so gets no ambient either
-    let s = scene(vec![floor.clone()], vec![mat.clone()], vec![spot(Vec3A::Y)], Default::default());
+    let s = scene(
+        vec![floor.clone()],
+        vec![mat.clone()],
+        vec![spot(Vec3A::Y)],
+        Default::default(),
+    );
     let img = draw(&s, &cam);
-    assert!(img.raw.iter().all(|p| *p == [0.0; 3]), "a spot outside its cone lights nothing");
+    assert!(
+        img.raw.iter().all(|p| *p == [0.0; 3]),
+        "a spot outside its cone lights nothing"
+    );
 
     // pointing down: every pixel matches the equation, ramp included
-    let s = scene(vec![floor], vec![mat], vec![spot(Vec3A::NEG_Y)], Default::default());
+    let s = scene(
+        vec![floor],
+        vec![mat],
+        vec![spot(Vec3A::NEG_Y)],
+        Default::default(),
+    );
     let img = draw(&s, &cam);
     let (mut lit, mut ramp, mut dark) = (0, 0, 0);
     for y in 0..40 {
@@ -464,7 +621,10 @@ fn spot_outside_its_cone_lights_nothing_and_inside_follows_the_ramp() {
             };
             let want = c_spot / (r * r) * (0.5 * 0.5 + 0.5 * 3.0 * (to.y / r));
             let got = img.raw_pixel(x, y).x;
-            assert!((got - want).abs() < 2e-3 * want.max(0.1), "pixel ({x}, {y}) angle {angle}: {got} vs {want}");
+            assert!(
+                (got - want).abs() < 2e-3 * want.max(0.1),
+                "pixel ({x}, {y}) angle {angle}: {got} vs {want}"
+            );
             if c_spot == 0.0 {
                 dark += 1;
             } else if c_spot == 1.0 {
@@ -480,7 +640,12 @@ fn spot_outside_its_cone_lights_nothing_and_inside_follows_the_ramp() {
 #[test]
 fn backface_culling_drops_back_faces_and_two_sided_lighting_lights_them() {
     // a quad whose winding normal faces away from the camera
-    let q = quad(Vec3A::new(-1.0, -1.0, 0.0), Vec3A::Y * 2.0, Vec3A::X * 2.0, 0);
+    let q = quad(
+        Vec3A::new(-1.0, -1.0, 0.0),
+        Vec3A::Y * 2.0,
+        Vec3A::X * 2.0,
+        0,
+    );
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y, 60.0, 16, 16);
     let mat = RasterMaterial::new(Vec3A::splat(0.5), Vec3A::ZERO, 1.0);
     let settings = RasterSettings {
@@ -508,7 +673,8 @@ fn backface_culling_drops_back_faces_and_two_sided_lighting_lights_them() {
 fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
     // a half-transparent quad (two triangles): a pixel blended twice would be
     // 0.75, a hole 0; the top-left rule makes every covered pixel exactly 0.5
-    let half = Arc::new(Texture::from_linear_rgba(1, 1, vec![Vec4::new(1.0, 1.0, 1.0, 0.5)]).unwrap());
+    let half =
+        Arc::new(Texture::from_linear_rgba(1, 1, vec![Vec4::new(1.0, 1.0, 1.0, 0.5)]).unwrap());
     let mat = RasterMaterial {
         color_map: Some(half),
         m_em: Vec3A::ZERO,
@@ -534,7 +700,12 @@ fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
         assert!(p[0] == 0.0 || p[0] == 0.5, "{}", p[0]);
     }
     for k in 3..=11 {
-        assert_eq!(img.pixel(k, 14 - k).x, 0.5, "diagonal pixel ({k}, {})", 14 - k);
+        assert_eq!(
+            img.pixel(k, 14 - k).x,
+            0.5,
+            "diagonal pixel ({k}, {})",
+            14 - k
+        );
     }
     // of the samples on the outer edges, only the top and left ones are covered:
     // columns 3..=12 and rows 3..=12 of the 2.5..12.5 square, 10 x 10 pixels
@@ -545,7 +716,12 @@ fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
     // with 4 x 4 supersampling that column is exactly half covered
     let cam = camera(Vec3::new(0.0, 0.0, 1.0), Vec3::ZERO, Vec3::Y, 90.0, 16, 16);
     let x_edge = -1.0 + 2.0 * 8.5 / 16.0; // view spans [-1, 1] at distance 1
-    let q = quad(Vec3A::new(x_edge, -2.0, 0.0), Vec3A::new(4.0, 0.0, 0.0), Vec3A::new(0.0, 4.0, 0.0), 0);
+    let q = quad(
+        Vec3A::new(x_edge, -2.0, 0.0),
+        Vec3A::new(4.0, 0.0, 0.0),
+        Vec3A::new(0.0, 4.0, 0.0),
+        0,
+    );
     let s = scene(
         vec![q],
         vec![emissive(Vec3A::ONE)],
@@ -557,7 +733,11 @@ fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
     );
     let img = draw(&s, &cam);
     assert_eq!(img.pixel(7, 5).x, 0.0);
-    assert!((img.pixel(8, 5).x - 0.5).abs() < 1e-6, "{}", img.pixel(8, 5));
+    assert!(
+        (img.pixel(8, 5).x - 0.5).abs() < 1e-6,
+        "{}",
+        img.pixel(8, 5)
+    );
     assert_eq!(img.pixel(9, 5).x, 1.0);
 }
 
@@ -575,57 +755,133 @@ fn transparent_pass_is_sorted_back_to_front_and_respects_opaque_depth() {
         ambient: Vec3A::ONE,
         ..Default::default()
     };
-    let red_near = quad(Vec3A::new(-2.0, -2.0, 1.0), Vec3A::X * 4.0, Vec3A::Y * 4.0, 0);
-    let blue_far = quad(Vec3A::new(-2.0, -2.0, 0.0), Vec3A::X * 4.0, Vec3A::Y * 4.0, 1);
+    let red_near = quad(
+        Vec3A::new(-2.0, -2.0, 1.0),
+        Vec3A::X * 4.0,
+        Vec3A::Y * 4.0,
+        0,
+    );
+    let blue_far = quad(
+        Vec3A::new(-2.0, -2.0, 0.0),
+        Vec3A::X * 4.0,
+        Vec3A::Y * 4.0,
+        1,
+    );
     // an opaque green strip between them, covering the left third
-    let green = quad(Vec3A::new(-3.0, -3.0, 0.5), Vec3A::X * 2.0, Vec3A::Y * 6.0, 2);
+    let green = quad(
+        Vec3A::new(-3.0, -3.0, 0.5),
+        Vec3A::X * 2.0,
+        Vec3A::Y * 6.0,
+        2,
+    );
     let mats = vec![tinted(Vec3A::X), tinted(Vec3A::Z), emissive(Vec3A::Y)];
-    let a = draw(&scene(vec![red_near.clone(), blue_far.clone(), green.clone()], mats.clone(), vec![], settings), &cam);
-    let b = draw(&scene(vec![green, blue_far, red_near], mats, vec![], settings), &cam);
+    let a = draw(
+        &scene(
+            vec![red_near.clone(), blue_far.clone(), green.clone()],
+            mats.clone(),
+            vec![],
+            settings,
+        ),
+        &cam,
+    );
+    let b = draw(
+        &scene(vec![green, blue_far, red_near], mats, vec![], settings),
+        &cam,
+    );
     assert_eq!(a.color, b.color, "draw order must not matter");
     // red over blue over black: 0.5 red + 0.5 (0.5 blue)
     let c = a.pixel(18, 12);
-    assert!((c - Vec3A::new(0.5, 0.0, 0.25)).abs().max_element() < 1e-6, "{c}");
+    assert!(
+        (c - Vec3A::new(0.5, 0.0, 0.25)).abs().max_element() < 1e-6,
+        "{c}"
+    );
     // in front of the green strip only red blends; blue is hidden behind it
     let c = a.pixel(3, 12);
-    assert!((c - Vec3A::new(0.5, 0.5, 0.0)).abs().max_element() < 1e-6, "{c}");
+    assert!(
+        (c - Vec3A::new(0.5, 0.5, 0.0)).abs().max_element() < 1e-6,
+        "{c}"
+    );
 }
 
 #[test]
 fn normal_maps_tilt_the_shading_normal_and_a_flat_map_changes_nothing() {
     let cam = camera(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, Vec3::Y, 60.0, 16, 16);
-    let q = quad(Vec3A::new(-2.0, -2.0, 0.0), Vec3A::X * 4.0, Vec3A::Y * 4.0, 0);
+    let q = quad(
+        Vec3A::new(-2.0, -2.0, 0.0),
+        Vec3A::X * 4.0,
+        Vec3A::Y * 4.0,
+        0,
+    );
     let light = directional(Vec3A::new(0.0, 0.0, -1.0), 1.0);
     let base = RasterMaterial::new(Vec3A::ONE, Vec3A::ZERO, 1.0);
     let with_map = |map: Texture| RasterMaterial {
         normal_map: Some(Arc::new(map)),
         ..base.clone()
     };
-    let plain = draw(&scene(vec![q.clone()], vec![base.clone()], vec![light], Default::default()), &cam);
+    let plain = draw(
+        &scene(
+            vec![q.clone()],
+            vec![base.clone()],
+            vec![light],
+            Default::default(),
+        ),
+        &cam,
+    );
     let flat_map = Texture::from_linear_rgba(2, 2, vec![Vec4::new(0.0, 0.0, 1.0, 1.0); 4]).unwrap();
-    let flat = draw(&scene(vec![q.clone()], vec![with_map(flat_map)], vec![light], Default::default()), &cam);
+    let flat = draw(
+        &scene(
+            vec![q.clone()],
+            vec![with_map(flat_map)],
+            vec![light],
+            Default::default(),
+        ),
+        &cam,
+    );
     for (a, b) in plain.raw.iter().zip(&flat.raw) {
         assert!((a[0] - b[0]).abs() < 1e-6);
     }
     // bump map h = u with scale 1: tangent-space normal (-1, 0, 1)/sqrt 2, and
     // the tangent (u direction) is +X, so n = (-1, 0, 1)/sqrt 2: n.l = 1/sqrt 2
     let (w, h) = (32, 32);
-    let heights: Vec<f32> = (0..w * h).map(|k| ((k % w) as f32 + 0.5) / w as f32).collect();
+    let heights: Vec<f32> = (0..w * h)
+        .map(|k| ((k % w) as f32 + 0.5) / w as f32)
+        .collect();
     let bump = Texture::normal_map_from_height(w, h, &heights, 1.0).unwrap();
-    let img = draw(&scene(vec![q.clone()], vec![with_map(bump)], vec![light], Default::default()), &cam);
+    let img = draw(
+        &scene(
+            vec![q.clone()],
+            vec![with_map(bump)],
+            vec![light],
+            Default::default(),
+        ),
+        &cam,
+    );
     let c = img.raw_pixel(8, 8).x;
     assert!((c - 0.5f32.sqrt()).abs() < 1e-3, "{c}");
     // with a light from -X the bump faces it: n.l = (1/sqrt 2)(cos 45 + sin 45) ... = 1 for l = (-1, 0, 1)/sqrt 2
     let side = directional(Vec3A::new(1.0, 0.0, -1.0), 1.0);
     let bump = Texture::normal_map_from_height(w, h, &heights, 1.0).unwrap();
-    let img = draw(&scene(vec![q], vec![with_map(bump)], vec![side], Default::default()), &cam);
+    let img = draw(
+        &scene(
+            vec![q],
+            vec![with_map(bump)],
+            vec![side],
+            Default::default(),
+        ),
+        &cam,
+    );
     assert!((img.raw_pixel(8, 8).x - 1.0).abs() < 1e-3);
 }
 
 #[test]
 fn images_do_not_depend_on_the_thread_count() {
     let sphere = RasterMesh::sphere(Vec3A::ZERO, 1.0, 24, 0);
-    let floor = quad(Vec3A::new(-3.0, -1.0, 3.0), Vec3A::X * 6.0, Vec3A::Z * -6.0, 1);
+    let floor = quad(
+        Vec3A::new(-3.0, -1.0, 3.0),
+        Vec3A::X * 6.0,
+        Vec3A::Z * -6.0,
+        1,
+    );
     let mats = vec![
         RasterMaterial::new(Vec3A::new(0.8, 0.3, 0.2), Vec3A::splat(0.5), 20.0),
         RasterMaterial::new(Vec3A::splat(0.6), Vec3A::ZERO, 1.0),
@@ -666,8 +922,27 @@ fn gouraud_interpolates_light_terms_so_textures_modulate_per_pixel() {
     };
     let kd = Vec3A::new(0.3, 0.6, 0.9);
     let c = t.combine(kd, Vec3A::splat(0.4), kd, Vec3A::ZERO);
-    assert!((c - (0.1 * kd + Vec3A::new(0.15, 0.24, 0.27) + Vec3A::splat(0.08))).abs().max_element() < 1e-6);
+    assert!(
+        (c - (0.1 * kd + Vec3A::new(0.15, 0.24, 0.27) + Vec3A::splat(0.08)))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
     // and light_terms with no lights is the global ambient alone
-    let t = light_terms(Vec3A::ZERO, Vec3A::Z, Vec3A::Z, &[], Vec3A::splat(0.3), LightingModel::Phong, 5.0);
-    assert_eq!(t, LitTerms { ambient: Vec3A::splat(0.3), ..Default::default() });
+    let t = light_terms(
+        Vec3A::ZERO,
+        Vec3A::Z,
+        Vec3A::Z,
+        &[],
+        Vec3A::splat(0.3),
+        LightingModel::Phong,
+        5.0,
+    );
+    assert_eq!(
+        t,
+        LitTerms {
+            ambient: Vec3A::splat(0.3),
+            ..Default::default()
+        }
+    );
 }

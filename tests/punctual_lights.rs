@@ -1,0 +1,416 @@
+//! Punctual lights in the scene file and in the path tracer (delta lights
+//! through next-event estimation), and the rasterizer's agreement with the
+//! path tracer where the local model has a radiometric meaning.
+
+use std::f32::consts::PI;
+use std::path::Path;
+
+use glam::{DVec3, Vec3A};
+use rendeq::film::Film;
+use rendeq::punctual::{PunctualKind, attenuation, spot_multiplier};
+use rendeq::raster::{
+    FrameOptions, LightingModel, OutputMode, RasterScene, Shading, no_environment, render as raster,
+};
+use rendeq::render::{RenderOptions, render};
+use rendeq::scene::{Scene, parse_scene};
+
+fn parse(text: &str) -> anyhow::Result<Scene> {
+    parse_scene(text, Path::new("test.toml"), Path::new("."))
+}
+
+fn trace(scene: &Scene) -> Film {
+    render(scene, &RenderOptions::default()).unwrap().0
+}
+
+/// Image mean and its standard error (pixels are independent estimates).
+fn mean_and_sigma(film: &Film) -> (DVec3, DVec3) {
+    let n = film.pixels.len() as f64;
+    let var: DVec3 = film
+        .pixels
+        .iter()
+        .map(|p| p.beauty.variance_of_mean(p.n))
+        .sum::<DVec3>()
+        / (n * n);
+    (
+        film.image_mean(),
+        DVec3::new(var.x.sqrt(), var.y.sqrt(), var.z.sqrt()),
+    )
+}
+
+/// pbrt-v4's analytic test (integrators_test.cpp): inside a closed sphere of
+/// albedo 0.5 a point light of intensity pi at the centre gives irradiance
+/// pi / r^2 on the wall; with intensity pi r^2 the direct radiance is
+/// 0.5/pi * pi = 0.5 and the total 0.5 / (1 - 0.5) = 1 at unlimited depth.
+#[test]
+fn point_light_in_a_closed_sphere_gives_radiance_one() {
+    for r in [1.0f32, 2.0] {
+        let scene = parse(&format!(
+            r#"
+            [camera]
+            position = [0, 0, 0]
+            look_at = [0, 0, 1]
+            fov = 90
+            resolution = [16, 16]
+            [render]
+            spp = 64
+            max_depth = -1
+            [[material]]
+            name = "wall"
+            type = "lambert"
+            albedo = [0.5, 0.5, 0.5]
+            [[shape]]
+            type = "sphere"
+            center = [0, 0, 0]
+            radius = {r}
+            material = "wall"
+            [[light]]
+            type = "point"
+            position = [0, 0, 0]
+            intensity = {}
+            "#,
+            PI * r * r
+        ))
+        .unwrap();
+        let (mean, sigma) = mean_and_sigma(&trace(&scene));
+        for c in 0..3 {
+            assert!(sigma[c] > 0.0 && sigma[c] < 0.05, "sigma {sigma}");
+            assert!(
+                (mean[c] - 1.0).abs() < 4.0 * sigma[c],
+                "r = {r}: mean {mean} +- {sigma}"
+            );
+        }
+    }
+}
+
+const PLANE: &str = r#"
+[camera]
+position = [0, 3, 0]
+look_at = [0, 0, 0]
+up = [0, 0, -1]
+fov = 60
+resolution = [9, 9]
+[render]
+spp = 64
+max_depth = 2
+[[material]]
+name = "floor"
+type = "lambert"
+albedo = [0.5, 0.25, 0.75]
+[[shape]]
+type = "quad"
+corner = [-50, 0, 50]
+edge_u = [100, 0, 0]
+edge_v = [0, 0, -100]
+material = "floor"
+"#;
+
+#[test]
+fn directional_light_matches_the_rasterizers_diffuse_term_divided_by_pi() {
+    let scene = parse(&format!(
+        "{PLANE}
+        [[light]]
+        type = \"directional\"
+        direction = [1, -2, 0.5]
+        color = [1, 0.5, 0.25]
+        intensity = 3
+        "
+    ))
+    .unwrap();
+    let film = trace(&scene);
+    let l = Vec3A::new(-1.0, 2.0, -0.5).normalize();
+    let expected = Vec3A::new(0.5, 0.25, 0.75) / PI * Vec3A::new(3.0, 1.5, 0.75) * l.y;
+    let mut rs = RasterScene::from_scene(&scene);
+    rs.settings.shading = Shading::Phong;
+    let img = raster(
+        &rs,
+        &scene.camera,
+        &no_environment,
+        &FrameOptions::default(),
+    );
+    for (i, p) in film.pixels.iter().enumerate() {
+        // a delta light on a plane: every sample of every pixel is the same
+        let got = p.beauty.mean.as_vec3();
+        assert!(
+            (Vec3A::from(got) - expected).abs().max_element() < 1e-5,
+            "{got} vs {expected}"
+        );
+        let local = Vec3A::from_array(img.raw[i]);
+        assert!(
+            (local / PI - expected).abs().max_element() < 1e-5,
+            "raster {local}"
+        );
+    }
+    // max_depth 1 sees emitters only: no delta light
+    let mut d1 = scene.clone();
+    d1.render.max_depth = 1;
+    assert!(
+        trace(&d1)
+            .pixels
+            .iter()
+            .all(|p| p.beauty.mean == DVec3::ZERO)
+    );
+}
+
+/// Checks the path-traced pixel means of a light over the floor against the
+/// analytic direct radiance f(p): each mean must lie within the range f takes
+/// over the pixel (sampled on a 5x5 grid), widened by 4 standard errors.
+fn check_pixels_against(scene: &Scene, f: impl Fn(Vec3A) -> Vec3A) -> usize {
+    let film = trace(scene);
+    let cam = &scene.camera;
+    let mut nonzero = 0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let p = &film.pixels[(y * cam.width + x) as usize];
+            let values: Vec<Vec3A> = (0..25)
+                .map(|k| {
+                    let (fx, fy) = ((k % 5) as f32 / 4.0, (k / 5) as f32 / 4.0);
+                    let d = cam.direction(x as f32 + fx, y as f32 + fy);
+                    f(cam.position + (-cam.position.y / d.y) * d)
+                })
+                .collect();
+            let lo = values.iter().fold(Vec3A::INFINITY, |a, b| a.min(*b));
+            let hi = values.iter().fold(Vec3A::NEG_INFINITY, |a, b| a.max(*b));
+            let sigma = p.beauty.variance_of_mean(p.n).as_vec3().powf(0.5);
+            let m = p.beauty.mean.as_vec3();
+            for c in 0..3 {
+                let tol = 4.0 * sigma[c] + 1e-6;
+                assert!(
+                    m[c] >= lo[c] - tol && m[c] <= hi[c] + tol,
+                    "pixel ({x}, {y}) channel {c}: {} not in [{}, {}] +- {tol}",
+                    m[c],
+                    lo[c],
+                    hi[c]
+                );
+            }
+            nonzero += (m.max_element() > 0.0) as usize;
+        }
+    }
+    nonzero
+}
+
+#[test]
+fn point_light_irradiance_follows_the_attenuation_in_the_path_tracer() {
+    let albedo = Vec3A::new(0.5, 0.25, 0.75);
+    let light = Vec3A::new(0.3, 1.5, -0.2);
+    for att in [[0.0f32, 0.0, 1.0], [1.0, 0.5, 0.25]] {
+        let scene = parse(&format!(
+            "{PLANE}
+            [[light]]
+            type = \"point\"
+            position = [{}, {}, {}]
+            intensity = 2
+            attenuation = {att:?}
+            ",
+            light.x, light.y, light.z
+        ))
+        .unwrap();
+        let n = check_pixels_against(&scene, |p| {
+            let to = light - p;
+            let r = to.length();
+            albedo / PI * 2.0 * attenuation(att, r) * (to.y / r)
+        });
+        assert_eq!(n, 81);
+    }
+}
+
+#[test]
+fn spot_light_ramp_in_the_path_tracer() {
+    let albedo = Vec3A::new(0.5, 0.25, 0.75);
+    let pos = Vec3A::new(0.0, 2.0, 0.0);
+    let axis = Vec3A::new(0.2, -1.0, 0.1).normalize();
+    let spot = |dir: &str| {
+        parse(&format!(
+            "{PLANE}
+            [[light]]
+            type = \"spot\"
+            position = [0, 2, 0]
+            direction = {dir}
+            intensity = 5
+            beam_width = 10
+            cut_off_angle = 25
+            "
+        ))
+        .unwrap()
+    };
+    let scene = spot("[0.2, -1, 0.1]");
+    let lit = check_pixels_against(&scene, |p| {
+        let to = pos - p;
+        let r = to.length();
+        let angle = axis.dot(-to / r).clamp(-1.0, 1.0).acos();
+        let c = spot_multiplier(angle, 10f32.to_radians(), 25f32.to_radians());
+        albedo / PI * 5.0 * c / (r * r) * (to.y / r)
+    });
+    assert!(
+        lit > 9 && lit < 81,
+        "the cone covers part of the view: {lit}"
+    );
+    // pointing up, the spot lights nothing below it
+    let up = trace(&spot("[0, 1, 0]"));
+    assert!(up.pixels.iter().all(|p| p.beauty.mean == DVec3::ZERO));
+}
+
+#[test]
+fn light_and_raster_fields_are_read_with_their_defaults() {
+    let scene = parse(
+        r#"
+        [camera]
+        position = [0, 0, 5]
+        look_at = [0, 0, 0]
+        fov = 40
+        resolution = [4, 4]
+        [[material]]
+        name = "m"
+        type = "lambert"
+        albedo = [0.2, 0.4, 0.6]
+        k_amb = [0.1, 0.1, 0.1]
+        [[light]]
+        type = "point"
+        position = [1, 2, 3]
+        [[light]]
+        type = "spot"
+        position = [0, 4, 0]
+        direction = [0, -2, 0]
+        color = [1, 0.5, 0]
+        intensity = 2
+        attenuation = [1, 0, 0]
+        beam_width = 15
+        cut_off_angle = 30
+        ambient = 0.5
+        [[light]]
+        type = "directional"
+        direction = [0, 0, -3]
+        ambient = [0.1, 0.2, 0.3]
+        "#,
+    )
+    .unwrap();
+    assert_eq!(scene.materials[0].k_amb, Some(Vec3A::splat(0.1)));
+    let l = &scene.lights;
+    assert_eq!(l.len(), 3);
+    assert_eq!(
+        l[0].kind,
+        PunctualKind::Point {
+            position: Vec3A::new(1.0, 2.0, 3.0),
+            attenuation: [0.0, 0.0, 1.0]
+        }
+    );
+    assert_eq!((l[0].intensity, l[0].ambient), (Vec3A::ONE, Vec3A::ZERO));
+    match l[1].kind {
+        PunctualKind::Spot {
+            direction,
+            beam_width,
+            cut_off,
+            attenuation,
+            ..
+        } => {
+            assert_eq!(direction, Vec3A::NEG_Y);
+            assert!((beam_width - 15f32.to_radians()).abs() < 1e-7);
+            assert!((cut_off - 30f32.to_radians()).abs() < 1e-7);
+            assert_eq!(attenuation, [1.0, 0.0, 0.0]);
+        }
+        k => panic!("{k:?}"),
+    }
+    assert_eq!(l[1].intensity, Vec3A::new(2.0, 1.0, 0.0));
+    assert_eq!(
+        l[1].ambient,
+        Vec3A::new(0.5, 0.25, 0.0),
+        "ambient = number times color"
+    );
+    assert_eq!(l[2].ambient, Vec3A::new(0.1, 0.2, 0.3));
+    let r = scene.raster;
+    assert!(!r.headlight && r.ambient == Vec3A::ZERO);
+    assert_eq!(
+        (r.model, r.shading, r.output),
+        (LightingModel::BlinnPhong, Shading::Phong, OutputMode::Clamp)
+    );
+
+    let scene = parse(
+        r#"
+        [camera]
+        position = [0, 0, 5]
+        look_at = [0, 0, 0]
+        fov = 40
+        resolution = [4, 4]
+        [raster]
+        headlight = true
+        ambient = [0.2, 0.2, 0.2]
+        model = "phong"
+        shading = "gouraud"
+        clamp = false
+        backface_culling = true
+        supersampling = 3
+        sphere_segments = 10
+        "#,
+    )
+    .unwrap();
+    let r = scene.raster;
+    assert!(r.headlight && r.backface_culling);
+    assert_eq!(r.ambient, Vec3A::splat(0.2));
+    assert_eq!(
+        (
+            r.model,
+            r.shading,
+            r.output,
+            r.supersampling,
+            r.sphere_segments
+        ),
+        (
+            LightingModel::Phong,
+            Shading::Gouraud,
+            OutputMode::Scale,
+            3,
+            10
+        )
+    );
+}
+
+#[test]
+fn bad_lights_and_raster_tables_are_clear_errors() {
+    let head = r#"
+        [camera]
+        position = [0, 0, 5]
+        look_at = [0, 0, 0]
+        fov = 40
+        resolution = [4, 4]
+    "#;
+    let cases = [
+        (
+            "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nbeam_width = 40\ncut_off_angle = 30",
+            &["test.toml", "light #1 (spot)", "beam_width"][..],
+        ),
+        (
+            "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nbeam_width = 10\ncutoff = 30",
+            &["test.toml", "cutoff"][..],
+        ),
+        (
+            "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\n[[light]]\ntype = \"directional\"\ndirection = [0, 0, 0]",
+            &["light #2 (directional)", "direction", "non-zero"][..],
+        ),
+        (
+            "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nintensity = -1",
+            &["light #1 (point)", "intensity"][..],
+        ),
+        (
+            "[[light]]\ntype = \"point\"\nposition = [0, 1, 0]\nattenuation = [0, 0, 0]",
+            &["light #1 (point)", "attenuation"][..],
+        ),
+        (
+            "[[light]]\ntype = \"area\"\nposition = [0, 1, 0]",
+            &["test.toml", "area"][..],
+        ),
+        (
+            "[raster]\nshading = \"smooth\"",
+            &["test.toml", "smooth", "gouraud"][..],
+        ),
+        (
+            "[raster]\nsupersampling = 0",
+            &["[raster] supersampling"][..],
+        ),
+        ("[raster]\nambient = [0, -1, 0]", &["[raster] ambient"][..]),
+    ];
+    for (body, needles) in cases {
+        let err = format!("{:#}", parse(&format!("{head}\n{body}")).unwrap_err());
+        for n in needles {
+            assert!(err.contains(n), "error for\n{body}\nlacks \"{n}\": {err}");
+        }
+    }
+}
