@@ -39,7 +39,12 @@ fn main() -> Result<()> {
         }
         for (col, &shading) in methods.iter().enumerate() {
             rs.settings.shading = shading;
-            let img = render(&rs, &scene.camera, &no_environment, &FrameOptions::default());
+            let img = render(
+                &rs,
+                &scene.camera,
+                &no_environment,
+                &FrameOptions::default(),
+            );
             for y in 0..h {
                 for x in 0..w {
                     let gx = col as u32 * w + x;
