@@ -936,7 +936,7 @@ fn gouraud_interpolates_light_terms_so_textures_modulate_per_pixel() {
         &[],
         Vec3A::splat(0.3),
         LightingModel::Phong,
-        5.0,
+        Some(5.0),
     );
     assert_eq!(
         t,

@@ -60,6 +60,7 @@ impl LitTerms {
 
 /// Evaluates the light-side sums at eye-space point `p` with unit normal `n`
 /// and unit direction to the viewer `v`. `lights` are in the same space as `p`.
+/// `shininess` is shi; `None` skips the specular sum (for k_spec = 0).
 #[inline]
 pub fn light_terms(
     p: Vec3A,
@@ -68,7 +69,7 @@ pub fn light_terms(
     lights: &[PunctualLight],
     a_glob: Vec3A,
     model: LightingModel,
-    shininess: f32,
+    shininess: Option<f32>,
 ) -> LitTerms {
     let mut t = LitTerms {
         ambient: a_glob,
@@ -80,14 +81,15 @@ pub fn light_terms(
         };
         let l = inc.l;
         let n_dot_l = n.dot(l);
-        let spec = match model {
-            LightingModel::BlinnPhong => {
+        let spec = match (shininess, model) {
+            (None, _) => 0.0,
+            (Some(shi), LightingModel::BlinnPhong) => {
                 let h = (l + v).normalize_or_zero();
-                n.dot(h).max(0.0).powf(shininess)
+                n.dot(h).max(0.0).powf(shi)
             }
-            LightingModel::Phong => {
+            (Some(shi), LightingModel::Phong) => {
                 let r = 2.0 * n_dot_l * n - l;
-                v.dot(r).max(0.0).powf(shininess)
+                v.dot(r).max(0.0).powf(shi)
             }
         };
         let f = inc.factor; // d^k c_spot^k
@@ -109,7 +111,8 @@ pub fn lighting(
     model: LightingModel,
     m: &SurfaceInputs,
 ) -> Vec3A {
-    light_terms(p, n, v, lights, a_glob, model, m.shininess).combine(m.kd, m.ks, m.k_amb, m.m_em)
+    light_terms(p, n, v, lights, a_glob, model, Some(m.shininess))
+        .combine(m.kd, m.ks, m.k_amb, m.m_em)
 }
 
 /// The output stage for sums above 1 (slide "Mehrere Lichtquellen": clamp to 1,
@@ -212,7 +215,15 @@ mod tests {
             ambient: Vec3A::ZERO,
         };
         for model in [LightingModel::Phong, LightingModel::BlinnPhong] {
-            let t = light_terms(Vec3A::ZERO, Vec3A::Z, v, &[light], Vec3A::ZERO, model, 50.0);
+            let t = light_terms(
+                Vec3A::ZERO,
+                Vec3A::Z,
+                v,
+                &[light],
+                Vec3A::ZERO,
+                model,
+                Some(50.0),
+            );
             assert!((t.specular - Vec3A::ONE).abs().max_element() < 1e-5);
             assert!((t.diffuse - Vec3A::splat(l.z)).abs().max_element() < 1e-6);
         }

@@ -58,6 +58,13 @@ impl RasterMaterial {
         }
     }
 
+    /// The shininess for [`super::lighting::light_terms`], `None` when k_spec = 0
+    /// (the specular sum would be multiplied by zero, so it is skipped).
+    #[inline]
+    pub fn specular_exponent(&self) -> Option<f32> {
+        (self.ks != Vec3A::ZERO).then_some(self.shininess)
+    }
+
     /// True if the material needs the sorted, blended transparent pass.
     pub fn is_transparent(&self) -> bool {
         self.color_map.as_ref().is_some_and(|t| t.is_transparent())

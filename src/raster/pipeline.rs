@@ -143,25 +143,27 @@ pub fn normal_matrix(m: &Affine3A) -> Mat3A {
     m.matrix3.inverse().transpose()
 }
 
-// Attribute layout of a vertex, interpolated perspective-correctly.
+// Attribute layout of a vertex, interpolated perspective-correctly. Each
+// shading method carries only what it reads: flat P, UV (5 floats); Phong
+// P, UV, N, T (12); Gouraud P, UV, N and its LitTerms (17).
 const P: usize = 0; // eye-space position
-const N: usize = 3; // eye-space normal (not flipped to the viewer)
-const UV: usize = 6;
-const T: usize = 8; // eye-space tangent xyz, handedness w
-const AMB: usize = 12; // LitTerms of Gouraud shading
-const DIF: usize = 15;
-const SPE: usize = 18;
-const ATTRS: usize = 21;
-
-type Attrs = [f32; ATTRS];
+const UV: usize = 3;
+const N: usize = 5; // eye-space normal (not flipped to the viewer)
+const T: usize = 8; // Phong: eye-space tangent xyz, handedness w
+const AMB: usize = 8; // Gouraud: LitTerms
+const DIF: usize = 11;
+const SPE: usize = 14;
+const FLAT_ATTRS: usize = 5;
+const PHONG_ATTRS: usize = 12;
+const GOURAUD_ATTRS: usize = 17;
 
 #[inline]
-fn get3(a: &Attrs, at: usize) -> Vec3A {
+fn get3<const A: usize>(a: &[f32; A], at: usize) -> Vec3A {
     Vec3A::new(a[at], a[at + 1], a[at + 2])
 }
 
 #[inline]
-fn put3(a: &mut Attrs, at: usize, v: Vec3A) {
+fn put3<const A: usize>(a: &mut [f32; A], at: usize, v: Vec3A) {
     a[at..at + 3].copy_from_slice(&v.to_array());
 }
 
@@ -180,8 +182,8 @@ struct VertexOut {
     t: Vec4,
 }
 
-/// A screen-space triangle ready for rasterization.
-struct SetupTri {
+/// A screen-space triangle ready for rasterization, with `A` attributes.
+struct SetupTri<const A: usize> {
     /// Fixed-point sample-grid coordinates, wound so that `area` > 0.
     x: [i64; 3],
     y: [i64; 3],
@@ -190,7 +192,7 @@ struct SetupTri {
     bbox: [i32; 4],
     inv_w: [f32; 3],
     /// Attributes divided by w.
-    q: [Attrs; 3],
+    q: [[f32; A]; 3],
     /// +1 for a front face, -1 for a back face (its normals are flipped).
     sign: f32,
     material: u32,
@@ -257,46 +259,11 @@ pub fn render<E: Environment>(
         height,
     };
 
-    let mut opaque = Vec::new();
-    let mut transparent = Vec::new();
-    for mesh in &scene.meshes {
-        let tris = frame.setup_mesh(mesh, &view, &proj);
-        if scene.materials[mesh.material as usize].is_transparent() {
-            transparent.extend(tris);
-        } else {
-            opaque.extend(tris);
-        }
-    }
-    // back to front; the sort is stable, so ties keep submission order
-    transparent.sort_by(|a, b| b.depth_key.total_cmp(&a.depth_key));
-
-    let tiles_x = camera.width.div_ceil(TILE);
-    let tiles_y = camera.height.div_ceil(TILE);
-    let tile_samples = (TILE * ss) as i32;
-    let mut bins: Vec<(Vec<u32>, Vec<u32>)> =
-        (0..tiles_x * tiles_y).map(|_| Default::default()).collect();
-    for (list, tris) in [(0, &opaque), (1, &transparent)] {
-        for (i, t) in tris.iter().enumerate() {
-            let [x0, y0, x1, y1] = t.bbox;
-            for ty in (y0 / tile_samples)..=(y1 / tile_samples) {
-                for tx in (x0 / tile_samples)..=(x1 / tile_samples) {
-                    let bin = &mut bins[(ty as u32 * tiles_x + tx as u32) as usize];
-                    let target = if list == 0 { &mut bin.0 } else { &mut bin.1 };
-                    target.push(i as u32);
-                }
-            }
-        }
-    }
-
-    let tiles: Vec<TileOut> = bins
-        .par_iter()
-        .enumerate()
-        .map(|(k, (o, t))| {
-            let (tx, ty) = (k as u32 % tiles_x, k as u32 / tiles_x);
-            frame.render_tile(tx, ty, camera, &opaque, o, &transparent, t)
-        })
-        .collect();
-
+    let tiles = match s.shading {
+        Shading::Flat => frame.draw::<FLAT_ATTRS>(scene, camera, &view, &proj),
+        Shading::Phong => frame.draw::<PHONG_ATTRS>(scene, camera, &view, &proj),
+        Shading::Gouraud => frame.draw::<GOURAUD_ATTRS>(scene, camera, &view, &proj),
+    };
     let n = (camera.width * camera.height) as usize;
     let mut img = RasterImage {
         width: camera.width,
@@ -304,9 +271,9 @@ pub fn render<E: Environment>(
         color: vec![[0.0; 3]; n],
         raw: vec![[0.0; 3]; n],
         triangles: scene.triangle_count(),
-        rasterized: opaque.len() + transparent.len(),
+        rasterized: tiles.rasterized,
     };
-    for t in tiles {
+    for t in tiles.tiles {
         for (k, (c, r)) in t.color.iter().zip(&t.raw).enumerate() {
             let (x, y) = (t.x0 + k as u32 % t.w, t.y0 + k as u32 / t.w);
             let i = (y * camera.width + x) as usize;
@@ -315,6 +282,71 @@ pub fn render<E: Environment>(
         }
     }
     img
+}
+
+/// The rendered tiles of a frame and the number of triangles rasterized.
+struct Tiles {
+    tiles: Vec<TileOut>,
+    rasterized: usize,
+}
+
+impl<E: Environment> Frame<'_, E> {
+    /// Setup, binning and the two passes over the tiles, with `A` attributes.
+    fn draw<const A: usize>(
+        &self,
+        scene: &RasterScene,
+        camera: &Camera,
+        view: &Affine3A,
+        proj: &Mat4,
+    ) -> Tiles {
+        let ss = self.settings.supersampling.max(1);
+        // setup output stays in its per-chunk vectors; the passes refer to it
+        let mut chunks: Vec<(bool, Vec<SetupTri<A>>)> = Vec::new();
+        for mesh in &scene.meshes {
+            let transparent = scene.materials[mesh.material as usize].is_transparent();
+            chunks.extend(
+                self.setup_mesh(mesh, view, proj)
+                    .into_iter()
+                    .map(|c| (transparent, c)),
+            );
+        }
+        let opaque: Vec<&SetupTri<A>> = chunks.iter().filter(|c| !c.0).flat_map(|c| &c.1).collect();
+        let mut transparent: Vec<&SetupTri<A>> =
+            chunks.iter().filter(|c| c.0).flat_map(|c| &c.1).collect();
+        // back to front; the sort is stable, so ties keep submission order
+        transparent.sort_by(|a, b| b.depth_key.total_cmp(&a.depth_key));
+
+        let tiles_x = camera.width.div_ceil(TILE);
+        let tiles_y = camera.height.div_ceil(TILE);
+        let tile_samples = (TILE * ss) as i32;
+        let mut bins: Vec<(Vec<&SetupTri<A>>, Vec<&SetupTri<A>>)> =
+            (0..tiles_x * tiles_y).map(|_| Default::default()).collect();
+        for (pass, tris) in [(0, &opaque), (1, &transparent)] {
+            for &t in tris.iter() {
+                let [x0, y0, x1, y1] = t.bbox;
+                for ty in (y0 / tile_samples)..=(y1 / tile_samples) {
+                    for tx in (x0 / tile_samples)..=(x1 / tile_samples) {
+                        let bin = &mut bins[(ty as u32 * tiles_x + tx as u32) as usize];
+                        let target = if pass == 0 { &mut bin.0 } else { &mut bin.1 };
+                        target.push(t);
+                    }
+                }
+            }
+        }
+
+        let tiles: Vec<TileOut> = bins
+            .par_iter()
+            .enumerate()
+            .map(|(k, (o, t))| {
+                let (tx, ty) = (k as u32 % tiles_x, k as u32 / tiles_x);
+                self.render_tile(tx, ty, camera, o, t)
+            })
+            .collect();
+        Tiles {
+            tiles,
+            rasterized: opaque.len() + transparent.len(),
+        }
+    }
 }
 
 /// One tile's resolved pixels.
@@ -338,8 +370,14 @@ struct TileBuffers {
 }
 
 impl<E: Environment> Frame<'_, E> {
-    /// Vertex stage, primitive assembly, clipping and triangle setup for one mesh.
-    fn setup_mesh(&self, mesh: &RasterMesh, view: &Affine3A, proj: &Mat4) -> Vec<SetupTri> {
+    /// Vertex stage, primitive assembly, clipping and triangle setup for one
+    /// mesh; the triangles come in chunks, in submission order.
+    fn setup_mesh<const A: usize>(
+        &self,
+        mesh: &RasterMesh,
+        view: &Affine3A,
+        proj: &Mat4,
+    ) -> Vec<Vec<SetupTri<A>>> {
         let mv = *view * mesh.to_world;
         let nm = normal_matrix(&mv);
         let has_n = mesh.normals.len() == mesh.positions.len();
@@ -373,8 +411,8 @@ impl<E: Environment> Frame<'_, E> {
         let material = &self.materials[mesh.material as usize];
         mesh.indices
             .par_chunks(2048)
-            .flat_map_iter(|chunk| {
-                let mut out = Vec::new();
+            .map(|chunk| {
+                let mut out = Vec::with_capacity(chunk.len());
                 for tri in chunk {
                     self.assemble(
                         tri.map(|i| &verts[i as usize]),
@@ -390,13 +428,13 @@ impl<E: Environment> Frame<'_, E> {
     }
 
     /// Facing, culling, flat / Gouraud lighting, clipping and setup of one triangle.
-    fn assemble(
+    fn assemble<const A: usize>(
         &self,
         v: [&VertexOut; 3],
         mesh: &RasterMesh,
         idx: &[u32; 3],
         material: &RasterMaterial,
-        out: &mut Vec<SetupTri>,
+        out: &mut Vec<SetupTri<A>>,
     ) {
         if outcode(v[0].clip) & outcode(v[1].clip) & outcode(v[2].clip) != 0 {
             return;
@@ -413,7 +451,7 @@ impl<E: Environment> Frame<'_, E> {
         }
         let sign = facing.signum();
         let s = &self.settings;
-        let shi = material.shininess;
+        let shi = material.specular_exponent();
         let face_n = sign * ng;
         let face_terms = if s.shading == Shading::Flat {
             light_terms(
@@ -429,19 +467,23 @@ impl<E: Environment> Frame<'_, E> {
             LitTerms::default()
         };
         let has_uv = mesh.uvs.len() == mesh.positions.len();
-        let cv: [ClipVertex<ATTRS>; 3] = std::array::from_fn(|k| {
+        let cv: [ClipVertex<A>; 3] = std::array::from_fn(|k| {
             let vk = v[k];
             let n = if vk.n == Vec3A::ZERO { ng } else { vk.n };
-            let mut a = [0.0; ATTRS];
+            let mut a = [0.0; A];
             put3(&mut a, P, vk.p);
-            put3(&mut a, N, n);
             if has_uv {
                 let uv = mesh.uvs[idx[k] as usize];
                 a[UV] = uv.x;
                 a[UV + 1] = uv.y;
             }
-            a[T..T + 4].copy_from_slice(&vk.t.to_array());
-            if s.shading == Shading::Gouraud {
+            if A > N {
+                put3(&mut a, N, n);
+            }
+            if A == PHONG_ATTRS {
+                a[T..T + 4].copy_from_slice(&vk.t.to_array());
+            }
+            if A == GOURAUD_ATTRS {
                 let t = light_terms(
                     vk.p,
                     sign * n,
@@ -477,12 +519,12 @@ impl<E: Environment> Frame<'_, E> {
 
     /// Perspective divide, viewport, fixed-point snapping and bounding box.
     /// `None` for triangles with no area or no sample inside the target.
-    fn setup(&self, v: [&ClipVertex<ATTRS>; 3]) -> Option<SetupTri> {
+    fn setup<const A: usize>(&self, v: [&ClipVertex<A>; 3]) -> Option<SetupTri<A>> {
         let (w, h) = (self.width as f32, self.height as f32);
         let mut x = [0i64; 3];
         let mut y = [0i64; 3];
         let mut inv_w = [0.0f32; 3];
-        let mut q = [[0.0f32; ATTRS]; 3];
+        let mut q = [[0.0f32; A]; 3];
         for k in 0..3 {
             let c = v[k].pos;
             let iw = 1.0 / c.w;
@@ -533,16 +575,14 @@ impl<E: Environment> Frame<'_, E> {
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn render_tile(
+    /// Draws a tile's opaque then transparent triangles and resolves its pixels.
+    fn render_tile<const A: usize>(
         &self,
         tx: u32,
         ty: u32,
         camera: &Camera,
-        opaque: &[SetupTri],
-        opaque_list: &[u32],
-        transparent: &[SetupTri],
-        transparent_list: &[u32],
+        opaque: &[&SetupTri<A>],
+        transparent: &[&SetupTri<A>],
     ) -> TileOut {
         let ss = self.settings.supersampling.max(1);
         let px0 = tx * TILE;
@@ -560,11 +600,11 @@ impl<E: Environment> Frame<'_, E> {
             raw: vec![Vec3A::ZERO; n],
             depth: vec![0.0; n],
         };
-        for &i in opaque_list {
-            self.raster(&opaque[i as usize], &mut buf, false);
+        for t in opaque {
+            self.raster(t, &mut buf, false);
         }
-        for &i in transparent_list {
-            self.raster(&transparent[i as usize], &mut buf, true);
+        for t in transparent {
+            self.raster(t, &mut buf, true);
         }
         // resolve: box filter over each pixel's ss x ss samples
         let inv = 1.0 / (ss * ss) as f32;
@@ -595,7 +635,7 @@ impl<E: Environment> Frame<'_, E> {
 
     /// Rasterizes one triangle into a tile: coverage, depth test, fragment
     /// shading, and a depth write (opaque) or src-over blend (transparent).
-    fn raster(&self, t: &SetupTri, buf: &mut TileBuffers, blend: bool) {
+    fn raster<const A: usize>(&self, t: &SetupTri<A>, buf: &mut TileBuffers, blend: bool) {
         let x0 = t.bbox[0].max(buf.x0);
         let x1 = t.bbox[2].min(buf.x0 + buf.w - 1);
         let y0 = t.bbox[1].max(buf.y0);
@@ -635,7 +675,7 @@ impl<E: Environment> Frame<'_, E> {
                     let k = ((sy - buf.y0) * buf.w + (sx - buf.x0)) as usize;
                     let iw = b[0] * t.inv_w[0] + b[1] * t.inv_w[1] + b[2] * t.inv_w[2];
                     if iw > buf.depth[k] {
-                        let mut a = [0.0f32; ATTRS];
+                        let mut a = [0.0f32; A];
                         let rw = 1.0 / iw;
                         for (j, out) in a.iter_mut().enumerate() {
                             *out = (b[0] * t.q[0][j] + b[1] * t.q[1][j] + b[2] * t.q[2][j]) * rw;
@@ -668,11 +708,11 @@ impl<E: Environment> Frame<'_, E> {
 
     /// The fragment stage: I_ges at one sample, and the fragment's alpha.
     #[inline]
-    fn shade(
+    fn shade<const A: usize>(
         &self,
-        t: &SetupTri,
+        t: &SetupTri<A>,
         m: &RasterMaterial,
-        a: &Attrs,
+        a: &[f32; A],
         (duv_dx, duv_dy): (Vec2, Vec2),
     ) -> (Vec3A, f32) {
         let s = &self.settings;
@@ -708,7 +748,15 @@ impl<E: Environment> Frame<'_, E> {
                 }
                 let n = t.sign * n;
                 (
-                    light_terms(p, n, v, &self.lights, s.ambient, s.model, m.shininess),
+                    light_terms(
+                        p,
+                        n,
+                        v,
+                        &self.lights,
+                        s.ambient,
+                        s.model,
+                        m.specular_exponent(),
+                    ),
                     n,
                 )
             }
@@ -748,7 +796,13 @@ fn perturb(n: Vec3A, tangent: Vec4, tex: Vec4) -> Vec3A {
 /// uv = N / D with N = sum b_i uv_i / w_i and D = sum b_i / w_i, so
 /// d(uv)/dx = (dN/dx - uv dD/dx) / D.
 #[inline]
-fn uv_derivatives(t: &SetupTri, a: &Attrs, iw: f32, gx: &[f32; 3], gy: &[f32; 3]) -> (Vec2, Vec2) {
+fn uv_derivatives<const A: usize>(
+    t: &SetupTri<A>,
+    a: &[f32; A],
+    iw: f32,
+    gx: &[f32; 3],
+    gy: &[f32; 3],
+) -> (Vec2, Vec2) {
     let uv = Vec2::new(a[UV], a[UV + 1]);
     let d = |g: &[f32; 3]| {
         let dd = g[0] * t.inv_w[0] + g[1] * t.inv_w[1] + g[2] * t.inv_w[2];
