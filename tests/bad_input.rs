@@ -1,0 +1,256 @@
+//! Bad scene files get a clear error naming the file and the problem; none panics.
+
+use std::path::Path;
+use std::process::Command;
+
+const GOOD: &str = r#"
+[camera]
+position = [0, 0, -3]
+look_at = [0, 0, 0]
+fov = 40
+resolution = [8, 8]
+
+[[material]]
+name = "white"
+type = "lambert"
+albedo = [0.5, 0.5, 0.5]
+
+[[material]]
+name = "light"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [1, 1, 1]
+
+[[shape]]
+type = "obj"
+file = "tri.obj"
+material = "white"
+
+[[shape]]
+type = "quad"
+corner = [-1, 2, -1]
+edge_u = [2, 0, 0]
+edge_v = [0, 0, 2]
+material = "light"
+"#;
+
+const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+/// Writes `scene` (and the OBJ files it uses) to a temp dir and loads it.
+fn load_err(scene: &str, objs: &[(&str, &str)]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, text) in objs {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, scene).unwrap();
+    match rendeq::scene::load_scene(&path) {
+        Ok(_) => panic!("scene loaded but should fail:\n{scene}"),
+        Err(e) => format!("{e:#}"),
+    }
+}
+
+fn expect(scene: &str, objs: &[(&str, &str)], needles: &[&str]) {
+    let msg = load_err(scene, objs);
+    assert!(
+        msg.contains("bad.toml"),
+        "error does not name the scene file: {msg}"
+    );
+    for n in needles {
+        assert!(msg.contains(n), "error lacks \"{n}\": {msg}");
+    }
+}
+
+#[test]
+fn the_good_scene_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
+    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    rendeq::scene::load_scene(dir.path().join("good.toml")).unwrap();
+}
+
+#[test]
+fn missing_field() {
+    expect(
+        &GOOD.replace("fov = 40\n", ""),
+        &[("tri.obj", TRI)],
+        &["missing field `fov`", "line"],
+    );
+}
+
+#[test]
+fn unknown_field() {
+    expect(
+        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albdo = [0.5, 0.5, 0.5]"),
+        &[("tri.obj", TRI)],
+        &["unknown field `albdo`", "line"],
+    );
+    expect(
+        &GOOD.replace("fov = 40", "fov = 40\nfocal = 3"),
+        &[("tri.obj", TRI)],
+        &["unknown field `focal`"],
+    );
+}
+
+#[test]
+fn wrong_type() {
+    expect(
+        &GOOD.replace("fov = 40", "fov = \"wide\""),
+        &[("tri.obj", TRI)],
+        &["fov", "line"],
+    );
+    expect(
+        &GOOD.replace("resolution = [8, 8]", "resolution = [8]"),
+        &[("tri.obj", TRI)],
+        &["resolution"],
+    );
+}
+
+#[test]
+fn unknown_type_tag() {
+    expect(
+        &GOOD.replace("type = \"quad\"", "type = \"disk\""),
+        &[("tri.obj", TRI)],
+        &["disk"],
+    );
+}
+
+#[test]
+fn missing_obj() {
+    expect(GOOD, &[], &["tri.obj", "not found", "shape #1"]);
+}
+
+#[test]
+fn unknown_material_name() {
+    expect(
+        &GOOD.replace("material = \"white\"", "material = \"chalk\""),
+        &[("tri.obj", TRI)],
+        &["unknown material \"chalk\"", "shape #1"],
+    );
+}
+
+#[test]
+fn nan_vertex() {
+    expect(
+        GOOD,
+        &[("tri.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")],
+        &["tri.obj", "vertex 2", "not finite"],
+    );
+}
+
+#[test]
+fn zero_area_emitter() {
+    expect(
+        &GOOD.replace("edge_v = [0, 0, 2]", "edge_v = [4, 0, 0]"),
+        &[("tri.obj", TRI)],
+        &["shape #2", "zero area"],
+    );
+    // an OBJ emitter whose only triangle is degenerate
+    let scene = GOOD.replace(
+        "file = \"tri.obj\"\nmaterial = \"white\"",
+        "file = \"tri.obj\"\nmaterial = \"light\"",
+    );
+    expect(
+        &scene,
+        &[("tri.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n")],
+        &["zero area"],
+    );
+}
+
+#[test]
+fn zero_resolution() {
+    expect(
+        &GOOD.replace("resolution = [8, 8]", "resolution = [0, 8]"),
+        &[("tri.obj", TRI)],
+        &["resolution", "[camera]"],
+    );
+}
+
+#[test]
+fn impossible_parameters() {
+    expect(
+        &GOOD.replace("fov = 40", "fov = 180"),
+        &[("tri.obj", TRI)],
+        &["fov"],
+    );
+    expect(
+        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [1.5, 0.5, 0.5]"),
+        &[("tri.obj", TRI)],
+        &["material \"white\"", "albedo"],
+    );
+    expect(
+        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [-0.1, 0.5, 0.5]"),
+        &[("tri.obj", TRI)],
+        &["albedo"],
+    );
+    expect(
+        &format!("{GOOD}\n[render]\nspp = 0\n"),
+        &[("tri.obj", TRI)],
+        &["spp"],
+    );
+    expect(
+        &format!("{GOOD}\n[render]\nmax_depth = 0\n"),
+        &[("tri.obj", TRI)],
+        &["max_depth"],
+    );
+    expect(
+        &GOOD.replace("look_at = [0, 0, 0]", "look_at = [0, 0, -3]"),
+        &[("tri.obj", TRI)],
+        &["look_at"],
+    );
+    expect(
+        &format!(
+            "{GOOD}\n[[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = -1\nmaterial = \"white\"\n"
+        ),
+        &[("tri.obj", TRI)],
+        &["shape #3", "radius"],
+    );
+    expect(
+        &GOOD.replace(
+            "material = \"white\"\n",
+            "material = \"white\"\ntransform = { scale = [1, 0, 1] }\n",
+        ),
+        &[("tri.obj", TRI)],
+        &["singular"],
+    );
+    expect(
+        &format!("{GOOD}\n[[material]]\nname = \"white\"\ntype = \"lambert\"\n"),
+        &[("tri.obj", TRI)],
+        &["defined twice"],
+    );
+}
+
+/// The CLI reports the error and exits with status 1, not a panic (101), and
+/// writes no output file.
+#[test]
+fn cli_reports_errors_without_panicking() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("broken.toml");
+    std::fs::write(&scene, GOOD.replace("fov = 40", "fov = 40\nzoom = 2")).unwrap();
+    let out = dir.path().join("never.exr");
+    let exe = env!("CARGO_BIN_EXE_rendeq");
+    let r = Command::new(exe)
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("broken.toml") && err.contains("zoom"), "{err}");
+    assert!(!out.exists() && !Path::new(&out.with_extension("png")).exists());
+    let r = Command::new(exe)
+        .args(["render", "/nonexistent/scene.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("/nonexistent/scene.toml"));
+    let r = Command::new(exe)
+        .arg("render")
+        .arg(&scene)
+        .args(["--resolution", "0x5"])
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(2), "clap rejects the flag value");
+}
