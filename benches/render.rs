@@ -1,1 +1,42 @@
-fn main() {}
+//! Render throughput: the Cornell box at 256x256, max_depth -1 (unlimited,
+//! Russian roulette), MIS, on 1 and 2 threads; median of 5 runs of 16 spp.
+//! Prints samples/s and rays/s. Run: `cargo bench --bench render`.
+//! `RENDEQ_BENCH_SPP` changes the spp per run.
+
+mod support;
+
+use rendeq::integrator::Strategy;
+use rendeq::render::{RenderOptions, render};
+use rendeq::scene::load_scene;
+use support::scene_path;
+
+fn main() {
+    let mut scene = load_scene(scene_path("cornell.toml")).expect("cornell scene");
+    scene.set_resolution(256, 256).unwrap();
+    scene.render.max_depth = -1;
+    scene.render.spp = std::env::var("RENDEQ_BENCH_SPP")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(16);
+    for threads in [1, 2] {
+        let opts = RenderOptions {
+            threads: Some(threads),
+            strategy: Strategy::Mis,
+            progress: false,
+            stop: None,
+        };
+        let mut runs: Vec<_> = (0..5)
+            .map(|_| render(&scene, &opts).expect("render").1)
+            .collect();
+        runs.sort_by(|a, b| a.wall.cmp(&b.wall));
+        let m = &runs[runs.len() / 2];
+        println!(
+            "cornell 256x256 spp {} max_depth -1, {threads} thread(s): median {:.3} s  {:.3} M samples/s  {:.2} M rays/s  ({:.2} rays/sample)",
+            scene.render.spp,
+            m.wall.as_secs_f64(),
+            m.samples_per_second() / 1e6,
+            m.rays_per_second() / 1e6,
+            m.rays as f64 / m.samples as f64
+        );
+    }
+}

@@ -11,6 +11,8 @@ use std::time::Duration;
 
 use glam::{Vec2, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::builder::build_bvh2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::{Ray, RayHit};
@@ -62,8 +64,23 @@ pub struct Hit {
     pub material: u32,
 }
 
+/// Which obvhs tree to build. The benchmarks (`cargo bench --bench bvh`) compare them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BvhKind {
+    /// 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
+    #[default]
+    Wide,
+    /// Binary BVH.
+    Binary,
+}
+
+enum Tree {
+    Wide(CwBvh),
+    Binary(Bvh2),
+}
+
 pub struct Accel {
-    bvh: Option<CwBvh>,
+    bvh: Option<Tree>,
     /// Primitives in BVH order.
     prims: Vec<Prim>,
     /// BVH order -> canonical id.
@@ -82,10 +99,10 @@ pub fn default_build_params() -> BvhBuildParams {
 
 impl Accel {
     pub fn build(scene: &Scene) -> Self {
-        Self::build_with(scene, default_build_params())
+        Self::build_with(scene, BvhKind::default(), default_build_params())
     }
 
-    pub fn build_with(scene: &Scene, params: BvhBuildParams) -> Self {
+    pub fn build_with(scene: &Scene, kind: BvhKind, params: BvhBuildParams) -> Self {
         let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
         let mut materials = Vec::with_capacity(prims.capacity());
         let mut tri_shading = Vec::with_capacity(scene.triangle_count());
@@ -131,8 +148,18 @@ impl Accel {
                 build_time,
             };
         }
-        let bvh = build_cwbvh(&prims, params, &mut build_time);
-        let canonical = bvh.primitive_indices.clone();
+        let (bvh, canonical) = match kind {
+            BvhKind::Wide => {
+                let b = build_cwbvh(&prims, params, &mut build_time);
+                let c = b.primitive_indices.clone();
+                (Tree::Wide(b), c)
+            }
+            BvhKind::Binary => {
+                let b = build_bvh2(&prims, params, &mut build_time);
+                let c = b.primitive_indices.clone();
+                (Tree::Binary(b), c)
+            }
+        };
         let ordered = canonical.iter().map(|&i| prims[i as usize]).collect();
         Self {
             bvh: Some(bvh),
@@ -167,7 +194,11 @@ impl Accel {
         let bvh = self.bvh.as_ref()?;
         let ray = Ray::new(origin, dir, 0.0, tmax);
         let mut hit = RayHit::none();
-        if !bvh.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)) {
+        let found = match bvh {
+            Tree::Wide(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
+            Tree::Binary(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
+        };
+        if !found {
             return None;
         }
         Some(self.surface(&ray, hit.primitive_id as usize, hit.t))
@@ -180,7 +211,10 @@ impl Accel {
             return false;
         };
         let ray = Ray::new(origin, dir, 0.0, tmax);
-        !bvh.ray_traverse_miss(ray, |r, id| self.test(r, id))
+        !match bvh {
+            Tree::Wide(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
+            Tree::Binary(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
+        }
     }
 
     fn surface(&self, ray: &Ray, bvh_id: usize, t: f32) -> Hit {

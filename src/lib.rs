@@ -15,6 +15,7 @@ pub mod frame;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod metrics;
 pub mod output;
 pub mod render;
 pub mod sampler;

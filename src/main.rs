@@ -28,6 +28,39 @@ struct Cli {
 enum Command {
     /// Path-trace a scene to a float EXR and an sRGB PNG.
     Render(RenderArgs),
+    /// Error of an EXR image against a reference EXR (RMSE, relative MSE, MAE).
+    Diff(DiffArgs),
+}
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The image to judge (its R, G, B channels).
+    image: PathBuf,
+    /// The reference image.
+    reference: PathBuf,
+}
+
+fn run_diff(a: DiffArgs) -> Result<()> {
+    let (w, h, img) = rendeq::metrics::read_rgb(&a.image)?;
+    let (rw, rh, reference) = rendeq::metrics::read_rgb(&a.reference)?;
+    if (w, h) != (rw, rh) {
+        bail!(
+            "{} is {w}x{h} but {} is {rw}x{rh}",
+            a.image.display(),
+            a.reference.display()
+        );
+    }
+    let e = rendeq::metrics::image_error(&img, &reference)?;
+    println!(
+        "rmse {:.6e}  rel_mse {:.6e}  mae {:.6e}  mean {:.6} (reference {:.6}, ratio {:.5})",
+        e.rmse,
+        e.rel_mse,
+        e.mae,
+        e.mean,
+        e.reference_mean,
+        e.mean / e.reference_mean
+    );
+    Ok(())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -193,6 +226,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => run_render(a),
+        Command::Diff(a) => run_diff(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

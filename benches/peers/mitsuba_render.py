@@ -1,0 +1,88 @@
+"""Renders a rendeq scene with Mitsuba 3 (llvm_ad_rgb, path integrator, box
+filter, independent sampler) for a side-by-side comparison.
+
+    python3 benches/peers/mitsuba_render.py SCENE.toml --spp N --threads 2 -o out.exr [--runs 3]
+
+Prints the median wall time of the render call (scene loading and the first,
+JIT-compiling render excluded) and samples/s. Needs `pip install mitsuba==3.9.1 numpy`
+and, for llvm_ad_rgb on this machine, `apt-get install libllvm19` (see shared/notes/peers.md).
+"""
+import argparse
+import os
+import statistics
+import tempfile
+import time
+
+import drjit as dr
+import mitsuba as mi
+
+import scene_toml
+
+ap = argparse.ArgumentParser()
+ap.add_argument("scene")
+ap.add_argument("--spp", type=int, default=None)
+ap.add_argument("--threads", type=int, default=2)
+ap.add_argument("--runs", type=int, default=3)
+ap.add_argument("--variant", default="llvm_ad_rgb")
+ap.add_argument("--resolution", default=None)
+ap.add_argument("-o", "--output", default="mitsuba.exr")
+a = ap.parse_args()
+
+mi.set_variant(a.variant)
+dr.set_thread_count(a.threads)
+cam, render, shapes = scene_toml.load(a.scene)
+spp = a.spp or render["spp"]
+w, h = cam["resolution"]
+if a.resolution:
+    w, h = map(int, a.resolution.lower().split("x"))
+tmp = tempfile.mkdtemp()
+
+
+def rgb(v):
+    return {"type": "rgb", "value": [float(x) for x in v]}
+
+
+d = {
+    "type": "scene",
+    "integrator": {"type": "path", "max_depth": render["max_depth"]},
+    "sensor": {
+        "type": "perspective",
+        "fov": cam["fov"],
+        "fov_axis": "x",
+        "to_world": mi.ScalarTransform4f().look_at(origin=cam["position"], target=cam["look_at"], up=cam.get("up", [0, 1, 0])),
+        "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+        "sampler": {"type": "independent", "sample_count": spp},
+    },
+}
+for i, sh in enumerate(shapes):
+    m = sh["mat"]
+    # rendeq's scattering surfaces are two-sided; Mitsuba's diffuse is one-sided unless wrapped
+    bsdf = {"type": "twosided", "material": {"type": "diffuse", "reflectance": rgb(m.get("albedo", [0.8] * 3))}}
+    if sh["type"] == "obj":
+        e = {"type": "obj", "filename": sh["file"], "face_normals": True}
+    elif sh["type"] == "quad":
+        e = {"type": "obj", "filename": scene_toml.quad_obj(sh, os.path.join(tmp, f"quad{i}.obj")), "face_normals": True}
+    elif sh["type"] == "sphere":
+        e = {"type": "sphere", "center": sh["center"], "radius": sh["radius"]}
+    else:
+        raise SystemExit(f"unsupported shape {sh['type']}")
+    e["bsdf"] = bsdf
+    if any(x > 0 for x in m.get("emission", [0, 0, 0])):
+        if m.get("two_sided"):
+            raise SystemExit("two-sided emitters are not translated")
+        e["emitter"] = {"type": "area", "radiance": rgb(m["emission"])}
+    d[f"shape{i}"] = e
+
+scene = mi.load_dict(d)
+img = mi.render(scene, spp=spp, seed=0)  # warm-up: JIT compilation
+dr.eval(img)
+times = []
+for run in range(a.runs):
+    t = time.perf_counter()
+    img = mi.render(scene, spp=spp, seed=run + 1)
+    dr.eval(img)
+    dr.sync_thread()
+    times.append(time.perf_counter() - t)
+mi.util.write_bitmap(a.output, img)
+med = statistics.median(times)
+print(f"mitsuba {a.variant} {w}x{h} spp {spp} threads {a.threads}: median {med:.3f} s over {a.runs} runs, {w * h * spp / med / 1e6:.3f} M samples/s")

@@ -1,0 +1,39 @@
+"""Reads the subset of a rendeq scene file the peer scripts translate:
+camera, render, lambert materials (albedo, emission, two_sided) and obj / quad /
+sphere shapes without transforms. Anything else is refused, so a comparison is
+never silently made on a different scene."""
+import os
+import tomllib
+
+
+def load(path):
+    with open(path, "rb") as f:
+        s = tomllib.load(f)
+    base = os.path.dirname(os.path.abspath(path))
+    mats = {}
+    for m in s.get("material", []):
+        if m.get("type") != "lambert" or set(m) - {"name", "type", "albedo", "emission", "two_sided"}:
+            raise SystemExit(f"{path}: material {m.get('name')}: only plain lambert materials are translated")
+        mats[m["name"]] = m
+    shapes = []
+    for i, sh in enumerate(s.get("shape", [])):
+        if "transform" in sh:
+            raise SystemExit(f"{path}: shape #{i + 1}: transforms are not translated")
+        sh = dict(sh)
+        if sh["type"] == "obj":
+            sh["file"] = os.path.join(base, sh["file"])
+        sh["mat"] = mats[sh["material"]]
+        shapes.append(sh)
+    r = s.get("render", {})
+    return s["camera"], {"spp": r.get("spp", 16), "max_depth": r.get("max_depth", -1), "seed": r.get("seed", 0)}, shapes
+
+
+def quad_obj(sh, path):
+    """Writes a quad shape as a two-triangle OBJ with the same winding (normal edge_u x edge_v)."""
+    c, u, v = sh["corner"], sh["edge_u"], sh["edge_v"]
+    pts = [c, [c[i] + u[i] for i in range(3)], [c[i] + u[i] + v[i] for i in range(3)], [c[i] + v[i] for i in range(3)]]
+    with open(path, "w") as f:
+        for p in pts:
+            f.write("v %r %r %r\n" % tuple(p))
+        f.write("f 1 2 3\nf 1 3 4\n")
+    return path

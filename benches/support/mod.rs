@@ -1,0 +1,75 @@
+//! Shared benchmark helpers: timing with medians, and the generated test mesh.
+#![allow(dead_code)]
+
+use std::time::Instant;
+
+use glam::{Vec2, Vec3};
+use rendeq::scene::{Mesh, Scene, parse_scene};
+
+/// Median wall time in seconds of `runs` calls of `f` (after one warm-up call).
+pub fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let mut t: Vec<f64> = (0..runs)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(|a, b| a.total_cmp(b));
+    t[t.len() / 2]
+}
+
+pub fn scene_path(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+}
+
+/// A rolling heightfield of `2 n^2` triangles over [-1, 1]^2 (n = 256: 131,072
+/// triangles), lit by nothing; camera above it looking down at an angle.
+pub fn terrain_scene(n: u32) -> Scene {
+    let text = r#"
+[camera]
+position = [0, 1.2, -1.8]
+look_at = [0, 0, 0]
+fov = 60
+resolution = [256, 256]
+[[material]]
+name = "ground"
+type = "lambert"
+albedo = [0.5, 0.5, 0.5]
+"#;
+    let mut scene = parse_scene(text, "terrain.toml".as_ref(), ".".as_ref()).expect("valid scene");
+    let h = |x: f32, z: f32| {
+        0.08 * (7.0 * x).sin() * (5.0 * z).cos() + 0.03 * (23.0 * x + 11.0 * z).sin()
+    };
+    let mut positions = Vec::new();
+    let mut uvs = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
+            let (x, z) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+            positions.push(Vec3::new(x, h(x, z), z));
+            uvs.push(Vec2::new(u, v));
+        }
+    }
+    let mut indices = Vec::new();
+    let idx = |i: u32, j: u32| j * (n + 1) + i;
+    for j in 0..n {
+        for i in 0..n {
+            indices.push([idx(i, j), idx(i, j + 1), idx(i + 1, j)]);
+            indices.push([idx(i + 1, j), idx(i, j + 1), idx(i + 1, j + 1)]);
+        }
+    }
+    scene.meshes.push(Mesh {
+        name: "terrain".into(),
+        positions,
+        normals: Vec::new(),
+        uvs,
+        indices,
+        material: 0,
+        to_world: glam::Affine3A::IDENTITY,
+    });
+    scene
+}
