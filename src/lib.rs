@@ -7,6 +7,7 @@
 //! [`output`] (EXR, PNG).
 
 pub mod accel;
+pub mod ambient;
 pub mod bsdf;
 pub mod camera;
 pub mod color;
