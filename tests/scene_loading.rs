@@ -1,0 +1,162 @@
+//! Scene loading: MTL materials, transforms, vertex normals, CLI overrides.
+
+use glam::Vec3A;
+use rendeq::accel::Accel;
+use rendeq::bsdf::Bsdf;
+use rendeq::scene::load_scene;
+
+fn write(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const CAMERA: &str =
+    "[camera]\nposition = [0, 0, -5]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n";
+
+#[test]
+fn obj_without_material_uses_its_mtl() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "m.mtl",
+        "newmtl paint\nKd 0.2 0.4 0.6\nnewmtl lamp\nKd 0 0 0\nKe 5 4 3\n",
+    );
+    write(
+        dir.path(),
+        "m.obj",
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl paint\nf 1 2 3\nusemtl lamp\nf 1 3 4\n",
+    );
+    let scene = load_scene(write(
+        dir.path(),
+        "s.toml",
+        &format!("{CAMERA}[[shape]]\ntype = \"obj\"\nfile = \"m.obj\"\n"),
+    ))
+    .unwrap();
+    let paint = scene
+        .materials
+        .iter()
+        .find(|m| m.name == "m.obj:paint")
+        .unwrap();
+    assert_eq!(
+        paint.bsdf,
+        Bsdf::Lambert {
+            albedo: Vec3A::new(0.2, 0.4, 0.6)
+        }
+    );
+    assert!(!paint.is_emissive());
+    let lamp = scene
+        .materials
+        .iter()
+        .find(|m| m.name == "m.obj:lamp")
+        .unwrap();
+    assert_eq!(lamp.emission, Vec3A::new(5.0, 4.0, 3.0));
+    assert_eq!(scene.meshes.len(), 2);
+    assert_eq!(
+        rendeq::light::LightSet::build(&scene).len(),
+        1,
+        "the Ke triangle is an area light"
+    );
+}
+
+#[test]
+fn transforms_apply_scale_then_rotate_then_translate() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
+    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
+    let s = load_scene(write(
+        dir.path(),
+        "s.toml",
+        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ scale = [2, 1, 1], rotate = {{ axis = [0, 0, 1], angle = 90 }}, translate = [0, 0, 10] }}\n"),
+    ))
+    .unwrap();
+    let p: Vec<Vec3A> = s.meshes[0].world_positions().collect();
+    // (1,0,0) -> scale (2,0,0) -> rotate 90 deg about z (0,2,0) -> translate (0,2,10)
+    assert!(
+        (p[0] - Vec3A::new(0.0, 2.0, 10.0)).length() < 1e-5,
+        "{}",
+        p[0]
+    );
+    let m = load_scene(write(
+        dir.path(),
+        "m.toml",
+        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ matrix = [1,0,0,5, 0,1,0,6, 0,0,1,7, 0,0,0,1] }}\n"),
+    ))
+    .unwrap();
+    let q: Vec<Vec3A> = m.meshes[0].world_positions().collect();
+    assert!(
+        (q[0] - Vec3A::new(6.0, 6.0, 7.0)).length() < 1e-6,
+        "row-major matrix with translation in the last column: {}",
+        q[0]
+    );
+}
+
+#[test]
+fn vertex_normals_give_interpolated_shading_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "n.obj",
+        "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn -1 0 -1\nvn 1 0 -1\nvn 0 0 -1\nf 1//1 2//2 3//3\n",
+    );
+    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
+    let s = load_scene(write(
+        dir.path(),
+        "s.toml",
+        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"n.obj\"\nmaterial = \"w\"\n"),
+    ))
+    .unwrap();
+    let accel = Accel::build(&s);
+    let hit = accel
+        .intersect(Vec3A::new(0.5, -0.5, -5.0), Vec3A::Z, f32::INFINITY)
+        .unwrap();
+    assert!((hit.t - 5.0).abs() < 1e-5);
+    assert!(
+        (hit.ng.z.abs() - 1.0).abs() < 1e-6,
+        "geometric normal is the face normal"
+    );
+    assert!(
+        hit.ns.x > 0.1 && hit.ns.z < 0.0 && (hit.ns.length() - 1.0).abs() < 1e-5,
+        "shading normal leans towards +x there: {}",
+        hit.ns
+    );
+}
+
+#[test]
+fn cli_overrides_render_settings_and_resolution() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c.exr");
+    let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
+    let r = std::process::Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--spp",
+            "3",
+            "--resolution",
+            "12x7",
+            "--max-depth",
+            "2",
+            "--seed",
+            "9",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (w, h, ch) = rendeq::output::read_exr(&out).unwrap();
+    assert_eq!((w, h), (12, 7));
+    assert!(ch["samples.Y"].iter().all(|&n| n == 3.0));
+    for name in ["R", "G", "B", "variance.R", "albedo.G", "normal.Z"] {
+        assert!(ch.contains_key(name), "missing channel {name}");
+    }
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        stdout.contains("3 spp")
+            && stdout.contains("max_depth 2")
+            && stdout.contains("samples/s")
+            && stdout.contains("rays/s"),
+        "{stdout}"
+    );
+}
