@@ -159,6 +159,8 @@ impl PathIntegrator<'_> {
             let sh = Shading::new(&hit, wo);
             let bsdf = mat.bsdf;
             let wo_local = sh.frame.to_local(wo);
+            // shadow rays and the next bounce leave on the same side: one offset origin
+            let origin = offset_ray_origin(hit.p, sh.ng);
 
             // next-event estimation
             if self.strategy != Strategy::Bsdf {
@@ -213,7 +215,7 @@ impl PathIntegrator<'_> {
             if beta == Vec3A::ZERO {
                 break;
             }
-            ray_o = offset_ray_origin(hit.p, sh.ng);
+            ray_o = origin;
             ray_d = wi.normalize();
         }
         out
