@@ -107,6 +107,16 @@ struct RenderArgs {
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
+    /// Random numbers: independent (default; honest per-pixel variance) or
+    /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
+    #[arg(long, value_enum)]
+    sampler: Option<SamplerArg>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SamplerArg {
+    Independent,
+    Sobol,
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -142,6 +152,12 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     }
     if let Some(s) = a.seed {
         scene.render.seed = s;
+    }
+    if let Some(s) = a.sampler {
+        scene.render.sampler = match s {
+            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
+            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
+        };
     }
     if let Some((w, h)) = a.resolution {
         scene.set_resolution(w, h)?;

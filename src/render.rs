@@ -125,7 +125,12 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                 for (x, px) in row.iter_mut().enumerate() {
                     let pixel_index = y as u64 * w as u64 + x as u64;
                     for s in s0..s1 {
-                        let mut sampler = Sampler::new(settings.seed, pixel_index, s as u64);
+                        let mut sampler = Sampler::with_kind(
+                            settings.sampler,
+                            settings.seed,
+                            pixel_index,
+                            s as u64,
+                        );
                         let jitter = sampler.next_2d();
                         let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
                         let ps = integrator.sample(cam.position, dir, &mut sampler);

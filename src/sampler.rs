@@ -1,14 +1,34 @@
-//! Independent random sampler. Every value is a pure function of
-//! (seed, pixel, sample index, dimension): the PCG32 stream is selected by the
-//! pixel and its start state by (seed, sample index), and dimensions are drawn
-//! in a fixed order. Images therefore do not depend on the thread count.
+//! Per-sample random numbers. Every value is a pure function of
+//! (seed, pixel, sample index, dimension), drawn in a fixed order, so images do
+//! not depend on the thread count.
 //!
-//! Independent (not low-discrepancy) samples keep the per-pixel variance an
-//! honest estimate of the estimator's variance, which the statistical tests need.
+//! Two kinds:
+//! - [`SamplerKind::Independent`] (default): a PCG32 stream selected by the
+//!   pixel, started by (seed, sample index). Samples are i.i.d., so each pixel's
+//!   sample variance is an honest estimate of the estimator's variance, which the
+//!   statistical tests rely on.
+//! - [`SamplerKind::Sobol`]: the first [`SOBOL_DIMS`] dimensions (pixel jitter
+//!   and the first two path vertices' light and BSDF decisions) come from an
+//!   Owen-scrambled Sobol sequence (Burley 2020, "Practical Hash-based Owen
+//!   Scrambling", via `sobol_burley`), seeded per pixel; later dimensions come
+//!   from PCG32. Randomized QMC keeps each pixel unbiased and converges faster,
+//!   but its samples are not independent: the per-pixel variance then
+//!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
+//!   independent sampler.
 
 use glam::Vec2;
 use rand_core::Rng;
 use rand_pcg::Pcg32;
+
+/// Dimensions taken from the Sobol sequence (a multiple of 4).
+pub const SOBOL_DIMS: usize = 16;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SamplerKind {
+    #[default]
+    Independent,
+    Sobol,
+}
 
 /// SplitMix64 finalizer: decorrelates nearby integers.
 #[inline]
@@ -20,21 +40,46 @@ fn mix64(mut z: u64) -> u64 {
 
 pub struct Sampler {
     rng: Pcg32,
+    /// Precomputed Sobol dimensions and how many have been used.
+    sobol: [f32; SOBOL_DIMS],
+    sobol_left: usize,
 }
 
 impl Sampler {
-    /// The sampler for one (pixel, sample) pair.
+    /// The independent sampler for one (pixel, sample) pair.
     #[inline]
     pub fn new(seed: u64, pixel: u64, sample_index: u64) -> Self {
         let state = mix64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(sample_index));
         Self {
             rng: Pcg32::new(state, mix64(pixel ^ seed.rotate_left(32))),
+            sobol: [0.0; SOBOL_DIMS],
+            sobol_left: 0,
         }
+    }
+
+    /// The sampler of the given kind for one (pixel, sample) pair.
+    #[inline]
+    pub fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
+        let mut s = Self::new(seed, pixel, sample_index);
+        if kind == SamplerKind::Sobol && sample_index < (1 << 16) {
+            let scramble = mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed))) as u32;
+            for set in 0..SOBOL_DIMS / 4 {
+                let v = sobol_burley::sample_4d(sample_index as u32, set as u32, scramble);
+                s.sobol[set * 4..set * 4 + 4].copy_from_slice(&v);
+            }
+            s.sobol_left = SOBOL_DIMS;
+        }
+        s
     }
 
     /// Next value in [0, 1).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
+        if self.sobol_left > 0 {
+            let v = self.sobol[SOBOL_DIMS - self.sobol_left];
+            self.sobol_left -= 1;
+            return v;
+        }
         // 24 high bits give every representable multiple of 2^-24 in [0, 1)
         (self.rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
     }
@@ -49,22 +94,35 @@ impl Sampler {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn draw(kind: SamplerKind, pixel: u64, index: u64) -> Vec<f32> {
+        let mut s = Sampler::with_kind(kind, 7, pixel, index);
+        (0..20).map(|_| s.next_1d()).collect()
+    }
+
     #[test]
     fn values_are_a_pure_function_of_their_inputs() {
-        let a: Vec<f32> = {
-            let mut s = Sampler::new(7, 123, 5);
-            (0..8).map(|_| s.next_1d()).collect()
-        };
-        let b: Vec<f32> = {
-            let mut s = Sampler::new(7, 123, 5);
-            (0..8).map(|_| s.next_1d()).collect()
-        };
-        let c: Vec<f32> = {
-            let mut s = Sampler::new(7, 124, 5);
-            (0..8).map(|_| s.next_1d()).collect()
-        };
-        assert_eq!(a, b);
-        assert_ne!(a, c);
-        assert!(a.iter().all(|&x| (0.0..1.0).contains(&x)));
+        for kind in [SamplerKind::Independent, SamplerKind::Sobol] {
+            let a = draw(kind, 123, 5);
+            assert_eq!(a, draw(kind, 123, 5));
+            assert_ne!(a, draw(kind, 124, 5));
+            assert_ne!(a, draw(kind, 123, 6));
+            assert!(a.iter().all(|&x| (0.0..1.0).contains(&x)));
+        }
+    }
+
+    /// The Sobol dimensions of one pixel are stratified: 2^k samples put exactly
+    /// one point in each of the 2^k elementary intervals of a dimension.
+    #[test]
+    fn sobol_dimensions_are_stratified() {
+        let n = 64;
+        for dim in 0..SOBOL_DIMS {
+            let mut seen = vec![false; n];
+            for i in 0..n as u64 {
+                let v = draw(SamplerKind::Sobol, 99, i)[dim];
+                seen[(v * n as f32) as usize] = true;
+            }
+            assert!(seen.iter().all(|&s| s), "dimension {dim} is not stratified");
+        }
     }
 }

@@ -35,6 +35,18 @@ pub struct RenderDesc {
     pub max_depth: i32,
     #[serde(default)]
     pub seed: u64,
+    /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
+    #[serde(default)]
+    pub sampler: SamplerName,
+}
+
+/// Scene-file name of a [`crate::sampler::SamplerKind`].
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SamplerName {
+    #[default]
+    Independent,
+    Sobol,
 }
 
 fn default_spp() -> u32 {
@@ -50,6 +62,7 @@ impl Default for RenderDesc {
             spp: default_spp(),
             max_depth: default_max_depth(),
             seed: 0,
+            sampler: SamplerName::Independent,
         }
     }
 }

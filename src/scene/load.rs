@@ -69,10 +69,15 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         "[render] max_depth must be -1 (unlimited) or >= 1, got {}",
         r.max_depth
     );
+    let sampler = match r.sampler {
+        super::file::SamplerName::Independent => crate::sampler::SamplerKind::Independent,
+        super::file::SamplerName::Sobol => crate::sampler::SamplerKind::Sobol,
+    };
     let render = RenderSettings {
         spp: r.spp,
         max_depth: r.max_depth,
         seed: r.seed,
+        sampler,
     };
 
     let mut materials = Vec::new();

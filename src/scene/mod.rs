@@ -21,6 +21,7 @@ pub struct RenderSettings {
     /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
     pub max_depth: i32,
     pub seed: u64,
+    pub sampler: crate::sampler::SamplerKind,
 }
 
 /// A triangle mesh in object space with its object-to-world transform.
