@@ -138,3 +138,18 @@ fn nee_bsdf_and_mis_agree_on_the_cornell_box() {
         );
     }
 }
+
+/// The Sobol sampler is randomized QMC: still unbiased. Its per-pixel variance
+/// overestimates the error of the mean, so the test below is conservative.
+#[test]
+fn sobol_sampler_matches_the_reference_mean() {
+    let mut scene = cornell(24, 64, -1);
+    scene.render.sampler = rendeq::sampler::SamplerKind::Sobol;
+    let (m, e) = image_mean_and_se(&render_with(&scene, Strategy::Mis, None));
+    let z = z_threshold(ALPHA, 3);
+    let reference = DVec3::new(0.2453, 0.1424, 0.0605);
+    for c in 0..3 {
+        let tol = z * e[c] + 0.00005 + 0.0003 * reference[c];
+        assert!((m[c] - reference[c]).abs() <= tol, "Sobol Cornell mean {} vs {} channel {c} (tol {tol:.2e})", m[c], reference[c]);
+    }
+}
