@@ -218,9 +218,11 @@ impl Accel {
                 let ng = (p0 - *center).normalize();
                 // reproject onto the surface to remove the error of t
                 let p = *center + ng * *radius;
+                // equirectangular, seen from outside: u grows eastwards with the
+                // image centre (u = 0.5) facing +Z, v = 1 at the +Y pole (OBJ v is up)
                 let uv = Vec2::new(
-                    (ng.z.atan2(ng.x) / std::f32::consts::TAU).rem_euclid(1.0),
-                    ng.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
+                    (0.5 + ng.x.atan2(ng.z) / std::f32::consts::TAU).rem_euclid(1.0),
+                    1.0 - ng.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI,
                 );
                 Hit {
                     t,

@@ -11,6 +11,7 @@ use std::f32::consts::FRAC_1_PI;
 
 use glam::{Vec2, Vec3A};
 
+use crate::phong::PhongBrdf;
 use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 
 /// A direction drawn by [`Bsdf::sample`].
@@ -31,6 +32,9 @@ pub struct BsdfSample {
 pub enum Bsdf {
     /// Lambert: f = albedo / pi, sampled cosine-weighted.
     Lambert { albedo: Vec3A },
+    /// Diffuse + glossy lobe of the Phong family (normalized Phong, normalized
+    /// Blinn-Phong, and the lecture's classic models); see [`crate::phong`].
+    Phong(PhongBrdf),
 }
 
 impl Bsdf {
@@ -42,6 +46,7 @@ impl Bsdf {
         }
         match *self {
             Bsdf::Lambert { albedo } => albedo * FRAC_1_PI,
+            Bsdf::Phong(ref p) => p.eval(wo, wi),
         }
     }
 
@@ -53,13 +58,14 @@ impl Bsdf {
         }
         match *self {
             Bsdf::Lambert { .. } => cosine_hemisphere_pdf(wi.z),
+            Bsdf::Phong(ref p) => p.pdf(wo, wi),
         }
     }
 
     /// Draws wi given `wo`; `uc` picks a lobe (unused by single-lobe BSDFs),
     /// `u` places the direction. `None` when the sample carries no energy.
     #[inline]
-    pub fn sample(&self, wo: Vec3A, _uc: f32, u: Vec2) -> Option<BsdfSample> {
+    pub fn sample(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<BsdfSample> {
         if wo.z <= 0.0 {
             return None;
         }
@@ -78,6 +84,20 @@ impl Bsdf {
                     weight: albedo,
                 })
             }
+            Bsdf::Phong(ref p) => {
+                let wi = p.sample(wo, uc, u)?;
+                let pdf = p.pdf(wo, wi);
+                if !(pdf > 0.0) {
+                    return None;
+                }
+                let f = p.eval(wo, wi);
+                Some(BsdfSample {
+                    wi,
+                    f,
+                    pdf,
+                    weight: f * (wi.z / pdf),
+                })
+            }
         }
     }
 
@@ -85,6 +105,16 @@ impl Bsdf {
     pub fn albedo(&self) -> Vec3A {
         match *self {
             Bsdf::Lambert { albedo } => albedo,
+            Bsdf::Phong(ref p) => p.kd,
+        }
+    }
+
+    /// The same BSDF with its diffuse colour replaced (a texture lookup).
+    #[inline]
+    pub fn with_diffuse(&self, kd: Vec3A) -> Self {
+        match *self {
+            Bsdf::Lambert { .. } => Bsdf::Lambert { albedo: kd },
+            Bsdf::Phong(ref p) => Bsdf::Phong(p.with_kd(kd)),
         }
     }
 }

@@ -128,13 +128,28 @@ impl PathIntegrator<'_> {
         loop {
             out.rays += 1;
             let Some(hit) = self.accel.intersect(ray_o, ray_d, f32::INFINITY) else {
+                // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
+                if let Some(env) = self.lights.environment() {
+                    let le = env.lookup(ray_d);
+                    if le != Vec3A::ZERO {
+                        let w = match (depth, self.strategy) {
+                            (0, _) | (_, Strategy::Bsdf) => 1.0,
+                            (_, Strategy::Nee) => 0.0,
+                            (_, Strategy::Mis) => {
+                                power_heuristic(prev_pdf, self.lights.environment_pdf(ray_d))
+                            }
+                        };
+                        out.add(depth + 1, beta * le * w);
+                    }
+                }
                 break;
             };
             depth += 1;
             let mat = &self.materials[hit.material as usize];
+            let bsdf = mat.bsdf_at(hit.uv);
             let wo = -ray_d;
             if depth == 1 {
-                out.albedo = mat.bsdf.albedo();
+                out.albedo = bsdf.albedo();
                 out.normal = hit.ns;
             }
 
@@ -157,7 +172,6 @@ impl PathIntegrator<'_> {
             }
 
             let sh = Shading::new(&hit, wo);
-            let bsdf = mat.bsdf;
             let wo_local = sh.frame.to_local(wo);
 
             // next-event estimation

@@ -2,16 +2,23 @@
 //! (triangles sampled uniformly by area, spheres by the solid angle they subtend);
 //! one light is chosen per estimate with probability proportional to its power.
 //!
+//! The `[environment]`, if any, is one more light of the set (an infinite
+//! light, pbrt-v4 style), chosen with probability proportional to its power
+//! 4 pi^2 R^2 L_mean (R the radius of the scene's bounding sphere; pbrt-v4
+//! `ImageInfiniteLight::Phi`).
+//!
 //! All densities returned here are solid-angle densities at the reference point
 //! and include the probability of choosing the light, so the integrator can use
 //! them directly in MIS weights.
 
 use std::f32::consts::PI;
+use std::sync::Arc;
 
 use glam::{Vec2, Vec3A};
 
 use crate::accel::Hit;
 use crate::color::luminance;
+use crate::environment::Environment;
 use crate::frame::Frame;
 use crate::sampling::{Distribution1D, square_to_triangle, square_to_uniform_sphere};
 use crate::scene::Scene;
@@ -188,6 +195,32 @@ pub struct LightSet {
     select: Option<Distribution1D>,
     /// Canonical primitive id -> light index (u32::MAX if not an emitter).
     light_of_prim: Vec<u32>,
+    /// The environment light; its selection index is `lights.len()`.
+    environment: Option<Arc<Environment>>,
+    /// Centre and radius of the scene's bounding sphere (environment shadow rays
+    /// end beyond it).
+    bounds: (Vec3A, f32),
+}
+
+/// Bounding sphere (centre, radius) of every mesh and sphere of the scene.
+fn scene_bounds(scene: &Scene) -> (Vec3A, f32) {
+    let mut lo = Vec3A::splat(f32::INFINITY);
+    let mut hi = Vec3A::splat(f32::NEG_INFINITY);
+    for mesh in &scene.meshes {
+        for p in mesh.world_positions() {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    for s in &scene.spheres {
+        lo = lo.min(s.center - Vec3A::splat(s.radius));
+        hi = hi.max(s.center + Vec3A::splat(s.radius));
+    }
+    if lo.x > hi.x {
+        return (Vec3A::ZERO, 0.0);
+    }
+    let c = 0.5 * (lo + hi);
+    (c, (hi - c).length())
 }
 
 impl LightSet {
@@ -242,11 +275,34 @@ impl LightSet {
                 light_of_prim.push(u32::MAX);
             }
         }
-        let powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
+        let bounds = scene_bounds(scene);
+        let mut powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
+        if let Some(env) = &scene.environment {
+            let r = if bounds.1 > 0.0 { bounds.1 } else { 1.0 };
+            powers.push(4.0 * PI * PI * r * r * env.mean_luminance());
+        }
         Self {
             select: Distribution1D::new(&powers),
             lights,
             light_of_prim,
+            environment: scene.environment.clone(),
+            bounds,
+        }
+    }
+
+    /// The environment light, if the scene has one.
+    #[inline]
+    pub fn environment(&self) -> Option<&Environment> {
+        self.environment.as_deref()
+    }
+
+    /// Density with which [`LightSet::sample`] produces the environment
+    /// direction `dir` (unit, world), selection probability included.
+    #[inline]
+    pub fn environment_pdf(&self, dir: Vec3A) -> f32 {
+        match (&self.environment, &self.select) {
+            (Some(env), Some(select)) => select.pmf(self.lights.len()) * env.pdf(dir),
+            _ => 0.0,
         }
     }
 
@@ -267,6 +323,20 @@ impl LightSet {
     pub fn sample(&self, p_ref: Vec3A, u_select: f32, u: Vec2) -> Option<LightSample> {
         let select = self.select.as_ref()?;
         let (i, pmf, _) = select.sample_discrete(u_select);
+        if i == self.lights.len() {
+            let env = self.environment.as_ref()?.sample(u)?;
+            // a point beyond the scene's bounding sphere, so the shadow ray is an
+            // ordinary finite segment that any geometry blocks
+            let (c, r) = self.bounds;
+            let far = 2.0 * r + (p_ref - c).length() + 1.0;
+            return Some(LightSample {
+                wi: env.wi,
+                p: p_ref + env.wi * far,
+                n: -env.wi,
+                li: env.li,
+                pdf: env.pdf * pmf,
+            });
+        }
         let mut s = self.lights[i].sample(p_ref, u)?;
         s.pdf *= pmf;
         Some(s)

@@ -185,6 +185,89 @@ impl Distribution1D {
     }
 }
 
+/// A piecewise-constant distribution over the cells of a width x height grid
+/// (pbrt-v4 `PiecewiseConstant2D`): a marginal distribution over rows and one
+/// conditional distribution over the columns of each row. Used to importance
+/// sample environment maps.
+#[derive(Debug, Clone)]
+pub struct Distribution2D {
+    width: usize,
+    rows: Distribution1D,
+    /// Per row; `None` for rows whose weights are all zero (never chosen).
+    columns: Vec<Option<Distribution1D>>,
+    total: f64,
+}
+
+/// A cell drawn by [`Distribution2D::sample`].
+#[derive(Debug, Clone, Copy)]
+pub struct CellSample {
+    pub column: usize,
+    pub row: usize,
+    /// Probability of this cell.
+    pub pmf: f32,
+    /// Uniform position inside the cell, in [0, 1)^2 (x along the row).
+    pub offset: Vec2,
+}
+
+impl Distribution2D {
+    /// `weights` row-major, `width` per row. `None` if every weight is zero.
+    pub fn new(weights: &[f32], width: usize) -> Option<Self> {
+        if width == 0 || weights.is_empty() || weights.len() % width != 0 {
+            return None;
+        }
+        let columns: Vec<Option<Distribution1D>> = weights
+            .chunks_exact(width)
+            .map(Distribution1D::new)
+            .collect();
+        let row_sums: Vec<f32> = columns
+            .iter()
+            .map(|c| c.as_ref().map_or(0.0, |d| d.total() as f32))
+            .collect();
+        let rows = Distribution1D::new(&row_sums)?;
+        let total = rows.total();
+        Some(Self {
+            width,
+            rows,
+            columns,
+            total,
+        })
+    }
+
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    pub fn height(&self) -> usize {
+        self.columns.len()
+    }
+
+    /// Draws a cell with probability proportional to its weight.
+    #[inline]
+    pub fn sample(&self, u: Vec2) -> CellSample {
+        let (row, p_row, dv) = self.rows.sample_discrete(u.y);
+        // a row with positive probability always has a column distribution
+        let cols = self.columns[row]
+            .as_ref()
+            .expect("rows with zero weight are never chosen");
+        let (column, p_col, du) = cols.sample_discrete(u.x);
+        CellSample {
+            column,
+            row,
+            pmf: p_row * p_col,
+            offset: Vec2::new(du, dv),
+        }
+    }
+
+    /// Probability of the cell (column, row).
+    #[inline]
+    pub fn pmf(&self, column: usize, row: usize) -> f32 {
+        match &self.columns[row] {
+            None => 0.0,
+            Some(c) => (c.total() / self.total) as f32 * c.pmf(column),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,5 +307,32 @@ mod tests {
         for (a, b) in [(1.0, 2.0), (0.3, 0.0), (5.0, 5.0)] {
             assert!((power_heuristic(a, b) + power_heuristic(b, a) - 1.0).abs() < 1e-6);
         }
+    }
+
+    #[test]
+    fn distribution_2d_pmf_matches_sampling() {
+        let w = [0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 3.0, 0.0, 2.0];
+        let d = Distribution2D::new(&w, 3).unwrap();
+        let total: f32 = w.iter().sum();
+        let mut counts = [0u32; 9];
+        let n = 64;
+        for i in 0..n {
+            for j in 0..n {
+                let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let c = d.sample(u);
+                assert!((c.pmf - w[c.row * 3 + c.column] / total).abs() < 1e-6);
+                assert!(
+                    c.offset.x >= 0.0 && c.offset.x < 1.0 && c.offset.y >= 0.0 && c.offset.y < 1.0
+                );
+                counts[c.row * 3 + c.column] += 1;
+            }
+        }
+        for k in 0..9 {
+            let (col, row) = (k % 3, k / 3);
+            assert!((d.pmf(col, row) - w[k] / total).abs() < 1e-6);
+            let frac = counts[k] as f32 / (n * n) as f32;
+            assert!((frac - w[k] / total).abs() < 0.02, "cell {k}: {frac}");
+        }
+        assert!(Distribution2D::new(&[0.0; 4], 2).is_none());
     }
 }

@@ -61,25 +61,96 @@ pub enum MaterialDesc {
     /// Lambertian reflector, f = albedo / pi.
     Lambert {
         name: String,
-        #[serde(default = "default_albedo")]
-        albedo: [f32; 3],
+        /// Default 0.8, or 1 with `albedo_texture` (the texture is multiplied by it).
+        #[serde(default)]
+        albedo: Option<[f32; 3]>,
+        /// PNG/JPEG image (sRGB), relative to the scene file, looked up at the OBJ uv.
+        #[serde(default)]
+        albedo_texture: Option<String>,
         #[serde(default)]
         emission: Option<[f32; 3]>,
         #[serde(default)]
         two_sided: bool,
     },
+    /// Normalized (modified) Phong: kd/pi + ks (n+2)/(2 pi) cos^n(alpha).
+    Phong(PhongDesc),
+    /// The lecture's Phong term as a BRDF (non-physical, for experiments).
+    PhongClassic(PhongDesc),
+    /// Normalized Blinn-Phong with Giesen's normal-incidence factor.
+    BlinnPhong(PhongDesc),
+    /// The lecture's Blinn-Phong term as a BRDF (non-physical, for experiments).
+    BlinnPhongClassic(PhongDesc),
 }
 
-fn default_albedo() -> [f32; 3] {
-    [0.8, 0.8, 0.8]
+/// The fields shared by the Phong-family materials.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhongDesc {
+    pub name: String,
+    /// Diffuse colour; default 0, or 1 with `kd_texture` (the texture is multiplied by it).
+    #[serde(default)]
+    pub kd: Option<[f32; 3]>,
+    /// PNG/JPEG image (sRGB), relative to the scene file, looked up at the OBJ uv.
+    #[serde(default)]
+    pub kd_texture: Option<String>,
+    /// Glossy colour.
+    pub ks: [f32; 3],
+    /// The exponent n >= 0.
+    pub shininess: f32,
+    /// Accept kd + ks > 1 (energy gain) for experiments.
+    #[serde(default)]
+    pub allow_energy_gain: bool,
+    #[serde(default)]
+    pub emission: Option<[f32; 3]>,
+    #[serde(default)]
+    pub two_sided: bool,
 }
 
 impl MaterialDesc {
     pub fn name(&self) -> &str {
         match self {
             MaterialDesc::Lambert { name, .. } => name,
+            MaterialDesc::Phong(p)
+            | MaterialDesc::PhongClassic(p)
+            | MaterialDesc::BlinnPhong(p)
+            | MaterialDesc::BlinnPhongClassic(p) => &p.name,
         }
     }
+}
+
+fn default_scale() -> f32 {
+    1.0
+}
+
+/// `[environment]`: radiance from infinitely far away, tagged by `type`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum EnvironmentDesc {
+    /// The same radiance from every direction.
+    Constant {
+        radiance: [f32; 3],
+        #[serde(default = "default_scale")]
+        scale: f32,
+        #[serde(default)]
+        rotate_y: f32,
+    },
+    /// One equirectangular image (EXR, HDR, PNG or JPEG), relative to the scene file.
+    Latlong {
+        file: String,
+        #[serde(default = "default_scale")]
+        scale: f32,
+        /// Degrees about +Y (right-handed).
+        #[serde(default)]
+        rotate_y: f32,
+    },
+    /// Six square face images in the order +X, -X, +Y, -Y, +Z, -Z (OpenGL faces).
+    Cubemap {
+        files: Vec<String>,
+        #[serde(default = "default_scale")]
+        scale: f32,
+        #[serde(default)]
+        rotate_y: f32,
+    },
 }
 
 /// An optional object-to-world transform. Either `matrix` (16 numbers, row-major,
@@ -152,4 +223,6 @@ pub struct SceneFile {
     pub materials: Vec<MaterialDesc>,
     #[serde(default, rename = "shape")]
     pub shapes: Vec<ShapeDesc>,
+    #[serde(default)]
+    pub environment: Option<EnvironmentDesc>,
 }

@@ -4,15 +4,21 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 
-use super::file::{MaterialDesc, Scale, SceneFile, ShapeDesc, TransformDesc};
+use super::file::{
+    EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
+};
 use super::{Mesh, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
 use crate::camera::Camera;
+use crate::environment::{EnvMap, Environment};
 use crate::material::Material;
+use crate::phong::{PhongBrdf, PhongModel};
+use crate::texture::Texture;
 
 /// Reads and validates the scene at `path`.
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
@@ -75,11 +81,13 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         seed: r.seed,
     };
 
+    let mut textures = TextureCache::default();
     let mut materials = Vec::new();
     let mut by_name = HashMap::new();
     for desc in &file.materials {
         let name = desc.name().to_string();
-        let m = material(desc).with_context(|| format!("material \"{name}\""))?;
+        let m =
+            material(desc, base, &mut textures).with_context(|| format!("material \"{name}\""))?;
         ensure!(
             by_name
                 .insert(name.clone(), materials.len() as u32)
@@ -96,9 +104,15 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         materials,
         meshes: Vec::new(),
         spheres: Vec::new(),
+        environment: file
+            .environment
+            .as_ref()
+            .map(|e| environment(e, base).context("[environment]"))
+            .transpose()?
+            .map(Arc::new),
     };
     for (i, shape) in file.shapes.iter().enumerate() {
-        add_shape(&mut scene, &mut by_name, shape, base)
+        add_shape(&mut scene, &mut by_name, shape, base, &mut textures)
             .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
     }
     check_emitters(&scene)?;
@@ -113,27 +127,191 @@ fn shape_label(s: &ShapeDesc) -> String {
     }
 }
 
-fn material(desc: &MaterialDesc) -> Result<Material> {
+/// Textures by resolved path, so a file used by several materials is read once.
+#[derive(Default)]
+struct TextureCache(HashMap<PathBuf, Arc<Texture>>);
+
+impl TextureCache {
+    /// Loads `path`; errors name the field and the path.
+    fn get(&mut self, path: &Path, field: &str) -> Result<Arc<Texture>> {
+        if let Some(t) = self.0.get(path) {
+            return Ok(t.clone());
+        }
+        ensure!(
+            path.is_file(),
+            "{field}: texture file {} not found",
+            path.display()
+        );
+        let t = Arc::new(Texture::load(path).with_context(|| field.to_string())?);
+        self.0.insert(path.to_path_buf(), t.clone());
+        Ok(t)
+    }
+}
+
+/// The diffuse colour and texture of a material: the constant factor defaults
+/// to `untextured` without a texture and to 1 with one.
+fn diffuse(
+    constant: Option<[f32; 3]>,
+    texture: &Option<String>,
+    untextured: [f32; 3],
+    field: &str,
+    base: &Path,
+    textures: &mut TextureCache,
+) -> Result<(Vec3A, Option<Arc<Texture>>)> {
+    let tex = texture
+        .as_ref()
+        .map(|f| textures.get(&base.join(f), &format!("{field}_texture")))
+        .transpose()?;
+    let default = if tex.is_some() { [1.0; 3] } else { untextured };
+    let c = nonneg_rgb(constant.unwrap_or(default), field)?;
+    Ok((c, tex))
+}
+
+/// Checks kd + ks <= 1 per channel (the Phong family's energy bound), with
+/// kd's largest texture value when it is textured.
+fn check_energy(
+    kd: Vec3A,
+    tex: &Option<Arc<Texture>>,
+    ks: Vec3A,
+    allow_gain: bool,
+    what: &str,
+) -> Result<()> {
+    let kd_max = kd * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
+    let sum = kd_max + ks;
+    ensure!(
+        allow_gain || sum.max_element() <= 1.0 + 1e-6,
+        "{what} must be <= 1 per channel for energy conservation, got {sum} \
+         (set `allow_energy_gain = true` to allow it for an experiment)"
+    );
+    Ok(())
+}
+
+fn phong_material(
+    p: &PhongDesc,
+    model: PhongModel,
+    base: &Path,
+    textures: &mut TextureCache,
+) -> Result<Material> {
+    let (kd, tex) = diffuse(p.kd, &p.kd_texture, [0.0; 3], "kd", base, textures)?;
+    let ks = nonneg_rgb(p.ks, "ks")?;
+    ensure!(
+        p.shininess.is_finite() && p.shininess >= 0.0,
+        "shininess must be finite and >= 0, got {}",
+        p.shininess
+    );
+    let what = if tex.is_some() {
+        "kd (times the largest kd_texture value) + ks"
+    } else {
+        "kd + ks"
+    };
+    check_energy(kd, &tex, ks, p.allow_energy_gain, what)?;
+    Ok(Material {
+        name: p.name.clone(),
+        bsdf: Bsdf::Phong(PhongBrdf::new(kd, ks, p.shininess, model)),
+        diffuse_texture: tex,
+        emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
+        two_sided: p.two_sided,
+    })
+}
+
+fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Result<Material> {
     match desc {
         MaterialDesc::Lambert {
             name,
             albedo,
+            albedo_texture,
             emission,
             two_sided,
         } => {
-            let albedo = nonneg_rgb(*albedo, "albedo")?;
+            let (albedo, tex) =
+                diffuse(*albedo, albedo_texture, [0.8; 3], "albedo", base, textures)?;
+            let max = albedo * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
             ensure!(
-                albedo.max_element() <= 1.0,
-                "albedo must be <= 1 per channel (energy conservation), got {albedo}"
+                max.max_element() <= 1.0,
+                "albedo must be <= 1 per channel (energy conservation), got {max}"
             );
             Ok(Material {
                 name: name.clone(),
                 bsdf: Bsdf::Lambert { albedo },
+                diffuse_texture: tex,
                 emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
                 two_sided: *two_sided,
             })
         }
+        MaterialDesc::Phong(p) => phong_material(p, PhongModel::Phong, base, textures),
+        MaterialDesc::PhongClassic(p) => {
+            phong_material(p, PhongModel::PhongClassic, base, textures)
+        }
+        MaterialDesc::BlinnPhong(p) => phong_material(p, PhongModel::BlinnPhong, base, textures),
+        MaterialDesc::BlinnPhongClassic(p) => {
+            phong_material(p, PhongModel::BlinnPhongClassic, base, textures)
+        }
     }
+}
+
+/// The environment light of `[environment]`; files are relative to `base`.
+fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
+    let (scale, rotate_y) = match desc {
+        EnvironmentDesc::Constant {
+            scale, rotate_y, ..
+        }
+        | EnvironmentDesc::Latlong {
+            scale, rotate_y, ..
+        }
+        | EnvironmentDesc::Cubemap {
+            scale, rotate_y, ..
+        } => (*scale, *rotate_y),
+    };
+    ensure!(
+        scale.is_finite() && scale >= 0.0,
+        "scale must be finite and >= 0, got {scale}"
+    );
+    ensure!(
+        rotate_y.is_finite(),
+        "rotate_y must be finite, got {rotate_y}"
+    );
+    let map = match desc {
+        EnvironmentDesc::Constant { radiance, .. } => {
+            EnvMap::Constant(nonneg_rgb(*radiance, "radiance")?)
+        }
+        EnvironmentDesc::Latlong { file, .. } => {
+            EnvMap::LatLong(Texture::load(&base.join(file)).context("file")?)
+        }
+        EnvironmentDesc::Cubemap { files, .. } => {
+            ensure!(
+                files.len() == 6,
+                "files must list 6 face images (+X, -X, +Y, -Y, +Z, -Z), got {}",
+                files.len()
+            );
+            const FACES: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
+            let mut faces = Vec::with_capacity(6);
+            for (f, name) in files.iter().zip(FACES) {
+                let t =
+                    Texture::load(&base.join(f)).with_context(|| format!("files: face {name}"))?;
+                ensure!(
+                    t.width == t.height,
+                    "files: face {name} ({f}) is {}x{}, cubemap faces must be square",
+                    t.width,
+                    t.height
+                );
+                if let Some(first) = faces.first() {
+                    let first: &Texture = first;
+                    ensure!(
+                        t.width == first.width,
+                        "files: face {name} ({f}) is {}x{} but face +X is {}x{}",
+                        t.width,
+                        t.height,
+                        first.width,
+                        first.height
+                    );
+                }
+                faces.push(t);
+            }
+            let faces: [Texture; 6] = faces.try_into().expect("six faces");
+            EnvMap::Cubemap(Box::new(faces))
+        }
+    };
+    Ok(Environment::new(map, scale, rotate_y))
 }
 
 fn lookup(by_name: &HashMap<String, u32>, name: &str) -> Result<u32> {
@@ -203,6 +381,7 @@ fn add_shape(
     by_name: &mut HashMap<String, u32>,
     shape: &ShapeDesc,
     base: &Path,
+    textures: &mut TextureCache,
 ) -> Result<()> {
     match shape {
         ShapeDesc::Sphere {
@@ -258,7 +437,7 @@ fn add_shape(
             let path = base.join(file);
             let to_world = transform(t)?;
             let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
-            load_obj(scene, by_name, &path, file, forced, to_world)?;
+            load_obj(scene, by_name, &path, file, forced, to_world, textures)?;
         }
     }
     Ok(())
@@ -271,6 +450,7 @@ fn load_obj(
     label: &str,
     forced: Option<u32>,
     to_world: Affine3A,
+    textures: &mut TextureCache,
 ) -> Result<()> {
     ensure!(path.is_file(), "OBJ file {} not found", path.display());
     let opts = tobj::LoadOptions {
@@ -289,24 +469,14 @@ fn load_obj(
                 path.display()
             )
         })?;
+        let mtl_dirs = mtllib_dirs(path);
         for m in &mtls {
             let key = format!("{label}:{}", m.name);
             let id = scene.materials.len() as u32;
-            let albedo = nonneg_rgb(m.diffuse.unwrap_or([0.8; 3]), "Kd")
-                .with_context(|| format!("MTL material \"{}\"", m.name))?;
-            let emission = nonneg_rgb(m.emissive.unwrap_or([0.0; 3]), "Ke")
-                .with_context(|| format!("MTL material \"{}\"", m.name))?;
-            ensure!(
-                albedo.max_element() <= 1.0,
-                "MTL material \"{}\": Kd must be <= 1 per channel, got {albedo}",
-                m.name
-            );
-            scene.materials.push(Material {
-                name: key.clone(),
-                bsdf: Bsdf::Lambert { albedo },
-                emission,
-                two_sided: false,
-            });
+            let mut mat = mtl_material(m, &mtl_dirs, textures)
+                .with_context(|| format!("{}: MTL material \"{}\"", path.display(), m.name))?;
+            mat.name = key.clone();
+            scene.materials.push(mat);
             by_name.insert(key, id);
             mtl_ids.push(id);
         }
@@ -397,6 +567,117 @@ fn load_obj(
         );
     }
     Ok(())
+}
+
+/// The directories of the MTL files an OBJ names with `mtllib` (textures in an
+/// MTL are relative to the MTL's own directory).
+fn mtllib_dirs(obj: &Path) -> Vec<PathBuf> {
+    let dir = obj.parent().unwrap_or(Path::new("."));
+    let mut dirs: Vec<PathBuf> = std::fs::read_to_string(obj)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mtllib "))
+        .flat_map(|rest| rest.split_whitespace())
+        .map(|f| dir.join(f).parent().unwrap_or(dir).to_path_buf())
+        .collect();
+    dirs.dedup();
+    if dirs.is_empty() {
+        dirs.push(dir.to_path_buf());
+    }
+    dirs
+}
+
+/// The file name of an MTL texture statement such as `map_Kd -s 1 1 1 tex/a.png`
+/// (tobj passes the options through). Options that only affect mipmapping or
+/// bump maps are ignored; options that would change the colour lookup and are
+/// not implemented are errors rather than a silently different image.
+pub(crate) fn mtl_map_file(statement: &str) -> Result<String> {
+    let tokens: Vec<&str> = statement.split_whitespace().collect();
+    let mut i = 0;
+    let number = |t: &str| t.parse::<f32>().ok();
+    while i < tokens.len() && tokens[i].starts_with('-') && number(tokens[i]).is_none() {
+        let opt = tokens[i];
+        i += 1;
+        match opt {
+            "-blendu" | "-blendv" | "-bm" | "-texres" | "-boost" => i += 1,
+            "-o" | "-s" | "-t" => {
+                // up to three numbers; only the identity is supported
+                let identity = if opt == "-s" { 1.0 } else { 0.0 };
+                let mut k = 0;
+                while k < 3 && i < tokens.len() {
+                    let Some(v) = number(tokens[i]) else { break };
+                    ensure!(
+                        v == identity,
+                        "map_Kd option {opt} {v} is not supported (only {opt} {identity})"
+                    );
+                    i += 1;
+                    k += 1;
+                }
+            }
+            "-clamp" => {
+                let v = tokens.get(i).copied().unwrap_or("");
+                ensure!(
+                    v == "off",
+                    "map_Kd option -clamp {v} is not supported (textures repeat)"
+                );
+                i += 1;
+            }
+            _ => bail!("map_Kd option {opt} is not supported"),
+        }
+    }
+    ensure!(i < tokens.len(), "map_Kd names no file: \"{statement}\"");
+    Ok(tokens[i..].join(" "))
+}
+
+/// A material from an MTL entry: Kd -> kd (Lambert `albedo`), Ks -> ks,
+/// Ns -> shininess (normalized Phong when Ks > 0), Ke -> emission, map_Kd ->
+/// diffuse texture (multiplied by Kd, which then defaults to 1, as in the MTL spec).
+fn mtl_material(
+    m: &tobj::Material,
+    mtl_dirs: &[PathBuf],
+    textures: &mut TextureCache,
+) -> Result<Material> {
+    let tex = m
+        .diffuse_texture
+        .as_ref()
+        .map(|stmt| -> Result<Arc<Texture>> {
+            let file = mtl_map_file(stmt)?;
+            let path = mtl_dirs
+                .iter()
+                .map(|d| d.join(&file))
+                .find(|p| p.is_file())
+                .unwrap_or_else(|| mtl_dirs[0].join(&file));
+            textures.get(&path, "map_Kd")
+        })
+        .transpose()?;
+    let default_kd = if tex.is_some() { [1.0; 3] } else { [0.8; 3] };
+    let kd = nonneg_rgb(m.diffuse.unwrap_or(default_kd), "Kd")?;
+    let ks = nonneg_rgb(m.specular.unwrap_or([0.0; 3]), "Ks")?;
+    let emission = nonneg_rgb(m.emissive.unwrap_or([0.0; 3]), "Ke")?;
+    let bsdf = if ks.max_element() > 0.0 {
+        let n = m.shininess.unwrap_or(0.0);
+        ensure!(
+            n.is_finite() && n >= 0.0,
+            "Ns must be finite and >= 0, got {n}"
+        );
+        check_energy(kd, &tex, ks, false, "Kd + Ks")
+            .map_err(|e| anyhow!("{e}; give the shape a scene `material` to override it"))?;
+        Bsdf::Phong(PhongBrdf::new(kd, ks, n, PhongModel::Phong))
+    } else {
+        let max = kd * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
+        ensure!(
+            max.max_element() <= 1.0,
+            "Kd must be <= 1 per channel, got {max}"
+        );
+        Bsdf::Lambert { albedo: kd }
+    };
+    Ok(Material {
+        name: m.name.clone(),
+        bsdf,
+        diffuse_texture: tex,
+        emission,
+        two_sided: false,
+    })
 }
 
 /// An emitter must have area: a zero-area emitter would have infinite radiance

@@ -6,10 +6,12 @@ pub mod file;
 mod load;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use glam::{Affine3A, Vec2, Vec3, Vec3A};
 
 use crate::camera::Camera;
+use crate::environment::Environment;
 use crate::material::Material;
 
 pub use load::{load_scene, parse_scene};
@@ -71,6 +73,8 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
     pub spheres: Vec<SphereDesc>,
+    /// `[environment]`: light from directions no geometry covers.
+    pub environment: Option<Arc<Environment>>,
 }
 
 impl Scene {

@@ -1,0 +1,408 @@
+//! Environment lighting: radiance arriving from infinitely far away, as a
+//! function of direction only. One lookup, [`Environment::lookup`], serves the
+//! path tracer (escaped rays, next-event estimation) and the rasterizer's
+//! environment mapping, so both see the same sky.
+//!
+//! Conventions (world space is right-handed, +Y up; see
+//! `docs/materials-and-environment.md` for the tables):
+//! - **Lat-long** (same direction mapping as Mitsuba 3's `envmap`): for a unit
+//!   direction d, u = atan2(d.x, -d.z) / (2 pi) wrapped into [0, 1),
+//!   v = acos(d.y) / pi, u to the right and v down the image. Texel (i, j)
+//!   covers u in [i/W, (i+1)/W), v in [j/H, (j+1)/H); lookups are bilinear
+//!   between texel centres, wrapping in u and clamping in v.
+//! - **Cubemap**: six square faces +X, -X, +Y, -Y, +Z, -Z with OpenGL's
+//!   `GL_TEXTURE_CUBE_MAP_*` face selection and per-face (s, t) orientation
+//!   (OpenGL 4.6 core spec, table 8.19); s runs to the right, t down the
+//!   file's rows (row 0 is t = 0, the way OpenGL programs upload face images).
+//!   Bilinear within a face, clamped at its edges.
+//! - `rotate_y` (degrees) turns the map about +Y, right-handed: what the map
+//!   stores in direction e appears in direction R_y(angle) e.
+//!
+//! Importance sampling (pbrt-v4 `ImageInfiniteLight`): a piecewise-constant 2D
+//! distribution over the texels, weighted by luminance times each texel's
+//! share of solid angle (sin(theta) for lat-long rows, the exact solid angle of
+//! each cubemap texel). The luminance is the largest of the texel's 3x3
+//! neighbourhood, so every direction the bilinear lookup lights up has a
+//! positive density (light sampling alone stays unbiased).
+
+use std::f32::consts::{FRAC_1_PI, PI};
+
+use glam::{Mat3A, Vec2, Vec3A};
+
+use crate::color::luminance;
+use crate::sampling::{Distribution2D, UNIFORM_SPHERE_PDF, square_to_uniform_sphere};
+use crate::texture::{Texture, Wrap};
+
+/// The stored radiance function, in the map's own frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EnvMap {
+    Constant(Vec3A),
+    LatLong(Texture),
+    /// Faces in the order +X, -X, +Y, -Y, +Z, -Z; all square, one size.
+    Cubemap(Box<[Texture; 6]>),
+}
+
+/// Lat-long (u, v) in [0, 1)^2 of a unit direction.
+#[inline]
+pub fn latlong_uv(d: Vec3A) -> Vec2 {
+    let u = d.x.atan2(-d.z) * (0.5 * FRAC_1_PI);
+    let u = if u < 0.0 { u + 1.0 } else { u };
+    Vec2::new(
+        u.min(1.0 - f32::EPSILON),
+        d.y.clamp(-1.0, 1.0).acos() * FRAC_1_PI,
+    )
+}
+
+/// The unit direction at lat-long (u, v): (sin phi sin theta, cos theta,
+/// -cos phi sin theta) with phi = 2 pi u, theta = pi v.
+#[inline]
+pub fn latlong_direction(uv: Vec2) -> Vec3A {
+    let (sp, cp) = (2.0 * PI * uv.x).sin_cos();
+    let (st, ct) = (PI * uv.y).sin_cos();
+    Vec3A::new(sp * st, ct, -cp * st)
+}
+
+/// OpenGL cube map face (0..6 = +X, -X, +Y, -Y, +Z, -Z) and (s, t) in [0, 1]^2
+/// of a non-zero direction.
+#[inline]
+pub fn cube_face_st(d: Vec3A) -> (usize, Vec2) {
+    let a = d.abs();
+    let (face, sc, tc, ma) = if a.x >= a.y && a.x >= a.z {
+        if d.x > 0.0 {
+            (0, -d.z, -d.y, a.x)
+        } else {
+            (1, d.z, -d.y, a.x)
+        }
+    } else if a.y >= a.z {
+        if d.y > 0.0 {
+            (2, d.x, d.z, a.y)
+        } else {
+            (3, d.x, -d.z, a.y)
+        }
+    } else if d.z > 0.0 {
+        (4, d.x, -d.y, a.z)
+    } else {
+        (5, -d.x, -d.y, a.z)
+    };
+    (
+        face,
+        Vec2::new(0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)),
+    )
+}
+
+/// The (not normalized) direction through (s, t) of a cube face, with major
+/// axis component +-1: the inverse of [`cube_face_st`].
+#[inline]
+pub fn cube_direction(face: usize, st: Vec2) -> Vec3A {
+    let sc = 2.0 * st.x - 1.0;
+    let tc = 2.0 * st.y - 1.0;
+    match face {
+        0 => Vec3A::new(1.0, -tc, -sc),
+        1 => Vec3A::new(-1.0, -tc, sc),
+        2 => Vec3A::new(sc, 1.0, tc),
+        3 => Vec3A::new(sc, -1.0, -tc),
+        4 => Vec3A::new(sc, -tc, 1.0),
+        _ => Vec3A::new(-sc, -tc, -1.0),
+    }
+}
+
+/// Exact solid angle of the face rectangle [x0, x1] x [y0, y1] (face-plane
+/// coordinates in [-1, 1], plane at distance 1): the area element
+/// atan(xy / sqrt(x^2 + y^2 + 1)) summed over the corners.
+fn cube_rect_solid_angle(x0: f64, y0: f64, x1: f64, y1: f64) -> f64 {
+    let a = |x: f64, y: f64| (x * y).atan2((x * x + y * y + 1.0).sqrt());
+    a(x1, y1) - a(x0, y1) - a(x1, y0) + a(x0, y0)
+}
+
+impl EnvMap {
+    /// Radiance in the map's frame along unit direction `d`.
+    #[inline]
+    pub fn lookup_local(&self, d: Vec3A) -> Vec3A {
+        match self {
+            EnvMap::Constant(c) => *c,
+            EnvMap::LatLong(t) => {
+                let uv = latlong_uv(d);
+                t.bilinear(
+                    uv.x * t.width as f32,
+                    uv.y * t.height as f32,
+                    Wrap::Repeat,
+                    Wrap::Clamp,
+                )
+            }
+            EnvMap::Cubemap(faces) => {
+                let (f, st) = cube_face_st(d);
+                let t = &faces[f];
+                t.bilinear(
+                    st.x * t.width as f32,
+                    st.y * t.height as f32,
+                    Wrap::Clamp,
+                    Wrap::Clamp,
+                )
+            }
+        }
+    }
+}
+
+/// Largest luminance in the 3x3 texel neighbourhood of (i, j).
+fn neighbourhood_luminance(t: &Texture, i: usize, j: usize, wrap_x: Wrap) -> f32 {
+    let mut m = 0.0f32;
+    for dj in -1i64..=1 {
+        let jj = (j as i64 + dj).clamp(0, t.height as i64 - 1) as usize;
+        for di in -1i64..=1 {
+            let ii = i as i64 + di;
+            let ii = match wrap_x {
+                Wrap::Repeat => ii.rem_euclid(t.width as i64),
+                Wrap::Clamp => ii.clamp(0, t.width as i64 - 1),
+            } as usize;
+            m = m.max(luminance(t.texel(ii, jj)));
+        }
+    }
+    m
+}
+
+/// A direction drawn by [`Environment::sample`].
+#[derive(Debug, Clone, Copy)]
+pub struct EnvSample {
+    /// Unit world direction towards the environment.
+    pub wi: Vec3A,
+    /// Radiance seen when looking along `wi` (it arrives travelling along -wi).
+    pub li: Vec3A,
+    /// Solid-angle density of `wi`.
+    pub pdf: f32,
+}
+
+/// An environment light: a map, a scale and a rotation about +Y, with its
+/// importance-sampling distribution.
+#[derive(Debug, Clone)]
+pub struct Environment {
+    map: EnvMap,
+    scale: f32,
+    /// Map frame -> world frame (rotation about +Y).
+    to_world: Mat3A,
+    /// Texel distribution; `None` for a constant map (sampled uniformly) or an all-black map.
+    distribution: Option<Distribution2D>,
+    /// Mean luminance over the sphere, scale included.
+    mean_luminance: f32,
+}
+
+impl Environment {
+    /// Builds the environment; `scale` multiplies every radiance value,
+    /// `rotate_y_degrees` turns the map about +Y.
+    pub fn new(map: EnvMap, scale: f32, rotate_y_degrees: f32) -> Self {
+        let (distribution, mean) = match &map {
+            EnvMap::Constant(c) => (None, luminance(*c)),
+            EnvMap::LatLong(t) => {
+                let (w, h) = (t.width as usize, t.height as usize);
+                let mut weights = Vec::with_capacity(w * h);
+                let mut mean = 0.0f64;
+                for j in 0..h {
+                    let sin_theta = (PI * (j as f32 + 0.5) / h as f32).sin();
+                    for i in 0..w {
+                        weights.push(neighbourhood_luminance(t, i, j, Wrap::Repeat) * sin_theta);
+                        // texel solid angle: (2 pi / W) (cos theta_j - cos theta_j+1)
+                        let omega = 2.0 * std::f64::consts::PI / w as f64
+                            * ((PI as f64 * j as f64 / h as f64).cos()
+                                - (PI as f64 * (j + 1) as f64 / h as f64).cos());
+                        mean += luminance(t.texel(i, j)) as f64 * omega;
+                    }
+                }
+                (
+                    Distribution2D::new(&weights, w),
+                    (mean / (4.0 * std::f64::consts::PI)) as f32,
+                )
+            }
+            EnvMap::Cubemap(faces) => {
+                let w = faces[0].width as usize;
+                let mut weights = Vec::with_capacity(6 * w * w);
+                let mut mean = 0.0f64;
+                for face in faces.iter() {
+                    for j in 0..w {
+                        for i in 0..w {
+                            let x = |k: usize| 2.0 * k as f64 / w as f64 - 1.0;
+                            let omega = cube_rect_solid_angle(x(i), x(j), x(i + 1), x(j + 1));
+                            weights.push(
+                                neighbourhood_luminance(face, i, j, Wrap::Clamp) * omega as f32,
+                            );
+                            mean += luminance(face.texel(i, j)) as f64 * omega;
+                        }
+                    }
+                }
+                (
+                    Distribution2D::new(&weights, w),
+                    (mean / (4.0 * std::f64::consts::PI)) as f32,
+                )
+            }
+        };
+        Self {
+            map,
+            scale,
+            to_world: Mat3A::from_rotation_y(rotate_y_degrees.to_radians()),
+            distribution,
+            mean_luminance: mean * scale,
+        }
+    }
+
+    pub fn map(&self) -> &EnvMap {
+        &self.map
+    }
+
+    /// Mean luminance of the radiance over all directions (scale included).
+    pub fn mean_luminance(&self) -> f32 {
+        self.mean_luminance
+    }
+
+    /// Radiance seen when looking along the unit world direction `dir`
+    /// (bilinearly filtered, scaled, rotated). This is the lookup both
+    /// renderers use.
+    #[inline]
+    pub fn lookup(&self, dir: Vec3A) -> Vec3A {
+        let local = self.to_world.transpose() * dir;
+        self.map.lookup_local(local) * self.scale
+    }
+
+    /// Draws a direction with density roughly proportional to the radiance.
+    /// `None` if the map is black or the sample has zero density.
+    #[inline]
+    pub fn sample(&self, u: Vec2) -> Option<EnvSample> {
+        let local = match (&self.map, &self.distribution) {
+            (EnvMap::Constant(c), _) => {
+                if *c == Vec3A::ZERO {
+                    return None;
+                }
+                let d = square_to_uniform_sphere(u);
+                return Some(EnvSample {
+                    wi: self.to_world * d,
+                    li: *c * self.scale,
+                    pdf: UNIFORM_SPHERE_PDF,
+                });
+            }
+            (_, None) => return None,
+            (EnvMap::LatLong(t), Some(dist)) => {
+                let c = dist.sample(u);
+                let uv = Vec2::new(
+                    (c.column as f32 + c.offset.x) / t.width as f32,
+                    (c.row as f32 + c.offset.y) / t.height as f32,
+                );
+                latlong_direction(uv)
+            }
+            (EnvMap::Cubemap(faces), Some(dist)) => {
+                let c = dist.sample(u);
+                let w = faces[0].width as usize;
+                let (face, j) = (c.row / w, c.row % w);
+                let st = Vec2::new(
+                    (c.column as f32 + c.offset.x) / w as f32,
+                    (j as f32 + c.offset.y) / w as f32,
+                );
+                cube_direction(face, st).normalize()
+            }
+        };
+        let pdf = self.pdf_local(local);
+        if !(pdf > 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        Some(EnvSample {
+            wi: self.to_world * local,
+            li: self.map.lookup_local(local) * self.scale,
+            pdf,
+        })
+    }
+
+    /// Solid-angle density with which [`Environment::sample`] produces the unit
+    /// world direction `dir`.
+    #[inline]
+    pub fn pdf(&self, dir: Vec3A) -> f32 {
+        self.pdf_local(self.to_world.transpose() * dir)
+    }
+
+    fn pdf_local(&self, d: Vec3A) -> f32 {
+        match (&self.map, &self.distribution) {
+            (EnvMap::Constant(c), _) => {
+                if *c == Vec3A::ZERO {
+                    0.0
+                } else {
+                    UNIFORM_SPHERE_PDF
+                }
+            }
+            (_, None) => 0.0,
+            (EnvMap::LatLong(t), Some(dist)) => {
+                let uv = latlong_uv(d);
+                let (w, h) = (t.width as usize, t.height as usize);
+                let i = ((uv.x * w as f32) as usize).min(w - 1);
+                let j = ((uv.y * h as f32) as usize).min(h - 1);
+                let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt();
+                if sin_theta <= 0.0 {
+                    return 0.0;
+                }
+                // density in (u, v) is pmf W H; d omega = 2 pi^2 sin(theta) du dv
+                dist.pmf(i, j) * (w * h) as f32 / (2.0 * PI * PI * sin_theta)
+            }
+            (EnvMap::Cubemap(faces), Some(dist)) => {
+                let w = faces[0].width as usize;
+                let (face, st) = cube_face_st(d);
+                let i = ((st.x * w as f32) as usize).min(w - 1);
+                let j = ((st.y * w as f32) as usize).min(w - 1);
+                let q = cube_direction(face, st);
+                // uniform on a texel of area (2/W)^2 in the face plane at distance 1:
+                // d omega = dA / |q|^3
+                let texel_area = (2.0 / w as f32).powi(2);
+                let r = q.length();
+                dist.pmf(i, face * w + j) / texel_area * r * r * r
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn latlong_axes_land_where_documented() {
+        let cases = [
+            (-Vec3A::Z, 0.0, 0.5),
+            (Vec3A::X, 0.25, 0.5),
+            (Vec3A::Z, 0.5, 0.5),
+            (-Vec3A::X, 0.75, 0.5),
+        ];
+        for (d, u, v) in cases {
+            let uv = latlong_uv(d);
+            assert!(
+                (uv.x - u).abs() < 1e-6 && (uv.y - v).abs() < 1e-6,
+                "{d}: {uv}"
+            );
+            assert!((latlong_direction(uv) - d).length() < 1e-5);
+        }
+        assert!(latlong_uv(Vec3A::Y).y.abs() < 1e-6);
+        assert!((latlong_uv(-Vec3A::Y).y - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn cube_faces_round_trip() {
+        let axes = [
+            Vec3A::X,
+            -Vec3A::X,
+            Vec3A::Y,
+            -Vec3A::Y,
+            Vec3A::Z,
+            -Vec3A::Z,
+        ];
+        for (f, a) in axes.iter().enumerate() {
+            let (face, st) = cube_face_st(*a);
+            assert_eq!(face, f);
+            assert!((st - Vec2::splat(0.5)).length() < 1e-6);
+        }
+        for k in 0..200 {
+            let d = square_to_uniform_sphere(Vec2::new(
+                (k as f32 * 0.618_034).fract(),
+                (k as f32 + 0.5) / 200.0,
+            ));
+            let (face, st) = cube_face_st(d);
+            assert!((cube_direction(face, st).normalize() - d).length() < 1e-5);
+        }
+        // the six faces cover the sphere
+        let total: f64 = (0..6)
+            .map(|_| cube_rect_solid_angle(-1.0, -1.0, 1.0, 1.0))
+            .sum();
+        assert!((total - 4.0 * std::f64::consts::PI).abs() < 1e-9);
+    }
+}
