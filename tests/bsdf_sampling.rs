@@ -1,0 +1,443 @@
+//! The BSDF sampling routines against their pdfs (chi-square), per-sample
+//! consistency of sample/eval/pdf, reciprocity, and the directional albedo of
+//! the Phong family by quadrature against the table in
+//! docs/materials-and-environment.md.
+
+mod common;
+
+use common::chi2::{SphereGrid, assert_chi2, u2};
+use glam::{Vec2, Vec3A};
+use rendeq::bsdf::Bsdf;
+use rendeq::phong::{PhongBrdf, PhongModel};
+use rendeq::sampler::Sampler;
+
+fn phong(kd: f32, ks: f32, n: f32, model: PhongModel) -> Bsdf {
+    Bsdf::Phong(PhongBrdf::new(Vec3A::splat(kd), Vec3A::splat(ks), n, model))
+}
+
+/// wo at `deg` degrees from the normal, in the xz plane.
+fn wo_at(deg: f32) -> Vec3A {
+    let t = deg.to_radians();
+    Vec3A::new(t.sin(), 0.0, t.cos())
+}
+
+fn mirror(wo: Vec3A) -> Vec3A {
+    Vec3A::new(-wo.x, -wo.y, wo.z)
+}
+
+/// Chi-square of `bsdf.sample` against `bsdf.pdf` for one wo, plus the check
+/// that the accepted fraction equals the pdf's mass.
+fn check_bsdf(name: &str, bsdf: Bsdf, wo: Vec3A, grid: SphereGrid, ires: usize) {
+    let out = assert_chi2(
+        name,
+        &grid,
+        ires,
+        |u| bsdf.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |wi| bsdf.pdf(wo, wi) as f64,
+    );
+    out.assert_mass_consistent(name, 2e-4);
+}
+
+#[test]
+fn chi2_lambert() {
+    let b = Bsdf::Lambert {
+        albedo: Vec3A::splat(0.7),
+    };
+    for deg in [0.0, 60.0] {
+        check_bsdf(
+            &format!("lambert wo {deg}"),
+            b,
+            wo_at(deg),
+            SphereGrid::equal_area(),
+            4,
+        );
+    }
+}
+
+#[test]
+fn chi2_phong_broad_lobes() {
+    // n = 1 and 10: the equal-area grid about the normal resolves the lobe
+    for n in [1.0, 10.0] {
+        for deg in [0.0, 30.0, 60.0, 80.0] {
+            check_bsdf(
+                &format!("phong n {n} wo {deg}"),
+                phong(0.0, 1.0, n, PhongModel::Phong),
+                wo_at(deg),
+                SphereGrid::equal_area(),
+                8,
+            );
+        }
+    }
+}
+
+#[test]
+fn chi2_phong_sharp_lobes() {
+    // n = 100 and 1000: a grid concentrated on the mirror direction
+    for n in [100.0, 1000.0] {
+        for deg in [0.0, 30.0, 60.0] {
+            let wo = wo_at(deg);
+            check_bsdf(
+                &format!("phong n {n} wo {deg}"),
+                phong(0.0, 1.0, n, PhongModel::Phong),
+                wo,
+                SphereGrid::about(mirror(wo), 3.0),
+                8,
+            );
+        }
+    }
+    // grazing: the lobe is cut by the horizon; the horizon-aligned grid, finer integration
+    check_bsdf(
+        "phong n 100 wo 80",
+        phong(0.0, 1.0, 100.0, PhongModel::Phong),
+        wo_at(80.0),
+        SphereGrid::equal_area(),
+        16,
+    );
+}
+
+#[test]
+fn chi2_phong_diffuse_glossy_mixture() {
+    check_bsdf(
+        "phong mixture kd 0.5 ks 0.5 n 10 wo 45",
+        phong(0.5, 0.5, 10.0, PhongModel::Phong),
+        wo_at(45.0),
+        SphereGrid::equal_area(),
+        8,
+    );
+    let wo = wo_at(30.0);
+    check_bsdf(
+        "phong mixture kd 0.3 ks 0.6 n 200 wo 30",
+        phong(0.3, 0.6, 200.0, PhongModel::Phong),
+        wo,
+        SphereGrid::about(mirror(wo), 3.0),
+        8,
+    );
+    // coloured lobes: the lobe choice follows luminance, not a channel
+    let b = Bsdf::Phong(PhongBrdf::new(
+        Vec3A::new(0.6, 0.1, 0.05),
+        Vec3A::new(0.1, 0.3, 0.4),
+        20.0,
+        PhongModel::Phong,
+    ));
+    check_bsdf(
+        "phong mixture coloured n 20 wo 50",
+        b,
+        wo_at(50.0),
+        SphereGrid::equal_area(),
+        8,
+    );
+}
+
+#[test]
+fn chi2_blinn_phong_and_classic_models() {
+    for (n, deg) in [(10.0, 30.0), (10.0, 70.0)] {
+        check_bsdf(
+            &format!("blinn_phong n {n} wo {deg}"),
+            phong(0.0, 1.0, n, PhongModel::BlinnPhong),
+            wo_at(deg),
+            SphereGrid::equal_area(),
+            8,
+        );
+    }
+    let wo = wo_at(30.0);
+    check_bsdf(
+        "blinn_phong n 1000 wo 30",
+        phong(0.0, 1.0, 1000.0, PhongModel::BlinnPhong),
+        wo,
+        SphereGrid::about(mirror(wo), 3.0),
+        8,
+    );
+    check_bsdf(
+        "blinn_phong mixture kd 0.4 ks 0.6 n 50 wo 20",
+        phong(0.4, 0.6, 50.0, PhongModel::BlinnPhong),
+        wo_at(20.0),
+        SphereGrid::equal_area(),
+        8,
+    );
+    check_bsdf(
+        "phong_classic n 10 wo 45",
+        phong(0.2, 0.5, 10.0, PhongModel::PhongClassic),
+        wo_at(45.0),
+        SphereGrid::equal_area(),
+        8,
+    );
+    check_bsdf(
+        "blinn_phong_classic n 50 wo 45",
+        phong(0.2, 0.5, 50.0, PhongModel::BlinnPhongClassic),
+        wo_at(45.0),
+        SphereGrid::equal_area(),
+        8,
+    );
+}
+
+/// Every BSDF the suite knows, for the per-sample checks.
+fn all_bsdfs() -> Vec<(String, Bsdf)> {
+    let mut v = vec![(
+        "lambert".to_string(),
+        Bsdf::Lambert {
+            albedo: Vec3A::new(0.2, 0.5, 0.9),
+        },
+    )];
+    for model in [
+        PhongModel::Phong,
+        PhongModel::PhongClassic,
+        PhongModel::BlinnPhong,
+        PhongModel::BlinnPhongClassic,
+    ] {
+        for (kd, ks, n) in [
+            (0.0, 1.0, 1.0),
+            (0.3, 0.6, 10.0),
+            (0.5, 0.5, 100.0),
+            (0.0, 1.0, 1000.0),
+        ] {
+            v.push((
+                format!("{} kd {kd} ks {ks} n {n}", model.type_name()),
+                phong(kd, ks, n, model),
+            ));
+        }
+        v.push((
+            format!("{} coloured", model.type_name()),
+            Bsdf::Phong(PhongBrdf::new(
+                Vec3A::new(0.5, 0.2, 0.1),
+                Vec3A::new(0.1, 0.4, 0.6),
+                0.0,
+                model,
+            )),
+        ));
+    }
+    v
+}
+
+#[test]
+fn sample_weight_is_eval_cos_over_pdf() {
+    let mut rng = Sampler::new(1, 2, 3);
+    for (name, b) in all_bsdfs() {
+        for deg in [0.0, 20.0, 45.0, 70.0, 85.0] {
+            let wo = wo_at(deg);
+            for _ in 0..4000 {
+                let (uc, u) = (rng.next_1d(), rng.next_2d());
+                let Some(s) = b.sample(wo, uc, u) else {
+                    continue;
+                };
+                assert!(s.wi.z > 0.0, "{name}: sample below the surface");
+                let pdf = b.pdf(wo, s.wi);
+                assert!(
+                    (s.pdf - pdf).abs() <= 1e-5 * pdf,
+                    "{name}: sample pdf {} vs pdf() {pdf}",
+                    s.pdf
+                );
+                let f = b.eval(wo, s.wi);
+                assert!(
+                    (s.f - f).abs().max_element() <= 1e-5 * f.max_element(),
+                    "{name}: sample f {} vs eval {f}",
+                    s.f
+                );
+                let w = f * s.wi.z / pdf;
+                assert!(
+                    (s.weight - w).abs().max_element() <= 1e-4 * w.max_element().max(1e-6),
+                    "{name} wo {deg}: weight {} vs eval*cos/pdf {w}",
+                    s.weight
+                );
+                assert!(s.weight.is_finite() && s.weight.min_element() >= 0.0);
+            }
+            // below the surface: no value, no density
+            let below = Vec3A::new(0.3, 0.2, -0.5).normalize();
+            assert_eq!(b.eval(wo, below), Vec3A::ZERO, "{name}");
+            assert_eq!(b.pdf(wo, below), 0.0, "{name}");
+        }
+    }
+}
+
+fn random_upper(rng: &mut Sampler) -> Vec3A {
+    let w = rendeq::sampling::square_to_uniform_sphere(rng.next_2d());
+    Vec3A::new(w.x, w.y, w.z.abs().max(1e-3)).normalize()
+}
+
+/// Largest relative asymmetry |f(a,b) - f(b,a)| / max over random pairs.
+fn max_asymmetry(b: &Bsdf, pairs: usize) -> f32 {
+    let mut rng = Sampler::new(9, 9, 9);
+    let mut worst = 0.0f32;
+    for _ in 0..pairs {
+        let (a, c) = (random_upper(&mut rng), random_upper(&mut rng));
+        let (f1, f2) = (b.eval(a, c), b.eval(c, a));
+        let m = f1.max(f2).max_element();
+        if m > 1e-6 {
+            worst = worst.max((f1 - f2).abs().max_element() / m);
+        }
+    }
+    worst
+}
+
+#[test]
+fn reciprocity() {
+    let physical = [
+        (
+            "lambert",
+            Bsdf::Lambert {
+                albedo: Vec3A::splat(0.6),
+            },
+        ),
+        ("phong n 10", phong(0.3, 0.6, 10.0, PhongModel::Phong)),
+        ("phong n 500", phong(0.0, 1.0, 500.0, PhongModel::Phong)),
+        (
+            "blinn_phong n 30",
+            phong(0.3, 0.6, 30.0, PhongModel::BlinnPhong),
+        ),
+    ];
+    for (name, b) in physical {
+        let a = max_asymmetry(&b, 20_000);
+        assert!(a < 1e-4, "{name} is not reciprocal: relative asymmetry {a}");
+    }
+    // the classic models divide by cos(theta_i): not reciprocal, as the lecture says
+    for (name, b) in [
+        (
+            "phong_classic",
+            phong(0.0, 1.0, 10.0, PhongModel::PhongClassic),
+        ),
+        (
+            "blinn_phong_classic",
+            phong(0.0, 1.0, 10.0, PhongModel::BlinnPhongClassic),
+        ),
+    ] {
+        let a = max_asymmetry(&b, 20_000);
+        assert!(
+            a > 0.5,
+            "{name} should not be reciprocal, but the largest relative asymmetry is {a}"
+        );
+    }
+}
+
+/// Directional albedo a(wo) = integral of f cos(theta_i) over the hemisphere, by
+/// quadrature on a grid concentrated on the lobe.
+fn albedo(b: &Bsdf, wo: Vec3A, axis: Vec3A) -> f64 {
+    let grid = SphereGrid {
+        res_theta: 400,
+        res_phi: 200,
+        ..SphereGrid::about(axis, 3.0)
+    };
+    grid.integrate(4, &|wi| (b.eval(wo, wi).x * wi.z.max(0.0)) as f64)
+}
+
+/// The documented table (docs/materials-and-environment.md): glossy-lobe
+/// albedo with ks = 1, kd = 0, rows n = 1, 10, 100, 1000, columns
+/// theta_o = 0, 30, 45, 60, 75, 85 degrees.
+const ANGLES: [f32; 6] = [0.0, 30.0, 45.0, 60.0, 75.0, 85.0];
+const EXPONENTS: [f32; 4] = [1.0, 10.0, 100.0, 1000.0];
+const PHONG_TABLE: [[f64; 6]; 4] = [
+    [1.0000, 0.8808, 0.7554, 0.6090, 0.4584, 0.3631],
+    [1.0000, 0.8660, 0.7074, 0.5047, 0.2919, 0.1713],
+    [1.0000, 0.8660, 0.7071, 0.5000, 0.2589, 0.0976],
+    [1.0000, 0.8660, 0.7071, 0.5000, 0.2588, 0.0872],
+];
+const BLINN_TABLE: [[f64; 6]; 4] = [
+    [1.0000, 0.9548, 0.8983, 0.8189, 0.7159, 0.6326],
+    [1.0000, 0.8046, 0.6070, 0.4003, 0.2240, 0.1349],
+    [1.0000, 0.7550, 0.5100, 0.2651, 0.0861, 0.0246],
+    [1.0000, 0.7505, 0.5010, 0.2515, 0.0689, 0.0096],
+];
+
+#[test]
+fn directional_albedo_matches_documented_table() {
+    for (model, table) in [
+        (PhongModel::Phong, PHONG_TABLE),
+        (PhongModel::BlinnPhong, BLINN_TABLE),
+    ] {
+        for (r, &n) in EXPONENTS.iter().enumerate() {
+            let b = phong(0.0, 1.0, n, model);
+            let mut prev = f64::INFINITY;
+            let mut row = Vec::new();
+            for (c, &deg) in ANGLES.iter().enumerate() {
+                let wo = wo_at(deg);
+                let a = albedo(&b, wo, mirror(wo));
+                row.push(format!("{a:.4}"));
+                assert!(
+                    (a - table[r][c]).abs() < 1.5e-4,
+                    "{} n {n} theta_o {deg}: quadrature {a:.5}, table {}",
+                    model.type_name(),
+                    table[r][c]
+                );
+                assert!(a <= 1.0 + 1e-4, "albedo above 1");
+                assert!(a <= prev + 1e-6, "albedo must fall towards grazing");
+                prev = a;
+            }
+            eprintln!("{} n {n}: {}", model.type_name(), row.join(" | "));
+        }
+    }
+}
+
+#[test]
+fn mixture_albedo_is_kd_plus_ks_times_lobe_albedo() {
+    // a = kd + ks a_s(wo): the energy bound kd + ks <= 1 follows from a_s <= 1
+    let wo = wo_at(45.0);
+    let b = phong(0.4, 0.6, 10.0, PhongModel::Phong);
+    let a = albedo(&b, wo, Vec3A::Z);
+    let expected = 0.4 + 0.6 * PHONG_TABLE[1][2];
+    assert!((a - expected).abs() < 2e-4, "{a} vs {expected}");
+}
+
+#[test]
+fn classic_models_gain_energy() {
+    // with ks = 1 the classic Phong reflects more than it receives: its lobe
+    // albedo at normal incidence is 2 pi/(n+1) (n = 1: pi)
+    let b = phong(0.0, 1.0, 1.0, PhongModel::PhongClassic);
+    let a = albedo(&b, Vec3A::Z, Vec3A::Z);
+    assert!((a - std::f64::consts::PI).abs() < 1e-3, "{a}");
+    // the Monte Carlo estimate through sample() agrees with the quadrature
+    let mut rng = Sampler::new(4, 5, 6);
+    let n = 200_000;
+    let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+    for _ in 0..n {
+        let w = b
+            .sample(
+                Vec3A::Z,
+                rng.next_1d(),
+                Vec2::new(rng.next_1d(), rng.next_1d()),
+            )
+            .map_or(0.0, |s| s.weight.x as f64);
+        sum += w;
+        sum2 += w * w;
+    }
+    let mean = sum / n as f64;
+    let se = ((sum2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt();
+    // at normal incidence every weight is 2 pi/(n+1): zero variance, float rounding only
+    assert!(
+        (mean - a).abs() < 4.0 * se + 1e-5 * a,
+        "{mean} +- {se} vs {a}"
+    );
+}
+
+#[test]
+fn chi2_harness_rejects_a_wrong_pdf() {
+    // negative controls: the harness must catch a density that is slightly off
+    let wo = wo_at(30.0);
+    let sampled = phong(0.0, 1.0, 10.0, PhongModel::Phong);
+    let claimed = phong(0.0, 1.0, 11.0, PhongModel::Phong);
+    let out = common::chi2::chi2_test(
+        "control: n 10 sampled, n 11 claimed",
+        &SphereGrid::equal_area(),
+        8,
+        1_000_000,
+        7,
+        |u| sampled.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |wi| claimed.pdf(wo, wi) as f64,
+    );
+    assert!(out.p_value < 1e-6, "p = {}", out.p_value);
+    // cosine-weighted samples claimed to be uniform on the hemisphere
+    let lambert = Bsdf::Lambert { albedo: Vec3A::ONE };
+    let out = common::chi2::chi2_test(
+        "control: cosine sampled, uniform claimed",
+        &SphereGrid::equal_area(),
+        4,
+        1_000_000,
+        8,
+        |u| lambert.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |wi| {
+            if wi.z > 0.0 {
+                1.0 / (2.0 * std::f64::consts::PI)
+            } else {
+                0.0
+            }
+        },
+    );
+    assert!(out.p_value < 1e-6, "p = {}", out.p_value);
+}

@@ -1,0 +1,28 @@
+//! Scene helpers for render tests: parse TOML text, render with a fixed thread
+//! count, and read pixels with their standard errors.
+
+use std::path::Path;
+
+use glam::DVec3;
+use rendeq::film::Film;
+use rendeq::render::{RenderOptions, render};
+use rendeq::scene::{Scene, parse_scene};
+
+/// Parses scene text whose relative files resolve against `base`.
+pub fn scene(text: &str, base: &Path) -> Scene {
+    parse_scene(text, &base.join("test.toml"), base).unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+pub fn render_film(scene: &Scene) -> Film {
+    let opts = RenderOptions {
+        threads: Some(2),
+        ..Default::default()
+    };
+    render(scene, &opts).expect("render").0
+}
+
+/// Mean and standard error of pixel (x, y).
+pub fn pixel(film: &Film, x: u32, y: u32) -> (DVec3, DVec3) {
+    let p = &film.pixels[(y * film.width + x) as usize];
+    (p.beauty.mean, p.beauty.variance_of_mean(p.n).map(f64::sqrt))
+}
