@@ -28,7 +28,7 @@ use rendeq::sampler::Sampler;
 
 /// Number of chi-square cases in the whole test suite (all test binaries):
 /// the m of the Sidak correction. Update it when adding cases.
-pub const SUITE_CASES: u32 = 44;
+pub const SUITE_CASES: u32 = 37;
 
 /// Significance of the whole suite's chi-square tests.
 pub const ALPHA: f64 = 0.01;
@@ -107,21 +107,39 @@ impl SphereGrid {
         i * self.res_phi + j
     }
 
-    /// Integral of `f` over one cell, midpoint rule on ires x ires points.
+    /// Integral of `f` over one cell, midpoint rule on ires x ires points. A
+    /// cell that straddles the edge of f's support (some points zero, some
+    /// not: a light's silhouette, a surface horizon) is integrated again on an
+    /// 8x finer sub-grid, since there the midpoint rule is only first-order.
     pub fn integrate_cell(&self, cell: usize, ires: usize, f: &impl Fn(Vec3A) -> f64) -> f64 {
+        let (sum, zeros) = self.midpoint(cell, ires, f);
+        if zeros > 0 && zeros < ires * ires {
+            self.midpoint(cell, 8 * ires, f).0
+        } else {
+            sum
+        }
+    }
+
+    /// Midpoint rule on one cell; also returns how many points were zero.
+    fn midpoint(&self, cell: usize, ires: usize, f: &impl Fn(Vec3A) -> f64) -> (f64, usize) {
         let (i, j) = (cell / self.res_phi, cell % self.res_phi);
         let dx = 1.0 / self.res_theta as f64;
         let dy = 1.0 / self.res_phi as f64;
         let mut sum = 0.0;
+        let mut zeros = 0;
         for a in 0..ires {
             let x = (i as f64 + (a as f64 + 0.5) / ires as f64) * dx;
             let jac = self.jacobian(x);
             for b in 0..ires {
                 let y = (j as f64 + (b as f64 + 0.5) / ires as f64) * dy;
-                sum += f(self.direction(x, y)) * jac;
+                let v = f(self.direction(x, y));
+                if v == 0.0 {
+                    zeros += 1;
+                }
+                sum += v * jac;
             }
         }
-        sum * dx * dy / (ires * ires) as f64
+        (sum * dx * dy / (ires * ires) as f64, zeros)
     }
 
     /// Integral of `f` over the whole sphere.

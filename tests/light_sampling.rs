@@ -1,0 +1,260 @@
+//! Light sampling against its pdf (chi-square): triangle (quad) and sphere
+//! area lights through `LightSet`, sphere lights seen from outside and from
+//! inside, lat-long and cubemap environment importance sampling of non-uniform
+//! maps, and the light set mixing area lights with an environment.
+
+mod common;
+
+use common::chi2::{SphereGrid, assert_chi2, u2};
+use common::scenes::scene;
+use glam::{Vec2, Vec3, Vec3A};
+use rendeq::accel::Accel;
+use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
+use rendeq::light::LightSet;
+use rendeq::sampler::Sampler;
+use rendeq::texture::Texture;
+
+const CAMERA: &str = r#"
+[camera]
+position = [0, 0, 10]
+look_at = [0, 0, 0]
+fov = 30
+resolution = [8, 8]
+"#;
+
+/// Chi-square of `LightSet::sample` from `p` against the density the light set
+/// reports for the direction: `pdf(p, hit)` for the emitter the direction hits
+/// plus `environment_pdf(d)`.
+fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(text, dir.path());
+    let accel = Accel::build(&s);
+    let lights = LightSet::build(&s);
+    let out = assert_chi2(
+        name,
+        &grid,
+        6,
+        |u| {
+            let ls = lights.sample(p, u[2], u2(u))?;
+            // the reported density matches the one recomputed from the direction
+            let d = ls.wi;
+            let area = accel
+                .intersect(p, d, f32::INFINITY)
+                .map_or(0.0, |h| lights.pdf(p, &h));
+            let total = area + lights.environment_pdf(d);
+            assert!(
+                (total - ls.pdf).abs() <= 2e-3 * ls.pdf || lights.environment().is_some(),
+                "{name}: sample pdf {} vs recomputed {total}",
+                ls.pdf
+            );
+            Some(d)
+        },
+        |d| {
+            let area = accel
+                .intersect(p, d, f32::INFINITY)
+                .map_or(0.0, |h| lights.pdf(p, &h));
+            (area + lights.environment_pdf(d)) as f64
+        },
+    );
+    out.assert_mass_consistent(name, 2e-3);
+}
+
+const QUAD_LIGHT: &str = r#"
+[[material]]
+name = "light"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [4, 3, 2]
+
+[[shape]]
+type = "quad"
+corner = [-1, 2, -0.5]
+edge_u = [2, 0, 0]
+edge_v = [0, 0, 1.5]
+material = "light"
+"#;
+
+#[test]
+fn chi2_triangle_lights() {
+    let text = format!("{CAMERA}{QUAD_LIGHT}");
+    // below the quad (it emits on the side of edge_u x edge_v = -Y), near and off-centre
+    check_light_set(
+        "quad light from below",
+        &text,
+        Vec3A::new(0.2, 0.0, 0.1),
+        SphereGrid::about(Vec3A::Y, 1.0),
+    );
+    check_light_set(
+        "quad light from the side",
+        &text,
+        Vec3A::new(3.0, 1.5, 0.0),
+        SphereGrid::about(Vec3A::new(-3.0, 0.5, 0.0), 2.0),
+    );
+}
+
+#[test]
+fn chi2_sphere_lights() {
+    let text = format!(
+        r#"{CAMERA}
+[[material]]
+name = "light"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [1, 2, 3]
+two_sided = true
+
+[[shape]]
+type = "sphere"
+center = [0, 1, 0]
+radius = 0.5
+material = "light"
+"#
+    );
+    // from outside: uniform in the subtended cone (far and near)
+    check_light_set(
+        "sphere light from outside (far)",
+        &text,
+        Vec3A::new(0.0, -3.0, 0.5),
+        SphereGrid::about(Vec3A::new(0.0, 4.0, -0.5), 3.0),
+    );
+    check_light_set(
+        "sphere light from outside (near)",
+        &text,
+        Vec3A::new(0.3, 0.3, 0.1),
+        SphereGrid::about(Vec3A::new(-0.3, 0.7, -0.1), 1.0),
+    );
+    // from inside (the two-sided emitter lights its interior): uniform by area over the whole sphere
+    check_light_set(
+        "sphere light from inside",
+        &text,
+        Vec3A::new(0.1, 1.2, -0.2),
+        SphereGrid::equal_area(),
+    );
+}
+
+/// A non-uniform test map with black regions, a gradient and a bright spot,
+/// as a function of direction.
+fn test_radiance(d: Vec3A) -> Vec3 {
+    let sun = Vec3A::new(0.5, 0.6, -0.62).normalize();
+    let spot = 40.0 * d.dot(sun).max(0.0).powi(64);
+    if d.y < -0.3 {
+        return Vec3::ZERO; // black ground
+    }
+    Vec3::new(
+        0.3 + 0.2 * d.x.max(0.0) + spot,
+        0.5 + spot,
+        0.9 * (d.y + 0.3) + spot,
+    )
+}
+
+fn latlong_map(w: u32, h: u32) -> Texture {
+    let mut t = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            let uv = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+            t.push(test_radiance(latlong_direction(uv)));
+        }
+    }
+    Texture::new(w, h, t).unwrap()
+}
+
+fn cube_faces(w: u32) -> Box<[Texture; 6]> {
+    let faces: Vec<Texture> = (0..6)
+        .map(|f| {
+            let mut t = Vec::new();
+            for j in 0..w {
+                for i in 0..w {
+                    let st = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / w as f32);
+                    t.push(test_radiance(cube_direction(f, st).normalize()));
+                }
+            }
+            Texture::new(w, w, t).unwrap()
+        })
+        .collect();
+    Box::new(faces.try_into().unwrap())
+}
+
+fn check_environment(name: &str, env: &Environment) {
+    // the pdf is constant per texel and jumps between texels: a fine sub-grid
+    let out = assert_chi2(
+        name,
+        &SphereGrid::about(Vec3A::Y, 1.0),
+        32,
+        |u| {
+            let s = env.sample(u2(u))?;
+            // the sample's radiance and density are the lookup's and pdf()'s (away
+            // from cubemap seams, where rounding may pick the neighbouring face)
+            let l = env.lookup(s.wi);
+            let a = s.wi.abs();
+            let seam = (a.x - a.y)
+                .abs()
+                .min((a.y - a.z).abs())
+                .min((a.x - a.z).abs())
+                < 1e-4;
+            assert!(
+                seam || (s.li - l).abs().max_element() <= 2e-3 * l.max_element() + 1e-6,
+                "{name}: sample radiance {} vs lookup {l} at {}",
+                s.li,
+                s.wi
+            );
+            let p = env.pdf(s.wi);
+            assert!((s.pdf - p).abs() <= 1e-3 * p, "{name}: {} vs {p}", s.pdf);
+            Some(s.wi)
+        },
+        |d| env.pdf(d) as f64,
+    );
+    out.assert_mass_consistent(name, 2e-3);
+    // every direction the lookup lights up can be sampled (light sampling alone is unbiased)
+    let mut rng = Sampler::new(3, 1, 4);
+    for _ in 0..20_000 {
+        let d = rendeq::sampling::square_to_uniform_sphere(rng.next_2d());
+        if env.lookup(d).max_element() > 0.0 {
+            assert!(env.pdf(d) > 0.0, "{name}: radiance at {d} but zero density");
+        }
+    }
+}
+
+#[test]
+fn chi2_latlong_importance_sampling() {
+    check_environment(
+        "latlong 64x32",
+        &Environment::new(EnvMap::LatLong(latlong_map(64, 32)), 1.0, 0.0),
+    );
+    check_environment(
+        "latlong 48x20 rotated 30 deg, scale 2",
+        &Environment::new(EnvMap::LatLong(latlong_map(48, 20)), 2.0, 30.0),
+    );
+}
+
+#[test]
+fn chi2_cubemap_importance_sampling() {
+    check_environment(
+        "cubemap 6x16^2",
+        &Environment::new(EnvMap::Cubemap(cube_faces(16)), 1.0, 0.0),
+    );
+    check_environment(
+        "cubemap 6x7^2 rotated -75 deg",
+        &Environment::new(EnvMap::Cubemap(cube_faces(7)), 1.0, -75.0),
+    );
+}
+
+#[test]
+fn chi2_constant_environment() {
+    check_environment(
+        "constant environment",
+        &Environment::new(EnvMap::Constant(Vec3A::new(1.0, 0.5, 0.2)), 1.0, 0.0),
+    );
+}
+
+#[test]
+fn chi2_area_lights_and_environment_together() {
+    let text = format!(
+        "{CAMERA}{QUAD_LIGHT}\n[environment]\ntype = \"constant\"\nradiance = [0.5, 0.5, 0.5]\n"
+    );
+    check_light_set(
+        "quad light + constant environment",
+        &text,
+        Vec3A::new(0.2, 0.0, 0.1),
+        SphereGrid::about(Vec3A::Y, 1.0),
+    );
+}
