@@ -1,0 +1,576 @@
+//! Environment lighting end to end: file loading, lookup orientation (lat-long
+//! and cubemap conventions, rotate_y), the environment furnace, the Phong
+//! furnace against the quadrature albedo, and lat-long vs cubemap renders of
+//! the same function.
+
+mod common;
+
+use std::path::Path;
+
+use common::chi2::SphereGrid;
+use common::scenes::{pixel, render_film, scene};
+use glam::{DVec3, Vec2, Vec3, Vec3A};
+use rendeq::bsdf::Bsdf;
+use rendeq::environment::{
+    EnvMap, Environment, cube_direction, cube_face_st, latlong_direction, latlong_uv,
+};
+use rendeq::output::write_exr;
+use rendeq::phong::{PhongBrdf, PhongModel};
+use rendeq::texture::Texture;
+
+const AXES: [Vec3A; 6] = [
+    Vec3A::X,
+    Vec3A::NEG_X,
+    Vec3A::Y,
+    Vec3A::NEG_Y,
+    Vec3A::Z,
+    Vec3A::NEG_Z,
+];
+
+/// A 32x16 lat-long map, black except a bright block around the texel where
+/// the documented convention puts `d`.
+fn latlong_block(d: Vec3A) -> Texture {
+    let (w, h) = (32u32, 16u32);
+    let uv = latlong_uv(d);
+    let (ci, cj) = (uv.x * w as f32, uv.y * h as f32);
+    let mut t = vec![Vec3::ZERO; (w * h) as usize];
+    for j in 0..h {
+        for i in 0..w {
+            // texel centre within 1.5 texels of the spot (u wraps)
+            let mut di = (i as f32 + 0.5 - ci).abs();
+            di = di.min(w as f32 - di);
+            let dj = (j as f32 + 0.5 - cj).abs();
+            if di < 1.5 && dj < 1.5 {
+                t[(j * w + i) as usize] = Vec3::splat(10.0);
+            }
+        }
+    }
+    Texture::new(w, h, t).unwrap()
+}
+
+#[test]
+fn latlong_block_appears_where_the_convention_says() {
+    // the documented positions: -Z left edge, +X u = 0.25, +Z centre, -X u = 0.75, +Y top row
+    let documented = [
+        (Vec3A::NEG_Z, Vec2::new(0.0, 0.5)),
+        (Vec3A::X, Vec2::new(0.25, 0.5)),
+        (Vec3A::Z, Vec2::new(0.5, 0.5)),
+        (Vec3A::NEG_X, Vec2::new(0.75, 0.5)),
+    ];
+    for (d, uv) in documented {
+        assert!((latlong_uv(d) - uv).length() < 1e-6);
+    }
+    assert!(latlong_uv(Vec3A::Y).y < 1e-6 && latlong_uv(Vec3A::NEG_Y).y > 1.0 - 1e-6);
+    for d in AXES {
+        let env = Environment::new(EnvMap::LatLong(latlong_block(d)), 1.0, 0.0);
+        for e in AXES {
+            let l = env.lookup(e).x;
+            if e == d {
+                assert!(l > 5.0, "block for {d} not seen at {e}: {l}");
+            } else {
+                assert_eq!(l, 0.0, "block for {d} leaks to {e}");
+            }
+        }
+    }
+    // rotate_y = 90 turns +X into -Z (right-handed about +Y)
+    let env = Environment::new(EnvMap::LatLong(latlong_block(Vec3A::X)), 1.0, 90.0);
+    assert!(env.lookup(Vec3A::NEG_Z).x > 5.0);
+    assert_eq!(env.lookup(Vec3A::X).x, 0.0);
+}
+
+/// Six black 8x8 faces with a bright 2x2 block at texels (col, row) of `face`.
+fn cube_block(face: usize, col: u32, row: u32) -> Box<[Texture; 6]> {
+    let w = 8u32;
+    let faces: Vec<Texture> = (0..6)
+        .map(|f| {
+            let mut t = vec![Vec3::ZERO; (w * w) as usize];
+            if f == face {
+                for j in row..row + 2 {
+                    for i in col..col + 2 {
+                        t[(j * w + i) as usize] = Vec3::splat(10.0);
+                    }
+                }
+            }
+            Texture::new(w, w, t).unwrap()
+        })
+        .collect();
+    Box::new(faces.try_into().unwrap())
+}
+
+#[test]
+fn cubemap_block_appears_where_the_convention_says() {
+    // a block at the centre of each face lights exactly that axis
+    for (f, axis) in AXES.iter().enumerate() {
+        let env = Environment::new(EnvMap::Cubemap(cube_block(f, 3, 3)), 1.0, 0.0);
+        for e in AXES {
+            let l = env.lookup(e).x;
+            if e == *axis {
+                assert!(l > 5.0, "face {f} centre not seen at {e}");
+            } else {
+                assert_eq!(l, 0.0, "face {f} leaks to {e}");
+            }
+        }
+    }
+    // OpenGL per-face orientation, checked at the centre of the top-right
+    // quadrant (s = t... col 5-6, rows 1-2: s = 0.75, t = 0.25) of each face
+    let expected = [
+        Vec3A::new(1.0, 0.5, -0.5),  // +X: s -> -Z, t -> -Y
+        Vec3A::new(-1.0, 0.5, 0.5),  // -X: s -> +Z, t -> -Y
+        Vec3A::new(0.5, 1.0, -0.5),  // +Y: s -> +X, t -> +Z
+        Vec3A::new(0.5, -1.0, 0.5),  // -Y: s -> +X, t -> -Z
+        Vec3A::new(0.5, 0.5, 1.0),   // +Z: s -> +X, t -> -Y
+        Vec3A::new(-0.5, 0.5, -1.0), // -Z: s -> -X, t -> -Y
+    ];
+    for (f, d) in expected.iter().enumerate() {
+        let d = d.normalize();
+        let (face, st) = cube_face_st(d);
+        assert_eq!(face, f);
+        assert!(
+            (st - Vec2::new(0.75, 0.25)).length() < 1e-6,
+            "face {f}: {st}"
+        );
+        let env = Environment::new(EnvMap::Cubemap(cube_block(f, 5, 1)), 1.0, 0.0);
+        assert!(env.lookup(d).x > 5.0, "face {f}: block not at {d}");
+        // mirrored in s: dark
+        let (_, st2) = (f, Vec2::new(0.25, 0.25));
+        assert_eq!(env.lookup(cube_direction(f, st2).normalize()).x, 0.0);
+    }
+}
+
+const CAMERA_AT_ORIGIN: &str = r#"
+[camera]
+position = [0, 0, 0]
+look_at = [0, 0, 1]
+up = [0, 1, 0]
+fov = 90
+resolution = [16, 16]
+
+[render]
+spp = 4
+max_depth = -1
+"#;
+
+fn write_rgb_exr(path: &Path, t: &Texture) {
+    let ch = |c: usize| {
+        t.texels
+            .iter()
+            .map(|p| p.to_array()[c])
+            .collect::<Vec<f32>>()
+    };
+    write_exr(
+        path,
+        t.width,
+        t.height,
+        vec![
+            ("R".into(), ch(0)),
+            ("G".into(), ch(1)),
+            ("B".into(), ch(2)),
+        ],
+    )
+    .unwrap();
+}
+
+fn write_png(path: &Path, t: &Texture) {
+    let bytes: Vec<u8> = t
+        .texels
+        .iter()
+        .flat_map(|p| {
+            p.to_array()
+                .map(|c| (rendeq::color::linear_to_srgb(c) * 255.0 + 0.5) as u8)
+        })
+        .collect();
+    image::save_buffer(
+        path,
+        &bytes,
+        t.width,
+        t.height,
+        image::ExtendedColorType::Rgb8,
+    )
+    .unwrap();
+}
+
+/// Which quadrant of a render is brightest: (right half?, bottom half?).
+fn brightest_quadrant(film: &rendeq::film::Film) -> (bool, bool) {
+    let (w, h) = (film.width, film.height);
+    let mut sums = [[0.0f64; 2]; 2];
+    for y in 0..h {
+        for x in 0..w {
+            sums[(y >= h / 2) as usize][(x >= w / 2) as usize] += pixel(film, x, y).0.x;
+        }
+    }
+    let mut best = (false, false);
+    let mut m = -1.0;
+    for (by, row) in sums.iter().enumerate() {
+        for (bx, s) in row.iter().enumerate() {
+            if *s > m {
+                m = *s;
+                best = (bx == 1, by == 1);
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn files_load_and_render_in_the_documented_orientation() {
+    let dir = tempfile::tempdir().unwrap();
+    // lat-long EXR: block at +X; a camera looking +X sees it in the centre
+    write_rgb_exr(&dir.path().join("x.exr"), &latlong_block(Vec3A::X));
+    let text = CAMERA_AT_ORIGIN.replace("look_at = [0, 0, 1]", "look_at = [1, 0, 0]")
+        + "[environment]\ntype = \"latlong\"\nfile = \"x.exr\"\n";
+    let film = render_film(&scene(&text, dir.path()));
+    let centre = pixel(&film, 8, 8).0.x;
+    assert!(centre > 5.0, "centre {centre}");
+    assert_eq!(pixel(&film, 0, 0).0.x, 0.0);
+
+    // the same map as Radiance .hdr
+    let t = latlong_block(Vec3A::X);
+    let rgb: Vec<image::Rgb<f32>> = t.texels.iter().map(|p| image::Rgb(p.to_array())).collect();
+    let f = std::fs::File::create(dir.path().join("x.hdr")).unwrap();
+    image::codecs::hdr::HdrEncoder::new(f)
+        .encode(&rgb, t.width as usize, t.height as usize)
+        .unwrap();
+    let s = scene(
+        &(CAMERA_AT_ORIGIN.to_string() + "[environment]\ntype = \"latlong\"\nfile = \"x.hdr\"\n"),
+        dir.path(),
+    );
+    let env = s.environment.as_ref().unwrap();
+    assert!((env.lookup(Vec3A::X).x - 10.0).abs() < 0.1);
+
+    // cubemap from six PNG files: block in the top-right quadrant of +Z, i.e. towards +X +Y.
+    // A right-handed camera looking +Z has +X on its *left*: OpenGL cubemaps are
+    // left-handed, so the block shows in the image's top-left quadrant.
+    let faces = cube_block(4, 5, 1);
+    let names = ["px", "nx", "py", "ny", "pz", "nz"];
+    for (t, n) in faces.iter().zip(names) {
+        let t = Texture::new(
+            t.width,
+            t.height,
+            t.texels.iter().map(|p| p.min(Vec3::ONE)).collect(),
+        )
+        .unwrap();
+        write_png(&dir.path().join(format!("{n}.png")), &t);
+    }
+    let text = CAMERA_AT_ORIGIN.to_string()
+        + "[environment]\ntype = \"cubemap\"\nfiles = [\"px.png\", \"nx.png\", \"py.png\", \"ny.png\", \"pz.png\", \"nz.png\"]\n";
+    let film = render_film(&scene(&text, dir.path()));
+    assert_eq!(brightest_quadrant(&film), (false, false));
+    let s = scene(&text, dir.path());
+    let env = s.environment.as_ref().unwrap();
+    assert!((env.lookup(Vec3A::new(0.5, 0.5, 1.0).normalize()).x - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn bad_environment_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = |extra: &str| {
+        let text = CAMERA_AT_ORIGIN.to_string() + extra;
+        let e = rendeq::scene::parse_scene(&text, &dir.path().join("sky.toml"), dir.path())
+            .err()
+            .expect("must fail");
+        format!("{e:#}")
+    };
+    let e = err("[environment]\ntype = \"latlong\"\nfile = \"missing.exr\"\n");
+    assert!(
+        e.contains("sky.toml") && e.contains("[environment]") && e.contains("missing.exr"),
+        "{e}"
+    );
+    let e = err("[environment]\ntype = \"cubemap\"\nfiles = [\"a.png\"]\n");
+    assert!(e.contains("6 face images"), "{e}");
+    let e = err("[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\nscale = -1\n");
+    assert!(e.contains("scale"), "{e}");
+    let e = err("[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\nrotate = 3\n");
+    assert!(e.contains("rotate"), "{e}");
+    // a non-square face
+    write_png(
+        &dir.path().join("wide.png"),
+        &Texture::new(4, 2, vec![Vec3::ZERO; 8]).unwrap(),
+    );
+    let e = err(
+        "[environment]\ntype = \"cubemap\"\nfiles = [\"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\"]\n",
+    );
+    assert!(e.contains("square") && e.contains("+X"), "{e}");
+}
+
+/// Pixel (x, y) must equal `expected` within 5 standard errors plus `tol`
+/// (a bound on the quadrature and interpolation error of `expected`).
+fn assert_pixel(film: &rendeq::film::Film, x: u32, y: u32, expected: f64, tol: f64, what: &str) {
+    let (m, se) = pixel(film, x, y);
+    for c in 0..3 {
+        let (m, se) = (m[c], se[c]);
+        assert!(
+            (m - expected).abs() <= 5.0 * se + tol,
+            "{what}: pixel ({x}, {y}) channel {c} = {m:.5} +- {se:.5}, expected {expected:.5}"
+        );
+    }
+}
+
+#[test]
+fn environment_furnace() {
+    // a Lambert sphere of albedo 1 under a constant environment of radiance 1:
+    // every pixel is 1 (the sphere absorbs nothing), at unlimited depth
+    let text = r#"
+[camera]
+position = [0, 0, 4]
+look_at = [0, 0, 0]
+fov = 35
+resolution = [24, 24]
+
+[render]
+spp = 64
+max_depth = -1
+
+[[material]]
+name = "white"
+type = "lambert"
+albedo = [1, 1, 1]
+
+[[shape]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 1
+material = "white"
+
+[environment]
+type = "constant"
+radiance = [1, 1, 1]
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let film = render_film(&scene(text, dir.path()));
+    for y in 0..24 {
+        for x in 0..24 {
+            assert_pixel(&film, x, y, 1.0, 1e-5, "furnace");
+        }
+    }
+    // the sphere does cover pixels (the test would be empty otherwise)
+    assert!(film.pixels[12 * 24 + 12].albedo.x > 0.99);
+}
+
+/// Directional albedo of `b` for cos(theta_o) by quadrature.
+fn albedo(b: &Bsdf, cos_o: f64) -> f64 {
+    let s = (1.0 - cos_o * cos_o).max(0.0).sqrt();
+    let wo = Vec3A::new(s as f32, 0.0, cos_o as f32);
+    let grid = SphereGrid {
+        res_theta: 160,
+        res_phi: 80,
+        ..SphereGrid::about(Vec3A::new(-wo.x, 0.0, wo.z), 3.0)
+    };
+    grid.integrate(2, &|wi| (b.eval(wo, wi).x * wi.z.max(0.0)) as f64)
+}
+
+#[test]
+fn phong_furnace_matches_directional_albedo() {
+    // camera on +Z looking at a unit sphere; pixel (x, y) sees the sphere at
+    // view angles that the sub-pixel grid below samples analytically
+    let (res, fov) = (24u32, 35.0f32);
+    let cam_z = 4.0f64;
+    let tan_half = (fov.to_radians() as f64 / 2.0).tan();
+    for (kd, ks) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
+        for n in [1.0f32, 10.0, 100.0] {
+            let bsdf = Bsdf::Phong(PhongBrdf::new(
+                Vec3A::splat(kd),
+                Vec3A::splat(ks),
+                n,
+                PhongModel::Phong,
+            ));
+            // the albedo on a table in cos(theta_o), interpolated linearly
+            let k = 96;
+            let table: Vec<f64> = (0..=k)
+                .map(|i| albedo(&bsdf, i as f64 / k as f64))
+                .collect();
+            assert!(table.iter().all(|&a| a <= 1.0 + 1e-4), "albedo above 1");
+            let a_of = |c: f64| {
+                let x = c.clamp(0.0, 1.0) * k as f64;
+                let i = (x as usize).min(k - 1);
+                table[i] + (table[i + 1] - table[i]) * (x - i as f64)
+            };
+            let text = format!(
+                r#"
+[camera]
+position = [0, 0, {cam_z}]
+look_at = [0, 0, 0]
+fov = {fov}
+resolution = [{res}, {res}]
+
+[render]
+spp = 128
+max_depth = -1
+
+[[material]]
+name = "glossy"
+type = "phong"
+kd = [{kd}, {kd}, {kd}]
+ks = [{ks}, {ks}, {ks}]
+shininess = {n}
+
+[[shape]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 1
+material = "glossy"
+
+[environment]
+type = "constant"
+radiance = [1, 1, 1]
+"#
+            );
+            let dir = tempfile::tempdir().unwrap();
+            let film = render_film(&scene(&text, dir.path()));
+            let mut tested = 0;
+            for y in 0..res {
+                for x in 0..res {
+                    // mean albedo over a 6x6 sub-pixel grid; skip silhouette pixels
+                    let mut sum = 0.0;
+                    let mut all_hit = true;
+                    for sy in 0..6 {
+                        for sx in 0..6 {
+                            let fx = x as f64 + (sx as f64 + 0.5) / 6.0;
+                            let fy = y as f64 + (sy as f64 + 0.5) / 6.0;
+                            let d = DVec3::new(
+                                (2.0 * fx / res as f64 - 1.0) * tan_half,
+                                (1.0 - 2.0 * fy / res as f64) * tan_half,
+                                -1.0,
+                            )
+                            .normalize();
+                            let o = DVec3::new(0.0, 0.0, cam_z);
+                            let b = o.dot(d);
+                            let disc = b * b - (o.length_squared() - 1.0);
+                            if disc <= 0.0 {
+                                all_hit = false;
+                                continue;
+                            }
+                            let p = o + d * (-b - disc.sqrt());
+                            sum += a_of(p.normalize().dot(-d));
+                        }
+                    }
+                    if !all_hit {
+                        continue;
+                    }
+                    let expected = sum / 36.0;
+                    assert_pixel(
+                        &film,
+                        x,
+                        y,
+                        expected,
+                        2e-3,
+                        &format!("phong furnace kd {kd} ks {ks} n {n}"),
+                    );
+                    let (m, se) = pixel(&film, x, y);
+                    assert!(m.max_element() <= 1.0 + 5.0 * se.max_element(), "above 1");
+                    tested += 1;
+                }
+            }
+            assert!(tested > 200, "only {tested} interior pixels");
+        }
+    }
+}
+
+/// A smooth sky: a gradient, a horizon band and a soft sun.
+fn sky(d: Vec3A) -> Vec3 {
+    let sun = Vec3A::new(-0.4, 0.5, 0.77).normalize();
+    let s = 3.0 * d.dot(sun).max(0.0).powi(4);
+    Vec3::new(
+        0.6 + 0.3 * d.y + s,
+        0.7 + 0.2 * d.x + s,
+        0.8 + 0.1 * d.z + 0.5 * s,
+    )
+}
+
+#[test]
+fn latlong_and_cubemap_of_one_function_render_alike() {
+    let (w, h) = (256u32, 128u32);
+    let mut ll = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            let uv = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+            ll.push(sky(latlong_direction(uv)));
+        }
+    }
+    let c = 64u32;
+    let names = ["px", "nx", "py", "ny", "pz", "nz"];
+    let dir = tempfile::tempdir().unwrap();
+    write_rgb_exr(
+        &dir.path().join("sky.exr"),
+        &Texture::new(w, h, ll).unwrap(),
+    );
+    for (f, name) in names.iter().enumerate() {
+        let mut t = Vec::new();
+        for j in 0..c {
+            for i in 0..c {
+                let st = Vec2::new((i as f32 + 0.5) / c as f32, (j as f32 + 0.5) / c as f32);
+                t.push(sky(cube_direction(f, st).normalize()));
+            }
+        }
+        write_rgb_exr(
+            &dir.path().join(format!("{name}.exr")),
+            &Texture::new(c, c, t).unwrap(),
+        );
+    }
+    let body = r#"
+[camera]
+position = [0, 0.5, 4]
+look_at = [0, 0, 0]
+fov = 50
+resolution = [24, 24]
+
+[render]
+spp = 64
+max_depth = -1
+
+[[material]]
+name = "matte"
+type = "lambert"
+albedo = [0.8, 0.6, 0.4]
+
+[[material]]
+name = "glossy"
+type = "phong"
+kd = [0.2, 0.2, 0.2]
+ks = [0.7, 0.7, 0.7]
+shininess = 30
+
+[[shape]]
+type = "sphere"
+center = [-1.05, 0, 0]
+radius = 1
+material = "matte"
+
+[[shape]]
+type = "sphere"
+center = [1.05, 0, 0]
+radius = 1
+material = "glossy"
+"#;
+    let a = render_film(&scene(
+        &format!("{body}\n[environment]\ntype = \"latlong\"\nfile = \"sky.exr\"\nrotate_y = 40\n"),
+        dir.path(),
+    ));
+    let b = render_film(&scene(
+        &format!(
+            "{body}\n[environment]\ntype = \"cubemap\"\nfiles = [\"px.exr\", \"nx.exr\", \"py.exr\", \"ny.exr\", \"pz.exr\", \"nz.exr\"]\nrotate_y = 40\n"
+        ),
+        dir.path(),
+    ));
+    let mut worst = 0.0f64;
+    for y in 0..24 {
+        for x in 0..24 {
+            let (ma, sa) = pixel(&a, x, y);
+            let (mb, sb) = pixel(&b, x, y);
+            for c in 0..3 {
+                let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+                let d = (ma[c] - mb[c]).abs();
+                worst = worst.max(d / (se + 1e-9));
+                // 1e-3: both maps interpolate the same smooth function bilinearly
+                assert!(
+                    d <= 5.0 * se + 1e-3,
+                    "pixel ({x}, {y}) channel {c}: latlong {:.5} +- {:.5}, cubemap {:.5} +- {:.5}",
+                    ma[c],
+                    sa[c],
+                    mb[c],
+                    sb[c]
+                );
+            }
+        }
+    }
+    eprintln!("largest |latlong - cubemap| / se = {worst:.2}");
+}
