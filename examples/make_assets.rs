@@ -52,7 +52,11 @@ fn write_rgb(path: &Path, w: u32, h: u32, px: &[Vec3]) {
         path,
         w,
         h,
-        vec![("R".into(), ch(0)), ("G".into(), ch(1)), ("B".into(), ch(2))],
+        vec![
+            ("R".into(), ch(0)),
+            ("G".into(), ch(1)),
+            ("B".into(), ch(2)),
+        ],
     )
     .expect("write EXR");
 }
@@ -88,7 +92,10 @@ fn main() {
     let mut bytes = Vec::new();
     for y in 0..t {
         for x in 0..t {
-            let q = [[[220, 40, 40], [40, 180, 60]], [[40, 70, 220], [230, 200, 40]]];
+            let q = [
+                [[220, 40, 40], [40, 180, 60]],
+                [[40, 70, 220], [230, 200, 40]],
+            ];
             let mut rgb: [u8; 3] = q[(y >= t / 2) as usize][(x >= t / 2) as usize];
             if x % 8 == 0 || y % 8 == 0 {
                 rgb = [235, 235, 235];
@@ -107,7 +114,9 @@ fn main() {
 
     // a unit cube centred at the origin, each face mapped to the full texture
     // with the texture upright when seen from outside (v up = +Y on the sides)
-    let mut obj = String::from("# unit cube with per-face uvs; made by examples/make_assets.rs\nmtllib cube.mtl\n");
+    let mut obj = String::from(
+        "# unit cube with per-face uvs; made by examples/make_assets.rs\nmtllib cube.mtl\n",
+    );
     let faces: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
         // (normal, right, up) as seen from outside
         ([0., 0., 1.], [1., 0., 0.], [0., 1., 0.]),
