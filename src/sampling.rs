@@ -212,7 +212,7 @@ pub struct CellSample {
 impl Distribution2D {
     /// `weights` row-major, `width` per row. `None` if every weight is zero.
     pub fn new(weights: &[f32], width: usize) -> Option<Self> {
-        if width == 0 || weights.is_empty() || weights.len() % width != 0 {
+        if width == 0 || weights.is_empty() || !weights.len().is_multiple_of(width) {
             return None;
         }
         let columns: Vec<Option<Distribution1D>> = weights

@@ -323,6 +323,8 @@ fn albedo(b: &Bsdf, wo: Vec3A, axis: Vec3A) -> f64 {
 /// theta_o = 0, 30, 45, 60, 75, 85 degrees.
 const ANGLES: [f32; 6] = [0.0, 30.0, 45.0, 60.0, 75.0, 85.0];
 const EXPONENTS: [f32; 4] = [1.0, 10.0, 100.0, 1000.0];
+// measured values, not constants: 0.7071 is cos 45 deg because a_s -> cos(theta_o) for large n
+#[allow(clippy::approx_constant)]
 const PHONG_TABLE: [[f64; 6]; 4] = [
     [1.0000, 0.8808, 0.7554, 0.6090, 0.4584, 0.3631],
     [1.0000, 0.8660, 0.7074, 0.5047, 0.2919, 0.1713],

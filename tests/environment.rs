@@ -574,3 +574,54 @@ material = "glossy"
     }
     eprintln!("largest |latlong - cubemap| / se = {worst:.2}");
 }
+
+#[test]
+fn escaped_rays_are_light_vertices_in_the_decomposition() {
+    // a convex Lambert sphere (albedo 0.5) under a constant environment of 1:
+    // background pixels are all `emitted` (the camera ray escapes: light vertex
+    // 1), sphere pixels all `direct` (0.5; one bounce, then the escaped ray is
+    // light vertex 2), and nothing is `indirect` (the sphere never sees itself)
+    let text = r#"
+[camera]
+position = [0, 0, 4]
+look_at = [0, 0, 0]
+fov = 35
+resolution = [16, 16]
+
+[render]
+spp = 64
+max_depth = -1
+
+[[material]]
+name = "grey"
+type = "lambert"
+albedo = [0.5, 0.5, 0.5]
+
+[[shape]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 1
+material = "grey"
+
+[environment]
+type = "constant"
+radiance = [1, 1, 1]
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    let film = render_film(&scene(text, dir.path()));
+    let corner = &film.pixels[0];
+    assert_eq!(corner.emitted.mean, DVec3::ONE);
+    assert_eq!(corner.direct.mean + corner.indirect.mean, DVec3::ZERO);
+    let centre = &film.pixels[8 * 16 + 8];
+    assert_eq!(centre.emitted.mean, DVec3::ZERO);
+    assert_eq!(centre.indirect.mean, DVec3::ZERO);
+    let se = centre.direct.variance_of_mean(centre.n).x.sqrt();
+    assert!((centre.direct.mean.x - 0.5).abs() <= 5.0 * se + 1e-6);
+    // with max_depth 1 only the escaped camera rays remain
+    let film = render_film(&scene(
+        &text.replace("max_depth = -1", "max_depth = 1"),
+        dir.path(),
+    ));
+    assert_eq!(film.pixels[8 * 16 + 8].beauty.mean, DVec3::ZERO);
+    assert_eq!(film.pixels[0].beauty.mean, DVec3::ONE);
+}
