@@ -266,8 +266,7 @@ fn bad_environment_input_is_a_clear_error() {
     let err = |extra: &str| {
         let text = CAMERA_AT_ORIGIN.to_string() + extra;
         let e = rendeq::scene::parse_scene(&text, &dir.path().join("sky.toml"), dir.path())
-            .err()
-            .expect("must fail");
+            .expect_err("must fail");
         format!("{e:#}")
     };
     let e = err("[environment]\ntype = \"latlong\"\nfile = \"missing.exr\"\n");

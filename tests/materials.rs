@@ -21,9 +21,8 @@ resolution = [16, 16]
 "#;
 
 fn parse_err(text: &str, base: &Path) -> String {
-    let e = parse_scene(text, &base.join("scene.toml"), base)
-        .err()
-        .expect("the scene must be rejected");
+    let e =
+        parse_scene(text, &base.join("scene.toml"), base).expect_err("the scene must be rejected");
     format!("{e:#}")
 }
 
