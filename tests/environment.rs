@@ -624,3 +624,97 @@ radiance = [1, 1, 1]
     assert_eq!(film.pixels[8 * 16 + 8].beauty.mean, DVec3::ZERO);
     assert_eq!(film.pixels[0].beauty.mean, DVec3::ONE);
 }
+
+#[test]
+fn light_bsdf_and_mis_strategies_agree_under_an_environment() {
+    // three unbiased estimators of the same image: their per-pixel means must
+    // agree within the combined standard error (escaped-ray MIS weights, the
+    // environment's pdf and its selection probability all enter here)
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h) = (64u32, 32u32);
+    let mut t = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            let uv = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+            let d = latlong_direction(uv);
+            // smooth, so that the BSDF-only estimator's variance is moderate
+            // and its standard error estimate is trustworthy at 256 spp
+            let sun = 2.0
+                * d.dot(Vec3A::new(0.5, 0.7, 0.5).normalize())
+                    .max(0.0)
+                    .powi(2);
+            t.push(Vec3::new(0.2 + sun, 0.3 + sun, 0.5 * d.y.max(0.0) + sun));
+        }
+    }
+    write_rgb_exr(&dir.path().join("sky.exr"), &Texture::new(w, h, t).unwrap());
+    let text = r#"
+[camera]
+position = [0, 0.5, 4]
+look_at = [0, 0, 0]
+fov = 40
+resolution = [12, 12]
+
+[render]
+spp = 256
+max_depth = 3
+
+[[material]]
+name = "glossy"
+type = "phong"
+kd = [0.3, 0.3, 0.3]
+ks = [0.6, 0.6, 0.6]
+shininess = 5
+
+[[material]]
+name = "lamp"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [2, 2, 2]
+
+[[shape]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 1
+material = "glossy"
+
+[[shape]]
+type = "sphere"
+center = [-1.8, 1.5, 1]
+radius = 0.5
+material = "lamp"
+
+[environment]
+type = "latlong"
+file = "sky.exr"
+"#;
+    let s = scene(text, dir.path());
+    let film = |strategy| {
+        let opts = rendeq::render::RenderOptions {
+            threads: Some(2),
+            strategy,
+            ..Default::default()
+        };
+        rendeq::render::render(&s, &opts).unwrap().0
+    };
+    use rendeq::integrator::Strategy;
+    let mis = film(Strategy::Mis);
+    for (name, other) in [("nee", film(Strategy::Nee)), ("bsdf", film(Strategy::Bsdf))] {
+        for y in 0..12 {
+            for x in 0..12 {
+                let (ma, sa) = pixel(&mis, x, y);
+                let (mb, sb) = pixel(&other, x, y);
+                for c in 0..3 {
+                    let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+                    assert!(
+                        (ma[c] - mb[c]).abs() <= 5.0 * se + 1e-6,
+                        "pixel ({x}, {y}) channel {c}: mis {:.4} +- {:.4}, {name} {:.4} +- {:.4}",
+                        ma[c],
+                        sa[c],
+                        mb[c],
+                        sb[c]
+                    );
+                }
+            }
+        }
+    }
+}
