@@ -150,6 +150,11 @@ fn sobol_sampler_matches_the_reference_mean() {
     let reference = DVec3::new(0.2453, 0.1424, 0.0605);
     for c in 0..3 {
         let tol = z * e[c] + 0.00005 + 0.0003 * reference[c];
-        assert!((m[c] - reference[c]).abs() <= tol, "Sobol Cornell mean {} vs {} channel {c} (tol {tol:.2e})", m[c], reference[c]);
+        assert!(
+            (m[c] - reference[c]).abs() <= tol,
+            "Sobol Cornell mean {} vs {} channel {c} (tol {tol:.2e})",
+            m[c],
+            reference[c]
+        );
     }
 }

@@ -8,7 +8,7 @@ fn sigint_writes_the_partial_image() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("partial.exr");
     let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+    let child = Command::new(env!("CARGO_BIN_EXE_rendeq"))
         .arg("render")
         .arg(&scene)
         .args(["--spp", "1000000", "--resolution", "32x32", "-o"])

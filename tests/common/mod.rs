@@ -1,7 +1,10 @@
 //! Shared helpers for the integration tests: loading bundled scenes, rendering
-//! them, and statistical assertions whose tolerances come from the estimator's
-//! own standard error.
+//! them, statistical assertions whose tolerances come from the estimator's own
+//! standard error, and the chi-square harness with its spherical grids.
 #![allow(dead_code)]
+
+pub mod chi2;
+pub mod scenes;
 
 use std::path::PathBuf;
 
