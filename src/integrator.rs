@@ -114,6 +114,23 @@ impl PathIntegrator<'_> {
         self.max_depth < 0 || vertex as i64 <= self.max_depth as i64
     }
 
+    /// Weight of light found by a ray (a camera ray, or a BSDF sample of
+    /// density `bsdf_pdf`) whose light-sampling density would be `light_pdf()`.
+    /// Camera rays have no light-sampling counterpart, so their weight is 1.
+    #[inline]
+    fn found_light_weight(
+        &self,
+        camera_ray: bool,
+        bsdf_pdf: f32,
+        light_pdf: impl FnOnce() -> f32,
+    ) -> f32 {
+        match (camera_ray, self.strategy) {
+            (true, _) | (_, Strategy::Bsdf) => 1.0,
+            (_, Strategy::Nee) => 0.0,
+            (_, Strategy::Mis) => power_heuristic(bsdf_pdf, light_pdf()),
+        }
+    }
+
     /// Traces one camera path from `origin` along unit direction `dir`.
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
@@ -132,13 +149,9 @@ impl PathIntegrator<'_> {
                 if let Some(env) = self.lights.environment() {
                     let le = env.lookup(ray_d);
                     if le != Vec3A::ZERO {
-                        let w = match (depth, self.strategy) {
-                            (0, _) | (_, Strategy::Bsdf) => 1.0,
-                            (_, Strategy::Nee) => 0.0,
-                            (_, Strategy::Mis) => {
-                                power_heuristic(prev_pdf, self.lights.environment_pdf(ray_d))
-                            }
-                        };
+                        let w = self.found_light_weight(depth == 0, prev_pdf, || {
+                            self.lights.environment_pdf(ray_d)
+                        });
                         out.add(depth + 1, beta * le * w);
                     }
                 }
@@ -157,13 +170,8 @@ impl PathIntegrator<'_> {
             if mat.is_emissive() {
                 let le = mat.emitted(hit.ng, wo);
                 if le != Vec3A::ZERO {
-                    let w = match (depth, self.strategy) {
-                        (1, _) | (_, Strategy::Bsdf) => 1.0,
-                        (_, Strategy::Nee) => 0.0,
-                        (_, Strategy::Mis) => {
-                            power_heuristic(prev_pdf, self.lights.pdf(prev_p, &hit))
-                        }
-                    };
+                    let w = self
+                        .found_light_weight(depth == 1, prev_pdf, || self.lights.pdf(prev_p, &hit));
                     out.add(depth, beta * le * w);
                 }
             }
