@@ -11,6 +11,7 @@ pub mod ambient;
 pub mod bsdf;
 pub mod camera;
 pub mod color;
+pub mod compare;
 pub mod environment;
 pub mod film;
 pub mod frame;
