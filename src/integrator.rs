@@ -155,6 +155,23 @@ impl PathIntegrator<'_> {
         self.max_depth < 0 || vertex as i64 <= self.max_depth as i64
     }
 
+    /// Weight of light found by a ray (a camera ray, or a BSDF sample of
+    /// density `bsdf_pdf`) whose light-sampling density would be `light_pdf()`.
+    /// Camera rays have no light-sampling counterpart, so their weight is 1.
+    #[inline]
+    fn found_light_weight(
+        &self,
+        camera_ray: bool,
+        bsdf_pdf: f32,
+        light_pdf: impl FnOnce() -> f32,
+    ) -> f32 {
+        match (camera_ray, self.strategy) {
+            (true, _) | (_, Strategy::Bsdf) => 1.0,
+            (_, Strategy::Nee) => 0.0,
+            (_, Strategy::Mis) => power_heuristic(bsdf_pdf, light_pdf()),
+        }
+    }
+
     /// Traces one camera path from `origin` along unit direction `dir`.
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
@@ -169,13 +186,24 @@ impl PathIntegrator<'_> {
         loop {
             out.rays += 1;
             let Some(hit) = self.accel.intersect(ray_o, ray_d, f32::INFINITY) else {
+                // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
+                if let Some(env) = self.lights.environment() {
+                    let le = env.lookup(ray_d);
+                    if le != Vec3A::ZERO {
+                        let w = self.found_light_weight(depth == 0, prev_pdf, || {
+                            self.lights.environment_pdf(ray_d)
+                        });
+                        out.add(depth + 1, beta * le * w);
+                    }
+                }
                 break;
             };
             depth += 1;
             let mat = &self.materials[hit.material as usize];
+            let bsdf = mat.bsdf_at(hit.uv);
             let wo = -ray_d;
             if depth == 1 {
-                out.albedo = mat.bsdf.albedo();
+                out.albedo = bsdf.albedo();
                 out.normal = hit.ns;
             }
 
@@ -183,13 +211,8 @@ impl PathIntegrator<'_> {
             if mat.is_emissive() {
                 let le = mat.emitted(hit.ng, wo);
                 if le != Vec3A::ZERO {
-                    let w = match (depth, self.strategy) {
-                        (1, _) | (_, Strategy::Bsdf) => 1.0,
-                        (_, Strategy::Nee) => 0.0,
-                        (_, Strategy::Mis) => {
-                            power_heuristic(prev_pdf, self.lights.pdf(prev_p, &hit))
-                        }
-                    };
+                    let w = self
+                        .found_light_weight(depth == 1, prev_pdf, || self.lights.pdf(prev_p, &hit));
                     out.add(depth, beta * le * w);
                 }
             }
@@ -198,8 +221,9 @@ impl PathIntegrator<'_> {
             }
 
             let sh = Shading::new(&hit, wo);
-            let bsdf = mat.bsdf;
             let wo_local = sh.frame.to_local(wo);
+            // shadow rays and the next bounce leave on the same side: one offset origin
+            let origin = offset_ray_origin(hit.p, sh.ng);
 
             // next-event estimation
             if self.strategy != Strategy::Bsdf {
@@ -258,7 +282,7 @@ impl PathIntegrator<'_> {
             if beta == Vec3A::ZERO {
                 break;
             }
-            ray_o = offset_ray_origin(hit.p, sh.ng);
+            ray_o = origin;
             ray_d = wi.normalize();
         }
         out

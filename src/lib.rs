@@ -7,15 +7,20 @@
 //! [`output`] (EXR, PNG).
 
 pub mod accel;
+pub mod ambient;
 pub mod bsdf;
 pub mod camera;
 pub mod color;
+pub mod compare;
+pub mod environment;
 pub mod film;
 pub mod frame;
 pub mod integrator;
 pub mod light;
 pub mod material;
+pub mod metrics;
 pub mod output;
+pub mod phong;
 pub mod punctual;
 pub mod raster;
 pub mod render;
@@ -23,3 +28,4 @@ pub mod sampler;
 pub mod sampling;
 pub mod scene;
 pub mod shape;
+pub mod texture;

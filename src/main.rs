@@ -32,6 +32,39 @@ enum Command {
     Render(RenderArgs),
     /// Rasterize a scene with the lecture's local lighting model to a PNG and a float EXR.
     Raster(raster_cli::RasterArgs),
+    /// Error of an EXR image against a reference EXR (RMSE, relative MSE, MAE).
+    Diff(DiffArgs),
+}
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The image to judge (its R, G, B channels).
+    image: PathBuf,
+    /// The reference image.
+    reference: PathBuf,
+}
+
+fn run_diff(a: DiffArgs) -> Result<()> {
+    let (w, h, img) = rendeq::metrics::read_rgb(&a.image)?;
+    let (rw, rh, reference) = rendeq::metrics::read_rgb(&a.reference)?;
+    if (w, h) != (rw, rh) {
+        bail!(
+            "{} is {w}x{h} but {} is {rw}x{rh}",
+            a.image.display(),
+            a.reference.display()
+        );
+    }
+    let e = rendeq::metrics::image_error(&img, &reference)?;
+    println!(
+        "rmse {:.6e}  rel_mse {:.6e}  mae {:.6e}  mean {:.6} (reference {:.6}, ratio {:.5})",
+        e.rmse,
+        e.rel_mse,
+        e.mae,
+        e.mean,
+        e.reference_mean,
+        e.mean / e.reference_mean
+    );
+    Ok(())
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -78,6 +111,16 @@ struct RenderArgs {
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
+    /// Random numbers: independent (default; honest per-pixel variance) or
+    /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
+    #[arg(long, value_enum)]
+    sampler: Option<SamplerArg>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SamplerArg {
+    Independent,
+    Sobol,
 }
 
 fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
@@ -113,6 +156,12 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     }
     if let Some(s) = a.seed {
         scene.render.seed = s;
+    }
+    if let Some(s) = a.sampler {
+        scene.render.sampler = match s {
+            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
+            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
+        };
     }
     if let Some((w, h)) = a.resolution {
         scene.set_resolution(w, h)?;
@@ -198,6 +247,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(a) => run_render(a),
         Command::Raster(a) => raster_cli::run(a),
+        Command::Diff(a) => run_diff(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

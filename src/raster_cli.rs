@@ -127,13 +127,11 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let rs = RasterScene::from_scene(&scene);
     let t_build = t0.elapsed();
     let t1 = Instant::now();
-    let img = pool.install(|| {
-        render(
-            &rs,
-            &scene.camera,
-            &no_environment,
-            &FrameOptions::default(),
-        )
+    let opts = FrameOptions::default();
+    // environment mapping looks up the path tracer's [environment], if any
+    let img = pool.install(|| match &scene.environment {
+        Some(env) => render(&rs, &scene.camera, env.as_ref(), &opts),
+        None => render(&rs, &scene.camera, &no_environment, &opts),
     });
     let t_frame = t1.elapsed();
 

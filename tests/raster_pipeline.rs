@@ -7,11 +7,12 @@ use std::sync::Arc;
 
 use glam::{Affine3A, Quat, Vec2, Vec3, Vec3A, Vec4};
 use rendeq::camera::Camera;
+use rendeq::environment::{EnvMap, Environment, latlong_uv};
 use rendeq::punctual::{PunctualKind, PunctualLight};
 use rendeq::raster::lighting::{LitTerms, SurfaceInputs, light_terms, lighting};
 use rendeq::raster::{
-    FrameOptions, LightingModel, RasterImage, RasterMaterial, RasterMesh, RasterScene,
-    RasterSettings, Shading, Texture, no_environment, normal_matrix, render,
+    FrameOptions, LightingModel, MipMap, RasterImage, RasterMaterial, RasterMesh, RasterScene,
+    RasterSettings, Shading, no_environment, normal_matrix, render,
 };
 
 fn camera(pos: Vec3, at: Vec3, up: Vec3, fov: f32, w: u32, h: u32) -> Camera {
@@ -424,7 +425,7 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
             }
         })
         .collect();
-    let tex = Arc::new(Texture::from_linear_rgba(n, n, texels).unwrap());
+    let tex = Arc::new(MipMap::from_linear_rgba(n, n, texels).unwrap());
     let mat = RasterMaterial {
         color_map: Some(tex),
         ..RasterMaterial::new(Vec3A::ONE, Vec3A::ZERO, 1.0)
@@ -530,6 +531,18 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
 
 #[test]
 fn mirror_sphere_centre_pixel_reflects_what_is_behind_the_camera() {
+    // a 15 x 7 lat-long map (the path tracer's environment and lookup), every
+    // texel a different colour; odd sizes put the direction +Z, u = v = 1/2,
+    // exactly on the centre of texel (7, 3)
+    let (w, h) = (15u32, 7u32);
+    let texel = |i: u32, j: u32| Vec3::new(i as f32 / w as f32, j as f32 / h as f32, 0.5);
+    let texels = (0..w * h).map(|k| texel(k % w, k / w)).collect();
+    let env = Environment::new(
+        EnvMap::LatLong(rendeq::texture::Texture::new(w, h, texels).unwrap()),
+        1.0,
+        0.0,
+    );
+    assert_eq!(latlong_uv(Vec3A::Z), Vec2::new(0.5, 0.5));
     let sphere = RasterMesh::sphere(Vec3A::ZERO, 1.0, 96, 0);
     let mirror = RasterMaterial {
         k_refl: Vec3A::ONE,
@@ -538,22 +551,29 @@ fn mirror_sphere_centre_pixel_reflects_what_is_behind_the_camera() {
     // camera on +Z looking at the sphere: "behind the camera" is +Z
     let cam = camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 33, 33);
     let s = scene(vec![sphere], vec![mirror], vec![], Default::default());
-    // the environment returns its direction encoded as a colour
-    let env = |d: Vec3A| d * 0.5 + Vec3A::splat(0.5);
     let img = render(&s, &cam, &env, &FrameOptions::default());
     let c = img.raw_pixel(16, 16);
+    let want = Vec3A::from(texel(7, 3));
     assert!(
-        (c - Vec3A::new(0.5, 0.5, 1.0)).length() < 0.01,
-        "centre reflects {c}"
+        (c - want).abs().max_element() < 2e-3,
+        "centre reflects {c}, texel (7, 3) is {want}"
     );
-    // right of centre on the sphere the normal tilts to +X, so the reflection does too
+    // its neighbours differ by 1/15 in red or 1/7 in green: the lookup hit that texel
+    assert!((Vec3A::from(texel(8, 3)) - c).abs().max_element() > 0.06);
+    assert!((Vec3A::from(texel(7, 4)) - c).abs().max_element() > 0.06);
+    // right of centre on the sphere the normal tilts to +X, so does the
+    // reflection, which moves from +Z (u = 1/2) towards +X (u = 1/4)
     let r = img.raw_pixel(22, 16);
     assert!(
-        r.x > 0.6 && (r.y - 0.5).abs() < 0.02,
+        r.x < c.x - 0.05 && (r.y - c.y).abs() < 0.02,
         "right of centre reflects {r}"
     );
-    // above centre: the reflection tilts up
-    assert!(img.raw_pixel(16, 10).y > 0.6);
+    // above centre it tilts up, towards smaller v (rows nearer the top)
+    assert!(img.raw_pixel(16, 10).y < c.y - 0.05);
+    // where no surface is, the environment itself shows along the camera ray
+    let bg = img.raw_pixel(0, 0);
+    let dir = cam.direction(0.5, 0.5);
+    assert!((bg - env.lookup(dir)).abs().max_element() < 1e-6, "{bg}");
 }
 
 #[test]
@@ -674,7 +694,7 @@ fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
     // a half-transparent quad (two triangles): a pixel blended twice would be
     // 0.75, a hole 0; the top-left rule makes every covered pixel exactly 0.5
     let half =
-        Arc::new(Texture::from_linear_rgba(1, 1, vec![Vec4::new(1.0, 1.0, 1.0, 0.5)]).unwrap());
+        Arc::new(MipMap::from_linear_rgba(1, 1, vec![Vec4::new(1.0, 1.0, 1.0, 0.5)]).unwrap());
     let mat = RasterMaterial {
         color_map: Some(half),
         m_em: Vec3A::ZERO,
@@ -745,7 +765,7 @@ fn shared_edges_are_covered_exactly_once_and_supersampling_averages_coverage() {
 fn transparent_pass_is_sorted_back_to_front_and_respects_opaque_depth() {
     let cam = camera(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO, Vec3::Y, 60.0, 24, 24);
     let tinted = |c: Vec3A| {
-        let t = Arc::new(Texture::from_linear_rgba(1, 1, vec![c.extend(0.5)]).unwrap());
+        let t = Arc::new(MipMap::from_linear_rgba(1, 1, vec![c.extend(0.5)]).unwrap());
         RasterMaterial {
             color_map: Some(t),
             ..RasterMaterial::new(Vec3A::ONE, Vec3A::ZERO, 1.0)
@@ -814,7 +834,7 @@ fn normal_maps_tilt_the_shading_normal_and_a_flat_map_changes_nothing() {
     );
     let light = directional(Vec3A::new(0.0, 0.0, -1.0), 1.0);
     let base = RasterMaterial::new(Vec3A::ONE, Vec3A::ZERO, 1.0);
-    let with_map = |map: Texture| RasterMaterial {
+    let with_map = |map: MipMap| RasterMaterial {
         normal_map: Some(Arc::new(map)),
         ..base.clone()
     };
@@ -827,7 +847,7 @@ fn normal_maps_tilt_the_shading_normal_and_a_flat_map_changes_nothing() {
         ),
         &cam,
     );
-    let flat_map = Texture::from_linear_rgba(2, 2, vec![Vec4::new(0.0, 0.0, 1.0, 1.0); 4]).unwrap();
+    let flat_map = MipMap::from_linear_rgba(2, 2, vec![Vec4::new(0.0, 0.0, 1.0, 1.0); 4]).unwrap();
     let flat = draw(
         &scene(
             vec![q.clone()],
@@ -846,7 +866,7 @@ fn normal_maps_tilt_the_shading_normal_and_a_flat_map_changes_nothing() {
     let heights: Vec<f32> = (0..w * h)
         .map(|k| ((k % w) as f32 + 0.5) / w as f32)
         .collect();
-    let bump = Texture::normal_map_from_height(w, h, &heights, 1.0).unwrap();
+    let bump = MipMap::normal_map_from_height(w, h, &heights, 1.0).unwrap();
     let img = draw(
         &scene(
             vec![q.clone()],
@@ -860,7 +880,7 @@ fn normal_maps_tilt_the_shading_normal_and_a_flat_map_changes_nothing() {
     assert!((c - 0.5f32.sqrt()).abs() < 1e-3, "{c}");
     // with a light from -X the bump faces it: n.l = (1/sqrt 2)(cos 45 + sin 45) ... = 1 for l = (-1, 0, 1)/sqrt 2
     let side = directional(Vec3A::new(1.0, 0.0, -1.0), 1.0);
-    let bump = Texture::normal_map_from_height(w, h, &heights, 1.0).unwrap();
+    let bump = MipMap::normal_map_from_height(w, h, &heights, 1.0).unwrap();
     let img = draw(
         &scene(
             vec![q],

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use glam::Vec3A;
 
-use super::texture::Texture;
+use super::mipmap::MipMap;
 use crate::bsdf::Bsdf;
 use crate::material::Material;
 
@@ -22,10 +22,10 @@ pub struct RasterMaterial {
     pub k_refl: Vec3A,
     /// Colour map, multiplied into kd (OpenGL's GL_MODULATE); its alpha makes
     /// the material transparent.
-    pub color_map: Option<Arc<Texture>>,
+    pub color_map: Option<Arc<MipMap>>,
     /// Tangent-space normal map (also what a bump map becomes,
-    /// [`Texture::normal_map_from_height`]); used by Phong shading only.
-    pub normal_map: Option<Arc<Texture>>,
+    /// [`MipMap::normal_map_from_height`]); used by Phong shading only.
+    pub normal_map: Option<Arc<MipMap>>,
 }
 
 impl RasterMaterial {
@@ -46,14 +46,27 @@ impl RasterMaterial {
     /// Derives (kd, ks, shininess, k_amb, m_em) from a scene material. The
     /// path tracer's energy limits do not apply here: the lecture's own
     /// exercise has kd + ks > 1.
-    /// - Lambert: kd = albedo, ks = 0.
+    /// - Lambert: kd = albedo, ks = 0;
+    /// - the Phong family (`phong`, `phong_classic`, `blinn_phong`,
+    ///   `blinn_phong_classic`): kd, ks, shininess as given. The rasterizer
+    ///   always uses the lecture's unnormalized terms; which specular term
+    ///   (v.r or n.h) comes from `[raster] model`, not from the material type;
+    /// - a diffuse texture becomes the colour map (mipmapped), multiplied into kd
+    ///   as the path tracer does.
+    ///
+    /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
+    /// scene has an environment.
     pub fn from_material(m: &Material) -> Self {
         let (kd, ks, shininess) = match m.bsdf {
             Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
+            Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
         };
         Self {
             k_amb: m.k_amb,
             m_em: m.emission,
+            color_map: m.diffuse_texture.as_ref().map(|t| {
+                Arc::new(MipMap::from_texture(t).expect("a loaded scene texture is valid"))
+            }),
             ..Self::new(kd, ks, shininess)
         }
     }

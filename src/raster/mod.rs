@@ -11,14 +11,14 @@ pub mod clip;
 pub mod geometry;
 pub mod lighting;
 pub mod material;
+pub mod mipmap;
 pub mod pipeline;
 pub mod settings;
-pub mod texture;
 
 pub use geometry::RasterMesh;
 pub use material::RasterMaterial;
+pub use mipmap::MipMap;
 pub use pipeline::{
-    Environment, FrameOptions, RasterImage, RasterScene, no_environment, normal_matrix, render,
+    EnvLookup, FrameOptions, RasterImage, RasterScene, no_environment, normal_matrix, render,
 };
 pub use settings::{LightingModel, OutputMode, RasterSettings, Shading};
-pub use texture::Texture;

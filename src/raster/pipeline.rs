@@ -34,14 +34,23 @@ use crate::scene::Scene;
 
 /// The surroundings seen by environment mapping: radiance arriving from the
 /// world-space unit direction `dir`.
-pub trait Environment: Sync {
+pub trait EnvLookup: Sync {
     fn radiance(&self, dir: Vec3A) -> Vec3A;
 }
 
-impl<F: Fn(Vec3A) -> Vec3A + Sync> Environment for F {
+impl<F: Fn(Vec3A) -> Vec3A + Sync> EnvLookup for F {
     #[inline]
     fn radiance(&self, dir: Vec3A) -> Vec3A {
         self(dir)
+    }
+}
+
+/// The scene's `[environment]`: the path tracer's lookup (same conventions,
+/// rotation and scale).
+impl EnvLookup for crate::environment::Environment {
+    #[inline]
+    fn radiance(&self, dir: Vec3A) -> Vec3A {
+        self.lookup(dir)
     }
 }
 
@@ -62,7 +71,10 @@ pub struct RasterScene {
 
 impl RasterScene {
     /// The scene's meshes, its spheres tessellated with
-    /// `settings.sphere_segments`, its materials and lights.
+    /// `settings.sphere_segments`, its materials and lights. With an
+    /// `[environment]`, every material mirrors it with k_refl = k_spec: for a
+    /// sharp normalized lobe that is the weight the path tracer gives the
+    /// environment seen in the mirror direction.
     pub fn from_scene(scene: &Scene) -> Self {
         let mut meshes: Vec<RasterMesh> = scene
             .meshes
@@ -77,7 +89,13 @@ impl RasterScene {
             materials: scene
                 .materials
                 .iter()
-                .map(RasterMaterial::from_material)
+                .map(|m| {
+                    let mut r = RasterMaterial::from_material(m);
+                    if scene.environment.is_some() {
+                        r.k_refl = r.ks;
+                    }
+                    r
+                })
                 .collect(),
             lights: scene.lights.clone(),
             settings: scene.raster,
@@ -217,7 +235,7 @@ struct Frame<'a, E> {
 
 /// Renders one frame of `scene` as seen by `camera` (its resolution and field
 /// of view), with `env` for environment-mapped materials.
-pub fn render<E: Environment>(
+pub fn render<E: EnvLookup>(
     scene: &RasterScene,
     camera: &Camera,
     env: &E,
@@ -290,7 +308,7 @@ struct Tiles {
     rasterized: usize,
 }
 
-impl<E: Environment> Frame<'_, E> {
+impl<E: EnvLookup> Frame<'_, E> {
     /// Setup, binning and the two passes over the tiles, with `A` attributes.
     fn draw<const A: usize>(
         &self,
@@ -369,7 +387,7 @@ struct TileBuffers {
     depth: Vec<f32>,
 }
 
-impl<E: Environment> Frame<'_, E> {
+impl<E: EnvLookup> Frame<'_, E> {
     /// Vertex stage, primitive assembly, clipping and triangle setup for one
     /// mesh; the triangles come in chunks, in submission order.
     fn setup_mesh<const A: usize>(
@@ -602,6 +620,18 @@ impl<E: Environment> Frame<'_, E> {
         };
         for t in opaque {
             self.raster(t, &mut buf, false);
+        }
+        // the environment shows where no opaque surface does (also behind
+        // transparent ones), as the path tracer's escaped camera rays see it
+        for (k, d) in buf.depth.iter().enumerate() {
+            if *d == 0.0 {
+                let (sx, sy) = (buf.x0 + k as i32 % w, buf.y0 + k as i32 / w);
+                let dir =
+                    camera.direction((sx as f32 + 0.5) / ss as f32, (sy as f32 + 0.5) / ss as f32);
+                let c = self.env.radiance(dir);
+                buf.raw[k] = c;
+                buf.color[k] = output_color(c, self.settings.output);
+            }
         }
         for t in transparent {
             self.raster(t, &mut buf, true);

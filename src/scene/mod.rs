@@ -7,10 +7,12 @@ mod lights;
 mod load;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use glam::{Affine3A, Vec2, Vec3, Vec3A};
 
 use crate::camera::Camera;
+use crate::environment::Environment;
 use crate::material::Material;
 use crate::punctual::PunctualLight;
 use crate::raster::RasterSettings;
@@ -24,6 +26,7 @@ pub struct RenderSettings {
     /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
     pub max_depth: i32,
     pub seed: u64,
+    pub sampler: crate::sampler::SamplerKind,
 }
 
 /// A triangle mesh in object space with its object-to-world transform.
@@ -78,6 +81,8 @@ pub struct Scene {
     pub lights: Vec<PunctualLight>,
     /// The rasterizer's settings (`[raster]`); the path tracer ignores them.
     pub raster: RasterSettings,
+    /// `[environment]`: light from directions no geometry covers.
+    pub environment: Option<Arc<Environment>>,
 }
 
 impl Scene {

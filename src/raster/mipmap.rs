@@ -1,17 +1,15 @@
-//! Textures for the rasterizer: RGBA float texels with a mipmap pyramid,
+//! Mipmapped textures for the rasterizer: RGBA float texels with a pyramid,
 //! bilinear and trilinear filtering (Williams 1983, "Pyramidal parametrics"),
 //! repeat wrapping.
 //!
-//! Conventions (the lecture's slide "Texture Mapping" and OBJ): (u, v) = (0, 0)
+//! Conventions (the lecture's slide "MipMap Mapping" and OBJ): (u, v) = (0, 0)
 //! is the bottom-left corner of the image, (1, 1) the top-right; texel (i, j)
 //! (column i, row j from the top) covers u in [i/W, (i+1)/W) and
 //! v in [1 - (j+1)/H, 1 - j/H). Colour maps are stored linear (decoded from
 //! sRGB) with premultiplied alpha, so filtering does not bleed the colour of
 //! transparent texels; lookups return straight (unpremultiplied) colour.
 
-use std::path::Path;
-
-use anyhow::{Context, Result, ensure};
+use anyhow::{Result, ensure};
 use glam::{Vec2, Vec3A, Vec4};
 
 use crate::color::srgb_to_linear;
@@ -96,12 +94,12 @@ fn box_weights(src: usize, dst: usize) -> Vec<Vec<(usize, f32)>> {
 
 /// A mipmapped RGBA texture (premultiplied alpha, linear values).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Texture {
+pub struct MipMap {
     levels: Vec<Level>,
     transparent: bool,
 }
 
-impl Texture {
+impl MipMap {
     /// A texture from linear straight-alpha texels, rows top to bottom; builds
     /// the full mipmap pyramid down to 1x1.
     pub fn from_linear_rgba(width: usize, height: usize, texels: Vec<Vec4>) -> Result<Self> {
@@ -154,11 +152,11 @@ impl Texture {
         Self::from_linear_rgba(w as usize, h as usize, texels)
     }
 
-    /// Loads a colour map (PNG or JPEG) with sRGB decoding.
-    pub fn load_color_map(path: &Path) -> Result<Self> {
-        let img =
-            image::open(path).with_context(|| format!("cannot read texture {}", path.display()))?;
-        Self::from_srgb_image(&img).with_context(|| format!("texture {}", path.display()))
+    /// The pyramid of a scene texture ([`crate::texture::Texture`]: linear RGB,
+    /// the same uv addressing), opaque.
+    pub fn from_texture(t: &crate::texture::Texture) -> Result<Self> {
+        let texels = t.texels.iter().map(|c| c.extend(1.0)).collect();
+        Self::from_linear_rgba(t.width as usize, t.height as usize, texels)
     }
 
     /// A tangent-space normal map from an image whose RGB holds (n + 1)/2,
@@ -274,7 +272,7 @@ fn unpremultiply(c: Vec4) -> Vec4 {
 mod tests {
     use super::*;
 
-    fn checker(n: usize) -> Texture {
+    fn checker(n: usize) -> MipMap {
         let texels = (0..n * n)
             .map(|k| {
                 let (x, y) = (k % n, k / n);
@@ -285,7 +283,7 @@ mod tests {
                 }
             })
             .collect();
-        Texture::from_linear_rgba(n, n, texels).unwrap()
+        MipMap::from_linear_rgba(n, n, texels).unwrap()
     }
 
     #[test]
@@ -296,7 +294,7 @@ mod tests {
         assert!((top - Vec4::new(0.5, 0.5, 0.5, 1.0)).abs().max_element() < 1e-6);
         // odd sizes: exact box weights keep the mean
         let texels: Vec<Vec4> = (0..15).map(|k| Vec4::splat(k as f32)).collect();
-        let odd = Texture::from_linear_rgba(5, 3, texels.clone()).unwrap();
+        let odd = MipMap::from_linear_rgba(5, 3, texels.clone()).unwrap();
         let mean = texels.iter().map(|t| t.x).sum::<f32>() / 15.0;
         let last = odd.levels() - 1;
         assert!((odd.bilinear_premultiplied(last, Vec2::splat(0.5)).x - mean).abs() < 1e-4);
@@ -310,7 +308,7 @@ mod tests {
             Vec4::new(0.0, 0.0, 1.0, 1.0), // bottom-left
             Vec4::new(1.0, 1.0, 1.0, 1.0),
         ];
-        let t = Texture::from_linear_rgba(2, 2, texels).unwrap();
+        let t = MipMap::from_linear_rgba(2, 2, texels).unwrap();
         let at = |u, v| t.bilinear_premultiplied(0, Vec2::new(u, v));
         assert_eq!(at(0.25, 0.75), Vec4::new(1.0, 0.0, 0.0, 1.0));
         assert_eq!(at(0.25, 0.25), Vec4::new(0.0, 0.0, 1.0, 1.0));
@@ -339,7 +337,7 @@ mod tests {
         let mut img = image::RgbaImage::new(2, 1);
         img.put_pixel(0, 0, image::Rgba([128, 128, 128, 255]));
         img.put_pixel(1, 0, image::Rgba([255, 0, 0, 0]));
-        let t = Texture::from_srgb_image(&image::DynamicImage::ImageRgba8(img)).unwrap();
+        let t = MipMap::from_srgb_image(&image::DynamicImage::ImageRgba8(img)).unwrap();
         assert!(t.is_transparent());
         let grey = t.trilinear(Vec2::new(0.25, 0.5), Vec2::ZERO, Vec2::ZERO);
         assert!((grey.x - 0.21586).abs() < 1e-4 && grey.w == 1.0);
@@ -355,7 +353,7 @@ mod tests {
         let heights: Vec<f32> = (0..w * h)
             .map(|k| ((k % w) as f32 + 0.5) / w as f32)
             .collect();
-        let t = Texture::normal_map_from_height(w, h, &heights, 0.5).unwrap();
+        let t = MipMap::normal_map_from_height(w, h, &heights, 0.5).unwrap();
         let n = t.bilinear_premultiplied(0, Vec2::new(0.5, 0.5));
         let want = Vec3A::new(-0.5, 0.0, 1.0).normalize();
         assert!((Vec3A::from(n.truncate()) - want).length() < 1e-5, "{n}");
@@ -363,7 +361,7 @@ mod tests {
         let heights: Vec<f32> = (0..w * h)
             .map(|k| 1.0 - ((k / w) as f32 + 0.5) / h as f32)
             .collect();
-        let t = Texture::normal_map_from_height(w, h, &heights, 0.5).unwrap();
+        let t = MipMap::normal_map_from_height(w, h, &heights, 0.5).unwrap();
         let n = t.bilinear_premultiplied(0, Vec2::new(0.5, 0.5));
         assert!(
             (Vec3A::from(n.truncate()) - Vec3A::new(0.0, -0.5, 1.0).normalize()).length() < 1e-5
