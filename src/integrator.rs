@@ -114,9 +114,17 @@ impl Shading {
 
 impl PathIntegrator<'_> {
     /// Reflected radiance from every punctual light at `hit` (before the path
-    /// throughput) and the number of shadow rays traced:
+    /// throughput) and the number of shadow rays traced from `origin` (the
+    /// vertex's offset ray origin):
     /// sum_k f(wo, l_k) * I_k * c_spot * d(r) * cos(theta_k), unoccluded lights only.
-    fn delta_lights(&self, hit: &Hit, sh: &Shading, bsdf: &Bsdf, wo_local: Vec3A) -> (Vec3A, u32) {
+    fn delta_lights(
+        &self,
+        hit: &Hit,
+        sh: &Shading,
+        bsdf: &Bsdf,
+        wo_local: Vec3A,
+        origin: Vec3A,
+    ) -> (Vec3A, u32) {
         let mut l = Vec3A::ZERO;
         let mut rays = 0;
         for light in self.lights.punctual() {
@@ -131,18 +139,17 @@ impl PathIntegrator<'_> {
             if f == Vec3A::ZERO {
                 continue;
             }
-            let o = offset_ray_origin(hit.p, sh.ng);
             let (dir, tmax) = match light.position() {
                 // stop just short of the light, which may sit on a surface
                 Some(pos) => {
-                    let d = pos - o;
+                    let d = pos - origin;
                     let dist = d.length();
                     (d / dist, dist * (1.0 - 1e-4))
                 }
                 None => (inc.l, f32::INFINITY),
             };
             rays += 1;
-            if !self.accel.occluded(o, dir, tmax) {
+            if !self.accel.occluded(origin, dir, tmax) {
                 l += f * light.intensity * inc.factor;
             }
         }
@@ -255,7 +262,7 @@ impl PathIntegrator<'_> {
                 }
             }
 
-            let (l_delta, rays) = self.delta_lights(&hit, &sh, &bsdf, wo_local);
+            let (l_delta, rays) = self.delta_lights(&hit, &sh, &bsdf, wo_local, origin);
             out.add(depth + 1, beta * l_delta);
             out.rays += rays;
 
