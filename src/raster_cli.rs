@@ -83,10 +83,8 @@ pub fn run(a: RasterArgs) -> Result<()> {
     if a.threads == Some(0) {
         bail!("--threads must be >= 1");
     }
-    if let Some(n) = a.supersampling {
-        if !(1..=16).contains(&n) {
-            bail!("--supersampling must be in 1..=16, got {n}");
-        }
+    if let Some(n) = a.supersampling.filter(|n| !(1..=16).contains(n)) {
+        bail!("--supersampling must be in 1..=16, got {n}");
     }
     let (png_path, exr_path) = output_paths(&a)?;
     let mut scene = load_scene(&a.scene)?;

@@ -92,9 +92,8 @@ fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
     let (_, _, ch) = read_exr(&dir.path().join("shaded.exr")).unwrap();
     // the light pool on the floor exceeds 1 before the output stage
     assert!(ch["raw.R"].iter().any(|&v| v > 1.0));
-    for k in 0..ch["R"].len() {
-        let (r, g, b) = (ch["R"][k], ch["G"][k], ch["B"][k]);
-        assert!(r <= 1.0 + 1e-6 && g <= 1.0 + 1e-6 && b <= 1.0 + 1e-6);
+    for c in ["R", "G", "B"] {
+        assert!(ch[c].iter().all(|&v| v <= 1.0 + 1e-6), "channel {c} exceeds 1");
     }
 }
 

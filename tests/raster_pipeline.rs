@@ -342,7 +342,7 @@ fn check_coverage(tri: [Vec3A; 3], cam: &Camera, near: f32) -> (usize, usize) {
             let classify = |fx: f32, fy: f32| {
                 let d = cam.direction(fx, fy);
                 let t = n.dot(tri[0] - cam.position) / n.dot(d);
-                if !(t > 0.0) {
+                if t.is_nan() || t <= 0.0 {
                     return false;
                 }
                 let p = cam.position + t * d;
@@ -515,10 +515,9 @@ fn checker_on_a_receding_quad_is_interpolated_perspective_correctly() {
                 "pixel ({x}, {y}) uv {uv}: {got} vs {want}"
             );
             checked += 1;
-            if let Some(a) = affine_uv(Vec2::new(x as f32 + 0.5, y as f32 + 0.5)) {
-                if square(a) != square(uv) {
-                    affine_wrong += 1;
-                }
+            let affine = affine_uv(Vec2::new(x as f32 + 0.5, y as f32 + 0.5));
+            if affine.is_some_and(|a| square(a) != square(uv)) {
+                affine_wrong += 1;
             }
         }
     }
