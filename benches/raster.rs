@@ -91,7 +91,7 @@ fn bench(name: &str, mut scene: Scene) {
     scene.set_resolution(512, 512).unwrap();
     scene.raster.shading = Shading::Phong;
     let t = Instant::now();
-    let rs = RasterScene::from_scene(&scene);
+    let rs = RasterScene::from_scene(&scene).expect("raster scene");
     let setup = t.elapsed();
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     for threads in [1, cores] {

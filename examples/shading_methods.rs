@@ -21,7 +21,7 @@ fn main() -> Result<()> {
     scene.set_resolution(240, 180)?;
     scene.raster.supersampling = 2;
     let (w, h) = scene.resolution();
-    let mut rs = RasterScene::from_scene(&scene);
+    let mut rs = RasterScene::from_scene(&scene)?;
     let mut strip = vec![[0.0f32; 3]; (3 * w * h) as usize];
     for (col, shading) in [Shading::Flat, Shading::Gouraud, Shading::Phong]
         .into_iter()

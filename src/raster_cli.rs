@@ -122,7 +122,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     }
     let pool = builder.build().context("cannot start the worker threads")?;
     let t0 = Instant::now();
-    let rs = RasterScene::from_scene(&scene);
+    let rs = RasterScene::from_scene(&scene)?;
     let t_build = t0.elapsed();
     let t1 = Instant::now();
     let opts = FrameOptions::default();

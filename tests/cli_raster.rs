@@ -55,15 +55,17 @@ fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
     s.raster.shading = Shading::Gouraud;
     s.raster.model = LightingModel::Phong;
     let img = render(
-        &RasterScene::from_scene(&s),
+        &RasterScene::from_scene(&s).unwrap(),
         &s.camera,
         &no_environment,
         &FrameOptions::default(),
     );
-    let r: Vec<f32> = img.color.iter().map(|p| p[0]).collect();
-    assert_eq!(ch["R"], r);
-    let raw_b: Vec<f32> = img.raw.iter().map(|p| p[2]).collect();
-    assert_eq!(ch["raw.B"], raw_b);
+    for (c, name) in ["R", "G", "B"].iter().enumerate() {
+        let color: Vec<f32> = img.color.iter().map(|p| p[c]).collect();
+        let raw: Vec<f32> = img.raw.iter().map(|p| p[c]).collect();
+        assert_eq!(ch[*name], color, "channel {name}");
+        assert_eq!(ch[&format!("raw.{name}")], raw, "channel raw.{name}");
+    }
 }
 
 #[test]
@@ -93,7 +95,10 @@ fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
     // the light pool on the floor exceeds 1 before the output stage
     assert!(ch["raw.R"].iter().any(|&v| v > 1.0));
     for c in ["R", "G", "B"] {
-        assert!(ch[c].iter().all(|&v| v <= 1.0 + 1e-6), "channel {c} exceeds 1");
+        assert!(
+            ch[c].iter().all(|&v| v <= 1.0 + 1e-6),
+            "channel {c} exceeds 1"
+        );
     }
 }
 

@@ -119,7 +119,7 @@ fn directional_light_matches_the_rasterizers_diffuse_term_divided_by_pi() {
     let film = trace(&scene);
     let l = Vec3A::new(-1.0, 2.0, -0.5).normalize();
     let expected = Vec3A::new(0.5, 0.25, 0.75) / PI * Vec3A::new(3.0, 1.5, 0.75) * l.y;
-    let mut rs = RasterScene::from_scene(&scene);
+    let mut rs = RasterScene::from_scene(&scene).unwrap();
     rs.settings.shading = Shading::Phong;
     let img = raster(
         &rs,

@@ -40,7 +40,7 @@ fn lambert_and_phong_family_give_kd_ks_shininess_k_amb_and_m_em() {
         Path::new("."),
     )
     .unwrap();
-    let rs = RasterScene::from_scene(&scene);
+    let rs = RasterScene::from_scene(&scene).unwrap();
     let [l, p, bc] = [&rs.materials[0], &rs.materials[1], &rs.materials[2]];
     assert_eq!(
         (l.kd, l.ks, l.k_amb),
@@ -66,7 +66,7 @@ fn lambert_and_phong_family_give_kd_ks_shininess_k_amb_and_m_em() {
 fn diffuse_textures_become_mipmapped_colour_maps_and_the_environment_is_mirrored_with_ks() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scene = load_scene(root.join("scenes/textured.toml")).unwrap();
-    let rs = RasterScene::from_scene(&scene);
+    let rs = RasterScene::from_scene(&scene).unwrap();
     assert!(scene.environment.is_some());
     for (m, src) in rs.materials.iter().zip(&scene.materials) {
         assert_eq!(m.k_refl, m.ks, "material {}", src.name);

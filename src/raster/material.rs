@@ -56,19 +56,23 @@ impl RasterMaterial {
     ///
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
-    pub fn from_material(m: &Material) -> Self {
+    pub fn from_material(m: &Material) -> anyhow::Result<Self> {
         let (kd, ks, shininess) = match m.bsdf {
             Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
         };
-        Self {
+        let color_map = m
+            .diffuse_texture
+            .as_ref()
+            .map(|t| MipMap::from_texture(t).map(Arc::new))
+            .transpose()
+            .map_err(|e| anyhow::anyhow!("material \"{}\": {e:#}", m.name))?;
+        Ok(Self {
             k_amb: m.k_amb,
             m_em: m.emission,
-            color_map: m.diffuse_texture.as_ref().map(|t| {
-                Arc::new(MipMap::from_texture(t).expect("a loaded scene texture is valid"))
-            }),
+            color_map,
             ..Self::new(kd, ks, shininess)
-        }
+        })
     }
 
     /// The shininess for [`super::lighting::light_terms`], `None` when k_spec = 0

@@ -75,7 +75,7 @@ impl RasterScene {
     /// `[environment]`, every material mirrors it with k_refl = k_spec: for a
     /// sharp normalized lobe that is the weight the path tracer gives the
     /// environment seen in the mirror direction.
-    pub fn from_scene(scene: &Scene) -> Self {
+    pub fn from_scene(scene: &Scene) -> anyhow::Result<Self> {
         let mut meshes: Vec<RasterMesh> = scene
             .meshes
             .iter()
@@ -84,22 +84,20 @@ impl RasterScene {
         meshes.extend(scene.spheres.iter().map(|s| {
             RasterMesh::sphere(s.center, s.radius, scene.raster.sphere_segments, s.material)
         }));
-        Self {
+        let mut materials = Vec::with_capacity(scene.materials.len());
+        for m in &scene.materials {
+            let mut r = RasterMaterial::from_material(m)?;
+            if scene.environment.is_some() {
+                r.k_refl = r.ks;
+            }
+            materials.push(r);
+        }
+        Ok(Self {
             meshes,
-            materials: scene
-                .materials
-                .iter()
-                .map(|m| {
-                    let mut r = RasterMaterial::from_material(m);
-                    if scene.environment.is_some() {
-                        r.k_refl = r.ks;
-                    }
-                    r
-                })
-                .collect(),
+            materials,
             lights: scene.lights.clone(),
             settings: scene.raster,
-        }
+        })
     }
 
     pub fn triangle_count(&self) -> usize {
