@@ -39,10 +39,10 @@ def run(cmd):
     return p.stdout + p.stderr
 
 
-def rendeq_run(spp, out, runs=3):
+def rendeq_run(spp, out, runs=3, sampler="independent"):
     rates = []
     for i in range(runs):
-        s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(i + 1), "-o", out])
+        s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(i + 1), "--sampler", sampler, "-o", out])
         rates.append(float(re.search(r"([0-9.]+) M samples/s", s).group(1)))
     return sorted(rates)[len(rates) // 2]
 
@@ -59,6 +59,7 @@ def error(out):
 
 renderers = {
     "rendeq": lambda spp, out, runs=3: rendeq_run(spp, out, runs),
+    "rendeq --sampler sobol": lambda spp, out, runs=3: rendeq_run(spp, out, runs, "sobol"),
     "mitsuba3 llvm_ad_rgb": lambda spp, out, runs=3: peer_run("mitsuba_render.py", sys.executable, spp, out, runs),
     "cycles (light tree off)": lambda spp, out, runs=3: peer_run("cycles_render.py", a.cycles_python, spp, out, runs),
 }
