@@ -1,5 +1,6 @@
 //! The `rendeq` command line.
 
+mod compare_cli;
 mod raster_cli;
 
 use std::path::{Path, PathBuf};
@@ -34,6 +35,8 @@ enum Command {
     Raster(raster_cli::RasterArgs),
     /// Error of an EXR image against a reference EXR (RMSE, relative MSE, MAE).
     Diff(DiffArgs),
+    /// Path tracer vs rasterizer: what the ambient term fakes (HTML report, images, numbers).
+    Compare(compare_cli::CompareArgs),
 }
 
 #[derive(clap::Args)]
@@ -141,30 +144,41 @@ fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
-fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
-    if let Some(spp) = a.spp {
+/// `--spp`, `--seed` and `--resolution`, shared by `render` and `compare`.
+fn apply_common_overrides(
+    scene: &mut Scene,
+    spp: Option<u32>,
+    seed: Option<u64>,
+    resolution: Option<(u32, u32)>,
+) -> Result<()> {
+    if let Some(spp) = spp {
         if spp == 0 {
             bail!("--spp must be >= 1");
         }
         scene.render.spp = spp;
     }
+    if let Some(s) = seed {
+        scene.render.seed = s;
+    }
+    if let Some((w, h)) = resolution {
+        scene.set_resolution(w, h)?;
+    }
+    Ok(())
+}
+
+fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
+    apply_common_overrides(scene, a.spp, a.seed, a.resolution)?;
     if let Some(d) = a.max_depth {
         if d != -1 && d < 1 {
             bail!("--max-depth must be -1 (unlimited) or >= 1, got {d}");
         }
         scene.render.max_depth = d;
     }
-    if let Some(s) = a.seed {
-        scene.render.seed = s;
-    }
     if let Some(s) = a.sampler {
         scene.render.sampler = match s {
             SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
             SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
         };
-    }
-    if let Some((w, h)) = a.resolution {
-        scene.set_resolution(w, h)?;
     }
     Ok(())
 }
@@ -248,6 +262,7 @@ fn main() -> ExitCode {
         Command::Render(a) => run_render(a),
         Command::Raster(a) => raster_cli::run(a),
         Command::Diff(a) => run_diff(a),
+        Command::Compare(a) => compare_cli::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -40,6 +40,18 @@ pub enum PunctualKind {
         beam_width: f32,
         cut_off: f32,
     },
+    /// A point with the emission profile of a small planar Lambertian emitter
+    /// facing the unit vector `normal`: intensity `I cos(theta_e)` at the angle
+    /// theta_e from `normal` (|cos| when `two_sided`), inverse-square
+    /// attenuation. This is the lecture's approximation of an area light of
+    /// radiance L and area A ("als punktförmig angenommen") with I = L A.
+    /// Not a scene-file light: `rendeq compare` builds it from emitters
+    /// ([`crate::compare::emitters`]).
+    Cosine {
+        position: Vec3A,
+        normal: Vec3A,
+        two_sided: bool,
+    },
 }
 
 /// A punctual light in world space.
@@ -123,6 +135,20 @@ impl PunctualLight {
                     factor: c_spot * d,
                 })
             }
+            PunctualKind::Cosine {
+                position,
+                normal,
+                two_sided,
+            } => {
+                let (l, r, d) = positional(position, [0.0, 0.0, 1.0], p)?;
+                let cos = normal.dot(-l);
+                let cos = if two_sided { cos.abs() } else { cos };
+                (cos > 0.0).then_some(Incidence {
+                    l,
+                    distance: r,
+                    factor: cos * d,
+                })
+            }
         }
     }
 
@@ -131,9 +157,9 @@ impl PunctualLight {
     pub fn position(&self) -> Option<Vec3A> {
         match self.kind {
             PunctualKind::Directional { .. } => None,
-            PunctualKind::Point { position, .. } | PunctualKind::Spot { position, .. } => {
-                Some(position)
-            }
+            PunctualKind::Point { position, .. }
+            | PunctualKind::Spot { position, .. }
+            | PunctualKind::Cosine { position, .. } => Some(position),
         }
     }
 
@@ -163,6 +189,15 @@ impl PunctualLight {
                 direction: m.transform_vector3a(direction).normalize(),
                 beam_width,
                 cut_off,
+            },
+            PunctualKind::Cosine {
+                position,
+                normal,
+                two_sided,
+            } => PunctualKind::Cosine {
+                position: m.transform_point3a(position),
+                normal: m.transform_vector3a(normal).normalize(),
+                two_sided,
             },
         };
         Self { kind, ..*self }
@@ -226,6 +261,29 @@ mod tests {
         assert!(spot.incidence(Vec3A::new(2.0, 0.0, 0.0)).is_none());
         // behind the light
         assert!(spot.incidence(Vec3A::new(0.0, 3.0, 0.0)).is_none());
+    }
+
+    #[test]
+    fn cosine_light_falls_off_with_the_emitter_angle_and_distance() {
+        let light = |two_sided| PunctualLight {
+            kind: PunctualKind::Cosine {
+                position: Vec3A::new(0.0, 2.0, 0.0),
+                normal: Vec3A::NEG_Y,
+                two_sided,
+            },
+            intensity: Vec3A::ONE,
+            ambient: Vec3A::ZERO,
+        };
+        let below = light(false).incidence(Vec3A::ZERO).unwrap();
+        assert!((below.factor - 0.25).abs() < 1e-6);
+        // 60 degrees off the normal at distance 2 / cos 60 = 4: cos / r^2 = 0.5 / 16
+        let p = Vec3A::new(2.0 * 3f32.sqrt(), 0.0, 0.0);
+        let off = light(false).incidence(p).unwrap();
+        assert!((off.factor - 0.5 / 16.0).abs() < 1e-6, "{}", off.factor);
+        // behind the emitter: nothing one-sided, |cos| two-sided
+        let above = Vec3A::new(0.0, 3.0, 0.0);
+        assert!(light(false).incidence(above).is_none());
+        assert!((light(true).incidence(above).unwrap().factor - 1.0).abs() < 1e-6);
     }
 
     #[test]

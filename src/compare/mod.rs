@@ -1,5 +1,480 @@
 //! `rendeq compare`: what local lighting with an ambient term gets right and
 //! wrong against the full solution of the rendering equation.
+//!
+//! Data flows one way: scene -> path-traced film (light decomposition) and
+//! delta-light direct renders -> radiometric raster images -> [`analysis`]
+//! (fits, errors, shares, probes) -> [`report`] (PNG, EXR, HTML, markdown, JSON).
+//!
+//! The conventions that make the two renderers comparable:
+//! - the raster runs in its radiometric mode
+//!   ([`crate::raster::RasterSettings::radiometric`]), without the headlight,
+//!   with `supersampling` x `supersampling` samples per pixel (a box filter
+//!   like the film's);
+//! - area lights become punctual stand-ins ([`emitters`]): centroid lights, or
+//!   VPLs with `--vpls N`;
+//! - the **ambient target**, the light the ambient term has to fake, is what
+//!   local lighting cannot compute: the path tracer's indirect light plus, in a
+//!   scene with an `[environment]`, the sky's direct light (the direct layer
+//!   minus the direct layer of the same scene without its environment). For a
+//!   convex object under a uniform sky that target is exactly k_d L_sky, a
+//!   constant ambient I_amb = pi L_sky: the ambient's best case;
+//! - the ambient's reflectance image k_amb comes from the raster itself (no
+//!   lights, a_glob = pi, emission off), so the fit uses exactly what the
+//!   raster's ambient term multiplies, textures and coverage included.
 
+pub mod analysis;
+pub mod emitters;
 pub mod falsecolor;
+pub mod pixels;
 pub mod plot;
+pub mod probes;
+pub mod report;
+
+use std::f64::consts::PI;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use glam::{DVec3, Vec3A};
+
+use analysis::{
+    EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
+    object_labels, region_fits,
+};
+use crate::accel::Accel;
+use crate::ambient::fit_ambient;
+use crate::film::{Film, Pixel, Welford};
+use crate::integrator::Strategy;
+use crate::punctual::PunctualLight;
+use crate::raster::{FrameOptions, RasterScene, no_environment};
+use crate::render::{RenderOptions, render};
+use crate::scene::Scene;
+
+/// Options of `rendeq compare` beyond the scene's own settings.
+#[derive(Debug, Clone)]
+pub struct CompareOptions {
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    /// Also approximate every emitter by this many virtual point lights.
+    pub vpls: Option<u32>,
+    /// The raster's samples per pixel along each axis.
+    pub supersampling: u32,
+    /// PNG exposure of the radiance images in stops; `None` picks one
+    /// ([`auto_exposure`]).
+    pub exposure: Option<f32>,
+    /// Progress messages and bars on stderr.
+    pub progress: bool,
+}
+
+impl Default for CompareOptions {
+    fn default() -> Self {
+        Self {
+            threads: None,
+            vpls: None,
+            supersampling: 4,
+            exposure: None,
+            progress: false,
+        }
+    }
+}
+
+/// What the values of an [`Image`] are.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageKind {
+    /// Radiance, shown with the report's exposure.
+    Radiance,
+    /// A reflectance in [0, 1], shown as is.
+    Reflectance,
+    /// A signed radiance difference, shown in false colour.
+    Signed,
+}
+
+/// One image of the report: linear RGB, rows top to bottom.
+#[derive(Debug, Clone)]
+pub struct Image {
+    /// File stem: the image is written as `<stem>.png` and `<stem>.exr`.
+    pub stem: &'static str,
+    pub title: &'static str,
+    /// What it shows, in plain words.
+    pub caption: String,
+    pub kind: ImageKind,
+    pub rgb: Vec<DVec3>,
+    /// Variance of each pixel's mean, for path-traced images.
+    pub variance: Option<Vec<DVec3>>,
+    /// Signed images: the false colour saturates at +-range (luminance).
+    pub range: f64,
+    /// One of the eight images of the main grid.
+    pub main: bool,
+}
+
+/// Everything `rendeq compare` computed.
+pub struct Comparison {
+    pub metrics: Metrics,
+    /// The full path-traced film (all layers).
+    pub film: Film,
+    /// In report order.
+    pub images: Vec<Image>,
+}
+
+impl Comparison {
+    pub fn image(&self, stem: &str) -> Option<&Image> {
+        self.images.iter().find(|i| i.stem == stem)
+    }
+}
+
+/// The mean and the variance of the mean of one film layer.
+fn layer(film: &Film, get: fn(&Pixel) -> &Welford) -> (Vec<DVec3>, Vec<DVec3>) {
+    film.pixels
+        .iter()
+        .map(|p| (get(p).mean, get(p).variance_of_mean(p.n)))
+        .unzip()
+}
+
+fn add(a: &[DVec3], b: &[DVec3]) -> Vec<DVec3> {
+    a.iter().zip(b).map(|(a, b)| *a + *b).collect()
+}
+
+fn sub(a: &[DVec3], b: &[DVec3]) -> Vec<DVec3> {
+    a.iter().zip(b).map(|(a, b)| *a - *b).collect()
+}
+
+/// The exposure (in half stops) that maps the 99th percentile of the
+/// beauty's luminance over reflecting surfaces (not emitters, not background)
+/// to 1, so the brightest lit surfaces are just not clipped.
+pub fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f32 {
+    let mut l: Vec<f64> = (0..beauty.len())
+        .filter(|&i| reflecting(i))
+        .map(|i| lum(beauty[i]))
+        .filter(|v| v.is_finite())
+        .collect();
+    if l.is_empty() {
+        return 0.0;
+    }
+    l.sort_by(f64::total_cmp);
+    let p99 = l[((l.len() - 1) as f64 * 0.99) as usize];
+    if p99 > 0.0 {
+        ((-p99.log2() * 2.0).floor() / 2.0).clamp(-16.0, 16.0) as f32
+    } else {
+        0.0
+    }
+}
+
+/// Runs the comparison of `scene` (with its `[render]` and `[raster]` settings).
+pub fn compare(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = opts.threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().context("cannot start the worker threads")?;
+    pool.install(|| compare_in_pool(scene, opts))
+}
+
+/// The scene reduced to its direct light from `lights` alone: no environment,
+/// no emissive shapes (their punctual stand-ins replace them and must not be
+/// shadowed by them), max_depth 2.
+fn delta_light_scene(scene: &Scene, lights: &[PunctualLight], spp: u32) -> Scene {
+    let mut s = scene.clone();
+    s.environment = None;
+    s.render.max_depth = 2;
+    s.render.spp = spp;
+    let emissive = |m: u32| scene.materials[m as usize].is_emissive();
+    s.meshes.retain(|m| !emissive(m.material));
+    s.spheres.retain(|sp| !emissive(sp.material));
+    s.lights.extend_from_slice(lights);
+    s
+}
+
+fn without_ambient(lights: &[PunctualLight]) -> Vec<PunctualLight> {
+    lights
+        .iter()
+        .map(|l| PunctualLight {
+            ambient: Vec3A::ZERO,
+            ..*l
+        })
+        .collect()
+}
+
+fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
+    let say = |msg: &str| {
+        if opts.progress {
+            eprintln!("compare: {msg}");
+        }
+    };
+    let (w, h) = scene.resolution();
+    let ro = RenderOptions {
+        threads: opts.threads,
+        strategy: Strategy::Mis,
+        progress: opts.progress,
+        stop: None,
+    };
+    let has_env = scene.environment.is_some();
+
+    // 1. the path tracer: the full solution and its light decomposition
+    let t = Instant::now();
+    say(&format!(
+        "path tracing {w}x{h} at {} spp, max_depth {}",
+        scene.render.spp, scene.render.max_depth
+    ));
+    let (film, _) = render(scene, &ro)?;
+    let (beauty, beauty_var) = layer(&film, |p| &p.beauty);
+    let (emitted, emitted_var) = layer(&film, |p| &p.emitted);
+    let (direct, direct_var) = layer(&film, |p| &p.direct);
+    let (indirect, indirect_var) = layer(&film, |p| &p.indirect);
+    let (direct_local, direct_local_var) = if has_env {
+        say("path tracing the direct light without the environment");
+        let mut s = scene.clone();
+        s.environment = None;
+        s.render.max_depth = 2;
+        layer(&render(&s, &ro)?.0, |p| &p.direct)
+    } else {
+        (direct.clone(), direct_var.clone())
+    };
+    let target = add(&indirect, &sub(&direct, &direct_local));
+    let target_var = if has_env {
+        add(&indirect_var, &add(&direct_var, &direct_local_var))
+    } else {
+        indirect_var.clone()
+    };
+    let path_traced = t.elapsed().as_secs_f64();
+
+    // 2. the area lights' punctual stand-ins, path traced (hard shadows)
+    let t = Instant::now();
+    let ems = emitters::emitters(scene);
+    let centroid = emitters::proxy_lights(&ems, None);
+    let vpl_lights = opts.vpls.map(|n| emitters::proxy_lights(&ems, Some(n)));
+    let delta_spp = scene.render.spp.min(64);
+    let delta_direct = |lights: &[PunctualLight], what: &str| -> Result<(Vec<DVec3>, Vec<DVec3>)> {
+        say(&format!(
+            "path tracing the direct light of {what} ({delta_spp} spp)"
+        ));
+        let s = delta_light_scene(scene, lights, delta_spp);
+        Ok(layer(&render(&s, &ro)?.0, |p| &p.direct))
+    };
+    let (direct_point, direct_point_var) = if ems.is_empty() {
+        (direct_local.clone(), direct_local_var.clone())
+    } else {
+        delta_direct(&centroid, "the centroid point lights")?
+    };
+    let direct_vpl = match &vpl_lights {
+        Some(l) => Some(delta_direct(l, "the virtual point lights")?),
+        None => None,
+    };
+    let delta_light_renders = t.elapsed().as_secs_f64();
+
+    // 3. the raster in radiometric mode
+    let t = Instant::now();
+    say("rasterizing");
+    let mut base = RasterScene::from_scene(scene)?;
+    base.settings.radiometric = true;
+    base.settings.headlight = false;
+    base.settings.supersampling = opts.supersampling;
+    let lights_plain = without_ambient(&scene.lights);
+    let with_plain = |extra: &[PunctualLight]| [lights_plain.as_slice(), extra].concat();
+    let raster = |lights: Vec<PunctualLight>, ambient: Vec3A, emission: bool, env: bool| {
+        let mut rs = base.clone();
+        rs.lights = lights;
+        rs.settings.ambient = ambient;
+        if !emission {
+            rs.materials.iter_mut().for_each(|m| m.m_em = Vec3A::ZERO);
+        }
+        let fo = FrameOptions::default();
+        let img = match (&scene.environment, env) {
+            (Some(e), true) => crate::raster::render(&rs, &scene.camera, e.as_ref(), &fo),
+            _ => crate::raster::render(&rs, &scene.camera, &no_environment, &fo),
+        };
+        from_plane(&img.raw)
+    };
+    let r_none = raster(with_plain(&centroid), Vec3A::ZERO, true, true);
+    let r_scene = raster(
+        [scene.lights.as_slice(), &centroid].concat(),
+        scene.raster.ambient,
+        true,
+        true,
+    );
+    let r_direct = raster(with_plain(&centroid), Vec3A::ZERO, false, false);
+    // radiometric ambient = k_amb a_glob / pi, so a_glob = pi shows k_amb
+    let k_amb = raster(Vec::new(), Vec3A::splat(PI as f32), false, false);
+    let k_over_pi: Vec<DVec3> = k_amb.iter().map(|k| *k / PI).collect();
+
+    // 4. what each pixel shows, and the fits
+    let accel = Accel::build(scene);
+    let hits = pixels::primary_hits(scene, &accel);
+    let objects = object_labels(&hits);
+    let materials = material_labels(&hits);
+    let object_names = pixels::object_names(scene);
+    let material_names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
+    let fitted = fit_ambient(&target, &k_over_pi, |i| hits[i].is_some());
+    let r_fit = raster(with_plain(&centroid), fitted.intensity.as_vec3a(), true, true);
+    let by_object = region_fits(&object_names, &target, &k_over_pi, |i| objects[i]);
+    let by_material = region_fits(&material_names, &target, &k_over_pi, |i| materials[i]);
+    let region_intensity = |i: usize| {
+        objects[i]
+            .and_then(|o| by_object.iter().find(|(r, _)| *r == o))
+            .map_or(DVec3::ZERO, |(_, f)| DVec3::from_array(f.fit.intensity))
+    };
+    let ambient_fitted: Vec<DVec3> = k_over_pi.iter().map(|k| *k * fitted.intensity).collect();
+    let ambient_region: Vec<DVec3> = (0..k_over_pi.len())
+        .map(|i| k_over_pi[i] * region_intensity(i))
+        .collect();
+    let ambient_scene = sub(&r_scene, &r_none);
+    let r_regions = add(&r_none, &ambient_region);
+    let vpl_images = vpl_lights.as_ref().map(|l| {
+        (
+            raster(with_plain(l), Vec3A::ZERO, true, true),
+            raster(with_plain(l), Vec3A::ZERO, false, false),
+        )
+    });
+    let raster_secs = t.elapsed().as_secs_f64();
+
+    // 5. numbers
+    let t = Instant::now();
+    say("measuring");
+    let planes = Planes {
+        beauty: &beauty,
+        direct: &direct,
+        indirect: &indirect,
+        target: &target,
+        target_variance: &target_var,
+        ambient_scene: &ambient_scene,
+        ambient_fitted: &ambient_fitted,
+        ambient_region: &ambient_region,
+    };
+    let mut errors = vec![
+        error_row("raster_no_ambient", &r_none, "path_traced", &beauty),
+        error_row("raster_ambient_scene", &r_scene, "path_traced", &beauty),
+        error_row("raster_ambient_fitted", &r_fit, "path_traced", &beauty),
+        error_row("raster_ambient_regions", &r_regions, "path_traced", &beauty),
+    ];
+    let mut direct_errors = vec![
+        error_row("raster_direct", &r_direct, "direct_local", &direct_local),
+        error_row("direct_point_light", &direct_point, "direct_local", &direct_local),
+        error_row("raster_direct", &r_direct, "direct_point_light", &direct_point),
+    ];
+    if let (Some((rv, rvd)), Some((dv, _))) = (&vpl_images, &direct_vpl) {
+        errors.push(error_row("raster_vpl", rv, "path_traced", &beauty));
+        direct_errors.push(error_row("raster_vpl_direct", rvd, "direct_local", &direct_local));
+        direct_errors.push(error_row("direct_vpl", dv, "direct_local", &direct_local));
+    }
+    let ambient_errors = vec![
+        error_row("ambient_scene", &ambient_scene, "ambient_target", &target),
+        error_row("ambient_fitted", &ambient_fitted, "ambient_target", &target),
+        error_row("ambient_regions", &ambient_region, "ambient_target", &target),
+    ];
+    let energy = planes.share("whole image", |_| true);
+    let region_shares = |names: &[String], labels: &[Option<u32>]| {
+        (0..names.len() as u32)
+            .map(|r| planes.share(&names[r as usize], |i| labels[i] == Some(r)))
+            .filter(|s| s.pixels > 0)
+            .collect::<Vec<_>>()
+    };
+    let energy_by_object = region_shares(&object_names, &objects);
+    let energy_by_material = region_shares(&material_names, &materials);
+
+    let interior = pixels::interior_mask(&hits, w);
+    let radius = pixels::OPENNESS_RADIUS * pixels::scene_diagonal(scene);
+    let cands = probes::candidates(w, h, &interior, &target, &k_amb, |i| {
+        hits[i].map_or(0.0, |hit| pixels::openness(&accel, &hit, radius))
+    });
+    let sites = probes::choose(&cands, w, h, fitted.intensity);
+    let probe_list: Vec<analysis::Probe> = sites
+        .iter()
+        .map(|s| {
+            let i = (s.y * w + s.x) as usize;
+            let name = hits[i].map_or(String::new(), |h| object_names[h.object as usize].clone());
+            planes.probe(s, w, name)
+        })
+        .collect();
+    let scanline = match sites.iter().find(|s| s.kind == "crevice") {
+        Some(s) => planes.scanline(s.y, w, "the row through the crevice probe"),
+        None => planes.scanline(h / 2, w, "the middle row"),
+    };
+    let reflecting = |i: usize| {
+        hits[i].is_some_and(|hit| !scene.materials[hit.material as usize].is_emissive())
+    };
+    let exposure = opts
+        .exposure
+        .unwrap_or_else(|| auto_exposure(&beauty, reflecting));
+    let analysis_secs = t.elapsed().as_secs_f64();
+
+    let residual = sub(&target, &ambient_fitted);
+    let shadows_missing = sub(&direct_local, &r_direct);
+    let hard_shadows = sub(&direct_point, &r_direct);
+    let area_vs_point = sub(&direct_local, &direct_point);
+
+    let metrics = Metrics {
+        scene: scene.source.display().to_string(),
+        width: w,
+        height: h,
+        spp: scene.render.spp,
+        delta_light_spp: delta_spp,
+        max_depth: scene.render.max_depth,
+        seed: scene.render.seed,
+        raster_shading: format!("{:?}", base.settings.shading).to_lowercase(),
+        raster_model: format!("{:?}", base.settings.model).to_lowercase(),
+        raster_supersampling: opts.supersampling,
+        exposure,
+        environment: has_env,
+        emitters: ems
+            .iter()
+            .map(|e| EmitterInfo {
+                name: e.name.clone(),
+                radiance: e.radiance.as_dvec3().to_array(),
+                area: e.area as f64,
+                centroid: e.centroid.as_dvec3().to_array(),
+                normal: e.normal.map(|n| n.as_dvec3().to_array()),
+                intensity: (e.radiance * e.area).as_dvec3().to_array(),
+            })
+            .collect(),
+        vpls: opts.vpls,
+        scene_ambient: scene.raster.ambient.as_dvec3().to_array(),
+        scene_light_ambients: scene.lights.iter().any(|l| l.ambient != Vec3A::ZERO),
+        fitted_ambient: fitted.into(),
+        fitted_by_object: by_object.into_iter().map(|(_, f)| f).collect(),
+        fitted_by_material: by_material.into_iter().map(|(_, f)| f).collect(),
+        errors,
+        direct_errors,
+        ambient_errors,
+        energy,
+        energy_by_object,
+        energy_by_material,
+        probes: probe_list,
+        openness_radius: radius,
+        scanline,
+        seconds: Timings {
+            path_traced,
+            delta_light_renders,
+            raster: raster_secs,
+            analysis: analysis_secs,
+        },
+    };
+
+    let images = report::images(report::ImageSet {
+        metrics: &metrics,
+        beauty: (beauty, beauty_var),
+        emitted: (emitted, emitted_var),
+        direct: (direct, direct_var),
+        indirect: (indirect, indirect_var),
+        direct_local: has_env.then_some((direct_local, direct_local_var)),
+        target: (target, target_var),
+        direct_point: (!ems.is_empty()).then_some((direct_point, direct_point_var)),
+        direct_vpl,
+        raster_none: r_none,
+        raster_scene: r_scene,
+        raster_fitted: r_fit,
+        raster_regions: r_regions,
+        raster_direct: r_direct,
+        raster_vpl: vpl_images,
+        k_amb,
+        ambient_scene,
+        ambient_fitted,
+        ambient_region,
+        residual,
+        shadows_missing,
+        hard_shadows: (!ems.is_empty()).then_some(hard_shadows),
+        area_vs_point: (!ems.is_empty()).then_some(area_vs_point),
+    });
+    Ok(Comparison {
+        metrics,
+        film,
+        images,
+    })
+}

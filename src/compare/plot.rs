@@ -76,6 +76,72 @@ pub fn line_plot_svg(
     Ok(svg)
 }
 
+/// A grouped bar chart: one group per category, one bar per series in each.
+pub fn bar_chart_svg(
+    title: &str,
+    y_label: &str,
+    categories: &[String],
+    series: &[Series],
+) -> Result<String> {
+    let n = categories.len().max(1);
+    let hi = series
+        .iter()
+        .flat_map(|s| s.values.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    let hi = if hi > 0.0 { hi * 1.1 } else { 1.0 };
+    let bars = series.len().max(1) as f64;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(64)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0f64..n as f64, 0f64..hi)
+            .map_err(|e| anyhow!("{e}"))?;
+        let names: Vec<String> = categories.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(n * 2 + 1)
+            .x_label_formatter(&|x| {
+                // labels sit at the group centres k + 1/2
+                let k = (x - 0.5).round();
+                if (x - 0.5 - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < names.len() {
+                    names[k as usize].clone()
+                } else {
+                    String::new()
+                }
+            })
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        for (j, s) in series.iter().enumerate() {
+            let color = s.color;
+            chart
+                .draw_series(s.values.iter().enumerate().map(|(k, v)| {
+                    let x0 = k as f64 + 0.1 + 0.8 * j as f64 / bars;
+                    let x1 = x0 + 0.8 / bars;
+                    Rectangle::new([(x0, 0.0), (x1, v.max(0.0))], color.filled())
+                }))
+                .map_err(|e| anyhow!("{e}"))?
+                .label(s.label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(svg)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -94,5 +160,32 @@ mod tests {
         )
         .unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("indirect") && svg.contains("<polyline"));
+    }
+
+    #[test]
+    fn bar_chart_has_a_bar_per_value_and_the_category_names() {
+        let a = [1.0, 2.0];
+        let b = [0.5, 0.0];
+        let svg = bar_chart_svg(
+            "t",
+            "y",
+            &["floor".into(), "wall".into()],
+            &[
+                Series {
+                    label: "indirect",
+                    values: &a,
+                    color: RED,
+                },
+                Series {
+                    label: "ambient",
+                    values: &b,
+                    color: BLUE,
+                },
+            ],
+        )
+        .unwrap();
+        assert!(svg.contains("floor") && svg.contains("wall") && svg.contains("ambient"));
+        // 4 bars + 2 legend swatches + the background
+        assert!(svg.matches("<rect").count() >= 6, "{svg}");
     }
 }

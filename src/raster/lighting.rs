@@ -24,7 +24,11 @@
 
 use glam::Vec3A;
 
-use super::settings::{LightingModel, OutputMode};
+use std::f32::consts::FRAC_1_PI;
+
+use super::material::RasterMaterial;
+use super::settings::{LightingModel, OutputMode, RasterSettings};
+use crate::phong::PhongModel;
 use crate::punctual::PunctualLight;
 
 /// The material side of the lighting equation, as plain values.
@@ -58,6 +62,64 @@ impl LitTerms {
     }
 }
 
+/// The specular term of the equation: `scale * lobe^shininess`, with lobe =
+/// max(n.h, 0) or max(v.r, 0), optionally times max(n.l, 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpecularTerm {
+    /// n.h (Blinn-Phong) instead of v.r (Phong).
+    pub half_vector: bool,
+    pub shininess: f32,
+    /// 1 for the lecture's term; the BRDF normalization in radiometric mode.
+    pub scale: f32,
+    /// Multiply by max(n.l, 0) (a normalized BRDF times the cosine).
+    pub cosine: bool,
+}
+
+impl SpecularTerm {
+    /// The lecture's term k_s max(n.h, 0)^shi or k_s max(v.r, 0)^shi.
+    pub fn lecture(model: LightingModel, shininess: f32) -> Self {
+        Self {
+            half_vector: model == LightingModel::BlinnPhong,
+            shininess,
+            scale: 1.0,
+            cosine: false,
+        }
+    }
+
+    /// The path tracer's glossy lobe times the cosine, f_s cos(theta_i) / k_s
+    /// ([`crate::phong`]): C(n) lobe^n n.l for the normalized models (C(n) =
+    /// (n+2)/(2 pi) for Phong, Giesen's factor for Blinn-Phong), and lobe^n
+    /// for the classic ones, whose BRDF is the lecture's term divided by
+    /// cos(theta_i).
+    pub fn radiometric(model: PhongModel, shininess: f32) -> Self {
+        Self {
+            half_vector: matches!(model, PhongModel::BlinnPhong | PhongModel::BlinnPhongClassic),
+            shininess,
+            scale: model.normalization(shininess),
+            cosine: model.is_physical(),
+        }
+    }
+
+    /// The term a material gets under `settings` (`None` for k_spec = 0, which
+    /// skips the specular sum). In radiometric mode the lobe is the
+    /// material's path-tracer BRDF, or the normalized model matching
+    /// `[raster] model` for materials without one.
+    pub fn for_material(m: &RasterMaterial, settings: &RasterSettings) -> Option<Self> {
+        if m.ks == Vec3A::ZERO {
+            return None;
+        }
+        Some(if settings.radiometric {
+            let model = m.brdf.unwrap_or(match settings.model {
+                LightingModel::Phong => PhongModel::Phong,
+                LightingModel::BlinnPhong => PhongModel::BlinnPhong,
+            });
+            Self::radiometric(model, m.shininess)
+        } else {
+            Self::lecture(settings.model, m.shininess)
+        })
+    }
+}
+
 /// Evaluates the light-side sums at eye-space point `p` with unit normal `n`
 /// and unit direction to the viewer `v`. `lights` are in the same space as `p`.
 /// `shininess` is shi; `None` skips the specular sum (for k_spec = 0).
@@ -71,6 +133,25 @@ pub fn light_terms(
     model: LightingModel,
     shininess: Option<f32>,
 ) -> LitTerms {
+    let spec = shininess.map(|shi| SpecularTerm::lecture(model, shi));
+    light_terms_with(p, n, v, lights, a_glob, spec, false)
+}
+
+/// [`light_terms`] with any specular term, in the lecture's units or (with
+/// `radiometric`) as radiance: then the diffuse and ambient sums are divided by
+/// pi and a light adds nothing where n.l <= 0, as for a BRDF, so that
+/// `k_diff (x) diffuse + k_spec (x) specular` is sum_k f(v, l_k) E_k cos(theta_k),
+/// the path tracer's unshadowed direct light from punctual lights.
+#[inline]
+pub fn light_terms_with(
+    p: Vec3A,
+    n: Vec3A,
+    v: Vec3A,
+    lights: &[PunctualLight],
+    a_glob: Vec3A,
+    spec: Option<SpecularTerm>,
+    radiometric: bool,
+) -> LitTerms {
     let mut t = LitTerms {
         ambient: a_glob,
         ..Default::default()
@@ -81,21 +162,36 @@ pub fn light_terms(
         };
         let l = inc.l;
         let n_dot_l = n.dot(l);
-        let spec = match (shininess, model) {
-            (None, _) => 0.0,
-            (Some(shi), LightingModel::BlinnPhong) => {
-                let h = (l + v).normalize_or_zero();
-                n.dot(h).max(0.0).powf(shi)
-            }
-            (Some(shi), LightingModel::Phong) => {
-                let r = 2.0 * n_dot_l * n - l;
-                v.dot(r).max(0.0).powf(shi)
-            }
-        };
         let f = inc.factor; // d^k c_spot^k
         t.ambient += f * light.ambient;
+        if radiometric && n_dot_l <= 0.0 {
+            continue;
+        }
+        let s = match spec {
+            None => 0.0,
+            Some(sp) => {
+                let lobe = if sp.half_vector {
+                    n.dot((l + v).normalize_or_zero())
+                } else {
+                    v.dot(2.0 * n_dot_l * n - l)
+                };
+                let cos = if sp.cosine { n_dot_l.max(0.0) } else { 1.0 };
+                // the path tracer's lobe is 0 for lobe <= 0 even at shi = 0; the
+                // lecture's max(lobe, 0)^0 is 1
+                let lobe = if radiometric && lobe <= 0.0 {
+                    0.0
+                } else {
+                    lobe.max(0.0).powf(sp.shininess)
+                };
+                sp.scale * lobe * cos
+            }
+        };
         t.diffuse += (f * n_dot_l.max(0.0)) * light.intensity;
-        t.specular += (f * spec) * light.intensity;
+        t.specular += (f * s) * light.intensity;
+    }
+    if radiometric {
+        t.ambient *= FRAC_1_PI;
+        t.diffuse *= FRAC_1_PI;
     }
     t
 }

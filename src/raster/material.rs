@@ -8,6 +8,7 @@ use glam::Vec3A;
 use super::mipmap::MipMap;
 use crate::bsdf::Bsdf;
 use crate::material::Material;
+use crate::phong::PhongModel;
 
 /// Material inputs of [`super::lighting`], derived from a scene [`Material`].
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +27,9 @@ pub struct RasterMaterial {
     /// Tangent-space normal map (also what a bump map becomes,
     /// [`MipMap::normal_map_from_height`]); used by Phong shading only.
     pub normal_map: Option<Arc<MipMap>>,
+    /// The path tracer's glossy lobe for this material, which the radiometric
+    /// mode evaluates; `None` (Lambert, or built by hand) follows `[raster] model`.
+    pub brdf: Option<PhongModel>,
 }
 
 impl RasterMaterial {
@@ -40,6 +44,7 @@ impl RasterMaterial {
             k_refl: Vec3A::ZERO,
             color_map: None,
             normal_map: None,
+            brdf: None,
         }
     }
 
@@ -57,9 +62,9 @@ impl RasterMaterial {
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
     pub fn from_material(m: &Material) -> anyhow::Result<Self> {
-        let (kd, ks, shininess) = match m.bsdf {
-            Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
-            Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
+        let (kd, ks, shininess, brdf) = match m.bsdf {
+            Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0, None),
+            Bsdf::Phong(p) => (p.kd, p.ks, p.exponent, Some(p.model)),
         };
         let color_map = m
             .diffuse_texture
@@ -71,6 +76,7 @@ impl RasterMaterial {
             k_amb: m.k_amb,
             m_em: m.emission,
             color_map,
+            brdf,
             ..Self::new(kd, ks, shininess)
         })
     }

@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::clip::{ClipVertex, clip_triangle, outcode};
 use super::geometry::RasterMesh;
-use super::lighting::{LitTerms, light_terms, output_color};
+use super::lighting::{LitTerms, SpecularTerm, light_terms_with, output_color};
 use super::material::RasterMaterial;
 use super::settings::{RasterSettings, Shading};
 use crate::camera::Camera;
@@ -223,6 +223,8 @@ struct SetupTri<const A: usize> {
 /// Per-frame state shared by every stage.
 struct Frame<'a, E> {
     materials: &'a [RasterMaterial],
+    /// Each material's specular term under the settings.
+    specular: Vec<Option<SpecularTerm>>,
     lights: Vec<PunctualLight>,
     settings: RasterSettings,
     eye_to_world: Affine3A,
@@ -267,6 +269,11 @@ pub fn render<E: EnvLookup>(
     }
     let frame = Frame {
         materials: &scene.materials,
+        specular: scene
+            .materials
+            .iter()
+            .map(|m| SpecularTerm::for_material(m, &s))
+            .collect(),
         lights,
         settings: s,
         eye_to_world: view.inverse(),
@@ -386,6 +393,31 @@ struct TileBuffers {
 }
 
 impl<E: EnvLookup> Frame<'_, E> {
+    /// The light-side sums at eye-space point `p` for material `material`.
+    #[inline]
+    fn terms(&self, p: Vec3A, n: Vec3A, v: Vec3A, material: u32) -> LitTerms {
+        let s = &self.settings;
+        light_terms_with(
+            p,
+            n,
+            v,
+            &self.lights,
+            s.ambient,
+            self.specular[material as usize],
+            s.radiometric,
+        )
+    }
+
+    /// The output stage; the radiometric mode keeps radiance as it is.
+    #[inline]
+    fn output(&self, c: Vec3A) -> Vec3A {
+        if self.settings.radiometric {
+            c
+        } else {
+            output_color(c, self.settings.output)
+        }
+    }
+
     /// Vertex stage, primitive assembly, clipping and triangle setup for one
     /// mesh; the triangles come in chunks, in submission order.
     fn setup_mesh<const A: usize>(
@@ -424,7 +456,6 @@ impl<E: EnvLookup> Frame<'_, E> {
                 }
             })
             .collect();
-        let material = &self.materials[mesh.material as usize];
         mesh.indices
             .par_chunks(2048)
             .map(|chunk| {
@@ -434,7 +465,6 @@ impl<E: EnvLookup> Frame<'_, E> {
                         tri.map(|i| &verts[i as usize]),
                         mesh,
                         tri,
-                        material,
                         &mut out,
                     );
                 }
@@ -449,7 +479,6 @@ impl<E: EnvLookup> Frame<'_, E> {
         v: [&VertexOut; 3],
         mesh: &RasterMesh,
         idx: &[u32; 3],
-        material: &RasterMaterial,
         out: &mut Vec<SetupTri<A>>,
     ) {
         if outcode(v[0].clip) & outcode(v[1].clip) & outcode(v[2].clip) != 0 {
@@ -466,18 +495,13 @@ impl<E: EnvLookup> Frame<'_, E> {
             return;
         }
         let sign = facing.signum();
-        let s = &self.settings;
-        let shi = material.specular_exponent();
         let face_n = sign * ng;
-        let face_terms = if s.shading == Shading::Flat {
-            light_terms(
+        let face_terms = if self.settings.shading == Shading::Flat {
+            self.terms(
                 centroid,
                 face_n,
                 (-centroid).normalize_or_zero(),
-                &self.lights,
-                s.ambient,
-                s.model,
-                shi,
+                mesh.material,
             )
         } else {
             LitTerms::default()
@@ -500,15 +524,7 @@ impl<E: EnvLookup> Frame<'_, E> {
                 a[T..T + 4].copy_from_slice(&vk.t.to_array());
             }
             if A == GOURAUD_ATTRS {
-                let t = light_terms(
-                    vk.p,
-                    sign * n,
-                    (-vk.p).normalize_or_zero(),
-                    &self.lights,
-                    s.ambient,
-                    s.model,
-                    shi,
-                );
+                let t = self.terms(vk.p, sign * n, (-vk.p).normalize_or_zero(), mesh.material);
                 put3(&mut a, AMB, t.ambient);
                 put3(&mut a, DIF, t.diffuse);
                 put3(&mut a, SPE, t.specular);
@@ -628,7 +644,7 @@ impl<E: EnvLookup> Frame<'_, E> {
                     camera.direction((sx as f32 + 0.5) / ss as f32, (sy as f32 + 0.5) / ss as f32);
                 let c = self.env.radiance(dir);
                 buf.raw[k] = c;
-                buf.color[k] = output_color(c, self.settings.output);
+                buf.color[k] = self.output(c);
             }
         }
         for t in transparent {
@@ -714,7 +730,7 @@ impl<E: EnvLookup> Frame<'_, E> {
                             (Vec2::ZERO, Vec2::ZERO)
                         };
                         let (c, alpha) = self.shade(t, material, &a, duv);
-                        let post = output_color(c, self.settings.output);
+                        let post = self.output(c);
                         if blend {
                             if alpha > 0.0 {
                                 buf.color[k] = buf.color[k].lerp(post, alpha);
@@ -775,18 +791,7 @@ impl<E: EnvLookup> Frame<'_, E> {
                     );
                 }
                 let n = t.sign * n;
-                (
-                    light_terms(
-                        p,
-                        n,
-                        v,
-                        &self.lights,
-                        s.ambient,
-                        s.model,
-                        m.specular_exponent(),
-                    ),
-                    n,
-                )
+                (self.terms(p, n, v, t.material), n)
             }
         };
         let mut c = terms.combine(kd, m.ks, k_amb, m.m_em);

@@ -49,6 +49,15 @@ pub struct RasterSettings {
     pub supersampling: u32,
     /// Longitudinal segments of tessellated spheres (latitudinal: half of it).
     pub sphere_segments: u32,
+    /// The radiometric reading of the equation (used by `rendeq compare`):
+    /// the output is radiance comparable with the path tracer's direct light.
+    /// Diffuse and ambient terms are divided by pi (k/pi is the Lambertian
+    /// BRDF; I_amb reads as the irradiance of uniform surroundings), the
+    /// specular term is the material's normalized glossy lobe times n.l (the
+    /// path tracer's f_s cos(theta_i)), every term needs n.l > 0, and there is
+    /// no output stage (no clamp, no scaling). See
+    /// [`super::lighting::SpecularTerm::radiometric`].
+    pub radiometric: bool,
 }
 
 impl Default for RasterSettings {
@@ -62,6 +71,7 @@ impl Default for RasterSettings {
             backface_culling: false,
             supersampling: 1,
             sphere_segments: 48,
+            radiometric: false,
         }
     }
 }

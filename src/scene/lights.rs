@@ -174,5 +174,6 @@ pub(super) fn raster_settings(d: &RasterDesc) -> Result<RasterSettings> {
         backface_culling: d.backface_culling,
         supersampling: d.supersampling,
         sphere_segments: d.sphere_segments,
+        radiometric: false,
     })
 }

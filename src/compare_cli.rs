@@ -1,0 +1,86 @@
+//! `rendeq compare`: its command line.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+
+use rendeq::compare::{CompareOptions, compare, report};
+use rendeq::scene::load_scene;
+
+#[derive(clap::Args)]
+pub struct CompareArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Directory for the report, its images and numbers (created if needed).
+    #[arg(long)]
+    out: PathBuf,
+    /// Samples per pixel of the path tracer (overrides [render] spp).
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Random seed (overrides [render] seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Image size as WxH (overrides [camera] resolution).
+    #[arg(long, value_parser = crate::parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// Also approximate each area light by N virtual point lights.
+    #[arg(long)]
+    vpls: Option<u32>,
+    /// The rasterizer's n x n samples per pixel (1..=16).
+    #[arg(long, default_value_t = 4)]
+    supersampling: u32,
+    /// Exposure of the radiance PNGs in stops (default: the brightest lit
+    /// surfaces just below white).
+    #[arg(long, allow_hyphen_values = true)]
+    exposure: Option<f32>,
+}
+
+pub fn run(a: CompareArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    if !(1..=16).contains(&a.supersampling) {
+        bail!("--supersampling must be in 1..=16, got {}", a.supersampling);
+    }
+    if let Some(n) = a.vpls.filter(|n| !(1..=4096).contains(n)) {
+        bail!("--vpls must be in 1..=4096, got {n}");
+    }
+    if let Some(e) = a.exposure.filter(|e| !e.is_finite()) {
+        bail!("--exposure must be a finite number of stops, got {e}");
+    }
+    let mut scene = load_scene(&a.scene)?;
+    crate::apply_common_overrides(&mut scene, a.spp, a.seed, a.resolution)?;
+    let opts = CompareOptions {
+        threads: a.threads,
+        vpls: a.vpls,
+        supersampling: a.supersampling,
+        exposure: a.exposure,
+        progress: true,
+    };
+    let c = compare(&scene, &opts)?;
+    let files = report::write(&a.out, &c)?;
+    let m = &c.metrics;
+    eprintln!(
+        "wrote {} files into {} (open report.html)",
+        files.len(),
+        a.out.display()
+    );
+    let i = m.fitted_ambient.intensity;
+    println!(
+        "indirect share of the reflected light {:.1} %; fitted ambient I_amb = ({:.4}, {:.4}, {:.4})",
+        100.0 * m.energy.indirect_of_reflected,
+        i[0],
+        i[1],
+        i[2]
+    );
+    for e in &m.errors {
+        println!(
+            "{:<24} vs {}: rmse {:.4e}  rel_mse {:.4e}  mae {:.4e}",
+            e.image, e.reference, e.rmse, e.rel_mse, e.mae
+        );
+    }
+    Ok(())
+}
