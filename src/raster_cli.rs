@@ -57,6 +57,10 @@ pub struct RasterArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Radiometric mode: radiance comparable with the path tracer's direct
+    /// light (diffuse and ambient / pi, normalized specular times n.l, no clamp).
+    #[arg(long)]
+    radiometric: bool,
 }
 
 /// The PNG and EXR paths: the extension of `-o` picks the primary file.
@@ -115,6 +119,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     if let Some(n) = a.supersampling {
         s.supersampling = n;
     }
+    s.radiometric |= a.radiometric;
 
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = a.threads {

@@ -124,7 +124,12 @@ pub fn emitters(scene: &Scene) -> Vec<Emitter> {
     out
 }
 
-fn cosine_light(position: Vec3A, normal: Vec3A, two_sided: bool, intensity: Vec3A) -> PunctualLight {
+fn cosine_light(
+    position: Vec3A,
+    normal: Vec3A,
+    two_sided: bool,
+    intensity: Vec3A,
+) -> PunctualLight {
     PunctualLight {
         kind: PunctualKind::Cosine {
             position,
@@ -236,8 +241,8 @@ mod tests {
                 [[shape]]
                 type = \"quad\"
                 corner = [{}, {height}, {}]
-                edge_u = [0, 0, {side}]
-                edge_v = [{side}, 0, 0]
+                edge_u = [{side}, 0, 0]
+                edge_v = [0, 0, {side}]
                 material = \"lamp\"",
                 -h, -h
             ),
@@ -322,7 +327,10 @@ mod tests {
         let c = e[0].centroid_lights();
         assert!((c[0].intensity - e[0].radiance * (PI * 0.25)).length() < 1e-5);
         let v = e[0].virtual_point_lights(100);
-        assert!(v.iter().all(|l| (l.position().unwrap().length() - 0.5).abs() < 1e-5));
+        assert!(
+            v.iter()
+                .all(|l| (l.position().unwrap().length() - 0.5).abs() < 1e-5)
+        );
         // far away, the VPLs' total irradiance matches the sphere's, L pi R^2 / d^2
         let p = Vec3A::new(0.0, 0.0, 50.0);
         let e_vpl: f32 = v

@@ -36,10 +36,6 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use glam::{DVec3, Vec3A};
 
-use analysis::{
-    EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
-    object_labels, region_fits,
-};
 use crate::accel::Accel;
 use crate::ambient::fit_ambient;
 use crate::film::{Film, Pixel, Welford};
@@ -48,6 +44,10 @@ use crate::punctual::PunctualLight;
 use crate::raster::{FrameOptions, RasterScene, no_environment};
 use crate::render::{RenderOptions, render};
 use crate::scene::Scene;
+use analysis::{
+    EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
+    object_labels, region_fits,
+};
 
 /// Options of `rendeq compare` beyond the scene's own settings.
 #[derive(Debug, Clone)]
@@ -303,7 +303,12 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let object_names = pixels::object_names(scene);
     let material_names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
     let fitted = fit_ambient(&target, &k_over_pi, |i| hits[i].is_some());
-    let r_fit = raster(with_plain(&centroid), fitted.intensity.as_vec3a(), true, true);
+    let r_fit = raster(
+        with_plain(&centroid),
+        fitted.intensity.as_vec3a(),
+        true,
+        true,
+    );
     let by_object = region_fits(&object_names, &target, &k_over_pi, |i| objects[i]);
     let by_material = region_fits(&material_names, &target, &k_over_pi, |i| materials[i]);
     let region_intensity = |i: usize| {
@@ -346,18 +351,38 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     ];
     let mut direct_errors = vec![
         error_row("raster_direct", &r_direct, "direct_local", &direct_local),
-        error_row("direct_point_light", &direct_point, "direct_local", &direct_local),
-        error_row("raster_direct", &r_direct, "direct_point_light", &direct_point),
+        error_row(
+            "direct_point_light",
+            &direct_point,
+            "direct_local",
+            &direct_local,
+        ),
+        error_row(
+            "raster_direct",
+            &r_direct,
+            "direct_point_light",
+            &direct_point,
+        ),
     ];
     if let (Some((rv, rvd)), Some((dv, _))) = (&vpl_images, &direct_vpl) {
         errors.push(error_row("raster_vpl", rv, "path_traced", &beauty));
-        direct_errors.push(error_row("raster_vpl_direct", rvd, "direct_local", &direct_local));
+        direct_errors.push(error_row(
+            "raster_vpl_direct",
+            rvd,
+            "direct_local",
+            &direct_local,
+        ));
         direct_errors.push(error_row("direct_vpl", dv, "direct_local", &direct_local));
     }
     let ambient_errors = vec![
         error_row("ambient_scene", &ambient_scene, "ambient_target", &target),
         error_row("ambient_fitted", &ambient_fitted, "ambient_target", &target),
-        error_row("ambient_regions", &ambient_region, "ambient_target", &target),
+        error_row(
+            "ambient_regions",
+            &ambient_region,
+            "ambient_target",
+            &target,
+        ),
     ];
     let energy = planes.share("whole image", |_| true);
     let region_shares = |names: &[String], labels: &[Option<u32>]| {
@@ -387,9 +412,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         Some(s) => planes.scanline(s.y, w, "the row through the crevice probe"),
         None => planes.scanline(h / 2, w, "the middle row"),
     };
-    let reflecting = |i: usize| {
-        hits[i].is_some_and(|hit| !scene.materials[hit.material as usize].is_emissive())
-    };
+    let reflecting =
+        |i: usize| hits[i].is_some_and(|hit| !scene.materials[hit.material as usize].is_emissive());
     let exposure = opts
         .exposure
         .unwrap_or_else(|| auto_exposure(&beauty, reflecting));

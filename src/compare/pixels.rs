@@ -149,11 +149,26 @@ mod tests {
             })
         };
         // 4x3: objects 0 | 1 split between columns 1 and 2, background at (3, 2)
-        let hits = vec![h(0), h(0), h(1), h(1), h(0), h(0), h(1), h(1), h(0), h(0), h(1), None];
+        let hits = vec![
+            h(0),
+            h(0),
+            h(1),
+            h(1),
+            h(0),
+            h(0),
+            h(1),
+            h(1),
+            h(0),
+            h(0),
+            h(1),
+            None,
+        ];
         let m = interior_mask(&hits, 4);
         assert_eq!(
             m,
-            vec![true, false, false, true, true, false, false, false, true, false, false, false]
+            vec![
+                true, false, false, true, true, false, false, false, true, false, false, false
+            ]
         );
     }
 }

@@ -129,7 +129,9 @@ pub fn bar_chart_svg(
                 }))
                 .map_err(|e| anyhow!("{e}"))?
                 .label(s.label)
-                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled()));
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled())
+                });
         }
         chart
             .configure_series_labels()

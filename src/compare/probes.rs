@@ -178,7 +178,7 @@ mod tests {
             cand(20, 1.0, grey), // open: nearer the centre (x = 16)
             cand(30, 0.8, DVec3::new(2.0, 0.5, 0.5)), // colour bleeding
             cand(40, 0.8, DVec3::splat(3.0)),
-            cand(41, 0.8, DVec3::splat(3.5)),         // brightest
+            cand(41, 0.8, DVec3::splat(3.5)), // brightest
         ];
         let p = choose(&c, 32, 1, grey);
         let got: Vec<(&str, u32)> = p.iter().map(|p| (p.kind, p.x)).collect();

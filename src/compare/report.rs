@@ -267,7 +267,8 @@ pub fn images(s: ImageSet) -> Vec<Image> {
     out.push(ras(
         "ambient_fitted",
         "Fitted ambient term",
-        "The fitted ambient term alone, k_amb/pi x I_amb: the constant light it adds everywhere.".into(),
+        "The fitted ambient term alone, k_amb/pi x I_amb: the constant light it adds everywhere."
+            .into(),
         s.ambient_fitted,
     ));
     out.push(ras(
@@ -285,7 +286,8 @@ pub fn images(s: ImageSet) -> Vec<Image> {
     out.push(Image {
         stem: "k_amb",
         title: "Ambient reflectance",
-        caption: "k_amb, the reflectance the ambient term multiplies (shown as is, not exposed).".into(),
+        caption: "k_amb, the reflectance the ambient term multiplies (shown as is, not exposed)."
+            .into(),
         kind: ImageKind::Reflectance,
         rgb: s.k_amb,
         variance: None,
@@ -515,9 +517,17 @@ impl Table {
 
 fn error_table(rows: &[ErrorRow]) -> Table {
     let mut t = vec![
-        ["image", "against", "RMSE", "relative MSE", "MAE", "mean", "reference mean"]
-            .map(String::from)
-            .to_vec(),
+        [
+            "image",
+            "against",
+            "RMSE",
+            "relative MSE",
+            "MAE",
+            "mean",
+            "reference mean",
+        ]
+        .map(String::from)
+        .to_vec(),
     ];
     for r in rows {
         t.push(vec![
@@ -758,7 +768,9 @@ td:first-child {{ text-align: left; }}
     for img in c.images.iter().filter(|i| i.main) {
         figure(&mut s, img);
     }
-    s.push_str("</div>\n<h2>Area lights, the sky and the ambient, one by one</h2>\n<div class=\"grid\">\n");
+    s.push_str(
+        "</div>\n<h2>Area lights, the sky and the ambient, one by one</h2>\n<div class=\"grid\">\n",
+    );
     for img in c.images.iter().filter(|i| !i.main) {
         figure(&mut s, img);
     }
@@ -771,7 +783,13 @@ td:first-child {{ text-align: left; }}
         );
     }
     for (heading, text, table) in tables(m) {
-        let _ = write!(s, "<h2>{}</h2>\n<p>{}</p>\n{}", esc(heading), esc(&text), table.html());
+        let _ = write!(
+            s,
+            "<h2>{}</h2>\n<p>{}</p>\n{}",
+            esc(heading),
+            esc(&text),
+            table.html()
+        );
     }
     s.push_str("</body>\n</html>\n");
     s

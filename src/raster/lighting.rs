@@ -93,7 +93,10 @@ impl SpecularTerm {
     /// cos(theta_i).
     pub fn radiometric(model: PhongModel, shininess: f32) -> Self {
         Self {
-            half_vector: matches!(model, PhongModel::BlinnPhong | PhongModel::BlinnPhongClassic),
+            half_vector: matches!(
+                model,
+                PhongModel::BlinnPhong | PhongModel::BlinnPhongClassic
+            ),
             shininess,
             scale: model.normalization(shininess),
             cosine: model.is_physical(),
@@ -230,6 +233,7 @@ pub fn output_color(c: Vec3A, mode: OutputMode) -> Vec3A {
 mod tests {
     use super::*;
     use crate::punctual::PunctualKind;
+    use std::f32::consts::PI;
 
     /// The headlight of the slide "Headlight": a white point light at the eye
     /// without attenuation, so l = v.
@@ -323,6 +327,77 @@ mod tests {
             assert!((t.specular - Vec3A::ONE).abs().max_element() < 1e-5);
             assert!((t.diffuse - Vec3A::splat(l.z)).abs().max_element() < 1e-6);
         }
+    }
+
+    /// In radiometric mode, k_d (x) diffuse + k_s (x) specular for a directional
+    /// light of irradiance E is f(v, l) E cos(theta_l) with the path tracer's
+    /// BRDF, for all four Phong-family models, and nothing below the horizon.
+    #[test]
+    fn radiometric_terms_are_the_path_tracers_brdf_times_the_cosine() {
+        use crate::phong::PhongBrdf;
+        let (kd, ks) = (Vec3A::new(0.3, 0.2, 0.1), Vec3A::new(0.5, 0.6, 0.7));
+        let dirs = [
+            Vec3A::new(0.3, 0.1, 0.9),
+            Vec3A::new(-0.5, 0.2, 0.6),
+            Vec3A::new(0.1, -0.7, 0.4),
+            Vec3A::new(0.6, 0.6, 0.2),
+        ]
+        .map(|d| d.normalize());
+        for model in [
+            PhongModel::Phong,
+            PhongModel::BlinnPhong,
+            PhongModel::PhongClassic,
+            PhongModel::BlinnPhongClassic,
+        ] {
+            for shi in [1.0, 12.0, 80.0] {
+                let brdf = PhongBrdf::new(kd, ks, shi, model);
+                for &v in &dirs {
+                    for &l in &dirs {
+                        let light = PunctualLight {
+                            kind: PunctualKind::Directional { direction: -l },
+                            intensity: Vec3A::splat(2.0),
+                            ambient: Vec3A::splat(0.5),
+                        };
+                        let spec = SpecularTerm::radiometric(model, shi);
+                        let t = light_terms_with(
+                            Vec3A::ZERO,
+                            Vec3A::Z,
+                            v,
+                            &[light],
+                            Vec3A::ZERO,
+                            Some(spec),
+                            true,
+                        );
+                        let got = kd * t.diffuse + ks * t.specular;
+                        let want = brdf.eval(v, l) * l.z * 2.0;
+                        assert!(
+                            (got - want).abs().max_element() <= 1e-5 * want.max_element().max(1.0),
+                            "{model:?} n={shi} v={v} l={l}: {got} vs {want}"
+                        );
+                        assert!((t.ambient - Vec3A::splat(0.5 / PI)).abs().max_element() < 1e-7);
+                    }
+                }
+            }
+        }
+        // below the horizon a light gives nothing, not even the lecture's ungated specular
+        let light = PunctualLight {
+            kind: PunctualKind::Directional {
+                direction: Vec3A::new(0.0, -0.2, 1.0).normalize(),
+            },
+            intensity: Vec3A::ONE,
+            ambient: Vec3A::ZERO,
+        };
+        let spec = Some(SpecularTerm::radiometric(PhongModel::PhongClassic, 1.0));
+        let t = light_terms_with(
+            Vec3A::ZERO,
+            Vec3A::Z,
+            Vec3A::Z,
+            &[light],
+            Vec3A::ZERO,
+            spec,
+            true,
+        );
+        assert_eq!((t.diffuse, t.specular), (Vec3A::ZERO, Vec3A::ZERO));
     }
 
     #[test]

@@ -461,12 +461,7 @@ impl<E: EnvLookup> Frame<'_, E> {
             .map(|chunk| {
                 let mut out = Vec::with_capacity(chunk.len());
                 for tri in chunk {
-                    self.assemble(
-                        tri.map(|i| &verts[i as usize]),
-                        mesh,
-                        tri,
-                        &mut out,
-                    );
+                    self.assemble(tri.map(|i| &verts[i as usize]), mesh, tri, &mut out);
                 }
                 out
             })

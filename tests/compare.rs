@@ -1,0 +1,400 @@
+//! `rendeq compare` and the radiometric convention between the two renderers.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::process::Command;
+
+use common::{ALPHA, load, render_mis, z_threshold};
+use glam::{DVec3, Vec3A};
+use rendeq::accel::Accel;
+use rendeq::ambient::fit_ambient;
+use rendeq::compare::{CompareOptions, compare, pixels};
+use rendeq::output::read_exr;
+use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render as raster};
+use rendeq::scene::{Scene, parse_scene};
+
+/// A convex scene (a cube of six quads, three visible) with Lambert, normalized
+/// Phong and normalized Blinn-Phong faces, lit only by a point, a spot (its
+/// ramp and both cone edges cross the top face) and a directional light.
+const CUBE: &str = r#"
+[camera]
+position = [3.2, 2.6, 4.0]
+look_at = [0, 0, 0]
+fov = 42
+resolution = [64, 64]
+
+[render]
+spp = 64
+max_depth = 2
+
+[[material]]
+name = "matte"
+type = "lambert"
+albedo = [0.7, 0.5, 0.3]
+
+[[material]]
+name = "phong"
+type = "phong"
+kd = [0.3, 0.4, 0.5]
+ks = [0.4, 0.4, 0.4]
+shininess = 12
+
+[[material]]
+name = "blinn"
+type = "blinn_phong"
+kd = [0.5, 0.3, 0.2]
+ks = [0.3, 0.3, 0.3]
+shininess = 20
+
+[[shape]]   # top, +Y
+type = "quad"
+corner = [-1, 1, -1]
+edge_u = [0, 0, 2]
+edge_v = [2, 0, 0]
+material = "phong"
+
+[[shape]]   # front, +Z
+type = "quad"
+corner = [-1, -1, 1]
+edge_u = [2, 0, 0]
+edge_v = [0, 2, 0]
+material = "blinn"
+
+[[shape]]   # right, +X
+type = "quad"
+corner = [1, -1, 1]
+edge_u = [0, 0, -2]
+edge_v = [0, 2, 0]
+material = "matte"
+
+[[shape]]   # bottom
+type = "quad"
+corner = [-1, -1, -1]
+edge_u = [2, 0, 0]
+edge_v = [0, 0, 2]
+material = "matte"
+
+[[shape]]   # back
+type = "quad"
+corner = [-1, -1, -1]
+edge_u = [0, 2, 0]
+edge_v = [2, 0, 0]
+material = "matte"
+
+[[shape]]   # left
+type = "quad"
+corner = [-1, -1, -1]
+edge_u = [0, 0, 2]
+edge_v = [0, 2, 0]
+material = "matte"
+
+[[light]]
+type = "point"
+position = [2.0, 3.0, 3.0]
+color = [1, 0.9, 0.8]
+intensity = 6
+
+[[light]]
+type = "spot"
+position = [0.3, 4.0, 0.2]
+direction = [0, -1, 0]
+beam_width = 10
+cut_off_angle = 22
+color = [0.8, 0.9, 1]
+intensity = 20
+
+[[light]]
+type = "directional"
+direction = [-0.3, -1, -0.5]
+color = [1, 1, 1]
+intensity = 0.8
+"#;
+
+/// The raster in radiometric mode with Phong shading equals the path tracer's
+/// direct layer at every pixel away from object edges, within the path
+/// tracer's standard error (Sidak over all pixels and channels checked). The
+/// raster takes 8 x 8 samples per pixel, so both estimate the same
+/// box-filtered pixel: its midpoint rule is off by O(h^2 f''/(24 * 64)),
+/// far below the film's standard error; f32 rounding gets 1e-5 relative.
+#[test]
+fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
+    let mut scene: Scene = parse_scene(CUBE, Path::new("cube.toml"), Path::new("."))
+        .unwrap_or_else(|e| panic!("{e:#}"));
+    if let Ok(seed) = std::env::var("RENDEQ_TEST_SEED") {
+        scene.render.seed = seed.parse().unwrap();
+    }
+    let film = render_mis(&scene);
+    let mut rs = RasterScene::from_scene(&scene).unwrap();
+    rs.settings.shading = Shading::Phong;
+    rs.settings.radiometric = true;
+    rs.settings.supersampling = 8;
+    let img = raster(
+        &rs,
+        &scene.camera,
+        &no_environment,
+        &FrameOptions::default(),
+    );
+    let accel = Accel::build(&scene);
+    let hits = pixels::primary_hits(&scene, &accel);
+    let interior = pixels::interior_mask(&hits, scene.camera.width);
+    let checked: Vec<usize> = (0..hits.len()).filter(|&i| interior[i]).collect();
+    assert!(checked.len() > 600, "{} interior pixels", checked.len());
+    let z = z_threshold(ALPHA, checked.len() * 3);
+    let (mut lit, mut faces) = (0, BTreeSet::new());
+    for &i in &checked {
+        let p = &film.pixels[i];
+        let se = p.direct.variance_of_mean(p.n).map(f64::sqrt);
+        let want = p.direct.mean;
+        let got = Vec3A::from_array(img.raw[i]).as_dvec3();
+        for c in 0..3 {
+            let tol = z * se[c] + 1e-5 * want[c].abs() + 1e-7;
+            assert!(
+                (got[c] - want[c]).abs() <= tol,
+                "pixel {i} ({}, {}) channel {c}: raster {} vs path tracer {} ± {} (z = {z:.2})",
+                i as u32 % scene.camera.width,
+                i as u32 / scene.camera.width,
+                got[c],
+                want[c],
+                se[c]
+            );
+        }
+        if want.min_element() > 0.0 {
+            lit += 1;
+            faces.insert(hits[i].unwrap().object);
+        }
+    }
+    assert_eq!(faces.len(), 3, "all three visible faces are checked");
+    assert!(lit > 600);
+    // and the same with ambient terms on: the radiometric ambient is k_amb/pi x I_amb
+    let mut amb = rs.clone();
+    amb.settings.ambient = Vec3A::new(0.3, 0.6, 0.9);
+    let with = raster(
+        &amb,
+        &scene.camera,
+        &no_environment,
+        &FrameOptions::default(),
+    );
+    for &i in &checked {
+        let k = match hits[i].unwrap().object {
+            0 => Vec3A::new(0.3, 0.4, 0.5),
+            1 => Vec3A::new(0.5, 0.3, 0.2),
+            _ => Vec3A::new(0.7, 0.5, 0.3),
+        };
+        let d = Vec3A::from_array(with.raw[i]) - Vec3A::from_array(img.raw[i]);
+        let want = k * amb.settings.ambient / std::f32::consts::PI;
+        assert!((d - want).abs().max_element() < 1e-5, "{d} vs {want}");
+    }
+}
+
+/// Under a uniform sky, a convex object's "ambient target" is k_d L_sky: the
+/// fit over pixels away from the silhouette recovers I_amb = pi L_sky within
+/// its standard error (the fit is linear in the target, so its variance is
+/// sum k^2 var(t) / (sum k^2)^2 per channel).
+#[test]
+fn the_fitted_ambient_of_a_convex_object_under_a_uniform_sky_is_pi_l_sky() {
+    let mut scene = load("sky_sphere.toml");
+    scene.set_resolution(32, 24).unwrap();
+    scene.render.spp = 32;
+    let c = compare(&scene, &CompareOptions::default()).unwrap();
+    assert_eq!(
+        c.metrics.energy.indirect_of_reflected, 0.0,
+        "nothing bounces back to a convex object"
+    );
+    let t = c.image("ambient_target").unwrap();
+    let k_amb = &c.image("k_amb").unwrap().rgb;
+    let k: Vec<DVec3> = k_amb.iter().map(|k| *k / std::f64::consts::PI).collect();
+    let accel = Accel::build(&scene);
+    let hits = pixels::primary_hits(&scene, &accel);
+    let interior = pixels::interior_mask(&hits, 32);
+    let fit = fit_ambient(&t.rgb, &k, |i| interior[i]);
+    assert!(fit.pixels > 150);
+    let var = t.variance.as_ref().unwrap();
+    let (mut kk, mut kkv) = (DVec3::ZERO, DVec3::ZERO);
+    for i in (0..k.len()).filter(|&i| interior[i]) {
+        kk += k[i] * k[i];
+        kkv += k[i] * k[i] * var[i];
+    }
+    let se = kkv.map(f64::sqrt) / kk;
+    let want = DVec3::new(0.35, 0.45, 0.6) * std::f64::consts::PI;
+    let z = z_threshold(ALPHA, 3);
+    for ch in 0..3 {
+        assert!(
+            (fit.intensity[ch] - want[ch]).abs() <= z * se[ch] + 1e-6,
+            "channel {ch}: {} vs {} ± {}",
+            fit.intensity[ch],
+            want[ch],
+            se[ch]
+        );
+    }
+    // the global fit of the report (all sphere pixels) is the same within a few standard errors
+    let g = c.metrics.fitted_ambient.intensity;
+    assert!(
+        (0..3).all(|ch| (g[ch] - want[ch]).abs() < 0.02 * want[ch]),
+        "{g:?}"
+    );
+}
+
+fn referenced_files(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["src=\"", "href=\""] {
+        let mut rest = html;
+        while let Some(k) = rest.find(attr) {
+            rest = &rest[k + attr.len()..];
+            let end = rest.find('"').unwrap();
+            out.push(rest[..end].to_string());
+            rest = &rest[end..];
+        }
+    }
+    out
+}
+
+/// `rendeq compare` on a tiny Cornell box writes every promised file; the
+/// HTML references only files that exist, beside it; the light layers in its
+/// EXRs add up to the beauty.
+#[test]
+fn compare_writes_every_promised_file_and_the_report_links_only_existing_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let status = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args([
+            "compare",
+            "scenes/cornell.toml",
+            "--spp",
+            "4",
+            "--resolution",
+            "20x16",
+        ])
+        .args(["--vpls", "4", "--threads", "2", "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let stems = [
+        "path_traced",
+        "direct",
+        "indirect",
+        "emitted",
+        "ambient_target",
+        "raster_ambient_scene",
+        "raster_no_ambient",
+        "raster_ambient_fitted",
+        "raster_ambient_regions",
+        "raster_direct",
+        "residual",
+        "shadows_missing",
+        "direct_point_light",
+        "hard_shadows",
+        "area_vs_point",
+        "direct_vpl",
+        "raster_vpl",
+        "raster_vpl_direct",
+        "k_amb",
+        "ambient_fitted",
+        "ambient_regions",
+        "ambient_scene",
+    ];
+    for s in stems {
+        for ext in ["png", "exr"] {
+            assert!(
+                out.join(format!("{s}.{ext}")).is_file(),
+                "{s}.{ext} missing"
+            );
+        }
+    }
+    for f in [
+        "report.html",
+        "summary.md",
+        "metrics.json",
+        "scanline.svg",
+        "objects.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let refs = referenced_files(&html);
+    assert!(refs.len() >= 2 * stems.len(), "{refs:?}");
+    for r in &refs {
+        assert!(
+            !r.contains("://") && !r.starts_with('/') && !r.contains(".."),
+            "not a file beside the report: {r}"
+        );
+        assert!(
+            out.join(r).is_file(),
+            "report.html links {r}, which does not exist"
+        );
+    }
+    assert!(html.contains("<svg"), "the plots are inline");
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    for r in md.split("](").skip(1).map(|s| &s[..s.find(')').unwrap()]) {
+        assert!(
+            out.join(r).is_file(),
+            "summary.md links {r}, which does not exist"
+        );
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["width"], 20);
+    assert_eq!(m["errors"].as_array().unwrap().len(), 5);
+    assert!(m["fitted_ambient"]["intensity"][0].as_f64().unwrap() > 0.0);
+    assert!(!m["probes"].as_array().unwrap().is_empty());
+
+    // layers add up to the beauty, in the layered EXR and in the separate ones
+    let (w, h, pt) = read_exr(&out.join("path_traced.exr")).unwrap();
+    assert_eq!((w, h), (20, 16));
+    let part = |name: &str| read_exr(&out.join(format!("{name}.exr"))).unwrap().2;
+    let (e, d, i) = (part("emitted"), part("direct"), part("indirect"));
+    for c in ["R", "G", "B"] {
+        for k in 0..(w * h) as usize {
+            let beauty = pt[c][k];
+            let layered = pt[&format!("emitted.{c}")][k]
+                + pt[&format!("direct.{c}")][k]
+                + pt[&format!("indirect.{c}")][k];
+            let separate = e[c][k] + d[c][k] + i[c][k];
+            let tol = 4.0 * f32::EPSILON * (beauty.abs() + 1e-30);
+            assert!(
+                (layered - beauty).abs() <= tol,
+                "{c} {k}: {layered} vs {beauty}"
+            );
+            assert!(
+                (separate - beauty).abs() <= tol,
+                "{c} {k}: {separate} vs {beauty}"
+            );
+        }
+    }
+}
+
+/// Bad arguments are errors, and nothing is written.
+#[test]
+fn compare_rejects_bad_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    for args in [
+        &["--spp", "0"][..],
+        &["--vpls", "0"],
+        &["--supersampling", "17"],
+        &["--threads", "0"],
+    ] {
+        let out = dir.path().join("never");
+        let o = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .args([
+                "compare",
+                "scenes/cornell.toml",
+                "--resolution",
+                "8x8",
+                "--out",
+            ])
+            .arg(&out)
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?} accepted");
+        assert!(!out.exists(), "{args:?} wrote files");
+    }
+}
