@@ -311,10 +311,14 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     );
     let by_object = region_fits(&object_names, &target, &k_over_pi, |i| objects[i]);
     let by_material = region_fits(&material_names, &target, &k_over_pi, |i| materials[i]);
+    // pixels whose centre misses every object may still be partly covered:
+    // they get the global fit
     let region_intensity = |i: usize| {
         objects[i]
             .and_then(|o| by_object.iter().find(|(r, _)| *r == o))
-            .map_or(DVec3::ZERO, |(_, f)| DVec3::from_array(f.fit.intensity))
+            .map_or(fitted.intensity, |(_, f)| {
+                DVec3::from_array(f.fit.intensity)
+            })
     };
     let ambient_fitted: Vec<DVec3> = k_over_pi.iter().map(|k| *k * fitted.intensity).collect();
     let ambient_region: Vec<DVec3> = (0..k_over_pi.len())

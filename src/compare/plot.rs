@@ -2,6 +2,7 @@
 //! figure is text and needs no font files).
 
 use anyhow::{Result, anyhow};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// One line of a plot.
@@ -9,6 +10,37 @@ pub struct Series<'a> {
     pub label: &'a str,
     pub values: &'a [f64],
     pub color: RGBColor,
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
+
+/// A white canvas with a title and a cartesian chart over `range`.
+fn canvas<'a, 'b>(
+    root: &'a Area<'b>,
+    title: &str,
+    x_label_area: u32,
+    range: (std::ops::Range<f64>, std::ops::Range<f64>),
+) -> Result<Chart<'a, 'b>> {
+    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(x_label_area)
+        .y_label_area_size(64)
+        .build_cartesian_2d(range.0, range.1)
+        .map_err(|e| anyhow!("{e}"))
+}
+
+/// The legend, then the SVG text is complete.
+fn finish<'a, 's: 'a>(chart: &mut Chart<'a, 's>, root: &Area<'s>) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| anyhow!("{e}"))?;
+    root.present().map_err(|e| anyhow!("{e}"))
 }
 
 /// A line plot of several series over x = 0, 1, 2, ... (e.g. pixel columns of a scanline).
@@ -38,14 +70,7 @@ pub fn line_plot_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (720, 360)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(64)
-            .build_cartesian_2d(0f64..(n - 1) as f64, lo..hi)
-            .map_err(|e| anyhow!("{e}"))?;
+        let mut chart = canvas(&root, title, 36, (0f64..(n - 1) as f64, lo..hi))?;
         chart
             .configure_mesh()
             .x_desc(x_label)
@@ -65,13 +90,7 @@ pub fn line_plot_svg(
                     PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow!("{e}"))?;
+        finish(&mut chart, &root)?;
     }
     Ok(svg)
 }
@@ -94,14 +113,7 @@ pub fn bar_chart_svg(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(64)
-            .y_label_area_size(64)
-            .build_cartesian_2d(0f64..n as f64, 0f64..hi)
-            .map_err(|e| anyhow!("{e}"))?;
+        let mut chart = canvas(&root, title, 64, (0f64..n as f64, 0f64..hi))?;
         let names: Vec<String> = categories.to_vec();
         chart
             .configure_mesh()
@@ -133,13 +145,7 @@ pub fn bar_chart_svg(
                     Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| anyhow!("{e}"))?;
-        root.present().map_err(|e| anyhow!("{e}"))?;
+        finish(&mut chart, &root)?;
     }
     Ok(svg)
 }
