@@ -437,7 +437,11 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         max_depth: scene.render.max_depth,
         seed: scene.render.seed,
         raster_shading: format!("{:?}", base.settings.shading).to_lowercase(),
-        raster_model: format!("{:?}", base.settings.model).to_lowercase(),
+        raster_model: match base.settings.model {
+            crate::raster::LightingModel::Phong => "phong",
+            crate::raster::LightingModel::BlinnPhong => "blinn-phong",
+        }
+        .into(),
         raster_supersampling: opts.supersampling,
         exposure,
         environment: has_env,

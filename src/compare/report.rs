@@ -756,9 +756,9 @@ td:first-child {{ text-align: left; }}
         conventions = esc(CONVENTIONS),
     );
     let figure = |s: &mut String, img: &Image| {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "<figure><img src=\"{stem}.png\" alt=\"{title}\"><figcaption><strong>{title}.</strong> {cap} <a href=\"{stem}.exr\">EXR</a></figcaption></figure>\n",
+            "<figure><img src=\"{stem}.png\" alt=\"{title}\"><figcaption><strong>{title}.</strong> {cap} <a href=\"{stem}.exr\">EXR</a></figcaption></figure>",
             stem = img.stem,
             title = esc(img.title),
             cap = esc(&img.caption)
@@ -776,9 +776,9 @@ td:first-child {{ text-align: left; }}
     }
     s.push_str("</div>\n<p>The layered EXR of the path tracer (beauty, variance, albedo, normal, emitted, direct, indirect and their variances): <a href=\"path_traced.exr\">path_traced.exr</a>. All numbers: <a href=\"metrics.json\">metrics.json</a>; the same in markdown: <a href=\"summary.md\">summary.md</a>.</p>\n<h2>Plots</h2>\n");
     for (_, caption, svg) in plots {
-        let _ = write!(
+        let _ = writeln!(
             s,
-            "<figure>{svg}<figcaption>{}</figcaption></figure>\n",
+            "<figure>{svg}<figcaption>{}</figcaption></figure>",
             esc(caption)
         );
     }
