@@ -28,7 +28,7 @@ fn main() {
         let mut runs: Vec<_> = (0..5)
             .map(|_| render(&scene, &opts).expect("render").1)
             .collect();
-        runs.sort_by(|a, b| a.wall.cmp(&b.wall));
+        runs.sort_by_key(|r| r.wall);
         let m = &runs[runs.len() / 2];
         println!(
             "cornell 256x256 spp {} max_depth -1, {threads} thread(s): median {:.3} s  {:.3} M samples/s  {:.2} M rays/s  ({:.2} rays/sample)",

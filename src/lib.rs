@@ -6,6 +6,9 @@
 //! [`accel::Accel`] + [`light::LightSet`] -> [`integrator`] -> [`film::Film`] ->
 //! [`output`] (EXR, PNG).
 
+// `!(x > 0.0)` is used on purpose: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod accel;
 pub mod ambient;
 pub mod bsdf;

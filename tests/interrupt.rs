@@ -36,7 +36,7 @@ fn sigint_writes_the_partial_image() {
     let (_, _, ch) = rendeq::output::read_exr(&out).unwrap();
     let samples = &ch["samples.Y"];
     assert!(
-        samples.iter().all(|&n| n >= 1.0 && n < 1_000_000.0),
+        samples.iter().all(|n| (1.0..1_000_000.0).contains(n)),
         "every pixel has some, none all samples"
     );
     assert!(ch["R"].iter().zip(samples).all(|(r, _)| r.is_finite()));
