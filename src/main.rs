@@ -231,11 +231,11 @@ fn run_render(a: RenderArgs) -> Result<()> {
         mean.x, mean.y, mean.z
     );
     println!(
-        "rendered {w}x{h} at {} spp, max_depth {}, {threads} thread(s): {:.3} s wall (+{:.3} s BVH build), {:.3} M samples/s, {:.3} M rays/s",
+        "rendered {w}x{h} at {} spp, max_depth {}, {threads} thread(s): {:.3} s wall (+{:.2} ms BVH build), {:.3} M samples/s, {:.3} M rays/s",
         scene.render.spp,
         scene.render.max_depth,
         stats.wall.as_secs_f64(),
-        stats.bvh_build.as_secs_f64(),
+        stats.bvh_build.as_secs_f64() * 1e3,
         stats.samples_per_second() / 1e6,
         stats.rays_per_second() / 1e6,
     );
