@@ -19,6 +19,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod metrics;
+pub mod normal_map;
 pub mod output;
 pub mod phong;
 pub mod punctual;

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3A};
 
 use crate::bsdf::Bsdf;
+use crate::normal_map::NormalMap;
 use crate::texture::Texture;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -14,8 +15,13 @@ pub struct Material {
     /// The BSDF; with a diffuse texture, its diffuse colour is the constant factor.
     pub bsdf: Bsdf,
     /// `albedo_texture` / `kd_texture` / MTL `map_Kd`: the diffuse colour at a
-    /// hit is the texture at its uv times the BSDF's diffuse colour.
+    /// hit is the texture at its uv times the BSDF's diffuse colour. Its alpha
+    /// (the image's, or `alpha_texture` / MTL `map_d`) is the rasterizer's
+    /// transparency; the path tracer ignores it.
     pub diffuse_texture: Option<Arc<Texture>>,
+    /// `normal_map` / `bump_map`: the rasterizer's shading-normal
+    /// perturbation; the path tracer ignores it.
+    pub normal_map: Option<NormalMap>,
     /// Emitted radiance (linear RGB), zero for non-emitters.
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.

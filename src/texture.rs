@@ -1,6 +1,8 @@
-//! Images as linear RGB texel grids, read from PNG/JPEG (sRGB-encoded, decoded
-//! to linear), Radiance .hdr and float OpenEXR (already linear), with bilinear
-//! filtering between texel centres.
+//! Images as linear RGB texel grids, read from PNG/JPEG (sRGB-encoded colour
+//! decoded to linear, or non-colour data read as stored, [`Encoding`]),
+//! Radiance .hdr and float OpenEXR (already linear), with bilinear filtering
+//! between texel centres. A PNG's alpha channel is kept beside the RGB
+//! ([`Texture::alpha`]); only the rasterizer reads it.
 //!
 //! Addressing: texel (i, j) (column i, row j, row 0 the top row of the file)
 //! covers x in [i, i+1), y in [j, j+1) in pixel units, its centre at
@@ -24,12 +26,26 @@ pub enum Wrap {
     Clamp,
 }
 
+/// How the integer values of a PNG/JPEG become texel values. Float images
+/// (.hdr, .exr) are linear already and read the same either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Encoding {
+    /// Colour: sRGB-encoded, decoded to linear (IEC 61966-2-1).
+    Srgb,
+    /// Data (normal maps, height maps, alpha masks): value / (2^bits - 1), as stored.
+    Linear,
+}
+
 /// A linear-RGB image, rows top to bottom.
 #[derive(Clone, PartialEq)]
 pub struct Texture {
     pub width: u32,
     pub height: u32,
     pub texels: Vec<Vec3>,
+    /// Straight (not premultiplied) alpha in [0, 1] per texel, same layout as
+    /// `texels`; `None` for images without an alpha channel. The path tracer
+    /// ignores it.
+    pub alpha: Option<Vec<f32>>,
 }
 
 impl std::fmt::Debug for Texture {
@@ -74,11 +90,42 @@ impl Texture {
             width,
             height,
             texels,
+            alpha: None,
         })
     }
 
-    /// Reads PNG/JPEG (sRGB, decoded to linear), .hdr or .exr (linear) by extension.
+    /// This texture with an alpha channel (row-major, top row first). Errors on
+    /// a size mismatch or a value outside [0, 1].
+    pub fn with_alpha(self, alpha: Vec<f32>) -> Result<Self> {
+        ensure!(
+            alpha.len() == self.texels.len(),
+            "alpha has {} values for a {}x{} image",
+            alpha.len(),
+            self.width,
+            self.height
+        );
+        if let Some(i) = alpha.iter().position(|a| !(0.0..=1.0).contains(a)) {
+            bail!(
+                "alpha of pixel ({}, {}) is {} (must be in [0, 1])",
+                i % self.width as usize,
+                i / self.width as usize,
+                alpha[i]
+            );
+        }
+        Ok(Self {
+            alpha: Some(alpha),
+            ..self
+        })
+    }
+
+    /// Reads a colour image: PNG/JPEG (sRGB, decoded to linear), .hdr or .exr
+    /// (linear) by extension.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_as(path, Encoding::Srgb)
+    }
+
+    /// Reads PNG/JPEG with the given `encoding`, .hdr or .exr (linear) by extension.
+    pub fn load_as(path: &Path, encoding: Encoding) -> Result<Self> {
         ensure!(path.is_file(), "file {} not found", path.display());
         let ext = path
             .extension()
@@ -88,7 +135,7 @@ impl Texture {
         let tex = match ext.as_str() {
             "exr" => Self::load_exr(path),
             "hdr" => Self::load_hdr(path),
-            "png" | "jpg" | "jpeg" => Self::load_srgb(path),
+            "png" | "jpg" | "jpeg" => Self::load_ldr(path, encoding),
             _ => bail!(
                 "{}: unsupported image type (use .png, .jpg, .jpeg, .hdr or .exr)",
                 path.display()
@@ -97,23 +144,40 @@ impl Texture {
         tex.with_context(|| format!("image {}", path.display()))
     }
 
-    fn load_srgb(path: &Path) -> Result<Self> {
+    /// An 8- or 16-bit image; RGB per `encoding`, alpha (if the file has
+    /// one) always linear.
+    fn load_ldr(path: &Path, encoding: Encoding) -> Result<Self> {
         let img = image::open(path).map_err(|e| anyhow!("cannot decode: {e}"))?;
         let (w, h) = (img.width(), img.height());
-        let texels = if img.color().bytes_per_pixel() / img.color().channel_count() > 1 {
-            // 16-bit PNG: still sRGB-encoded
-            img.to_rgb16()
-                .pixels()
-                .map(|p| Vec3::from_array(p.0.map(|c| srgb_to_linear(c as f32 / 65535.0))))
-                .collect()
-        } else {
-            let lut: Vec<f32> = (0..256).map(|i| srgb_to_linear(i as f32 / 255.0)).collect();
-            img.to_rgb8()
-                .pixels()
-                .map(|p| Vec3::from_array(p.0.map(|c| lut[c as usize])))
-                .collect()
+        let decode = |c: f32| match encoding {
+            Encoding::Srgb => srgb_to_linear(c),
+            Encoding::Linear => c,
         };
-        Self::new(w, h, texels)
+        let (texels, alpha): (Vec<Vec3>, Vec<f32>) =
+            if img.color().bytes_per_pixel() / img.color().channel_count() > 1 {
+                img.to_rgba16()
+                    .pixels()
+                    .map(|p| {
+                        let c = p.0.map(|c| c as f32 / 65535.0);
+                        (Vec3::new(decode(c[0]), decode(c[1]), decode(c[2])), c[3])
+                    })
+                    .unzip()
+            } else {
+                let lut: Vec<f32> = (0..256).map(|i| decode(i as f32 / 255.0)).collect();
+                img.to_rgba8()
+                    .pixels()
+                    .map(|p| {
+                        let [r, g, b, a] = p.0.map(usize::from);
+                        (Vec3::new(lut[r], lut[g], lut[b]), a as f32 / 255.0)
+                    })
+                    .unzip()
+            };
+        let tex = Self::new(w, h, texels)?;
+        if img.color().has_alpha() {
+            tex.with_alpha(alpha)
+        } else {
+            Ok(tex)
+        }
     }
 
     fn load_hdr(path: &Path) -> Result<Self> {
@@ -173,6 +237,12 @@ impl Texture {
         )
     }
 
+    /// The first (red, or grey) channel of every texel, row-major: what a
+    /// scalar map (height map, alpha mask) reads.
+    pub fn first_channel(&self) -> Vec<f32> {
+        self.texels.iter().map(|t| t.x).collect()
+    }
+
     /// Largest value of each channel (bounds every bilinear lookup).
     pub fn max_value(&self) -> Vec3A {
         self.texels.iter().fold(Vec3::ZERO, |m, &t| m.max(t)).into()
@@ -228,6 +298,46 @@ mod tests {
         assert_eq!(t.lookup_uv(Vec2::new(0.25, 0.25)), t.texel(0, 1));
         assert_eq!(t.lookup_uv(Vec2::new(1.25, -0.75)), t.texel(0, 1));
         assert_eq!(t.lookup_uv(Vec2::new(0.75, 0.75)), t.texel(1, 0));
+    }
+
+    #[test]
+    fn png_values_decode_per_encoding_and_alpha_is_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let rgba = dir.path().join("rgba.png");
+        image::RgbaImage::from_raw(2, 1, vec![128, 0, 255, 64, 255, 51, 0, 255])
+            .unwrap()
+            .save(&rgba)
+            .unwrap();
+        let srgb = Texture::load(&rgba).unwrap();
+        assert!((srgb.texels[0].x - srgb_to_linear(128.0 / 255.0)).abs() < 1e-7);
+        assert_eq!(srgb.alpha, Some(vec![64.0 / 255.0, 1.0]));
+        let lin = Texture::load_as(&rgba, Encoding::Linear).unwrap();
+        assert_eq!(lin.texels[0], Vec3::new(128.0 / 255.0, 0.0, 1.0));
+        assert_eq!(lin.texels[1], Vec3::new(1.0, 0.2, 0.0));
+        assert_eq!(lin.alpha, srgb.alpha, "alpha is linear in both encodings");
+        assert_eq!(lin.first_channel(), vec![128.0 / 255.0, 1.0]);
+        // 16-bit grey: replicated to RGB, no alpha channel
+        let grey = dir.path().join("grey16.png");
+        image::ImageBuffer::<image::Luma<u16>, _>::from_raw(2, 1, vec![0u16, 32768])
+            .unwrap()
+            .save(&grey)
+            .unwrap();
+        let g = Texture::load_as(&grey, Encoding::Linear).unwrap();
+        assert_eq!(g.texels[1], Vec3::splat(32768.0 / 65535.0));
+        assert_eq!(g.alpha, None);
+    }
+
+    #[test]
+    fn rejects_bad_alpha() {
+        let t = Texture::new(2, 1, vec![Vec3::ONE; 2]).unwrap();
+        assert!(t.clone().with_alpha(vec![0.5]).is_err());
+        let e = t
+            .clone()
+            .with_alpha(vec![0.5, 1.5])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pixel (1, 0)"), "{e}");
+        assert!(t.with_alpha(vec![0.0, 1.0]).is_ok());
     }
 
     #[test]

@@ -52,7 +52,8 @@ impl RasterMaterial {
     ///   always uses the lecture's unnormalized terms; which specular term
     ///   (v.r or n.h) comes from `[raster] model`, not from the material type;
     /// - a diffuse texture becomes the colour map (mipmapped), multiplied into kd
-    ///   as the path tracer does.
+    ///   as the path tracer does; its alpha makes the material transparent;
+    /// - `normal_map` / `bump_map` become the tangent-space normal map.
     ///
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
@@ -61,16 +62,24 @@ impl RasterMaterial {
             Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
         };
+        let context = |e: anyhow::Error| anyhow::anyhow!("material \"{}\": {e:#}", m.name);
         let color_map = m
             .diffuse_texture
             .as_ref()
             .map(|t| MipMap::from_texture(t).map(Arc::new))
             .transpose()
-            .map_err(|e| anyhow::anyhow!("material \"{}\": {e:#}", m.name))?;
+            .map_err(context)?;
+        let normal_map = m
+            .normal_map
+            .as_ref()
+            .map(|n| MipMap::from_normal_map(n).map(Arc::new))
+            .transpose()
+            .map_err(context)?;
         Ok(Self {
             k_amb: m.k_amb,
             m_em: m.emission,
             color_map,
+            normal_map,
             ..Self::new(kd, ks, shininess)
         })
     }

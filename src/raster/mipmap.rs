@@ -13,6 +13,7 @@ use anyhow::{Result, ensure};
 use glam::{Vec2, Vec3A, Vec4};
 
 use crate::color::srgb_to_linear;
+use crate::normal_map::{NormalMap, decode_tangent_normal};
 
 /// One mipmap level, rows top to bottom.
 #[derive(Debug, Clone, PartialEq)]
@@ -153,25 +154,40 @@ impl MipMap {
     }
 
     /// The pyramid of a scene texture ([`crate::texture::Texture`]: linear RGB,
-    /// the same uv addressing), opaque.
+    /// the same uv addressing), with the texture's alpha if it has one.
     pub fn from_texture(t: &crate::texture::Texture) -> Result<Self> {
-        let texels = t.texels.iter().map(|c| c.extend(1.0)).collect();
+        let texels = match &t.alpha {
+            Some(alpha) => t
+                .texels
+                .iter()
+                .zip(alpha)
+                .map(|(c, &a)| c.extend(a))
+                .collect(),
+            None => t.texels.iter().map(|c| c.extend(1.0)).collect(),
+        };
         Self::from_linear_rgba(t.width as usize, t.height as usize, texels)
     }
 
-    /// A tangent-space normal map from an image whose RGB holds (n + 1)/2,
-    /// stored linearly (not sRGB), the usual encoding.
-    pub fn normal_map_from_image(img: &image::DynamicImage) -> Result<Self> {
-        let rgb = img.to_rgb8();
-        let (w, h) = rgb.dimensions();
-        let texels = rgb
-            .pixels()
-            .map(|p| {
-                let n = Vec3A::from_array(p.0.map(|c| c as f32 / 255.0 * 2.0 - 1.0));
-                n.normalize_or(Vec3A::Z).extend(1.0)
-            })
-            .collect();
-        Self::from_linear_rgba(w as usize, h as usize, texels)
+    /// The tangent-space normal map of a scene material's `normal_map` (each
+    /// texel decoded by [`decode_tangent_normal`]) or `bump_map`
+    /// ([`Self::normal_map_from_height`] of its first channel).
+    pub fn from_normal_map(m: &NormalMap) -> Result<Self> {
+        match m {
+            NormalMap::Tangent(t) => {
+                let texels = t
+                    .texels
+                    .iter()
+                    .map(|&c| decode_tangent_normal(c).extend(1.0))
+                    .collect();
+                Self::from_linear_rgba(t.width as usize, t.height as usize, texels)
+            }
+            NormalMap::Bump { height, scale } => Self::normal_map_from_height(
+                height.width as usize,
+                height.height as usize,
+                &height.first_channel(),
+                *scale,
+            ),
+        }
     }
 
     /// Bump mapping: a tangent-space normal map derived from a height map

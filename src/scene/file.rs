@@ -77,7 +77,8 @@ pub enum MaterialDesc {
         /// Default 0.8, or 1 with `albedo_texture` (the texture is multiplied by it).
         #[serde(default)]
         albedo: Option<[f32; 3]>,
-        /// PNG/JPEG image (sRGB), relative to the scene file, looked up at the OBJ uv.
+        /// PNG/JPEG image (sRGB), relative to the scene file, looked up at the
+        /// OBJ uv; its alpha channel (if any) is the rasterizer's transparency.
         #[serde(default)]
         albedo_texture: Option<String>,
         #[serde(default)]
@@ -87,6 +88,18 @@ pub enum MaterialDesc {
         /// The rasterizer's ambient reflectance k_amb (default: the albedo).
         #[serde(default)]
         k_amb: Option<[f32; 3]>,
+        /// Rasterizer only: alpha mask replacing `albedo_texture`'s alpha.
+        #[serde(default)]
+        alpha_texture: Option<String>,
+        /// Rasterizer only: tangent-space normal map (linear, OpenGL +Y up).
+        #[serde(default)]
+        normal_map: Option<String>,
+        /// Rasterizer only: height map for bump mapping (linear, first channel).
+        #[serde(default)]
+        bump_map: Option<String>,
+        /// s in n = normalize(-s dh/du, -s dh/dv, 1); default 1, needs `bump_map`.
+        #[serde(default)]
+        bump_scale: Option<f32>,
     },
     /// Normalized (modified) Phong: kd/pi + ks (n+2)/(2 pi) cos^n(alpha).
     Phong(PhongDesc),
@@ -123,6 +136,15 @@ pub struct PhongDesc {
     /// The rasterizer's ambient reflectance k_amb (default: kd).
     #[serde(default)]
     pub k_amb: Option<[f32; 3]>,
+    /// As for `lambert`: `alpha_texture` replaces `kd_texture`'s alpha.
+    #[serde(default)]
+    pub alpha_texture: Option<String>,
+    #[serde(default)]
+    pub normal_map: Option<String>,
+    #[serde(default)]
+    pub bump_map: Option<String>,
+    #[serde(default)]
+    pub bump_scale: Option<f32>,
 }
 
 impl MaterialDesc {

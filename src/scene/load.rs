@@ -18,8 +18,9 @@ use crate::bsdf::Bsdf;
 use crate::camera::Camera;
 use crate::environment::{EnvMap, Environment};
 use crate::material::Material;
+use crate::normal_map::NormalMap;
 use crate::phong::{PhongBrdf, PhongModel};
-use crate::texture::Texture;
+use crate::texture::{Encoding, Texture};
 
 /// Reads and validates the scene at `path`.
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
@@ -143,14 +144,16 @@ fn shape_label(s: &ShapeDesc) -> String {
     }
 }
 
-/// Textures by resolved path, so a file used by several materials is read once.
+/// Textures by resolved path and encoding, so a file used by several
+/// materials is read once.
 #[derive(Default)]
-struct TextureCache(HashMap<PathBuf, Arc<Texture>>);
+struct TextureCache(HashMap<(PathBuf, Encoding), Arc<Texture>>);
 
 impl TextureCache {
-    /// Loads `path`; errors name the field and the path.
-    fn get(&mut self, path: &Path, field: &str) -> Result<Arc<Texture>> {
-        if let Some(t) = self.0.get(path) {
+    /// Loads `path` (colour: sRGB; data: linear); errors name the field and the path.
+    fn get(&mut self, path: &Path, field: &str, encoding: Encoding) -> Result<Arc<Texture>> {
+        let key = (path.to_path_buf(), encoding);
+        if let Some(t) = self.0.get(&key) {
             return Ok(t.clone());
         }
         ensure!(
@@ -158,17 +161,19 @@ impl TextureCache {
             "{field}: texture file {} not found",
             path.display()
         );
-        let t = Arc::new(Texture::load(path).with_context(|| field.to_string())?);
-        self.0.insert(path.to_path_buf(), t.clone());
+        let t = Arc::new(Texture::load_as(path, encoding).with_context(|| field.to_string())?);
+        self.0.insert(key, t.clone());
         Ok(t)
     }
 }
 
 /// The diffuse colour and texture of a material: the constant factor defaults
-/// to `untextured` without a texture and to 1 with one.
+/// to `untextured` without a texture and to 1 with one. `alpha_texture`
+/// replaces the texture's alpha ([`with_alpha_mask`]).
 fn diffuse(
     constant: Option<[f32; 3]>,
     texture: &Option<String>,
+    alpha_texture: &Option<String>,
     untextured: [f32; 3],
     field: &str,
     base: &Path,
@@ -176,11 +181,82 @@ fn diffuse(
 ) -> Result<(Vec3A, Option<Arc<Texture>>)> {
     let tex = texture
         .as_ref()
-        .map(|f| textures.get(&base.join(f), &format!("{field}_texture")))
+        .map(|f| textures.get(&base.join(f), &format!("{field}_texture"), Encoding::Srgb))
         .transpose()?;
     let default = if tex.is_some() { [1.0; 3] } else { untextured };
     let c = nonneg_rgb(constant.unwrap_or(default), field)?;
+    let tex = match alpha_texture {
+        None => tex,
+        Some(f) => {
+            let path = base.join(f);
+            let mask = textures.get(&path, "alpha_texture", Encoding::Linear)?;
+            Some(
+                with_alpha_mask(tex, &mask, &format!("{field}_texture"))
+                    .with_context(|| format!("alpha_texture {}", path.display()))?,
+            )
+        }
+    };
     Ok((c, tex))
+}
+
+/// `colour` with the alpha of `mask` (read linearly): the mask's own alpha
+/// channel if it has one (an RGBA image), else its first channel (a grey
+/// mask). Without a colour texture the colour is white, so the diffuse colour
+/// stays the constant factor.
+fn with_alpha_mask(
+    colour: Option<Arc<Texture>>,
+    mask: &Texture,
+    colour_field: &str,
+) -> Result<Arc<Texture>> {
+    let alpha = mask.alpha.clone().unwrap_or_else(|| mask.first_channel());
+    let rgb = match colour {
+        Some(c) => {
+            ensure!(
+                (c.width, c.height) == (mask.width, mask.height),
+                "is {}x{} but {colour_field} is {}x{}; they must have the same size",
+                mask.width,
+                mask.height,
+                c.width,
+                c.height
+            );
+            Texture::clone(&c)
+        }
+        None => Texture::new(mask.width, mask.height, vec![Vec3::ONE; mask.texels.len()])?,
+    };
+    Ok(Arc::new(rgb.with_alpha(alpha)?))
+}
+
+/// The shading-normal perturbation of a material: `normal_map` or `bump_map`
+/// (with `bump_scale`, default 1), both read linearly.
+fn normal_map(
+    normal: &Option<String>,
+    bump: &Option<String>,
+    bump_scale: Option<f32>,
+    base: &Path,
+    textures: &mut TextureCache,
+) -> Result<Option<NormalMap>> {
+    let (file, field) = match (normal, bump) {
+        (Some(_), Some(_)) => bail!("give either normal_map or bump_map, not both"),
+        (None, None) => {
+            ensure!(bump_scale.is_none(), "bump_scale is given without bump_map");
+            return Ok(None);
+        }
+        (Some(f), None) => (f, "normal_map"),
+        (None, Some(f)) => (f, "bump_map"),
+    };
+    let path = base.join(file);
+    let tex = textures.get(&path, field, Encoding::Linear)?;
+    let map = if bump.is_some() {
+        NormalMap::bump(tex, bump_scale.unwrap_or(1.0))
+    } else {
+        ensure!(
+            bump_scale.is_none(),
+            "bump_scale is given without bump_map (a normal_map has no scale)"
+        );
+        NormalMap::tangent(tex)
+    };
+    map.map(Some)
+        .with_context(|| format!("{field} {}", path.display()))
 }
 
 /// Checks kd + ks <= 1 per channel (the Phong family's energy bound), with
@@ -208,7 +284,15 @@ fn phong_material(
     base: &Path,
     textures: &mut TextureCache,
 ) -> Result<Material> {
-    let (kd, tex) = diffuse(p.kd, &p.kd_texture, [0.0; 3], "kd", base, textures)?;
+    let (kd, tex) = diffuse(
+        p.kd,
+        &p.kd_texture,
+        &p.alpha_texture,
+        [0.0; 3],
+        "kd",
+        base,
+        textures,
+    )?;
     let ks = nonneg_rgb(p.ks, "ks")?;
     ensure!(
         p.shininess.is_finite() && p.shininess >= 0.0,
@@ -225,6 +309,7 @@ fn phong_material(
         name: p.name.clone(),
         bsdf: Bsdf::Phong(PhongBrdf::new(kd, ks, p.shininess, model)),
         diffuse_texture: tex,
+        normal_map: normal_map(&p.normal_map, &p.bump_map, p.bump_scale, base, textures)?,
         emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
         two_sided: p.two_sided,
         k_amb: p.k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
@@ -240,9 +325,20 @@ fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Re
             emission,
             two_sided,
             k_amb,
+            alpha_texture,
+            normal_map: normal,
+            bump_map,
+            bump_scale,
         } => {
-            let (albedo, tex) =
-                diffuse(*albedo, albedo_texture, [0.8; 3], "albedo", base, textures)?;
+            let (albedo, tex) = diffuse(
+                *albedo,
+                albedo_texture,
+                alpha_texture,
+                [0.8; 3],
+                "albedo",
+                base,
+                textures,
+            )?;
             let max = albedo * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
             ensure!(
                 max.max_element() <= 1.0,
@@ -252,6 +348,7 @@ fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Re
                 name: name.clone(),
                 bsdf: Bsdf::Lambert { albedo },
                 diffuse_texture: tex,
+                normal_map: normal_map(normal, bump_map, *bump_scale, base, textures)?,
                 emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
                 two_sided: *two_sided,
                 k_amb: k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
@@ -607,10 +704,11 @@ fn mtllib_dirs(obj: &Path) -> Vec<PathBuf> {
 }
 
 /// The file name of an MTL texture statement such as `map_Kd -s 1 1 1 tex/a.png`
-/// (tobj passes the options through). Options that only affect mipmapping or
-/// bump maps are ignored; options that would change the colour lookup and are
-/// not implemented are errors rather than a silently different image.
-pub(crate) fn mtl_map_file(statement: &str) -> Result<String> {
+/// (tobj passes the options through; `map` names the statement in messages).
+/// Options that only affect mipmapping or bump maps are ignored; options that
+/// would change the lookup and are not implemented are errors rather than a
+/// silently different image.
+pub(crate) fn mtl_map_file(statement: &str, map: &str) -> Result<String> {
     let tokens: Vec<&str> = statement.split_whitespace().collect();
     let mut i = 0;
     let number = |t: &str| t.parse::<f32>().ok();
@@ -627,7 +725,7 @@ pub(crate) fn mtl_map_file(statement: &str) -> Result<String> {
                     let Some(v) = number(tokens[i]) else { break };
                     ensure!(
                         v == identity,
-                        "map_Kd option {opt} {v} is not supported (only {opt} {identity})"
+                        "{map} option {opt} {v} is not supported (only {opt} {identity})"
                     );
                     i += 1;
                     k += 1;
@@ -637,14 +735,14 @@ pub(crate) fn mtl_map_file(statement: &str) -> Result<String> {
                 let v = tokens.get(i).copied().unwrap_or("");
                 ensure!(
                     v == "off",
-                    "map_Kd option -clamp {v} is not supported (textures repeat)"
+                    "{map} option -clamp {v} is not supported (textures repeat)"
                 );
                 i += 1;
             }
-            _ => bail!("map_Kd option {opt} is not supported"),
+            _ => bail!("{map} option {opt} is not supported"),
         }
     }
-    ensure!(i < tokens.len(), "map_Kd names no file: \"{statement}\"");
+    ensure!(i < tokens.len(), "{map} names no file: \"{statement}\"");
     Ok(tokens[i..].join(" "))
 }
 
@@ -656,20 +754,36 @@ fn mtl_material(
     mtl_dirs: &[PathBuf],
     textures: &mut TextureCache,
 ) -> Result<Material> {
+    let mut texture = |stmt: &String, map: &str, encoding| -> Result<Arc<Texture>> {
+        let file = mtl_map_file(stmt, map)?;
+        let path = mtl_dirs
+            .iter()
+            .map(|d| d.join(&file))
+            .find(|p| p.is_file())
+            .unwrap_or_else(|| mtl_dirs[0].join(&file));
+        textures.get(&path, map, encoding)
+    };
     let tex = m
         .diffuse_texture
         .as_ref()
-        .map(|stmt| -> Result<Arc<Texture>> {
-            let file = mtl_map_file(stmt)?;
-            let path = mtl_dirs
-                .iter()
-                .map(|d| d.join(&file))
-                .find(|p| p.is_file())
-                .unwrap_or_else(|| mtl_dirs[0].join(&file));
-            textures.get(&path, "map_Kd")
-        })
+        .map(|stmt| texture(stmt, "map_Kd", Encoding::Srgb))
         .transpose()?;
     let default_kd = if tex.is_some() { [1.0; 3] } else { [0.8; 3] };
+    // map_d: the rasterizer's alpha, as `alpha_texture` (after Kd's default)
+    let tex = match &m.dissolve_texture {
+        None => tex,
+        Some(stmt) => {
+            let mask = texture(stmt, "map_d", Encoding::Linear)?;
+            Some(with_alpha_mask(tex, &mask, "map_Kd").with_context(|| format!("map_d {stmt}"))?)
+        }
+    };
+    if m.normal_texture.is_some() {
+        eprintln!(
+            "warning: MTL material \"{}\": map_Bump/bump is ignored; give the shape a scene \
+             `material` with `bump_map` or `normal_map`",
+            m.name
+        );
+    }
     let kd = nonneg_rgb(m.diffuse.unwrap_or(default_kd), "Kd")?;
     let ks = nonneg_rgb(m.specular.unwrap_or([0.0; 3]), "Ks")?;
     let emission = nonneg_rgb(m.emissive.unwrap_or([0.0; 3]), "Ke")?;
@@ -694,6 +808,7 @@ fn mtl_material(
         name: m.name.clone(),
         bsdf,
         diffuse_texture: tex,
+        normal_map: None,
         emission,
         two_sided: false,
         k_amb: None,
