@@ -10,7 +10,13 @@
 //!   (top-left), green (top-right), blue (bottom-left) and yellow
 //!   (bottom-right), with a white grid, so orientation is visible;
 //! - `scenes/textured/cube.obj` + `cube.mtl`: a unit cube with per-face uvs
-//!   whose MTL uses `map_Kd grid.png`.
+//!   whose MTL uses `map_Kd grid.png`;
+//! - `scenes/maps/` for `scenes/maps.toml` ([`map_assets`]): `bricks_height.png`
+//!   (16-bit grey height map of a brick wall, for `bump_map`),
+//!   `rivets_normal.png` (8-bit tangent-space normal map of a 4 x 4 grid of
+//!   domes, OpenGL convention) and `glass.png` (8-bit RGBA stained-glass
+//!   disc: tinted panes of alpha 0.55, an opaque lead frame, fully
+//!   transparent outside).
 //!
 //! Each texel holds the function's value at the texel centre (point sampled).
 //! Run: `cargo run --release --example make_assets`.
@@ -153,5 +159,76 @@ fn main() {
         "# made by examples/make_assets.rs\nnewmtl grid\nKd 0.9 0.9 0.9\nKs 0 0 0\nmap_Kd grid.png\n",
     )
     .unwrap();
+    map_assets(&root.join("maps"));
     eprintln!("wrote assets under {}", root.display());
+}
+
+/// The height, normal and alpha maps of `scenes/maps.toml`, each texel the
+/// analytic function at its centre.
+fn map_assets(dir: &Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    // bricks: 4 courses of 2 bricks, every other course offset by half a
+    // brick; mortar joints of height 0, brick faces of height 1, joined by a
+    // smoothstep bevel (so the slopes, and the bump normals, stay finite)
+    let n = 128u32;
+    let bricks = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(n, n, |x, y| {
+        let (u, v) = ((x as f32 + 0.5) / n as f32, (y as f32 + 0.5) / n as f32);
+        let row = (v * 4.0).floor();
+        let fu = (u * 2.0 + 0.5 * (row % 2.0)).fract();
+        let fv = (v * 4.0).fract();
+        // distance to the nearest joint, in texture units
+        let d = (fu.min(1.0 - fu) / 2.0).min(fv.min(1.0 - fv) / 4.0);
+        let t = ((d - 0.006) / 0.02).clamp(0.0, 1.0);
+        image::Luma([(t * t * (3.0 - 2.0 * t) * 65535.0).round() as u16])
+    });
+    bricks.save(dir.join("bricks_height.png")).unwrap();
+
+    // domes of radius r on a 4 x 4 grid; y up the texture (+v), so a texel
+    // row below the centre has a normal tilted towards -v
+    let rivets = image::RgbImage::from_fn(n, n, |x, y| {
+        let cell = n as f32 / 4.0;
+        let dx = ((x as f32 + 0.5) % cell) / cell - 0.5;
+        let dy = 0.5 - ((y as f32 + 0.5) % cell) / cell;
+        let r = 0.32f32;
+        let q = dx * dx + dy * dy;
+        let nrm = if q < r * r {
+            Vec3::new(dx, dy, (r * r - q).sqrt()) / r
+        } else {
+            Vec3::Z
+        };
+        let c = (nrm * 0.5 + Vec3::splat(0.5)) * 255.0;
+        image::Rgb([c.x.round() as u8, c.y.round() as u8, c.z.round() as u8])
+    });
+    rivets.save(dir.join("rivets_normal.png")).unwrap();
+
+    // stained glass: a disc of 6 tinted sectors (alpha 0.55) with a lead
+    // frame (opaque, dark) along the rim and the sector borders
+    let g = 64u32;
+    let panes: [[u8; 3]; 6] = [
+        [230, 60, 50],
+        [240, 190, 40],
+        [70, 180, 80],
+        [60, 150, 230],
+        [150, 80, 210],
+        [240, 120, 170],
+    ];
+    let glass = image::RgbaImage::from_fn(g, g, |x, y| {
+        let p = Vec2::new(
+            (x as f32 + 0.5) / g as f32 - 0.5,
+            0.5 - (y as f32 + 0.5) / g as f32,
+        );
+        let (r, a) = (p.length(), p.y.atan2(p.x).rem_euclid(std::f32::consts::TAU));
+        let sector = a / std::f32::consts::TAU * 6.0;
+        // distance to the nearest sector border, along the arc
+        let border = sector.fract().min(1.0 - sector.fract()) * std::f32::consts::TAU / 6.0 * r;
+        if r > 0.48 {
+            image::Rgba([0, 0, 0, 0])
+        } else if r > 0.44 || border < 0.015 || r < 0.05 {
+            image::Rgba([40, 40, 45, 255])
+        } else {
+            let [red, green, blue] = panes[sector as usize % 6];
+            image::Rgba([red, green, blue, 140])
+        }
+    });
+    glass.save(dir.join("glass.png")).unwrap();
 }

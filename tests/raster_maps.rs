@@ -261,7 +261,7 @@ fn a_bump_map_of_a_linear_ramp_gives_the_analytic_tilted_normal() {
         Vec2::new(0.01, 0.97),
         Vec2::new(0.9, 0.1),
     ] {
-        let n = Vec3::from(map.bilinear_premultiplied(0, uv).truncate());
+        let n = map.bilinear_premultiplied(0, uv).truncate();
         assert!((n - n_t).length() < ROUNDING, "{n} at {uv}");
     }
     let want = lit(&scene, 0.5, (rotation() * n_t).into());
@@ -616,4 +616,50 @@ fn bad_maps_are_errors_naming_the_scene_material_field_and_path() {
         "type = \"lambert\"\nalpha_texture = \"nope.png\"",
         &["alpha_texture", "not found", missing.to_str().unwrap()],
     );
+}
+
+#[test]
+fn the_bundled_maps_scene_uses_every_kind_of_map() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/maps.toml");
+    let mut scene = load(&path);
+    scene.set_resolution(48, 36).unwrap();
+    scene.raster.supersampling = 1;
+    let rs = RasterScene::from_scene(&scene).unwrap();
+    let by_name = |n: &str| {
+        let i = scene.materials.iter().position(|m| m.name == n).unwrap();
+        &rs.materials[i]
+    };
+    assert!(by_name("bricks").normal_map.is_some(), "bump map");
+    assert!(by_name("plate").normal_map.is_some(), "normal map");
+    assert!(by_name("glass").is_transparent(), "alpha texture");
+    let mapped = render(
+        &rs,
+        &scene.camera,
+        &no_environment,
+        &FrameOptions::default(),
+    );
+    // without the maps the wall, the floor and the glass change
+    let mut plain = rs.clone();
+    for m in &mut plain.materials {
+        m.normal_map = None;
+        m.color_map = None;
+    }
+    let unmapped = render(
+        &plain,
+        &scene.camera,
+        &no_environment,
+        &FrameOptions::default(),
+    );
+    let changed = mapped
+        .color
+        .iter()
+        .zip(&unmapped.color)
+        .filter(|(a, b)| {
+            (Vec3A::from_array(**a) - Vec3A::from_array(**b))
+                .abs()
+                .max_element()
+                > 0.02
+        })
+        .count();
+    assert!(changed > mapped.color.len() / 4, "{changed} pixels changed");
 }
