@@ -328,6 +328,20 @@ material = "background"
     )
 }
 
+/// [`blend_scene`] with one material "glass" (`body`) on a quad at z = 1
+/// that fills the image.
+fn glass_scene(dir: &Path, body: &str) -> Scene {
+    let front = r#"
+[[shape]]
+type = "quad"
+corner = [-20, -20, 1]
+edge_u = [40, 0, 0]
+edge_v = [0, 40, 0]
+material = "glass""#;
+    let material = format!("[[material]]\nname = \"glass\"\n{body}");
+    load(&blend_scene(dir, "glass.toml", &[front], &material))
+}
+
 fn stored16(v: u16) -> f32 {
     v as f32 / 65535.0
 }
@@ -338,23 +352,11 @@ fn an_rgba_texture_blends_over_the_background_by_its_alpha() {
     let d = dir.path();
     // colour 40000 (sRGB) at alpha 32768 (0.500008)
     save_rgba16(&d.join("glass.png"), 4, 4, [40000, 40000, 40000, 32768]);
-    let front = r#"
-[[shape]]
-type = "quad"
-corner = [-20, -20, 1]
-edge_u = [40, 0, 0]
-edge_v = [0, 40, 0]
-material = "glass""#;
     for kind in [
         "type = \"lambert\"\nalbedo = [0.6, 0.6, 0.6]\nalbedo_texture",
         "type = \"phong\"\nkd = [0.6, 0.6, 0.6]\nks = [0, 0, 0]\nshininess = 1\nkd_texture",
     ] {
-        let scene = load(&blend_scene(
-            d,
-            "glass.toml",
-            &[front],
-            &format!("[[material]]\nname = \"glass\"\n{kind} = \"glass.png\""),
-        ));
+        let scene = glass_scene(d, &format!("{kind} = \"glass.png\""));
         let rs = RasterScene::from_scene(&scene).unwrap();
         assert!(rs.materials[1].is_transparent(), "{kind}");
         let a = stored16(32768);
@@ -478,24 +480,12 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
         .save(d.join("mask.png"))
         .unwrap();
     save_rgb8(&d.join("colour.png"), 4, 4, [255, 255, 255]);
-    let front = r#"
-[[shape]]
-type = "quad"
-corner = [-20, -20, 1]
-edge_u = [40, 0, 0]
-edge_v = [0, 40, 0]
-material = "glass""#;
     for body in [
         "albedo = [0.6, 0.6, 0.6]\nalbedo_texture = \"colour.png\"\nalpha_texture = \"mask.png\"",
         // without a colour texture the colour is the constant albedo
         "albedo = [0.6, 0.6, 0.6]\nalpha_texture = \"mask.png\"",
     ] {
-        let scene = load(&blend_scene(
-            d,
-            "mask.toml",
-            &[front],
-            &format!("[[material]]\nname = \"glass\"\ntype = \"lambert\"\n{body}"),
-        ));
+        let scene = glass_scene(d, &format!("type = \"lambert\"\n{body}"));
         let want = Vec3A::new(0.2, 0.4, 0.8) * 0.8 + Vec3A::splat(0.6 * 0.2);
         let got = raster(&scene).pixel(16, 4);
         assert!(

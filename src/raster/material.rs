@@ -62,19 +62,8 @@ impl RasterMaterial {
             Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
         };
-        let context = |e: anyhow::Error| anyhow::anyhow!("material \"{}\": {e:#}", m.name);
-        let color_map = m
-            .diffuse_texture
-            .as_ref()
-            .map(|t| MipMap::from_texture(t).map(Arc::new))
-            .transpose()
-            .map_err(context)?;
-        let normal_map = m
-            .normal_map
-            .as_ref()
-            .map(|n| MipMap::from_normal_map(n).map(Arc::new))
-            .transpose()
-            .map_err(context)?;
+        let color_map = mipmapped(&m.diffuse_texture, |t| MipMap::from_texture(t), &m.name)?;
+        let normal_map = mipmapped(&m.normal_map, MipMap::from_normal_map, &m.name)?;
         Ok(Self {
             k_amb: m.k_amb,
             m_em: m.emission,
@@ -95,4 +84,16 @@ impl RasterMaterial {
     pub fn is_transparent(&self) -> bool {
         self.color_map.as_ref().is_some_and(|t| t.is_transparent())
     }
+}
+
+/// An optional scene map, mipmapped by `build`; errors name the material.
+fn mipmapped<T>(
+    map: &Option<T>,
+    build: impl Fn(&T) -> anyhow::Result<MipMap>,
+    material: &str,
+) -> anyhow::Result<Option<Arc<MipMap>>> {
+    map.as_ref()
+        .map(|t| build(t).map(Arc::new))
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("material \"{material}\": {e:#}"))
 }

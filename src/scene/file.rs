@@ -136,13 +136,16 @@ pub struct PhongDesc {
     /// The rasterizer's ambient reflectance k_amb (default: kd).
     #[serde(default)]
     pub k_amb: Option<[f32; 3]>,
-    /// As for `lambert`: `alpha_texture` replaces `kd_texture`'s alpha.
+    /// Rasterizer only, as for `lambert`: replaces `kd_texture`'s alpha.
     #[serde(default)]
     pub alpha_texture: Option<String>,
+    /// Rasterizer only, as for `lambert`.
     #[serde(default)]
     pub normal_map: Option<String>,
+    /// Rasterizer only, as for `lambert`.
     #[serde(default)]
     pub bump_map: Option<String>,
+    /// As for `lambert` (default 1, needs `bump_map`).
     #[serde(default)]
     pub bump_scale: Option<f32>,
 }
