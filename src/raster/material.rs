@@ -52,7 +52,8 @@ impl RasterMaterial {
     ///   always uses the lecture's unnormalized terms; which specular term
     ///   (v.r or n.h) comes from `[raster] model`, not from the material type;
     /// - a diffuse texture becomes the colour map (mipmapped), multiplied into kd
-    ///   as the path tracer does.
+    ///   as the path tracer does; its alpha makes the material transparent;
+    /// - `normal_map` / `bump_map` become the tangent-space normal map.
     ///
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
@@ -61,16 +62,13 @@ impl RasterMaterial {
             Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent),
         };
-        let color_map = m
-            .diffuse_texture
-            .as_ref()
-            .map(|t| MipMap::from_texture(t).map(Arc::new))
-            .transpose()
-            .map_err(|e| anyhow::anyhow!("material \"{}\": {e:#}", m.name))?;
+        let color_map = mipmapped(&m.diffuse_texture, |t| MipMap::from_texture(t), &m.name)?;
+        let normal_map = mipmapped(&m.normal_map, MipMap::from_normal_map, &m.name)?;
         Ok(Self {
             k_amb: m.k_amb,
             m_em: m.emission,
             color_map,
+            normal_map,
             ..Self::new(kd, ks, shininess)
         })
     }
@@ -86,4 +84,16 @@ impl RasterMaterial {
     pub fn is_transparent(&self) -> bool {
         self.color_map.as_ref().is_some_and(|t| t.is_transparent())
     }
+}
+
+/// An optional scene map, mipmapped by `build`; errors name the material.
+fn mipmapped<T>(
+    map: &Option<T>,
+    build: impl Fn(&T) -> anyhow::Result<MipMap>,
+    material: &str,
+) -> anyhow::Result<Option<Arc<MipMap>>> {
+    map.as_ref()
+        .map(|t| build(t).map(Arc::new))
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("material \"{material}\": {e:#}"))
 }
