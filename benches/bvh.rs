@@ -1,6 +1,6 @@
 //! BVH benchmark: build time, and closest-hit and shadow-ray throughput in
 //! Mrays/s on the Cornell box (36 triangles) and a 131k-triangle heightfield,
-//! for obvhs's 8-wide CWBVH and its binary BVH, on 1 and 2 threads.
+//! for rendeq's 4-wide BVH (the default), obvhs's 8-wide CWBVH and its binary BVH, on 1 and 2 threads.
 //! Figures are medians of 5 runs. Run: `cargo bench --bench bvh`.
 
 mod support;
@@ -58,7 +58,7 @@ fn mrays(n: usize, secs: f64) -> f64 {
 }
 
 fn bench_scene(name: &str, scene: &Scene, target: impl Fn(&mut Sampler) -> Vec3A + Copy) {
-    for kind in [BvhKind::Wide, BvhKind::Binary] {
+    for kind in [BvhKind::Quad, BvhKind::Wide, BvhKind::Binary] {
         let build = median_seconds(5, || {
             std::hint::black_box(Accel::build_with(scene, kind, default_build_params()));
         });

@@ -22,6 +22,9 @@ use obvhs::{Boundable, BvhBuildParams};
 use crate::scene::Scene;
 use crate::shape::intersect_sphere;
 
+mod bvh4;
+use bvh4::Bvh4;
+
 #[derive(Clone, Copy)]
 enum Prim {
     Tri(RtTriangle),
@@ -67,14 +70,18 @@ pub struct Hit {
 /// Which obvhs tree to build. The benchmarks (`cargo bench --bench bvh`) compare them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BvhKind {
-    /// 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
+    /// rendeq's 4-wide BVH with SoA 4-triangle leaves (Embree's BVH4 +
+    /// Triangle4), collapsed from an obvhs binary BVH; 4-lane SIMD tests.
     #[default]
+    Quad,
+    /// obvhs's 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
     Wide,
-    /// Binary BVH.
+    /// obvhs's binary BVH.
     Binary,
 }
 
 enum Tree {
+    Quad(Bvh4),
     Wide(CwBvh),
     Binary(Bvh2),
 }
@@ -149,6 +156,13 @@ impl Accel {
             };
         }
         let (bvh, canonical) = match kind {
+            BvhKind::Quad => {
+                let b2 = build_bvh2(&prims, params, &mut build_time);
+                let start = std::time::Instant::now();
+                let (b, c) = Bvh4::build(&b2, &prims);
+                build_time += start.elapsed();
+                (Tree::Quad(b), c)
+            }
             BvhKind::Wide => {
                 let b = build_cwbvh(&prims, params, &mut build_time);
                 let c = b.primitive_indices.clone();
@@ -195,6 +209,12 @@ impl Accel {
         let ray = Ray::new(origin, dir, 0.0, tmax);
         let mut hit = RayHit::none();
         let found = match bvh {
+            Tree::Quad(b) => {
+                let (id, t) = b.intersect(&ray)?;
+                hit.primitive_id = id;
+                hit.t = t;
+                true
+            }
             Tree::Wide(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
             Tree::Binary(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
         };
@@ -212,6 +232,7 @@ impl Accel {
         };
         let ray = Ray::new(origin, dir, 0.0, tmax);
         !match bvh {
+            Tree::Quad(b) => !b.occluded(&ray),
             Tree::Wide(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
             Tree::Binary(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
         }

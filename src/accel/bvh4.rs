@@ -1,0 +1,479 @@
+//! A 4-wide BVH whose nodes hold their four child boxes as SoA lanes and whose
+//! leaves hold triangles in SoA packs of four: the BVH4 + Triangle4 layout of
+//! Embree (Wald et al., "Embree: A Kernel Framework for Efficient CPU Ray
+//! Tracing", SIGGRAPH 2014). One ray tests four boxes, or four triangles, per
+//! 4-lane SIMD operation (glam `Vec4`: SSE2 on x86-64, scalar elsewhere).
+//!
+//! The tree is collapsed from an obvhs `Bvh2` with multi-primitive leaves:
+//! each 4-wide node takes the binary node's children and repeatedly opens the
+//! inner child of largest surface area until it has four (the usual BVH2 ->
+//! BVH4 collapse).
+
+use std::mem::MaybeUninit;
+
+use glam::{Vec3A, Vec4};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::ray::Ray;
+use obvhs::rt_triangle::RtTriangle;
+
+use super::Prim;
+use crate::shape::intersect_sphere;
+
+/// Child-slot flag: the rest of the word indexes `Bvh4::leaves`.
+const LEAF: u32 = 1 << 31;
+
+/// Robust traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): widening each
+/// box's far distance by 1 + 2 gamma(3) makes the slab test conservative under
+/// rounding, so a triangle lying in a box face (every Cornell wall) is never
+/// culled by its own box.
+const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+/// Four child boxes, lane i = child i. `bounds[2 * axis]` holds the minima and
+/// `bounds[2 * axis + 1]` the maxima. Empty slots have an inverted infinite box
+/// (min = +inf, max = -inf), which the slab test below always misses.
+#[derive(Clone, Copy)]
+struct Node4 {
+    bounds: [Vec4; 6],
+    child: [u32; 4],
+}
+
+#[derive(Clone, Copy)]
+struct Leaf {
+    packs: u32,
+    pack_count: u32,
+    spheres: u32,
+    sphere_count: u32,
+}
+
+/// Four triangles in SoA form with obvhs `RtTriangle`'s conventions
+/// (`e1 = v0 - v1`, `e2 = v2 - v0`, `ng = e1 x e2`), so the lane-wise
+/// Möller–Trumbore below computes exactly `RtTriangle::intersect`'s t.
+/// A leaf's last pack is padded with copies of its last triangle.
+#[derive(Clone, Copy)]
+struct Tri4 {
+    v0: [Vec4; 3],
+    e1: [Vec4; 3],
+    e2: [Vec4; 3],
+    ng: [Vec4; 3],
+    /// Primitive index (position in the order returned by [`Bvh4::build`]).
+    id: [u32; 4],
+}
+
+#[derive(Clone, Copy)]
+struct Sphere {
+    center: Vec3A,
+    radius: f32,
+    id: u32,
+}
+
+pub struct Bvh4 {
+    nodes: Vec<Node4>,
+    leaves: Vec<Leaf>,
+    packs: Vec<Tri4>,
+    spheres: Vec<Sphere>,
+    /// Traversal stack entries a ray can need (3 per level below the root, plus slack).
+    stack_need: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Entry {
+    node: u32,
+    t: f32,
+}
+
+/// The ray in broadcast form, with the near-plane choice per axis.
+struct Ray4 {
+    o: [Vec4; 3],
+    d: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// `bounds` index of the near plane per axis (far = near ^ 1).
+    near: [usize; 3],
+    tmin: f32,
+}
+
+impl Ray4 {
+    #[inline(always)]
+    fn new(ray: &Ray) -> Self {
+        let (o, d, i) = (ray.origin, ray.direction, ray.inv_direction);
+        Self {
+            o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
+            d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
+            inv: [Vec4::splat(i.x), Vec4::splat(i.y), Vec4::splat(i.z)],
+            near: [
+                (i.x < 0.0) as usize,
+                2 + (i.y < 0.0) as usize,
+                4 + (i.z < 0.0) as usize,
+            ],
+            tmin: ray.tmin,
+        }
+    }
+}
+
+impl Node4 {
+    /// Slab test of the four boxes against `[ray.tmin, tmax]` (Kay and Kajiya
+    /// 1986): returns the bitmask of hit children and their entry distances.
+    #[inline(always)]
+    fn intersect(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
+        let b = &self.bounds;
+        let [nx, ny, nz] = r.near;
+        let tx0 = (b[nx] - r.o[0]) * r.inv[0];
+        let ty0 = (b[ny] - r.o[1]) * r.inv[1];
+        let tz0 = (b[nz] - r.o[2]) * r.inv[2];
+        let tx1 = (b[nx ^ 1] - r.o[0]) * r.inv[0];
+        let ty1 = (b[ny ^ 1] - r.o[1]) * r.inv[1];
+        let tz1 = (b[nz ^ 1] - r.o[2]) * r.inv[2];
+        let tnear = tx0.max(ty0).max(tz0.max(Vec4::splat(r.tmin)));
+        let tfar = tx1.min(ty1).min(tz1.min(Vec4::splat(tmax))) * FAR_SCALE;
+        (tnear.cmple(tfar).bitmask(), tnear)
+    }
+}
+
+impl Tri4 {
+    /// Lane-wise `RtTriangle::intersect` (Möller and Trumbore 1997, same
+    /// operation order): returns the lanes hit within `[r.tmin, tmax]` and their t.
+    #[inline(always)]
+    fn intersect(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
+        let [ox, oy, oz] = r.o;
+        let [dx, dy, dz] = r.d;
+        let cx = self.v0[0] - ox;
+        let cy = self.v0[1] - oy;
+        let cz = self.v0[2] - oz;
+        // r = d x c
+        let rx = dy * cz - cy * dz;
+        let ry = dz * cx - cz * dx;
+        let rz = dx * cy - cx * dy;
+        let [nx, ny, nz] = self.ng;
+        let inv_det = Vec4::ONE / (nx * dx + ny * dy + nz * dz);
+        let [e1x, e1y, e1z] = self.e1;
+        let [e2x, e2y, e2z] = self.e2;
+        let u = (rx * e2x + ry * e2y + rz * e2z) * inv_det;
+        let v = (rx * e1x + ry * e1y + rz * e1z) * inv_det;
+        let w = Vec4::ONE - u - v;
+        let t = (nx * cx + ny * cy + nz * cz) * inv_det;
+        // a set sign bit (also -0.0) is outside, as in RtTriangle::intersect
+        let outside = u.is_negative_bitmask() | v.is_negative_bitmask() | w.is_negative_bitmask();
+        let valid = inv_det.cmpne(Vec4::ZERO).bitmask()
+            & t.cmpge(Vec4::splat(r.tmin)).bitmask()
+            & t.cmple(Vec4::splat(tmax)).bitmask();
+        (valid & !outside, t)
+    }
+}
+
+/// A traversal stack over caller-provided uninitialized storage, so a ray does
+/// not pay for zeroing it.
+struct Stack<'a> {
+    data: &'a mut [MaybeUninit<Entry>],
+    len: usize,
+}
+
+impl Stack<'_> {
+    #[inline(always)]
+    fn push(&mut self, e: Entry) {
+        self.data[self.len] = MaybeUninit::new(e);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<Entry> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every slot below the old `len` was written by `push`.
+        Some(unsafe { self.data[self.len].assume_init() })
+    }
+}
+
+const INLINE_STACK: usize = 64;
+
+impl Bvh4 {
+    /// Collapses `bvh2` (built over `prims`) into a 4-wide tree. Returns the
+    /// tree and its primitive order: position i in that order is
+    /// `prims[order[i]]`, and hits report positions in it.
+    pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
+        let mut tree = Bvh4 {
+            nodes: Vec::new(),
+            leaves: Vec::new(),
+            packs: Vec::new(),
+            spheres: Vec::new(),
+            stack_need: 1,
+        };
+        let mut order = Vec::with_capacity(prims.len());
+        let n2 = &bvh2.nodes;
+        let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, node4 index, depth)
+        tree.nodes.push(Node4::EMPTY);
+        let mut max_depth = 0;
+        while let Some((src, dst, depth)) = work.pop() {
+            max_depth = max_depth.max(depth);
+            let mut kids = [0usize; 4];
+            let mut k = 1;
+            if n2[src].is_leaf() {
+                kids[0] = src;
+            } else {
+                let first = n2[src].first_index as usize;
+                kids[..2].copy_from_slice(&[first, first + 1]);
+                k = 2;
+            }
+            while k < 4 {
+                let open = (0..k).filter(|&i| !n2[kids[i]].is_leaf()).max_by(|&a, &b| {
+                    let area = |i: usize| n2[kids[i]].aabb().half_area();
+                    area(a).total_cmp(&area(b))
+                });
+                let Some(i) = open else { break };
+                let first = n2[kids[i]].first_index as usize;
+                kids[i] = first;
+                kids[k] = first + 1;
+                k += 1;
+            }
+            let mut node = Node4::EMPTY;
+            for (slot, &kid) in kids[..k].iter().enumerate() {
+                node.set_box(slot, n2[kid].aabb());
+                node.child[slot] = if n2[kid].is_leaf() {
+                    let first = n2[kid].first_index as usize;
+                    let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
+                    LEAF | tree.push_leaf(ids, prims, &mut order)
+                } else {
+                    let idx = tree.nodes.len();
+                    tree.nodes.push(Node4::EMPTY);
+                    work.push((kid, idx, depth + 1));
+                    idx as u32
+                };
+            }
+            tree.nodes[dst] = node;
+        }
+        tree.stack_need = 3 * max_depth + 4;
+        (tree, order)
+    }
+
+    fn push_leaf(&mut self, ids: &[u32], prims: &[Prim], order: &mut Vec<u32>) -> u32 {
+        let mut tris = Vec::new();
+        let mut spheres = Vec::new();
+        for &i in ids {
+            match prims[i as usize] {
+                Prim::Tri(t) => tris.push((i, t)),
+                Prim::Sphere { center, radius } => spheres.push((i, center, radius)),
+            }
+        }
+        let leaf = Leaf {
+            packs: self.packs.len() as u32,
+            pack_count: tris.len().div_ceil(4) as u32,
+            spheres: self.spheres.len() as u32,
+            sphere_count: spheres.len() as u32,
+        };
+        for chunk in tris.chunks(4) {
+            let base = order.len() as u32;
+            order.extend(chunk.iter().map(|&(i, _)| i));
+            let lane = |l: usize| chunk.len().min(l + 1) - 1;
+            let get = |f: &dyn Fn(&RtTriangle) -> Vec3A| -> [Vec4; 3] {
+                let v: [Vec3A; 4] = std::array::from_fn(|l| f(&chunk[lane(l)].1));
+                std::array::from_fn(|a| Vec4::new(v[0][a], v[1][a], v[2][a], v[3][a]))
+            };
+            self.packs.push(Tri4 {
+                v0: get(&|t| t.v0),
+                e1: get(&|t| t.e1),
+                e2: get(&|t| t.e2),
+                ng: get(&|t| t.ng),
+                id: std::array::from_fn(|l| base + lane(l) as u32),
+            });
+        }
+        for (i, center, radius) in spheres {
+            self.spheres.push(Sphere {
+                center,
+                radius,
+                id: order.len() as u32,
+            });
+            order.push(i);
+        }
+        self.leaves.push(leaf);
+        (self.leaves.len() - 1) as u32
+    }
+
+    /// Closest hit in `[ray.tmin, ray.tmax]`: (primitive position, t).
+    #[inline]
+    pub fn intersect(&self, ray: &Ray) -> Option<(u32, f32)> {
+        if self.stack_need <= INLINE_STACK {
+            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
+            self.intersect_with(ray, &mut buf)
+        } else {
+            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
+            self.intersect_with(ray, &mut buf)
+        }
+    }
+
+    /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first hit.
+    #[inline]
+    pub fn occluded(&self, ray: &Ray) -> bool {
+        if self.stack_need <= INLINE_STACK {
+            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
+            self.occluded_with(ray, &mut buf)
+        } else {
+            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
+            self.occluded_with(ray, &mut buf)
+        }
+    }
+
+    #[inline(always)]
+    fn intersect_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> Option<(u32, f32)> {
+        let r = Ray4::new(ray);
+        let mut stack = Stack { data: buf, len: 0 };
+        let mut best_t = ray.tmax;
+        let mut best = u32::MAX;
+        let mut cur = 0u32;
+        loop {
+            if cur & LEAF != 0 {
+                let leaf = &self.leaves[(cur & !LEAF) as usize];
+                let packs = leaf.packs as usize..(leaf.packs + leaf.pack_count) as usize;
+                for p in &self.packs[packs] {
+                    let (mut mask, t) = p.intersect(&r, best_t);
+                    let t: [f32; 4] = t.into();
+                    while mask != 0 {
+                        let l = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if t[l] < best_t {
+                            best_t = t[l];
+                            best = p.id[l];
+                        }
+                    }
+                }
+                if leaf.sphere_count > 0 {
+                    best = self.spheres_closest(leaf, ray, &mut best_t, best);
+                }
+            } else {
+                let node = &self.nodes[cur as usize];
+                let (mask, tnear) = node.intersect(&r, best_t);
+                if mask != 0 {
+                    if mask & (mask - 1) == 0 {
+                        cur = node.child[mask.trailing_zeros() as usize];
+                        continue;
+                    }
+                    cur = push_sorted(&mut stack, node, mask, tnear.into());
+                    continue;
+                }
+            }
+            // next node that may still hold a closer hit
+            loop {
+                let Some(e) = stack.pop() else {
+                    return (best != u32::MAX).then_some((best, best_t));
+                };
+                if e.t <= best_t * FAR_SCALE {
+                    cur = e.node;
+                    break;
+                }
+            }
+        }
+    }
+
+    #[inline(never)]
+    fn spheres_closest(&self, leaf: &Leaf, ray: &Ray, best_t: &mut f32, mut best: u32) -> u32 {
+        let s = leaf.spheres as usize..(leaf.spheres + leaf.sphere_count) as usize;
+        for s in &self.spheres[s] {
+            let r = Ray {
+                tmax: *best_t,
+                ..*ray
+            };
+            let t = intersect_sphere(s.center, s.radius, &r);
+            if t < *best_t {
+                *best_t = t;
+                best = s.id;
+            }
+        }
+        best
+    }
+
+    #[inline(always)]
+    fn occluded_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> bool {
+        let r = Ray4::new(ray);
+        let mut stack = Stack { data: buf, len: 0 };
+        let mut cur = 0u32;
+        loop {
+            if cur & LEAF != 0 {
+                let leaf = &self.leaves[(cur & !LEAF) as usize];
+                let packs = leaf.packs as usize..(leaf.packs + leaf.pack_count) as usize;
+                // strictly before tmax, as obvhs's `ray_traverse_miss`
+                let before = Vec4::splat(ray.tmax);
+                for p in &self.packs[packs] {
+                    let (mask, t) = p.intersect(&r, ray.tmax);
+                    if mask & t.cmplt(before).bitmask() != 0 {
+                        return true;
+                    }
+                }
+                let s = leaf.spheres as usize..(leaf.spheres + leaf.sphere_count) as usize;
+                for s in &self.spheres[s] {
+                    if intersect_sphere(s.center, s.radius, ray) < ray.tmax {
+                        return true;
+                    }
+                }
+            } else {
+                let node = &self.nodes[cur as usize];
+                let (mut mask, _) = node.intersect(&r, ray.tmax);
+                if mask != 0 {
+                    cur = node.child[mask.trailing_zeros() as usize];
+                    mask &= mask - 1;
+                    while mask != 0 {
+                        let l = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        stack.push(Entry {
+                            node: node.child[l],
+                            t: 0.0,
+                        });
+                    }
+                    continue;
+                }
+            }
+            match stack.pop() {
+                Some(e) => cur = e.node,
+                None => return false,
+            }
+        }
+    }
+}
+
+/// Pushes the hit children (two or more) farthest first and returns the
+/// nearest, so the closest-hit search descends front to back.
+#[inline(always)]
+fn push_sorted(stack: &mut Stack, node: &Node4, mut mask: u32, tnear: [f32; 4]) -> u32 {
+    let mut e = [Entry { node: 0, t: 0.0 }; 4];
+    let mut n = 0;
+    while mask != 0 {
+        let l = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let new = Entry {
+            node: node.child[l],
+            t: tnear[l],
+        };
+        // insertion sort, descending t
+        let mut j = n;
+        while j > 0 && e[j - 1].t < new.t {
+            e[j] = e[j - 1];
+            j -= 1;
+        }
+        e[j] = new;
+        n += 1;
+    }
+    for &x in &e[..n - 1] {
+        stack.push(x);
+    }
+    e[n - 1].node
+}
+
+impl Node4 {
+    const EMPTY: Node4 = Node4 {
+        bounds: [
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+            Vec4::INFINITY,
+            Vec4::NEG_INFINITY,
+        ],
+        child: [0; 4],
+    };
+
+    fn set_box(&mut self, slot: usize, b: &Aabb) {
+        for a in 0..3 {
+            self.bounds[2 * a][slot] = b.min[a];
+            self.bounds[2 * a + 1][slot] = b.max[a];
+        }
+    }
+}
