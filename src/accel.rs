@@ -99,6 +99,24 @@ pub struct Accel {
     pub build_time: Duration,
 }
 
+/// `Ray::new(origin, dir, 0.0, tmax)`, with obvhs's `safe_inverse` (1/x, or
+/// sign(x)/epsilon where |x| <= epsilon) done on all three lanes at once.
+#[inline(always)]
+fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
+    let small = dir.abs().cmple(Vec3A::splat(f32::EPSILON));
+    Ray {
+        origin,
+        direction: dir,
+        inv_direction: Vec3A::select(
+            small,
+            Vec3A::splat(1.0 / f32::EPSILON).copysign(dir),
+            dir.recip(),
+        ),
+        tmin: 0.0,
+        tmax,
+    }
+}
+
 /// Which BVH build preset to use (exposed for the benchmarks).
 pub fn default_build_params() -> BvhBuildParams {
     BvhBuildParams::medium_build()
@@ -206,7 +224,7 @@ impl Accel {
     #[inline]
     pub fn intersect(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let ray = Ray::new(origin, dir, 0.0, tmax);
+        let ray = ray(origin, dir, tmax);
         let mut hit = RayHit::none();
         let found = match bvh {
             Tree::Quad(b) => {
@@ -230,7 +248,7 @@ impl Accel {
         let Some(bvh) = self.bvh.as_ref() else {
             return false;
         };
-        let ray = Ray::new(origin, dir, 0.0, tmax);
+        let ray = ray(origin, dir, tmax);
         !match bvh {
             Tree::Quad(b) => !b.occluded(&ray),
             Tree::Wide(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),

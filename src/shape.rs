@@ -44,16 +44,23 @@ pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
     const ORIGIN: f32 = 1.0 / 32.0;
     const FLOAT_SCALE: f32 = 1.0 / 65536.0;
     const INT_SCALE: f32 = 256.0;
-    let off = |p: f32, n: f32| -> f32 {
-        if p.abs() < ORIGIN {
-            p + FLOAT_SCALE * n
-        } else {
-            let of_i = (INT_SCALE * n) as i32;
-            let bits = p.to_bits() as i32;
-            f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
-        }
+    // Both cases for all three coordinates, then a select: no data-dependent
+    // jumps. The integer case moves p by `of_i` ULPs along n: adding to the bit
+    // pattern grows |p|, so a negative p subtracts (two's-complement negation
+    // by xor and subtract with `neg`; wrapping, as the plain ops in release).
+    let of = INT_SCALE * n;
+    let int_off = |p: f32, of: f32| -> f32 {
+        let of_i = of as i32;
+        let neg = -((p < 0.0) as i32); // -1 if p < 0, else 0
+        let bits = p.to_bits() as i32;
+        f32::from_bits(bits.wrapping_add((of_i ^ neg).wrapping_sub(neg)) as u32)
     };
-    Vec3A::new(off(p.x, n.x), off(p.y, n.y), off(p.z, n.z))
+    let ulps = Vec3A::new(int_off(p.x, of.x), int_off(p.y, of.y), int_off(p.z, of.z));
+    Vec3A::select(
+        p.abs().cmplt(Vec3A::splat(ORIGIN)),
+        p + FLOAT_SCALE * n,
+        ulps,
+    )
 }
 
 #[cfg(test)]
@@ -71,6 +78,54 @@ mod tests {
         assert_eq!(intersect_sphere(c, 1.0, &miss), f32::INFINITY);
         let short = Ray::new(Vec3A::ZERO, Vec3A::Z, 0.0, 3.0);
         assert_eq!(intersect_sphere(c, 1.0, &short), f32::INFINITY);
+    }
+
+    /// The branchy per-coordinate form of RTG ch. 6, listing 6-1.
+    fn offset_reference(p: Vec3A, n: Vec3A) -> Vec3A {
+        let off = |p: f32, n: f32| -> f32 {
+            if p.abs() < 1.0 / 32.0 {
+                p + n / 65536.0
+            } else {
+                let of_i = (256.0 * n) as i32;
+                let bits = p.to_bits() as i32;
+                f32::from_bits(if p < 0.0 { bits - of_i } else { bits + of_i } as u32)
+            }
+        };
+        Vec3A::new(off(p.x, n.x), off(p.y, n.y), off(p.z, n.z))
+    }
+
+    #[test]
+    fn offset_is_bitwise_the_reference() {
+        let mut s = crate::sampler::Sampler::new(3, 0, 0);
+        let specials = [
+            0.0,
+            -0.0,
+            1.0 / 32.0,
+            -1.0 / 32.0,
+            0.03,
+            -0.03,
+            1e-30,
+            3e5,
+            -3e5,
+        ];
+        for i in 0..100_000 {
+            let mut r = || {
+                let u = s.next_1d();
+                match i % 4 {
+                    0 => specials[(u * specials.len() as f32) as usize % specials.len()],
+                    1 => (u - 0.5) * 0.2,
+                    _ => (u - 0.5) * 2e3,
+                }
+            };
+            let p = Vec3A::new(r(), r(), r());
+            let n = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let (a, b) = (offset_ray_origin(p, n), offset_reference(p, n));
+            assert_eq!(
+                a.to_array().map(f32::to_bits),
+                b.to_array().map(f32::to_bits),
+                "{p} {n}"
+            );
+        }
     }
 
     #[test]
