@@ -477,3 +477,62 @@ impl Node4 {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obvhs::BvhBuildParams;
+    use obvhs::bvh2::builder::build_bvh2;
+
+    /// Triangles at geometrically shrinking distances make a deep tree, whose
+    /// traversal stack no longer fits the inline buffer; it must still agree
+    /// with a brute-force loop.
+    #[test]
+    fn deep_tree_uses_the_heap_stack_and_stays_exact() {
+        let prims: Vec<Prim> = (0..400)
+            .map(|i| {
+                let x = 0.93f32.powi(i);
+                let s = 0.3 * x;
+                Prim::Tri(RtTriangle::new(
+                    Vec3A::new(x, -s, -s),
+                    Vec3A::new(x, s, -s),
+                    Vec3A::new(x, 0.0, s),
+                ))
+            })
+            .collect();
+        let mut time = std::time::Duration::ZERO;
+        let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
+        let (tree, order) = Bvh4::build(&bvh2, &prims);
+        assert!(
+            tree.stack_need > INLINE_STACK,
+            "depth only needs {}",
+            tree.stack_need
+        );
+        let mut sampler = crate::sampler::Sampler::new(5, 0, 0);
+        let mut hits = 0;
+        for _ in 0..2000 {
+            let u = sampler.next_2d();
+            let o = Vec3A::new(-1.0, 0.05 * (u.x - 0.5), 0.05 * (u.y - 0.5));
+            let ray = Ray::new(
+                o,
+                (Vec3A::new(1.0, 0.0, 0.0) + 0.01 * o).normalize(),
+                0.0,
+                f32::INFINITY,
+            );
+            let brute = prims
+                .iter()
+                .enumerate()
+                .map(|(i, p)| match p {
+                    Prim::Tri(t) => (t.intersect(&ray), i as u32),
+                    Prim::Sphere { .. } => unreachable!(),
+                })
+                .filter(|h| h.0.is_finite())
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let got = tree.intersect(&ray).map(|(id, t)| (t, order[id as usize]));
+            assert_eq!(got.map(|g| g.0), brute.map(|b| b.0));
+            assert_eq!(tree.occluded(&ray), brute.is_some());
+            hits += brute.is_some() as u32;
+        }
+        assert!(hits > 100, "{hits} hits");
+    }
+}
