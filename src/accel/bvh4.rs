@@ -38,12 +38,22 @@ struct Node4 {
     child: [u32; 4],
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 struct Leaf {
-    packs: u32,
-    pack_count: u32,
-    spheres: u32,
-    sphere_count: u32,
+    packs: std::ops::Range<u32>,
+    spheres: std::ops::Range<u32>,
+}
+
+impl Leaf {
+    #[inline(always)]
+    fn packs(&self) -> std::ops::Range<usize> {
+        self.packs.start as usize..self.packs.end as usize
+    }
+
+    #[inline(always)]
+    fn spheres(&self) -> std::ops::Range<usize> {
+        self.spheres.start as usize..self.spheres.end as usize
+    }
 }
 
 /// Four triangles in SoA form with obvhs `RtTriangle`'s conventions
@@ -255,11 +265,10 @@ impl Bvh4 {
                 Prim::Sphere { center, radius } => spheres.push((i, center, radius)),
             }
         }
+        let (p0, s0) = (self.packs.len() as u32, self.spheres.len() as u32);
         let leaf = Leaf {
-            packs: self.packs.len() as u32,
-            pack_count: tris.len().div_ceil(4) as u32,
-            spheres: self.spheres.len() as u32,
-            sphere_count: spheres.len() as u32,
+            packs: p0..p0 + tris.len().div_ceil(4) as u32,
+            spheres: s0..s0 + spheres.len() as u32,
         };
         for chunk in tris.chunks(4) {
             let base = order.len() as u32;
@@ -323,8 +332,7 @@ impl Bvh4 {
         loop {
             if cur & LEAF != 0 {
                 let leaf = &self.leaves[(cur & !LEAF) as usize];
-                let packs = leaf.packs as usize..(leaf.packs + leaf.pack_count) as usize;
-                for p in &self.packs[packs] {
+                for p in &self.packs[leaf.packs()] {
                     let (mut mask, t) = p.intersect(&r, best_t);
                     let t: [f32; 4] = t.into();
                     while mask != 0 {
@@ -336,7 +344,7 @@ impl Bvh4 {
                         }
                     }
                 }
-                if leaf.sphere_count > 0 {
+                if !leaf.spheres.is_empty() {
                     best = self.spheres_closest(leaf, ray, &mut best_t, best);
                 }
             } else {
@@ -366,8 +374,7 @@ impl Bvh4 {
 
     #[inline(never)]
     fn spheres_closest(&self, leaf: &Leaf, ray: &Ray, best_t: &mut f32, mut best: u32) -> u32 {
-        let s = leaf.spheres as usize..(leaf.spheres + leaf.sphere_count) as usize;
-        for s in &self.spheres[s] {
+        for s in &self.spheres[leaf.spheres()] {
             let r = Ray {
                 tmax: *best_t,
                 ..*ray
@@ -389,17 +396,15 @@ impl Bvh4 {
         loop {
             if cur & LEAF != 0 {
                 let leaf = &self.leaves[(cur & !LEAF) as usize];
-                let packs = leaf.packs as usize..(leaf.packs + leaf.pack_count) as usize;
                 // strictly before tmax, as obvhs's `ray_traverse_miss`
                 let before = Vec4::splat(ray.tmax);
-                for p in &self.packs[packs] {
+                for p in &self.packs[leaf.packs()] {
                     let (mask, t) = p.intersect(&r, ray.tmax);
                     if mask & t.cmplt(before).bitmask() != 0 {
                         return true;
                     }
                 }
-                let s = leaf.spheres as usize..(leaf.spheres + leaf.sphere_count) as usize;
-                for s in &self.spheres[s] {
+                for s in &self.spheres[leaf.spheres()] {
                     if intersect_sphere(s.center, s.radius, ray) < ray.tmax {
                         return true;
                     }
