@@ -16,12 +16,13 @@ pub struct Welford {
 }
 
 impl Welford {
-    /// Adds the `n`-th sample (n counts this one).
+    /// Adds the `n`-th sample, given `inv_n = 1/n` (n counts this one; the
+    /// caller computes the reciprocal once for all of a pixel's accumulators).
     #[inline]
-    pub fn push(&mut self, n: u32, x: Vec3A) {
+    pub fn push(&mut self, inv_n: f64, x: Vec3A) {
         let x = DVec3::new(x.x as f64, x.y as f64, x.z as f64);
         let delta = x - self.mean;
-        self.mean += delta / n as f64;
+        self.mean += delta * inv_n;
         self.m2 += delta * (x - self.mean);
     }
 
@@ -60,13 +61,12 @@ impl Pixel {
     #[inline]
     pub fn add(&mut self, s: &PathSample) {
         self.n += 1;
-        let n = self.n;
-        self.beauty.push(n, s.radiance());
-        self.emitted.push(n, s.emitted);
-        self.direct.push(n, s.direct);
-        self.indirect.push(n, s.indirect);
+        let k = 1.0 / self.n as f64;
+        self.beauty.push(k, s.radiance());
+        self.emitted.push(k, s.emitted);
+        self.direct.push(k, s.direct);
+        self.indirect.push(k, s.indirect);
         // AOVs are plain means
-        let k = 1.0 / n as f64;
         self.albedo +=
             (DVec3::new(s.albedo.x as f64, s.albedo.y as f64, s.albedo.z as f64) - self.albedo) * k;
         self.normal +=
@@ -127,7 +127,7 @@ mod tests {
         let xs = [1.0f32, 4.0, 2.5, 8.0, -3.0];
         let mut w = Welford::default();
         for (i, &x) in xs.iter().enumerate() {
-            w.push(i as u32 + 1, Vec3A::splat(x));
+            w.push(1.0 / (i + 1) as f64, Vec3A::splat(x));
         }
         let mean = xs.iter().map(|&x| x as f64).sum::<f64>() / 5.0;
         let var = xs.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / 4.0;
