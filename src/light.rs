@@ -68,6 +68,34 @@ pub struct LightSample {
     pub pdf: f32,
 }
 
+/// Below this sin^2 of the cone's half-angle (1.5 degrees), 1 - cos is taken
+/// from its Taylor expansion, as in pbrt-v4 `Sphere::Sample`.
+const SMALL_CONE_SIN2: f32 = 0.000_685_23;
+
+/// 1 - cos(theta_max) of the cone a sphere subtends, from sin^2(theta_max).
+#[inline]
+fn cone_one_minus_cos(sin2_max: f32) -> f32 {
+    if sin2_max < SMALL_CONE_SIN2 {
+        sin2_max / 2.0
+    } else {
+        1.0 - (1.0 - sin2_max).max(0.0).sqrt()
+    }
+}
+
+/// Converts a density per unit area at `p` (normal `n`) into a solid-angle
+/// density seen from `p_ref`: dist^2 / (|cos theta_l| area). 0 if degenerate.
+#[inline]
+fn area_to_solid_angle(p_ref: Vec3A, p: Vec3A, n: Vec3A, area: f32) -> f32 {
+    let d = p - p_ref;
+    let dist2 = d.length_squared();
+    let cos_l = n.dot(d).abs() / dist2.sqrt();
+    if cos_l > 0.0 && dist2 > 0.0 {
+        dist2 / (cos_l * area)
+    } else {
+        0.0
+    }
+}
+
 impl AreaLight {
     pub fn area(&self) -> f32 {
         match self.shape {
@@ -103,39 +131,25 @@ impl AreaLight {
             } => {
                 let b = square_to_triangle(u);
                 let p = p0 + b.x * e1 + b.y * e2;
-                let d = p - p_ref;
-                let dist2 = d.length_squared();
-                let cos_l = n.dot(-d).abs() / dist2.sqrt();
-                if cos_l <= 0.0 || dist2 == 0.0 {
-                    return None;
-                }
-                (p, n, dist2 / (cos_l * area))
+                (p, n, area_to_solid_angle(p_ref, p, n, area))
             }
             AreaShape::Sphere { center, radius } => {
                 if Self::inside_sphere(center, radius, p_ref) {
                     let n = square_to_uniform_sphere(u);
                     let p = center + radius * n;
-                    let d = p - p_ref;
-                    let dist2 = d.length_squared();
-                    let cos_l = n.dot(d).abs() / dist2.sqrt();
-                    if cos_l <= 0.0 || dist2 == 0.0 {
-                        return None;
-                    }
-                    (p, n, dist2 / (cos_l * self.area()))
+                    (p, n, area_to_solid_angle(p_ref, p, n, self.area()))
                 } else {
                     // uniform in the subtended cone: pbrt-v4 Sphere::Sample(ctx, u)
                     let dc = (center - p_ref).length();
                     let sin_max = radius / dc;
                     let sin2_max = sin_max * sin_max;
-                    let cos_max = (1.0 - sin2_max).max(0.0).sqrt();
-                    let mut one_minus_cos_max = 1.0 - cos_max;
-                    let mut cos_t = (cos_max - 1.0) * u.x + 1.0;
+                    let one_minus_cos_max = cone_one_minus_cos(sin2_max);
+                    let mut cos_t = 1.0 - one_minus_cos_max * u.x;
                     let mut sin2_t = 1.0 - cos_t * cos_t;
-                    if sin2_max < 0.000_685_23 {
+                    if sin2_max < SMALL_CONE_SIN2 {
                         // small cone: Taylor expansion keeps precision
                         sin2_t = sin2_max * u.x;
                         cos_t = (1.0 - sin2_t).sqrt();
-                        one_minus_cos_max = sin2_max / 2.0;
                     }
                     let cos_a =
                         sin2_t / sin_max + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
@@ -151,7 +165,7 @@ impl AreaLight {
         };
         let d = p - p_ref;
         let wi = d.normalize();
-        if !self.emits_towards(n, -wi) || !pdf.is_finite() {
+        if !(pdf > 0.0 && pdf.is_finite()) || !self.emits_towards(n, -wi) {
             return None;
         }
         Some(LightSample {
@@ -166,30 +180,14 @@ impl AreaLight {
     /// Density (without selection probability) of sampling the point `p_light`
     /// (normal `n_light`) from `p_ref` with [`AreaLight::sample`].
     fn pdf(&self, p_ref: Vec3A, p_light: Vec3A, n_light: Vec3A) -> f32 {
-        let d = p_light - p_ref;
-        let dist2 = d.length_squared();
-        let area_to_solid = |area: f32| {
-            let cos_l = n_light.dot(d).abs() / dist2.sqrt();
-            if cos_l > 0.0 {
-                dist2 / (cos_l * area)
-            } else {
-                0.0
-            }
-        };
         match self.shape {
-            AreaShape::Triangle { area, .. } => area_to_solid(area),
+            AreaShape::Triangle { area, .. } => area_to_solid_angle(p_ref, p_light, n_light, area),
             AreaShape::Sphere { center, radius } => {
                 if Self::inside_sphere(center, radius, p_ref) {
-                    area_to_solid(self.area())
+                    area_to_solid_angle(p_ref, p_light, n_light, self.area())
                 } else {
-                    let dc2 = (center - p_ref).length_squared();
-                    let sin2_max = radius * radius / dc2;
-                    let one_minus_cos_max = if sin2_max < 0.000_685_23 {
-                        sin2_max / 2.0
-                    } else {
-                        1.0 - (1.0 - sin2_max).max(0.0).sqrt()
-                    };
-                    1.0 / (2.0 * PI * one_minus_cos_max)
+                    let sin2_max = radius * radius / (center - p_ref).length_squared();
+                    1.0 / (2.0 * PI * cone_one_minus_cos(sin2_max))
                 }
             }
         }
