@@ -34,9 +34,8 @@ fn phong(model: PhongModel, n: f32) -> Bsdf {
 
 const WO: Vec3A = Vec3A::new(0.5, 0.0, 0.866_025_4);
 
-#[divan::bench(args = [1.0, 100.0, 1000.0])]
-fn phong_sample(bencher: divan::Bencher, n: f32) {
-    let b = phong(PhongModel::Phong, n);
+/// Sums the sample weights of one BSDF over the fixed uniforms.
+fn bench_sampling(bencher: divan::Bencher, b: Bsdf) {
     let u = uniforms();
     bencher.bench(|| {
         let mut acc = Vec3A::ZERO;
@@ -49,19 +48,14 @@ fn phong_sample(bencher: divan::Bencher, n: f32) {
     });
 }
 
+#[divan::bench(args = [1.0, 100.0, 1000.0])]
+fn phong_sample(bencher: divan::Bencher, n: f32) {
+    bench_sampling(bencher, phong(PhongModel::Phong, n));
+}
+
 #[divan::bench(args = [1.0, 100.0])]
 fn blinn_phong_sample(bencher: divan::Bencher, n: f32) {
-    let b = phong(PhongModel::BlinnPhong, n);
-    let u = uniforms();
-    bencher.bench(|| {
-        let mut acc = Vec3A::ZERO;
-        for &(uc, u2) in &u {
-            if let Some(s) = b.sample(black_box(WO), uc, u2) {
-                acc += s.weight;
-            }
-        }
-        acc
-    });
+    bench_sampling(bencher, phong(PhongModel::BlinnPhong, n));
 }
 
 #[divan::bench]

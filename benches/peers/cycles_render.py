@@ -9,7 +9,6 @@ stays in rendeq's +Y-up coordinates; the camera is placed in them directly).
 Prints the median wall time of the render call and samples/s. Needs Python 3.11
 and `pip install bpy==4.5.17` (373 MB).
 """
-import argparse
 import os
 import statistics
 import sys
@@ -22,21 +21,9 @@ from mathutils import Matrix, Vector  # noqa: E402
 
 import scene_toml  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("scene")
-ap.add_argument("--spp", type=int, default=None)
-ap.add_argument("--threads", type=int, default=2)
-ap.add_argument("--runs", type=int, default=3)
-ap.add_argument("--light-tree", action="store_true")
-ap.add_argument("--resolution", default=None)
-ap.add_argument("-o", "--output", default="cycles.exr")
-a = ap.parse_args()
+a = scene_toml.parse_args("cycles.exr", [("--light-tree", {"action": "store_true"})])
 
-cam, render, shapes = scene_toml.load(a.scene)
-spp = a.spp or render["spp"]
-w, h = cam["resolution"]
-if a.resolution:
-    w, h = map(int, a.resolution.lower().split("x"))
+cam, render, shapes, spp, w, h = scene_toml.settings(a)
 tmp = tempfile.mkdtemp()
 
 bpy.ops.wm.read_factory_settings(use_empty=True)

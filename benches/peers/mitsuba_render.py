@@ -7,7 +7,6 @@ Prints the median wall time of the render call (scene loading and the first,
 JIT-compiling render excluded) and samples/s. Needs `pip install mitsuba==3.9.1 numpy`
 and, for llvm_ad_rgb on this machine, `apt-get install libllvm19` (see shared/notes/peers.md).
 """
-import argparse
 import os
 import statistics
 import tempfile
@@ -18,23 +17,11 @@ import mitsuba as mi
 
 import scene_toml
 
-ap = argparse.ArgumentParser()
-ap.add_argument("scene")
-ap.add_argument("--spp", type=int, default=None)
-ap.add_argument("--threads", type=int, default=2)
-ap.add_argument("--runs", type=int, default=3)
-ap.add_argument("--variant", default="llvm_ad_rgb")
-ap.add_argument("--resolution", default=None)
-ap.add_argument("-o", "--output", default="mitsuba.exr")
-a = ap.parse_args()
+a = scene_toml.parse_args("mitsuba.exr", [("--variant", {"default": "llvm_ad_rgb"})])
 
 mi.set_variant(a.variant)
 dr.set_thread_count(a.threads)
-cam, render, shapes = scene_toml.load(a.scene)
-spp = a.spp or render["spp"]
-w, h = cam["resolution"]
-if a.resolution:
-    w, h = map(int, a.resolution.lower().split("x"))
+cam, render, shapes, spp, w, h = scene_toml.settings(a)
 tmp = tempfile.mkdtemp()
 
 

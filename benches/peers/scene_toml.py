@@ -2,6 +2,7 @@
 camera, render, lambert materials (albedo, emission, two_sided) and obj / quad /
 sphere shapes without transforms. Anything else is refused, so a comparison is
 never silently made on a different scene."""
+import argparse
 import os
 import tomllib
 
@@ -37,3 +38,29 @@ def quad_obj(sh, path):
             f.write("v %r %r %r\n" % tuple(p))
         f.write("f 1 2 3\nf 1 3 4\n")
     return path
+
+
+def parse_args(default_output, extra=()):
+    """The command line shared by the peer scripts: SCENE --spp --threads --runs
+    --resolution -o, plus `extra` (a list of (flag, add_argument kwargs))."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scene")
+    ap.add_argument("--spp", type=int, default=None)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--resolution", default=None)
+    ap.add_argument("-o", "--output", default=default_output)
+    for flag, kwargs in extra:
+        ap.add_argument(flag, **kwargs)
+    return ap.parse_args()
+
+
+def settings(a):
+    """Loads the scene named on the command line and applies --spp and --resolution:
+    returns (camera, render, shapes, spp, width, height)."""
+    cam, render, shapes = load(a.scene)
+    spp = a.spp or render["spp"]
+    w, h = cam["resolution"]
+    if a.resolution:
+        w, h = map(int, a.resolution.lower().split("x"))
+    return cam, render, shapes, spp, w, h
