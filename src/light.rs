@@ -165,7 +165,7 @@ impl AreaLight {
         };
         let d = p - p_ref;
         let wi = d.normalize();
-        if !(pdf > 0.0 && pdf.is_finite()) || !self.emits_towards(n, -wi) {
+        if !(pdf > 0.0 && pdf.is_finite() && self.emits_towards(n, -wi)) {
             return None;
         }
         Some(LightSample {

@@ -304,38 +304,46 @@ fn assert_pixel(film: &rendeq::film::Film, x: u32, y: u32, expected: f64, tol: f
     }
 }
 
-#[test]
-fn environment_furnace() {
-    // a Lambert sphere of albedo 1 under a constant environment of radiance 1:
-    // every pixel is 1 (the sphere absorbs nothing), at unlimited depth
-    let text = r#"
+/// A unit Lambert sphere (albedo `rho`) under a constant environment of
+/// radiance 1, seen from z = 4 at `res` x `res` pixels, 64 spp, unlimited depth.
+fn lambert_sphere_under_constant_sky(rho: f32, res: u32) -> String {
+    format!(
+        r#"
 [camera]
 position = [0, 0, 4]
 look_at = [0, 0, 0]
 fov = 35
-resolution = [24, 24]
+resolution = [{res}, {res}]
 
 [render]
 spp = 64
 max_depth = -1
 
 [[material]]
-name = "white"
+name = "ball"
 type = "lambert"
-albedo = [1, 1, 1]
+albedo = [{rho}, {rho}, {rho}]
 
 [[shape]]
 type = "sphere"
 center = [0, 0, 0]
 radius = 1
-material = "white"
+material = "ball"
 
 [environment]
 type = "constant"
 radiance = [1, 1, 1]
-"#;
+"#
+    )
+}
+
+#[test]
+fn environment_furnace() {
+    // a Lambert sphere of albedo 1 under a constant environment of radiance 1:
+    // every pixel is 1 (the sphere absorbs nothing), at unlimited depth
+    let text = lambert_sphere_under_constant_sky(1.0, 24);
     let dir = tempfile::tempdir().unwrap();
-    let film = render_film(&scene(text, dir.path()));
+    let film = render_film(&scene(&text, dir.path()));
     for y in 0..24 {
         for x in 0..24 {
             assert_pixel(&film, x, y, 1.0, 1e-5, "furnace");
@@ -580,34 +588,9 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     // background pixels are all `emitted` (the camera ray escapes: light vertex
     // 1), sphere pixels all `direct` (0.5; one bounce, then the escaped ray is
     // light vertex 2), and nothing is `indirect` (the sphere never sees itself)
-    let text = r#"
-[camera]
-position = [0, 0, 4]
-look_at = [0, 0, 0]
-fov = 35
-resolution = [16, 16]
-
-[render]
-spp = 64
-max_depth = -1
-
-[[material]]
-name = "grey"
-type = "lambert"
-albedo = [0.5, 0.5, 0.5]
-
-[[shape]]
-type = "sphere"
-center = [0, 0, 0]
-radius = 1
-material = "grey"
-
-[environment]
-type = "constant"
-radiance = [1, 1, 1]
-"#;
+    let text = lambert_sphere_under_constant_sky(0.5, 16);
     let dir = tempfile::tempdir().unwrap();
-    let film = render_film(&scene(text, dir.path()));
+    let film = render_film(&scene(&text, dir.path()));
     let corner = &film.pixels[0];
     assert_eq!(corner.emitted.mean, DVec3::ONE);
     assert_eq!(corner.direct.mean + corner.indirect.mean, DVec3::ZERO);

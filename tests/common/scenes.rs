@@ -5,7 +5,6 @@ use std::path::Path;
 
 use glam::DVec3;
 use rendeq::film::Film;
-use rendeq::render::{RenderOptions, render};
 use rendeq::scene::{Scene, parse_scene};
 
 /// Parses scene text whose relative files resolve against `base`.
@@ -13,12 +12,9 @@ pub fn scene(text: &str, base: &Path) -> Scene {
     parse_scene(text, &base.join("test.toml"), base).unwrap_or_else(|e| panic!("{e:#}"))
 }
 
+/// Renders with MIS on 2 threads (the image does not depend on the count).
 pub fn render_film(scene: &Scene) -> Film {
-    let opts = RenderOptions {
-        threads: Some(2),
-        ..Default::default()
-    };
-    render(scene, &opts).expect("render").0
+    super::render_with(scene, rendeq::integrator::Strategy::Mis, Some(2))
 }
 
 /// Mean and standard error of pixel (x, y).
