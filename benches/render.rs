@@ -22,6 +22,7 @@ fn main() {
         let opts = RenderOptions {
             threads: Some(threads),
             strategy: Strategy::Mis,
+            layers: false,
             progress: false,
             stop: None,
         };

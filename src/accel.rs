@@ -46,6 +46,8 @@ impl Boundable for Prim {
 /// Per-triangle shading data, by canonical id.
 #[derive(Clone, Copy)]
 struct TriShading {
+    /// Unit winding normal, precomputed: every hit needs it.
+    ng: Vec3A,
     /// World-space unit vertex normals, if the mesh has them.
     normals: Option<[Vec3; 3]>,
     uvs: [Vec2; 3],
@@ -141,7 +143,8 @@ impl Accel {
                 .collect();
             for &[a, b, c] in &mesh.indices {
                 let (a, b, c) = (a as usize, b as usize, c as usize);
-                prims.push(Prim::Tri(RtTriangle::new(p[a], p[b], p[c])));
+                let tri = RtTriangle::new(p[a], p[b], p[c]);
+                prims.push(Prim::Tri(tri));
                 materials.push(mesh.material);
                 let uvs = if mesh.uvs.is_empty() {
                     [Vec2::ZERO, Vec2::X, Vec2::Y]
@@ -149,6 +152,7 @@ impl Accel {
                     [mesh.uvs[a], mesh.uvs[b], mesh.uvs[c]]
                 };
                 tri_shading.push(TriShading {
+                    ng: tri.compute_normal(),
                     normals: (!n.is_empty()).then(|| [n[a], n[b], n[c]]),
                     uvs,
                 });
@@ -225,21 +229,35 @@ impl Accel {
     pub fn intersect(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let ray = ray(origin, dir, tmax);
-        let mut hit = RayHit::none();
-        let found = match bvh {
-            Tree::Quad(b) => {
-                let (id, t) = b.intersect(&ray)?;
-                hit.primitive_id = id;
-                hit.t = t;
-                true
-            }
-            Tree::Wide(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
-            Tree::Binary(b) => b.ray_traverse(ray, &mut hit, |r, id| self.test(r, id)),
+        let (id, t, b) = match bvh {
+            Tree::Quad(b) => b.intersect(&ray)?,
+            Tree::Wide(b) => self.with_barycentrics(&ray, |hit| {
+                b.ray_traverse(ray, hit, |r, id| self.test(r, id))
+            })?,
+            Tree::Binary(b) => self.with_barycentrics(&ray, |hit| {
+                b.ray_traverse(ray, hit, |r, id| self.test(r, id))
+            })?,
         };
-        if !found {
+        Some(self.surface(&ray, id as usize, t, b))
+    }
+
+    /// Runs an obvhs traversal and adds the barycentrics of a triangle hit
+    /// (rendeq's own BVH computes them during traversal).
+    #[inline(always)]
+    fn with_barycentrics(
+        &self,
+        ray: &Ray,
+        traverse: impl FnOnce(&mut RayHit) -> bool,
+    ) -> Option<(u32, f32, Vec2)> {
+        let mut hit = RayHit::none();
+        if !traverse(&mut hit) {
             return None;
         }
-        Some(self.surface(&ray, hit.primitive_id as usize, hit.t))
+        let b = match &self.prims[hit.primitive_id as usize] {
+            Prim::Tri(tri) => tri.compute_barycentric(ray),
+            Prim::Sphere { .. } => Vec2::ZERO,
+        };
+        Some((hit.primitive_id, hit.t, b))
     }
 
     /// True if anything lies on the segment `origin + t*dir`, t in [0, tmax].
@@ -256,18 +274,19 @@ impl Accel {
         }
     }
 
-    fn surface(&self, ray: &Ray, bvh_id: usize, t: f32) -> Hit {
+    /// The hit record of primitive `bvh_id` at distance `t`, with barycentrics
+    /// `b` = (b1, b2) on a triangle.
+    fn surface(&self, ray: &Ray, bvh_id: usize, t: f32, b: Vec2) -> Hit {
         let prim = self.canonical[bvh_id];
         let material = self.materials[prim as usize];
         match &self.prims[bvh_id] {
             Prim::Tri(tri) => {
-                let b = tri.compute_barycentric(ray);
                 let (b1, b2) = (b.x, b.y);
                 let b0 = 1.0 - b1 - b2;
                 // from the vertices, not o + t d: its error scales with |p|, as the ray offset assumes
                 let p = tri.v0 - b1 * tri.e1 + b2 * tri.e2;
-                let ng = tri.compute_normal();
                 let sh = &self.tri_shading[prim as usize];
+                let ng = sh.ng;
                 let uv = sh.uvs[0] * b0 + sh.uvs[1] * b1 + sh.uvs[2] * b2;
                 let ns = match sh.normals {
                     Some(n) => {

@@ -58,14 +58,17 @@ pub struct Pixel {
 }
 
 impl Pixel {
+    /// Adds one sample; the light decomposition only if `layers` is set.
     #[inline]
-    pub fn add(&mut self, s: &PathSample) {
+    pub fn add(&mut self, s: &PathSample, layers: bool) {
         self.n += 1;
         let k = 1.0 / self.n as f64;
         self.beauty.push(k, s.radiance());
-        self.emitted.push(k, s.emitted);
-        self.direct.push(k, s.direct);
-        self.indirect.push(k, s.indirect);
+        if layers {
+            self.emitted.push(k, s.emitted);
+            self.direct.push(k, s.direct);
+            self.indirect.push(k, s.indirect);
+        }
         // AOVs are plain means
         self.albedo +=
             (DVec3::new(s.albedo.x as f64, s.albedo.y as f64, s.albedo.z as f64) - self.albedo) * k;

@@ -241,15 +241,14 @@ impl PathIntegrator<'_> {
                     if ls.wi.dot(sh.ng) > 0.0 {
                         let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
                         if f != Vec3A::ZERO {
-                            let o = offset_ray_origin(hit.p, sh.ng);
                             let target = offset_ray_origin(
                                 ls.p,
                                 if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n },
                             );
-                            let d = target - o;
+                            let d = target - origin;
                             let dist = d.length();
                             out.rays += 1;
-                            if dist > 0.0 && !self.accel.occluded(o, d / dist, dist) {
+                            if dist > 0.0 && !self.accel.occluded(origin, d / dist, dist) {
                                 let w = if self.strategy == Strategy::Mis {
                                     power_heuristic(ls.pdf, bsdf.pdf(wo_local, wi_local))
                                 } else {

@@ -335,7 +335,7 @@ impl LightSet {
     #[inline]
     pub fn sample(&self, p_ref: Vec3A, u_select: f32, u: Vec2) -> Option<LightSample> {
         let select = self.select.as_ref()?;
-        let (i, pmf, _) = select.sample_discrete(u_select);
+        let (i, pmf) = select.pick(u_select);
         if i == self.lights.len() {
             let env = self.environment.as_ref()?.sample(u)?;
             // a point beyond the scene's bounding sphere, so the shadow ray is an

@@ -224,6 +224,7 @@ fn run_render(a: RenderArgs) -> Result<()> {
     let opts = RenderOptions {
         threads: a.threads,
         strategy,
+        layers: a.layers,
         progress: true,
         stop: Some(stop_flag()),
     };

@@ -26,6 +26,9 @@ pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     pub strategy: Strategy,
+    /// Also accumulate the emitted / direct / indirect light decomposition
+    /// (`--layers`); off, those film layers stay zero and cost nothing.
+    pub layers: bool,
     /// Draw a progress bar on stderr (only when stderr is a terminal).
     pub progress: bool,
     /// Set to stop early; the film keeps what was computed.
@@ -135,7 +138,7 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                         let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
                         let ps = integrator.sample(cam.position, dir, &mut sampler);
                         row_rays += ps.rays as u64;
-                        px.add(&ps);
+                        px.add(&ps, opts.layers);
                     }
                 }
                 let n = row.len() as u64 * (s1 - s0) as u64;

@@ -40,9 +40,67 @@ fn mix64(mut z: u64) -> u64 {
 
 pub struct Sampler {
     rng: Pcg32,
-    /// Precomputed Sobol dimensions and how many have been used.
-    sobol: [f32; SOBOL_DIMS],
-    sobol_left: usize,
+    sobol: SobolPoint,
+}
+
+/// One point of a pixel's Owen-scrambled Sobol sequence, drawn four
+/// dimensions at a time and only as far as the path needs. Each set of four
+/// equals `sobol_burley::sample_4d(index, set, seed)`; the index shuffle,
+/// which all sets share, is computed once.
+struct SobolPoint {
+    /// The shuffled sample index, bit-reversed.
+    index_rev: u32,
+    seed: u32,
+    /// Next dimension, and the end of the Sobol dimensions (0 = none).
+    dim: u32,
+    end: u32,
+    set: [f32; 4],
+}
+
+impl SobolPoint {
+    const NONE: SobolPoint = SobolPoint {
+        index_rev: 0,
+        seed: 0,
+        dim: 0,
+        end: 0,
+        set: [0.0; 4],
+    };
+
+    fn new(sample_index: u32, seed: u32) -> Self {
+        use sobol_burley::parts::{hash, owen_scramble_rev};
+        Self {
+            index_rev: owen_scramble_rev(sample_index.reverse_bits(), hash(seed ^ 0x79c68e4a)),
+            seed,
+            dim: 0,
+            end: SOBOL_DIMS as u32,
+            set: [0.0; 4],
+        }
+    }
+
+    /// Dimensions `4 set .. 4 set + 4`, as in `sobol_burley::sample_4d`.
+    fn draw_set(&self, set: u32) -> [f32; 4] {
+        use sobol_burley::parts::{Int4, hash_int4, owen_scramble_int4_rev, sobol_int4_rev};
+        let sobol = sobol_int4_rev(self.index_rev, set);
+        let scramble = Int4::from([self.seed.wrapping_mul(0x9c8f2d3b); 4])
+            ^ Int4::from([set; 4])
+            ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]);
+        owen_scramble_int4_rev(sobol, hash_int4(scramble))
+            .reverse_bits()
+            .to_f32_norm()
+    }
+
+    #[inline]
+    fn next(&mut self) -> Option<f32> {
+        if self.dim >= self.end {
+            return None;
+        }
+        let lane = (self.dim % 4) as usize;
+        if lane == 0 {
+            self.set = self.draw_set(self.dim / 4);
+        }
+        self.dim += 1;
+        Some(self.set[lane])
+    }
 }
 
 impl Sampler {
@@ -52,8 +110,7 @@ impl Sampler {
         let state = mix64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(sample_index));
         Self {
             rng: Pcg32::new(state, mix64(pixel ^ seed.rotate_left(32))),
-            sobol: [0.0; SOBOL_DIMS],
-            sobol_left: 0,
+            sobol: SobolPoint::NONE,
         }
     }
 
@@ -63,11 +120,7 @@ impl Sampler {
         let mut s = Self::new(seed, pixel, sample_index);
         if kind == SamplerKind::Sobol && sample_index < (1 << 16) {
             let scramble = mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed))) as u32;
-            for set in 0..SOBOL_DIMS / 4 {
-                let v = sobol_burley::sample_4d(sample_index as u32, set as u32, scramble);
-                s.sobol[set * 4..set * 4 + 4].copy_from_slice(&v);
-            }
-            s.sobol_left = SOBOL_DIMS;
+            s.sobol = SobolPoint::new(sample_index as u32, scramble);
         }
         s
     }
@@ -75,9 +128,7 @@ impl Sampler {
     /// Next value in [0, 1).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        if self.sobol_left > 0 {
-            let v = self.sobol[SOBOL_DIMS - self.sobol_left];
-            self.sobol_left -= 1;
+        if let Some(v) = self.sobol.next() {
             return v;
         }
         // 24 high bits give every representable multiple of 2^-24 in [0, 1)
@@ -108,6 +159,22 @@ mod tests {
             assert_ne!(a, draw(kind, 124, 5));
             assert_ne!(a, draw(kind, 123, 6));
             assert!(a.iter().all(|&x| (0.0..1.0).contains(&x)));
+        }
+    }
+
+    /// The lazily drawn sets are exactly sobol_burley's 4D samples.
+    #[test]
+    fn sobol_sets_equal_sobol_burley_sample_4d() {
+        for index in [0u32, 1, 2, 7, 100, 65535] {
+            for seed in [0u32, 1, 0xdead_beef] {
+                let mut p = SobolPoint::new(index, seed);
+                for set in 0..SOBOL_DIMS as u32 / 4 {
+                    let want = sobol_burley::sample_4d(index, set, seed);
+                    let got: Vec<f32> = (0..4).map(|_| p.next().unwrap()).collect();
+                    assert_eq!(got, want, "index {index} seed {seed} set {set}");
+                }
+                assert_eq!(p.next(), None);
+            }
         }
     }
 

@@ -2,9 +2,20 @@
 //! each with its density, plus MIS weights and a piecewise-constant 1D distribution.
 //! The formulas follow pbrt-v4 (Pharr, Jakob, Humphreys), chapters A.5 and 2.
 
-use std::f32::consts::{FRAC_1_PI, PI};
+use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
 use glam::{Vec2, Vec3A};
+
+/// (cos x, sin x) for |x| <= pi/4, from the minimax polynomials of Cephes
+/// `cosf`/`sinf` (Moshier 1989; about 1 ulp on this range). The concentric map
+/// only needs this range, so it skips libm's range reduction and call.
+#[inline]
+fn cos_sin_quarter(x: f32) -> (f32, f32) {
+    let z = x * x;
+    let s = x + x * z * (-1.666_665_5e-1 + z * (8.332_161e-3 + z * -1.951_529_6e-4));
+    let c = 1.0 - 0.5 * z + z * z * (4.166_664_6e-2 + z * (-1.388_731_6e-3 + z * 2.443_315_7e-5));
+    (c, s)
+}
 
 /// Concentric square-to-disk map (Shirley and Chiu 1997).
 #[inline]
@@ -13,15 +24,15 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, theta) = if o.x.abs() > o.y.abs() {
-        (o.x, std::f32::consts::FRAC_PI_4 * (o.y / o.x))
+    // theta = pi/4 (y/x) in the wedges about the x axis and pi/2 - pi/4 (x/y)
+    // about the y axis; the latter swaps cos and sin of the small angle
+    if o.x.abs() > o.y.abs() {
+        let (c, s) = cos_sin_quarter(FRAC_PI_4 * (o.y / o.x));
+        o.x * Vec2::new(c, s)
     } else {
-        (
-            o.y,
-            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (o.x / o.y),
-        )
-    };
-    r * Vec2::new(theta.cos(), theta.sin())
+        let (c, s) = cos_sin_quarter(FRAC_PI_4 * (o.x / o.y));
+        o.y * Vec2::new(s, c)
+    }
 }
 
 /// Cosine-weighted hemisphere about +z (Malley's method); pdf = cos(theta)/pi.
@@ -99,6 +110,8 @@ pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
 pub struct Distribution1D {
     /// Non-negative bin weights.
     func: Vec<f32>,
+    /// func[i] / total, precomputed: light selection reads it at every vertex.
+    pmf: Vec<f32>,
     /// Normalized CDF with n + 1 entries, cdf[0] = 0, cdf[n] = 1.
     cdf: Vec<f64>,
     /// Sum of the weights (the unnormalized integral times n).
@@ -124,6 +137,10 @@ impl Distribution1D {
         }
         Some(Self {
             func: weights.to_vec(),
+            pmf: weights
+                .iter()
+                .map(|&w| (w.max(0.0) as f64 / total) as f32)
+                .collect(),
             cdf,
             total,
         })
@@ -145,13 +162,13 @@ impl Distribution1D {
     /// Probability of choosing bin `i` (discrete).
     #[inline]
     pub fn pmf(&self, i: usize) -> f32 {
-        (self.func[i] as f64 / self.total) as f32
+        self.pmf[i]
     }
 
-    /// Chooses a bin with probability proportional to its weight. Returns the bin,
-    /// its probability and `u` remapped to [0, 1) within the bin (for reuse).
+    /// Chooses a bin with probability proportional to its weight: the bin and
+    /// its probability.
     #[inline]
-    pub fn sample_discrete(&self, u: f32) -> (usize, f32, f32) {
+    pub fn pick(&self, u: f32) -> (usize, f32) {
         let u = u as f64;
         // first index whose cdf exceeds u, minus one
         let i = self
@@ -159,6 +176,14 @@ impl Distribution1D {
             .partition_point(|&c| c <= u)
             .saturating_sub(1)
             .min(self.func.len() - 1);
+        (i, self.pmf[i])
+    }
+
+    /// [`Distribution1D::pick`], plus `u` remapped to [0, 1) within the bin (for reuse).
+    #[inline]
+    pub fn sample_discrete(&self, u: f32) -> (usize, f32, f32) {
+        let (i, pmf) = self.pick(u);
+        let u = u as f64;
         let lo = self.cdf[i];
         let width = self.cdf[i + 1] - lo;
         let remapped = if width > 0.0 {
@@ -166,7 +191,7 @@ impl Distribution1D {
         } else {
             0.0
         };
-        (i, self.pmf(i), remapped as f32)
+        (i, pmf, remapped as f32)
     }
 
     /// Continuous sample on [0, 1): returns x and its density func(x)/integral.
@@ -271,6 +296,19 @@ impl Distribution2D {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quarter_range_cos_sin_matches_libm() {
+        for i in 0..=2000 {
+            let x = (i as f32 / 1000.0 - 1.0) * FRAC_PI_4;
+            let (c, s) = cos_sin_quarter(x);
+            assert!((c - x.cos()).abs() <= 2.0 * f32::EPSILON, "cos {x}");
+            assert!(
+                (s - x.sin()).abs() <= 2.0 * f32::EPSILON * x.abs().max(f32::MIN_POSITIVE),
+                "sin {x}"
+            );
+        }
+    }
 
     #[test]
     fn distribution_1d_pmf_and_inverse() {

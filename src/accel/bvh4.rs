@@ -11,7 +11,7 @@
 
 use std::mem::MaybeUninit;
 
-use glam::{Vec3A, Vec4};
+use glam::{Vec2, Vec3A, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::ray::Ray;
@@ -141,9 +141,10 @@ impl Node4 {
 
 impl Tri4 {
     /// Lane-wise `RtTriangle::intersect` (Möller and Trumbore 1997, same
-    /// operation order): returns the lanes hit within `[r.tmin, tmax]` and their t.
+    /// operation order): returns the lanes hit within `[r.tmin, tmax]`, their
+    /// t, and the barycentrics `RtTriangle::compute_barycentric` would give.
     #[inline(always)]
-    fn intersect(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
+    fn intersect(&self, r: &Ray4, tmax: f32) -> (u32, Vec4, Vec4, Vec4) {
         let [ox, oy, oz] = r.o;
         let [dx, dy, dz] = r.d;
         let cx = self.v0[0] - ox;
@@ -166,7 +167,7 @@ impl Tri4 {
         let valid = inv_det.cmpne(Vec4::ZERO).bitmask()
             & t.cmpge(Vec4::splat(r.tmin)).bitmask()
             & t.cmple(Vec4::splat(tmax)).bitmask();
-        (valid & !outside, t)
+        (valid & !outside, t, u, v)
     }
 }
 
@@ -298,9 +299,10 @@ impl Bvh4 {
         (self.leaves.len() - 1) as u32
     }
 
-    /// Closest hit in `[ray.tmin, ray.tmax]`: (primitive position, t).
+    /// Closest hit in `[ray.tmin, ray.tmax]`: (primitive position, t,
+    /// barycentrics of a triangle hit, zero for a sphere).
     #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<(u32, f32)> {
+    pub fn intersect(&self, ray: &Ray) -> Option<(u32, f32, Vec2)> {
         if self.stack_need <= INLINE_STACK {
             let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
             self.intersect_with(ray, &mut buf)
@@ -323,17 +325,22 @@ impl Bvh4 {
     }
 
     #[inline(always)]
-    fn intersect_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> Option<(u32, f32)> {
+    fn intersect_with(
+        &self,
+        ray: &Ray,
+        buf: &mut [MaybeUninit<Entry>],
+    ) -> Option<(u32, f32, Vec2)> {
         let r = Ray4::new(ray);
         let mut stack = Stack { data: buf, len: 0 };
         let mut best_t = ray.tmax;
         let mut best = u32::MAX;
+        let mut best_uv = Vec2::ZERO;
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
                 let leaf = &self.leaves[(cur & !LEAF) as usize];
                 for p in &self.packs[leaf.packs()] {
-                    let (mut mask, t) = p.intersect(&r, best_t);
+                    let (mut mask, t, u, v) = p.intersect(&r, best_t);
                     let t: [f32; 4] = t.into();
                     while mask != 0 {
                         let l = mask.trailing_zeros() as usize;
@@ -341,11 +348,16 @@ impl Bvh4 {
                         if t[l] < best_t {
                             best_t = t[l];
                             best = p.id[l];
+                            best_uv = Vec2::new(u[l], v[l]);
                         }
                     }
                 }
                 if !leaf.spheres.is_empty() {
+                    let before = best;
                     best = self.spheres_closest(leaf, ray, &mut best_t, best);
+                    if best != before {
+                        best_uv = Vec2::ZERO;
+                    }
                 }
             } else {
                 let node = &self.nodes[cur as usize];
@@ -362,7 +374,7 @@ impl Bvh4 {
             // next node that may still hold a closer hit
             loop {
                 let Some(e) = stack.pop() else {
-                    return (best != u32::MAX).then_some((best, best_t));
+                    return (best != u32::MAX).then_some((best, best_t, best_uv));
                 };
                 if e.t <= best_t * FAR_SCALE {
                     cur = e.node;
@@ -399,7 +411,7 @@ impl Bvh4 {
                 // strictly before tmax, as obvhs's `ray_traverse_miss`
                 let before = Vec4::splat(ray.tmax);
                 for p in &self.packs[leaf.packs()] {
-                    let (mask, t) = p.intersect(&r, ray.tmax);
+                    let (mask, t, _, _) = p.intersect(&r, ray.tmax);
                     if mask & t.cmplt(before).bitmask() != 0 {
                         return true;
                     }
@@ -533,7 +545,9 @@ mod tests {
                 })
                 .filter(|h| h.0.is_finite())
                 .min_by(|a, b| a.0.total_cmp(&b.0));
-            let got = tree.intersect(&ray).map(|(id, t)| (t, order[id as usize]));
+            let got = tree
+                .intersect(&ray)
+                .map(|(id, t, _)| (t, order[id as usize]));
             assert_eq!(got.map(|g| g.0), brute.map(|b| b.0));
             assert_eq!(tree.occluded(&ray), brute.is_some());
             hits += brute.is_some() as u32;

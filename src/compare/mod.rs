@@ -203,6 +203,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let ro = RenderOptions {
         threads: opts.threads,
         strategy: Strategy::Mis,
+        layers: true,
         progress: opts.progress,
         stop: None,
     };

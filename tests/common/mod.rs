@@ -34,6 +34,7 @@ pub fn render_with(scene: &Scene, strategy: Strategy, threads: Option<usize>) ->
     let opts = RenderOptions {
         threads,
         strategy,
+        layers: true,
         progress: false,
         stop: None,
     };
