@@ -1,5 +1,5 @@
-//! Sampling micro-benchmarks (divan): Phong-family BSDF sampling and
-//! evaluation, and environment importance sampling and lookup.
+//! Sampling micro-benchmarks (divan): the per-sample samplers, Phong-family
+//! BSDF sampling and evaluation, and environment importance sampling and lookup.
 //! Run: `cargo bench --bench sampling`. Each iteration handles 1024 samples,
 //! so ns per sample = reported time / 1024.
 
@@ -9,7 +9,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
 use rendeq::phong::{PhongBrdf, PhongModel};
-use rendeq::sampler::Sampler;
+use rendeq::sampler::{SOBOL_DIMS, Sampler, SamplerKind};
 use rendeq::texture::Texture;
 
 const BATCH: usize = 1024;
@@ -30,6 +30,22 @@ fn phong(model: PhongModel, n: f32) -> Bsdf {
         n,
         model,
     ))
+}
+
+/// One camera sample's sampler: created for (seed, pixel, index), then
+/// `SOBOL_DIMS` values drawn (what a path of two bounces uses).
+#[divan::bench(args = [SamplerKind::Independent, SamplerKind::Sobol])]
+fn sampler_create_and_draw(bencher: divan::Bencher, kind: SamplerKind) {
+    bencher.bench(|| {
+        let mut acc = 0.0f32;
+        for i in 0..BATCH as u64 {
+            let mut s = Sampler::with_kind(kind, 7, black_box(1234), i);
+            for _ in 0..SOBOL_DIMS {
+                acc += s.next_1d();
+            }
+        }
+        acc
+    });
 }
 
 const WO: Vec3A = Vec3A::new(0.5, 0.0, 0.866_025_4);

@@ -231,26 +231,24 @@ impl Accel {
         let ray = ray(origin, dir, tmax);
         let (id, t, b) = match bvh {
             Tree::Quad(b) => b.intersect(&ray)?,
-            Tree::Wide(b) => self.with_barycentrics(&ray, |hit| {
-                b.ray_traverse(ray, hit, |r, id| self.test(r, id))
-            })?,
-            Tree::Binary(b) => self.with_barycentrics(&ray, |hit| {
-                b.ray_traverse(ray, hit, |r, id| self.test(r, id))
-            })?,
+            tree => self.obvhs_intersect(tree, &ray)?,
         };
         Some(self.surface(&ray, id as usize, t, b))
     }
 
-    /// Runs an obvhs traversal and adds the barycentrics of a triangle hit
-    /// (rendeq's own BVH computes them during traversal).
-    #[inline(always)]
-    fn with_barycentrics(
-        &self,
-        ray: &Ray,
-        traverse: impl FnOnce(&mut RayHit) -> bool,
-    ) -> Option<(u32, f32, Vec2)> {
+    /// Closest hit with an obvhs tree, plus the barycentrics of a triangle hit
+    /// (rendeq's own BVH computes them during traversal). Kept out of line so
+    /// the default tree's hot path does not share its frame and registers.
+    #[inline(never)]
+    fn obvhs_intersect(&self, tree: &Tree, ray: &Ray) -> Option<(u32, f32, Vec2)> {
         let mut hit = RayHit::none();
-        if !traverse(&mut hit) {
+        let test = |r: &Ray, id: usize| self.test(r, id);
+        let found = match tree {
+            Tree::Wide(b) => b.ray_traverse(*ray, &mut hit, test),
+            Tree::Binary(b) => b.ray_traverse(*ray, &mut hit, test),
+            Tree::Quad(_) => unreachable!("the 4-wide BVH is traversed by Bvh4"),
+        };
+        if !found {
             return None;
         }
         let b = match &self.prims[hit.primitive_id as usize] {
@@ -267,10 +265,20 @@ impl Accel {
             return false;
         };
         let ray = ray(origin, dir, tmax);
-        !match bvh {
-            Tree::Quad(b) => !b.occluded(&ray),
-            Tree::Wide(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
-            Tree::Binary(b) => b.ray_traverse_miss(ray, |r, id| self.test(r, id)),
+        match bvh {
+            Tree::Quad(b) => b.occluded(&ray),
+            tree => self.obvhs_occluded(tree, &ray),
+        }
+    }
+
+    /// [`Accel::occluded`] with an obvhs tree (out of line, as `obvhs_intersect`).
+    #[inline(never)]
+    fn obvhs_occluded(&self, tree: &Tree, ray: &Ray) -> bool {
+        let test = |r: &Ray, id: usize| self.test(r, id);
+        !match tree {
+            Tree::Wide(b) => b.ray_traverse_miss(*ray, test),
+            Tree::Binary(b) => b.ray_traverse_miss(*ray, test),
+            Tree::Quad(_) => unreachable!("the 4-wide BVH is traversed by Bvh4"),
         }
     }
 
