@@ -9,7 +9,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
 use rendeq::phong::{PhongBrdf, PhongModel};
-use rendeq::sampler::{SOBOL_DIMS, Sampler, SamplerKind};
+use rendeq::sampler::{PixelSampler, SOBOL_DIMS, Sampler, SamplerKind};
 use rendeq::texture::Texture;
 
 const BATCH: usize = 1024;
@@ -32,14 +32,16 @@ fn phong(model: PhongModel, n: f32) -> Bsdf {
     ))
 }
 
-/// One camera sample's sampler: created for (seed, pixel, index), then
-/// `SOBOL_DIMS` values drawn (what a path of two bounces uses).
+/// One camera sample's sampler, as the render loop makes it: started from the
+/// pixel's [`PixelSampler`], then `SOBOL_DIMS` values drawn (what a path of two
+/// bounces uses).
 #[divan::bench(args = [SamplerKind::Independent, SamplerKind::Sobol])]
 fn sampler_create_and_draw(bencher: divan::Bencher, kind: SamplerKind) {
+    let pixel = PixelSampler::new(kind, 7, black_box(1234));
     bencher.bench(|| {
         let mut acc = 0.0f32;
         for i in 0..BATCH as u64 {
-            let mut s = Sampler::with_kind(kind, 7, black_box(1234), i);
+            let mut s = pixel.sample(i);
             for _ in 0..SOBOL_DIMS {
                 acc += s.next_1d();
             }

@@ -18,7 +18,7 @@ use crate::accel::Accel;
 use crate::film::Film;
 use crate::integrator::{PathIntegrator, Strategy};
 use crate::light::LightSet;
-use crate::sampler::Sampler;
+use crate::sampler::PixelSampler;
 use crate::scene::Scene;
 
 #[derive(Debug, Clone, Default)]
@@ -127,13 +127,10 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                 let mut row_rays = 0u64;
                 for (x, px) in row.iter_mut().enumerate() {
                     let pixel_index = y as u64 * w as u64 + x as u64;
+                    let pixel_sampler =
+                        PixelSampler::new(settings.sampler, settings.seed, pixel_index);
                     for s in s0..s1 {
-                        let mut sampler = Sampler::with_kind(
-                            settings.sampler,
-                            settings.seed,
-                            pixel_index,
-                            s as u64,
-                        );
+                        let mut sampler = pixel_sampler.sample(s as u64);
                         let jitter = sampler.next_2d();
                         let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
                         let ps = integrator.sample(cam.position, dir, &mut sampler);

@@ -16,9 +16,14 @@
 //!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
 //!   independent sampler.
 
+use std::sync::LazyLock;
+
 use glam::Vec2;
 use rand_core::Rng;
 use rand_pcg::Pcg32;
+use sobol_burley::parts::{
+    Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_int4_rev,
+};
 
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
 pub const SOBOL_DIMS: usize = 16;
@@ -43,63 +48,123 @@ pub struct Sampler {
     sobol: SobolPoint,
 }
 
-/// One point of a pixel's Owen-scrambled Sobol sequence, drawn four
-/// dimensions at a time and only as far as the path needs. Each set of four
-/// equals `sobol_burley::sample_4d(index, set, seed)`; the index shuffle,
-/// which all sets share, is computed once.
+/// What all Sobol samples of one pixel share: the hashes `sample_4d` derives
+/// from its seed, for the index shuffle and for each set's Owen scramble.
+#[derive(Clone, Copy)]
+struct SobolPixel {
+    shuffle: u32,
+    scrambles: [Int4; SOBOL_SETS],
+}
+
+impl SobolPixel {
+    fn new(seed: u32) -> Self {
+        Self {
+            shuffle: hash(seed ^ 0x79c68e4a),
+            scrambles: std::array::from_fn(|set| {
+                hash_int4(
+                    Int4::from([seed.wrapping_mul(0x9c8f2d3b); 4])
+                        ^ Int4::from([set as u32; 4])
+                        ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]),
+                )
+            }),
+        }
+    }
+}
+
+/// Sets of four Sobol dimensions drawn per sample.
+const SOBOL_SETS: usize = SOBOL_DIMS / 4;
+
+/// Bit-reversed direction vectors of the first [`SOBOL_DIMS`] dimensions, one
+/// row per bit of a 16-bit sample index: row k is the (unscrambled) Sobol
+/// point of index 2^k, read out of `sobol_burley` once.
+static DIRECTIONS: LazyLock<[[Int4; SOBOL_SETS]; 16]> = LazyLock::new(|| {
+    std::array::from_fn(|k| {
+        std::array::from_fn(|set| sobol_int4_rev((1u32 << k).reverse_bits(), set as u32))
+    })
+});
+
+/// One point of a pixel's Owen-scrambled Sobol sequence: its first
+/// [`SOBOL_DIMS`] dimensions, each set of four equal to
+/// `sobol_burley::sample_4d(index, set, seed)`. The crate computes a set by
+/// XOR-ing direction vectors over the index bits; here one pass over the bits
+/// serves all sets, and the index shuffle they share is done once.
 struct SobolPoint {
-    /// The shuffled sample index, bit-reversed.
-    index_rev: u32,
-    seed: u32,
-    /// Next dimension, and the end of the Sobol dimensions (0 = none).
-    dim: u32,
-    end: u32,
-    set: [f32; 4],
+    values: [f32; SOBOL_DIMS],
+    /// Next dimension; `SOBOL_DIMS` when all are used (or there are none).
+    dim: usize,
 }
 
 impl SobolPoint {
     const NONE: SobolPoint = SobolPoint {
-        index_rev: 0,
-        seed: 0,
-        dim: 0,
-        end: 0,
-        set: [0.0; 4],
+        values: [0.0; SOBOL_DIMS],
+        dim: SOBOL_DIMS,
     };
 
-    fn new(sample_index: u32, seed: u32) -> Self {
-        use sobol_burley::parts::{hash, owen_scramble_rev};
-        Self {
-            index_rev: owen_scramble_rev(sample_index.reverse_bits(), hash(seed ^ 0x79c68e4a)),
-            seed,
-            dim: 0,
-            end: SOBOL_DIMS as u32,
-            set: [0.0; 4],
+    fn new(pixel: &SobolPixel, sample_index: u32) -> Self {
+        debug_assert!(sample_index < 1 << 16);
+        let index_rev = owen_scramble_rev(sample_index.reverse_bits(), pixel.shuffle);
+        let dirs = &*DIRECTIONS;
+        let mut sobol = [Int4::from([0; 4]); SOBOL_SETS];
+        let mut bits = index_rev & 0xffff_0000;
+        while bits != 0 {
+            let k = bits.leading_zeros() as usize;
+            bits &= !(0x8000_0000 >> k);
+            for (s, d) in sobol.iter_mut().zip(&dirs[k]) {
+                *s ^= *d;
+            }
         }
-    }
-
-    /// Dimensions `4 set .. 4 set + 4`, as in `sobol_burley::sample_4d`.
-    fn draw_set(&self, set: u32) -> [f32; 4] {
-        use sobol_burley::parts::{Int4, hash_int4, owen_scramble_int4_rev, sobol_int4_rev};
-        let sobol = sobol_int4_rev(self.index_rev, set);
-        let scramble = Int4::from([self.seed.wrapping_mul(0x9c8f2d3b); 4])
-            ^ Int4::from([set; 4])
-            ^ Int4::from([0x912f69ba, 0x174f18ab, 0x691e72ca, 0xb40cc1b8]);
-        owen_scramble_int4_rev(sobol, hash_int4(scramble))
-            .reverse_bits()
-            .to_f32_norm()
+        let mut values = [0.0; SOBOL_DIMS];
+        for ((out, s), scramble) in values.chunks_exact_mut(4).zip(sobol).zip(pixel.scrambles) {
+            let v = owen_scramble_int4_rev(s, scramble)
+                .reverse_bits()
+                .to_f32_norm();
+            out.copy_from_slice(&v);
+        }
+        Self { values, dim: 0 }
     }
 
     #[inline]
     fn next(&mut self) -> Option<f32> {
-        if self.dim >= self.end {
-            return None;
-        }
-        let lane = (self.dim % 4) as usize;
-        if lane == 0 {
-            self.set = self.draw_set(self.dim / 4);
-        }
+        let v = *self.values.get(self.dim)?;
         self.dim += 1;
-        Some(self.set[lane])
+        Some(v)
+    }
+}
+
+/// The part of a sampler that all samples of one pixel share, computed once
+/// per pixel; [`PixelSampler::sample`] starts one sample (as pbrt-v4's
+/// `Sampler::StartPixelSample`).
+#[derive(Clone, Copy)]
+pub struct PixelSampler {
+    seed: u64,
+    /// The pixel's PCG32 stream.
+    stream: u64,
+    sobol: Option<SobolPixel>,
+}
+
+impl PixelSampler {
+    pub fn new(kind: SamplerKind, seed: u64, pixel: u64) -> Self {
+        let sobol = (kind == SamplerKind::Sobol)
+            .then(|| SobolPixel::new(mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed))) as u32));
+        Self {
+            seed,
+            stream: mix64(pixel ^ seed.rotate_left(32)),
+            sobol,
+        }
+    }
+
+    /// The sampler of sample `sample_index` of this pixel.
+    #[inline]
+    pub fn sample(&self, sample_index: u64) -> Sampler {
+        let state = mix64(self.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(sample_index));
+        let sobol = match &self.sobol {
+            Some(p) if sample_index < (1 << 16) => SobolPoint::new(p, sample_index as u32),
+            _ => SobolPoint::NONE,
+        };
+        Sampler {
+            rng: Pcg32::new(state, self.stream),
+            sobol,
+        }
     }
 }
 
@@ -107,22 +172,14 @@ impl Sampler {
     /// The independent sampler for one (pixel, sample) pair.
     #[inline]
     pub fn new(seed: u64, pixel: u64, sample_index: u64) -> Self {
-        let state = mix64(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(sample_index));
-        Self {
-            rng: Pcg32::new(state, mix64(pixel ^ seed.rotate_left(32))),
-            sobol: SobolPoint::NONE,
-        }
+        Self::with_kind(SamplerKind::Independent, seed, pixel, sample_index)
     }
 
-    /// The sampler of the given kind for one (pixel, sample) pair.
+    /// The sampler of the given kind for one (pixel, sample) pair; a render
+    /// loop makes the [`PixelSampler`] once per pixel instead.
     #[inline]
     pub fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
-        let mut s = Self::new(seed, pixel, sample_index);
-        if kind == SamplerKind::Sobol && sample_index < (1 << 16) {
-            let scramble = mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed))) as u32;
-            s.sobol = SobolPoint::new(sample_index as u32, scramble);
-        }
-        s
+        PixelSampler::new(kind, seed, pixel).sample(sample_index)
     }
 
     /// Next value in [0, 1).
@@ -167,7 +224,7 @@ mod tests {
     fn sobol_sets_equal_sobol_burley_sample_4d() {
         for index in [0u32, 1, 2, 7, 100, 65535] {
             for seed in [0u32, 1, 0xdead_beef] {
-                let mut p = SobolPoint::new(index, seed);
+                let mut p = SobolPoint::new(&SobolPixel::new(seed), index);
                 for set in 0..SOBOL_DIMS as u32 / 4 {
                     let want = sobol_burley::sample_4d(index, set, seed);
                     let got: Vec<f32> = (0..4).map(|_| p.next().unwrap()).collect();
