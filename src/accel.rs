@@ -84,6 +84,11 @@ pub enum BvhKind {
 
 enum Tree {
     Quad(Bvh4),
+    Obvhs(ObvhsTree),
+}
+
+/// The trees obvhs traverses itself.
+enum ObvhsTree {
     Wide(CwBvh),
     Binary(Bvh2),
 }
@@ -188,12 +193,12 @@ impl Accel {
             BvhKind::Wide => {
                 let b = build_cwbvh(&prims, params, &mut build_time);
                 let c = b.primitive_indices.clone();
-                (Tree::Wide(b), c)
+                (Tree::Obvhs(ObvhsTree::Wide(b)), c)
             }
             BvhKind::Binary => {
                 let b = build_bvh2(&prims, params, &mut build_time);
                 let c = b.primitive_indices.clone();
-                (Tree::Binary(b), c)
+                (Tree::Obvhs(ObvhsTree::Binary(b)), c)
             }
         };
         let ordered = canonical.iter().map(|&i| prims[i as usize]).collect();
@@ -231,7 +236,7 @@ impl Accel {
         let ray = ray(origin, dir, tmax);
         let (id, t, b) = match bvh {
             Tree::Quad(b) => b.intersect(&ray)?,
-            tree => self.obvhs_intersect(tree, &ray)?,
+            Tree::Obvhs(tree) => self.obvhs_intersect(tree, &ray)?,
         };
         Some(self.surface(&ray, id as usize, t, b))
     }
@@ -240,13 +245,12 @@ impl Accel {
     /// (rendeq's own BVH computes them during traversal). Kept out of line so
     /// the default tree's hot path does not share its frame and registers.
     #[inline(never)]
-    fn obvhs_intersect(&self, tree: &Tree, ray: &Ray) -> Option<(u32, f32, Vec2)> {
+    fn obvhs_intersect(&self, tree: &ObvhsTree, ray: &Ray) -> Option<(u32, f32, Vec2)> {
         let mut hit = RayHit::none();
         let test = |r: &Ray, id: usize| self.test(r, id);
         let found = match tree {
-            Tree::Wide(b) => b.ray_traverse(*ray, &mut hit, test),
-            Tree::Binary(b) => b.ray_traverse(*ray, &mut hit, test),
-            Tree::Quad(_) => unreachable!("the 4-wide BVH is traversed by Bvh4"),
+            ObvhsTree::Wide(b) => b.ray_traverse(*ray, &mut hit, test),
+            ObvhsTree::Binary(b) => b.ray_traverse(*ray, &mut hit, test),
         };
         if !found {
             return None;
@@ -267,18 +271,17 @@ impl Accel {
         let ray = ray(origin, dir, tmax);
         match bvh {
             Tree::Quad(b) => b.occluded(&ray),
-            tree => self.obvhs_occluded(tree, &ray),
+            Tree::Obvhs(tree) => self.obvhs_occluded(tree, &ray),
         }
     }
 
     /// [`Accel::occluded`] with an obvhs tree (out of line, as `obvhs_intersect`).
     #[inline(never)]
-    fn obvhs_occluded(&self, tree: &Tree, ray: &Ray) -> bool {
+    fn obvhs_occluded(&self, tree: &ObvhsTree, ray: &Ray) -> bool {
         let test = |r: &Ray, id: usize| self.test(r, id);
         !match tree {
-            Tree::Wide(b) => b.ray_traverse_miss(*ray, test),
-            Tree::Binary(b) => b.ray_traverse_miss(*ray, test),
-            Tree::Quad(_) => unreachable!("the 4-wide BVH is traversed by Bvh4"),
+            ObvhsTree::Wide(b) => b.ray_traverse_miss(*ray, test),
+            ObvhsTree::Binary(b) => b.ray_traverse_miss(*ray, test),
         }
     }
 
