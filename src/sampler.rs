@@ -219,7 +219,7 @@ mod tests {
         }
     }
 
-    /// The lazily drawn sets are exactly sobol_burley's 4D samples.
+    /// The sets drawn in one pass are exactly sobol_burley's 4D samples.
     #[test]
     fn sobol_sets_equal_sobol_burley_sample_4d() {
         for index in [0u32, 1, 2, 7, 100, 65535] {
