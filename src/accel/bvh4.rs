@@ -450,6 +450,17 @@ impl Bvh4 {
 /// nearest, so the closest-hit search descends front to back.
 #[inline(always)]
 fn push_sorted(stack: &mut Stack, node: &Node4, mut mask: u32, tnear: [f32; 4]) -> u32 {
+    if mask.count_ones() == 2 {
+        // the common case, with one comparison (ties as the sort below: later lane first)
+        let a = mask.trailing_zeros() as usize;
+        let b = (mask & (mask - 1)).trailing_zeros() as usize;
+        let (near, far) = if tnear[a] < tnear[b] { (a, b) } else { (b, a) };
+        stack.push(Entry {
+            node: node.child[far],
+            t: tnear[far],
+        });
+        return node.child[near];
+    }
     let mut e = [Entry { node: 0, t: 0.0 }; 4];
     let mut n = 0;
     while mask != 0 {
