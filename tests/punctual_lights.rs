@@ -2,9 +2,12 @@
 //! through next-event estimation), and the rasterizer's agreement with the
 //! path tracer where the local model has a radiometric meaning.
 
+mod common;
+
 use std::f32::consts::PI;
 use std::path::Path;
 
+use common::image_mean_and_se;
 use glam::{DVec3, Vec3A};
 use rendeq::film::Film;
 use rendeq::punctual::{PunctualKind, attenuation, spot_multiplier};
@@ -20,21 +23,6 @@ fn parse(text: &str) -> anyhow::Result<Scene> {
 
 fn trace(scene: &Scene) -> Film {
     render(scene, &RenderOptions::default()).unwrap().0
-}
-
-/// Image mean and its standard error (pixels are independent estimates).
-fn mean_and_sigma(film: &Film) -> (DVec3, DVec3) {
-    let n = film.pixels.len() as f64;
-    let var: DVec3 = film
-        .pixels
-        .iter()
-        .map(|p| p.beauty.variance_of_mean(p.n))
-        .sum::<DVec3>()
-        / (n * n);
-    (
-        film.image_mean(),
-        DVec3::new(var.x.sqrt(), var.y.sqrt(), var.z.sqrt()),
-    )
 }
 
 /// pbrt-v4's analytic test (integrators_test.cpp): inside a closed sphere of
@@ -71,7 +59,7 @@ fn point_light_in_a_closed_sphere_gives_radiance_one() {
             PI * r * r
         ))
         .unwrap();
-        let (mean, sigma) = mean_and_sigma(&trace(&scene));
+        let (mean, sigma) = image_mean_and_se(&trace(&scene));
         for c in 0..3 {
             assert!(sigma[c] > 0.0 && sigma[c] < 0.05, "sigma {sigma}");
             assert!(
