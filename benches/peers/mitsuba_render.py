@@ -63,6 +63,7 @@ for i, sh in enumerate(shapes):
 scene = mi.load_dict(d)
 img = mi.render(scene, spp=spp, seed=0)  # warm-up: JIT compilation
 dr.eval(img)
+dr.sync_thread()  # the launch is asynchronous: without this its run would be timed as the next one's
 times = []
 for run in range(a.runs):
     t = time.perf_counter()
@@ -70,6 +71,7 @@ for run in range(a.runs):
     dr.eval(img)
     dr.sync_thread()
     times.append(time.perf_counter() - t)
+    print(f"run {run}: {times[-1]:.3f} s")
 mi.util.write_bitmap(a.output, img)
 med = statistics.median(times)
 print(f"mitsuba {a.variant} {w}x{h} spp {spp} threads {a.threads}: median {med:.3f} s over {a.runs} runs, {w * h * spp / med / 1e6:.3f} M samples/s")
