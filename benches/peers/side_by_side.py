@@ -2,10 +2,13 @@
 scene, same resolution and thread count, in one run:
 
     python3 benches/peers/side_by_side.py scenes/cornell.toml --reference ref.exr \
-        [--spp 64] [--seconds 10] [--threads 2] [--cycles-python /work/peers-venv/bin/python]
+        [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--cycles-python /work/peers-venv/bin/python]
 
-1. Throughput: each renderer renders --spp samples per pixel; the median
-   samples/s of 3 runs is printed.
+1. Throughput: --rounds rounds (default 5); in each round every renderer
+   renders --spp samples per pixel once, one after the other, so a drift of the
+   shared machine's speed hits all of them alike. Printed: each renderer's
+   median samples/s and the median over rounds of the paired ratios
+   rendeq / renderer (each ratio taken within one round).
 2. Error at equal time: each renderer gets the spp that its measured throughput
    fits into --seconds, and the RMSE and relative MSE against the reference
    (a converged render, e.g. `rendeq render SCENE --spp 8192 --seed 12345`) are printed.
@@ -26,6 +29,7 @@ ap.add_argument("--reference", required=True)
 ap.add_argument("--spp", type=int, default=64)
 ap.add_argument("--seconds", type=float, default=10.0)
 ap.add_argument("--threads", type=int, default=2)
+ap.add_argument("--rounds", type=int, default=5)
 ap.add_argument("--cycles-python", default="/work/peers-venv/bin/python")
 a = ap.parse_args()
 rendeq = os.path.join(root, "target", "release", "rendeq")
@@ -39,16 +43,14 @@ def run(cmd):
     return p.stdout + p.stderr
 
 
-def rendeq_run(spp, out, runs=3, sampler="independent"):
-    rates = []
-    for i in range(runs):
-        s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(i + 1), "--sampler", sampler, "-o", out])
-        rates.append(float(re.search(r"([0-9.]+) M samples/s", s).group(1)))
-    return sorted(rates)[len(rates) // 2]
+def rendeq_run(spp, out, seed, sampler="independent"):
+    s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(seed), "--sampler", sampler, "-o", out])
+    return float(re.search(r"([0-9.]+) M samples/s", s).group(1))
 
 
-def peer_run(script, python, spp, out, runs=3, extra=()):
-    s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", str(runs), "-o", out, *extra])
+def peer_run(script, python, spp, out, extra=()):
+    # the peer scripts time their render after a warm-up render in the same process
+    s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", "1", "-o", out, *extra])
     return float(re.findall(r"([0-9.]+) M samples/s", s)[-1])
 
 
@@ -58,22 +60,36 @@ def error(out):
 
 
 renderers = {
-    "rendeq": lambda spp, out, runs=3: rendeq_run(spp, out, runs),
-    "rendeq --sampler sobol": lambda spp, out, runs=3: rendeq_run(spp, out, runs, "sobol"),
-    "mitsuba3 llvm_ad_rgb": lambda spp, out, runs=3: peer_run("mitsuba_render.py", sys.executable, spp, out, runs),
-    "cycles (light tree off)": lambda spp, out, runs=3: peer_run("cycles_render.py", a.cycles_python, spp, out, runs),
+    "rendeq": lambda spp, out, seed: rendeq_run(spp, out, seed),
+    "rendeq --sampler sobol": lambda spp, out, seed: rendeq_run(spp, out, seed, "sobol"),
+    "mitsuba3 llvm_ad_rgb": lambda spp, out, seed: peer_run("mitsuba_render.py", sys.executable, spp, out),
+    "cycles (light tree off)": lambda spp, out, seed: peer_run("cycles_render.py", a.cycles_python, spp, out),
 }
 with open(a.scene, "rb") as f:
     import tomllib
 
     w, h = tomllib.load(f)["camera"]["resolution"]
-rates = {}
-print(f"## Throughput: {os.path.basename(a.scene)} {w}x{h}, {a.spp} spp, {a.threads} threads (median of 3)\n")
-print("| renderer | M samples/s | ratio rendeq / renderer |\n| --- | --- | --- |")
-for name, fn in renderers.items():
-    rates[name] = fn(a.spp, os.path.join(tmp, "t.exr"))
-for name, r in rates.items():
-    print(f"| {name} | {r:.3f} | {rates['rendeq'] / r:.2f} |")
+rounds = {name: [] for name in renderers}
+for r in range(a.rounds):
+    for name, fn in renderers.items():
+        rounds[name].append(fn(a.spp, os.path.join(tmp, "t.exr"), r + 1))
+
+
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else 0.5 * (xs[n // 2 - 1] + xs[n // 2])
+
+
+def paired(ours, name):
+    return median([x / y for x, y in zip(rounds[ours], rounds[name])])
+
+
+rates = {name: median(xs) for name, xs in rounds.items()}
+print(f"## Throughput: {os.path.basename(a.scene)} {w}x{h}, {a.spp} spp, {a.threads} threads, {a.rounds} interleaved rounds\n")
+print("| renderer | M samples/s (median) | min - max | rendeq / renderer | rendeq sobol / renderer |\n| --- | --- | --- | --- | --- |")
+for name, xs in rounds.items():
+    print(f"| {name} | {rates[name]:.3f} | {min(xs):.3f} - {max(xs):.3f} | {paired('rendeq', name):.2f} | {paired('rendeq --sampler sobol', name):.2f} |")
 print(f"\n## Error at equal time ({a.seconds:.0f} s budget each)\n")
 print("| renderer | spp | RMSE | relative MSE | RMSE ratio renderer / rendeq |\n| --- | --- | --- | --- | --- |")
 errs = {}
