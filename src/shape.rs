@@ -44,23 +44,42 @@ pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
     const ORIGIN: f32 = 1.0 / 32.0;
     const FLOAT_SCALE: f32 = 1.0 / 65536.0;
     const INT_SCALE: f32 = 256.0;
-    // Both cases for all three coordinates, then a select: no data-dependent
-    // jumps. The integer case moves p by `of_i` ULPs along n: adding to the bit
-    // pattern grows |p|, so a negative p subtracts (two's-complement negation
-    // by xor and subtract with `neg`; wrapping, as the plain ops in release).
-    let of = INT_SCALE * n;
-    let int_off = |p: f32, of: f32| -> f32 {
-        let of_i = of as i32;
-        let neg = -((p < 0.0) as i32); // -1 if p < 0, else 0
-        let bits = p.to_bits() as i32;
-        f32::from_bits(bits.wrapping_add((of_i ^ neg).wrapping_sub(neg)) as u32)
-    };
-    let ulps = Vec3A::new(int_off(p.x, of.x), int_off(p.y, of.y), int_off(p.z, of.z));
+    // Both cases for all three coordinates, then a select: no data-dependent jumps.
+    let ulps = add_ulps(p, INT_SCALE * n);
     Vec3A::select(
         p.abs().cmplt(Vec3A::splat(ORIGIN)),
         p + FLOAT_SCALE * n,
         ulps,
     )
+}
+
+/// Moves each coordinate of `p` by `trunc(of)` ULPs, away from zero where `of`
+/// is positive: the integer case of [`offset_ray_origin`]. Adding to the bit
+/// pattern grows |p|, so a negative p subtracts (two's-complement negation by
+/// xor and subtract with `neg`, wrapping). On x86-64 all lanes at once in SSE2.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn add_ulps(p: Vec3A, of: Vec3A) -> Vec3A {
+    use std::arch::x86_64::*;
+    // SAFETY: SSE2 is part of x86-64; the intrinsics only compute on registers.
+    unsafe {
+        let p: __m128 = p.into();
+        let of_i = _mm_cvttps_epi32(of.into());
+        let neg = _mm_castps_si128(_mm_cmplt_ps(p, _mm_setzero_ps())); // -1 if p < 0, else 0
+        let step = _mm_sub_epi32(_mm_xor_si128(of_i, neg), neg);
+        _mm_castsi128_ps(_mm_add_epi32(_mm_castps_si128(p), step)).into()
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+#[inline]
+fn add_ulps(p: Vec3A, of: Vec3A) -> Vec3A {
+    let lane = |p: f32, of: f32| -> f32 {
+        let neg = -((p < 0.0) as i32);
+        let bits = p.to_bits() as i32;
+        f32::from_bits(bits.wrapping_add(((of as i32) ^ neg).wrapping_sub(neg)) as u32)
+    };
+    Vec3A::new(lane(p.x, of.x), lane(p.y, of.y), lane(p.z, of.z))
 }
 
 #[cfg(test)]
