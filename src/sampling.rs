@@ -4,7 +4,7 @@
 
 use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
-use glam::{Vec2, Vec3A};
+use glam::{Vec2, Vec3A, Vec4};
 
 /// (cos x, sin x) for |x| <= pi/4, from the minimax polynomials of Cephes
 /// `cosf`/`sinf` (Moshier 1989; about 1 ulp on this range). The concentric map
@@ -25,14 +25,15 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
         return Vec2::ZERO;
     }
     // theta = pi/4 (y/x) in the wedges about the x axis and pi/2 - pi/4 (x/y)
-    // about the y axis; the latter swaps cos and sin of the small angle
-    if o.x.abs() > o.y.abs() {
-        let (c, s) = cos_sin_quarter(FRAC_PI_4 * (o.y / o.x));
-        o.x * Vec2::new(c, s)
-    } else {
-        let (c, s) = cos_sin_quarter(FRAC_PI_4 * (o.x / o.y));
-        o.y * Vec2::new(s, c)
-    }
+    // about the y axis; the latter swaps cos and sin of the small angle. Selects,
+    // not a branch: which wedge a sample falls in is a coin flip.
+    // The wedge is chosen by a SIMD mask, not a jump: which one a sample
+    // falls in is a coin flip (LLVM turns a scalar `if` or bit select into a jump).
+    let about_x = Vec4::splat(o.x.abs()).cmpgt(Vec4::splat(o.y.abs()));
+    let rq = Vec4::select(about_x, Vec4::new(o.x, o.y, 0.0, 0.0), Vec4::new(o.y, o.x, 0.0, 0.0));
+    let (c, s) = cos_sin_quarter(FRAC_PI_4 * (rq.y / rq.x));
+    let cs = Vec4::select(about_x, Vec4::new(c, s, 0.0, 0.0), Vec4::new(s, c, 0.0, 0.0));
+    rq.x * Vec2::new(cs.x, cs.y)
 }
 
 /// Cosine-weighted hemisphere about +z (Malley's method); pdf = cos(theta)/pi.
@@ -79,17 +80,13 @@ pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
 /// "A Low-Distortion Map Between Triangle and Square".
 #[inline]
 pub fn square_to_triangle(u: Vec2) -> Vec2 {
-    let (mut b0, mut b1);
-    if u.x < u.y {
-        b0 = u.x / 2.0;
-        b1 = u.y - b0;
-    } else {
-        b1 = u.y / 2.0;
-        b0 = u.x - b1;
-    }
+    // Heitz's two cases, (u0/2, u1 - u0/2) if u0 < u1 and (u0 - u1/2, u1/2)
+    // otherwise, are both u - min(u0, u1)/2 (x - x/2 = x/2 exactly): no branch
+    // on a coin flip
+    let m = 0.5 * u.x.min(u.y);
     // keep inside the triangle despite rounding
-    b0 = b0.clamp(0.0, 1.0);
-    b1 = b1.clamp(0.0, 1.0 - b0);
+    let b0 = (u.x - m).clamp(0.0, 1.0);
+    let b1 = (u.y - m).clamp(0.0, 1.0 - b0);
     Vec2::new(b0, b1)
 }
 
