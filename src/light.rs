@@ -1,6 +1,7 @@
 //! Lights for next-event estimation. Area lights are the emissive primitives
 //! (triangles sampled uniformly by area, spheres by the solid angle they subtend);
-//! one light is chosen per estimate with probability proportional to its power.
+//! one light is chosen per estimate with probability proportional to its power
+//! (an alias table: O(1) whatever the number of emissive triangles).
 //!
 //! Punctual (delta) lights ([`crate::punctual`]) are kept beside the area lights
 //! and are not part of the selection: the integrator estimates each of them at
@@ -27,7 +28,7 @@ use crate::color::luminance;
 use crate::environment::Environment;
 use crate::frame::Frame;
 use crate::punctual::PunctualLight;
-use crate::sampling::{Distribution1D, square_to_triangle, square_to_uniform_sphere};
+use crate::sampling::{AliasTable, square_to_triangle, square_to_uniform_sphere};
 use crate::scene::Scene;
 
 /// The geometry of an area light, in world space.
@@ -197,7 +198,7 @@ impl AreaLight {
 /// All lights of a scene and the distribution that picks among them.
 pub struct LightSet {
     lights: Vec<AreaLight>,
-    select: Option<Distribution1D>,
+    select: Option<AliasTable>,
     /// Canonical primitive id -> light index (u32::MAX if not an emitter).
     light_of_prim: Vec<u32>,
     /// Delta lights, each estimated deterministically (see the module docs).
@@ -289,7 +290,7 @@ impl LightSet {
             powers.push(4.0 * PI * PI * r * r * env.mean_luminance());
         }
         Self {
-            select: Distribution1D::new(&powers),
+            select: AliasTable::new(&powers),
             lights,
             light_of_prim,
             punctual: scene.lights.clone(),

@@ -30,9 +30,17 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     // The wedge is chosen by a SIMD mask, not a jump: which one a sample
     // falls in is a coin flip (LLVM turns a scalar `if` or bit select into a jump).
     let about_x = Vec4::splat(o.x.abs()).cmpgt(Vec4::splat(o.y.abs()));
-    let rq = Vec4::select(about_x, Vec4::new(o.x, o.y, 0.0, 0.0), Vec4::new(o.y, o.x, 0.0, 0.0));
+    let rq = Vec4::select(
+        about_x,
+        Vec4::new(o.x, o.y, 0.0, 0.0),
+        Vec4::new(o.y, o.x, 0.0, 0.0),
+    );
     let (c, s) = cos_sin_quarter(FRAC_PI_4 * (rq.y / rq.x));
-    let cs = Vec4::select(about_x, Vec4::new(c, s, 0.0, 0.0), Vec4::new(s, c, 0.0, 0.0));
+    let cs = Vec4::select(
+        about_x,
+        Vec4::new(c, s, 0.0, 0.0),
+        Vec4::new(s, c, 0.0, 0.0),
+    );
     rq.x * Vec2::new(cs.x, cs.y)
 }
 
@@ -207,6 +215,90 @@ impl Distribution1D {
     }
 }
 
+/// Walker's alias method (Walker 1977, with Vose's 1991 construction), as
+/// pbrt-v4's `AliasTable`: picks bin i with probability w_i / sum w in O(1),
+/// one bin read and one comparison, where inverting a CDF reads log2(n)
+/// dependent entries (with 32k emissive triangles, a sixth of the render time).
+/// Bin k is taken when the scaled remainder of u is below `q`, else its alias.
+#[derive(Debug, Clone)]
+pub struct AliasTable {
+    bins: Vec<AliasBin>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct AliasBin {
+    q: f32,
+    alias: u32,
+    pmf: f32,
+}
+
+impl AliasTable {
+    /// `None` when there are no bins or all weights are zero.
+    pub fn new(weights: &[f32]) -> Option<Self> {
+        let total: f64 = weights.iter().map(|&w| w.max(0.0) as f64).sum();
+        if !(total > 0.0) {
+            return None;
+        }
+        let n = weights.len();
+        let pmf: Vec<f64> = weights.iter().map(|&w| w.max(0.0) as f64 / total).collect();
+        // each bin holds 1/n of the mass: its own share (q) and the rest from its alias
+        let mut scaled: Vec<f64> = pmf.iter().map(|p| p * n as f64).collect();
+        let (mut under, mut over): (Vec<usize>, Vec<usize>) =
+            (0..n).partition(|&i| scaled[i] < 1.0);
+        let mut bins: Vec<AliasBin> = (0..n)
+            .map(|i| AliasBin {
+                q: 1.0,
+                alias: i as u32,
+                pmf: pmf[i] as f32,
+            })
+            .collect();
+        while let (Some(&small), Some(&large)) = (under.last(), over.last()) {
+            under.pop();
+            over.pop();
+            bins[small].q = scaled[small] as f32;
+            bins[small].alias = large as u32;
+            scaled[large] -= 1.0 - scaled[small];
+            if scaled[large] < 1.0 {
+                under.push(large);
+            } else {
+                over.push(large);
+            }
+        }
+        // what is left is 1 up to rounding, and keeps q = 1
+        Some(Self { bins })
+    }
+
+    pub fn len(&self) -> usize {
+        self.bins.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.bins.is_empty()
+    }
+
+    /// Probability of choosing bin `i`.
+    #[inline]
+    pub fn pmf(&self, i: usize) -> f32 {
+        self.bins[i].pmf
+    }
+
+    /// Chooses a bin with probability proportional to its weight: the bin and
+    /// its probability.
+    #[inline]
+    pub fn pick(&self, u: f32) -> (usize, f32) {
+        let n = self.bins.len();
+        let scaled = u * n as f32;
+        let k = (scaled as usize).min(n - 1);
+        let bin = self.bins[k];
+        let i = if scaled - (k as f32) < bin.q {
+            k
+        } else {
+            bin.alias as usize
+        };
+        (i, self.bins[i].pmf)
+    }
+}
+
 /// A piecewise-constant distribution over the cells of a width x height grid
 /// (pbrt-v4 `PiecewiseConstant2D`): a marginal distribution over rows and one
 /// conditional distribution over the columns of each row. Used to importance
@@ -320,6 +412,32 @@ mod tests {
         assert!((du - 0.5).abs() < 1e-5);
         assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
         assert!(Distribution1D::new(&[]).is_none());
+    }
+
+    #[test]
+    fn alias_table_pmf_and_exact_mass_per_bin() {
+        let w = [1.0, 0.0, 3.0, 0.5, 2.5];
+        let t = AliasTable::new(&w).unwrap();
+        let total: f32 = w.iter().sum();
+        // the mass of u in [0, 1) that picks each bin, summed over a fine grid
+        let m = 1 << 20;
+        let mut mass = [0u32; 5];
+        for j in 0..m {
+            let (i, pmf) = t.pick((j as f32 + 0.5) / m as f32);
+            assert_eq!(pmf, t.pmf(i));
+            mass[i] += 1;
+        }
+        for i in 0..5 {
+            assert!((t.pmf(i) - w[i] / total).abs() < 1e-7, "pmf {i}");
+            let f = mass[i] as f32 / m as f32;
+            assert!(
+                (f - w[i] / total).abs() < 1e-5,
+                "bin {i}: {f} of u picks it"
+            );
+        }
+        assert_eq!(mass[1], 0, "a zero weight is never picked");
+        assert!(AliasTable::new(&[0.0, 0.0]).is_none());
+        assert!(AliasTable::new(&[]).is_none());
     }
 
     #[test]

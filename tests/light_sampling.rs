@@ -90,6 +90,30 @@ fn chi2_triangle_lights() {
         Vec3A::new(3.0, 1.5, 0.0),
         SphereGrid::about(Vec3A::new(-3.0, 0.5, 0.0), 2.0),
     );
+    // a second, smaller and dimmer quad: four triangles of unequal power, so
+    // the alias table's bins split between a light and its alias
+    let two = format!(
+        r#"{text}
+[[material]]
+name = "dim"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [0.5, 1, 0.25]
+
+[[shape]]
+type = "quad"
+corner = [-2, 1, 1]
+edge_u = [0.7, 0, 0]
+edge_v = [0, 0, 0.4]
+material = "dim"
+"#
+    );
+    check_light_set(
+        "two unequal quad lights",
+        &two,
+        Vec3A::new(0.2, 0.0, 0.1),
+        SphereGrid::about(Vec3A::Y, 1.0),
+    );
 }
 
 #[test]

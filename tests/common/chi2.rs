@@ -28,7 +28,7 @@ use rendeq::sampler::Sampler;
 
 /// Number of chi-square cases in the whole test suite (all test binaries):
 /// the m of the Sidak correction. Update it when adding cases.
-pub const SUITE_CASES: u32 = 37;
+pub const SUITE_CASES: u32 = 38;
 
 /// Significance of the whole suite's chi-square tests.
 pub const ALPHA: f64 = 0.01;
