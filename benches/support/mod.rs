@@ -73,3 +73,33 @@ albedo = [0.5, 0.5, 0.5]
     });
     scene
 }
+
+/// `mesh` with every triangle split into 4^levels by repeated midpoint
+/// subdivision (same surface; vertices are not shared, normals and uvs dropped).
+pub fn subdivide(mesh: &Mesh, levels: u32) -> Mesh {
+    let mut tris: Vec<[Vec3; 3]> = mesh
+        .indices
+        .iter()
+        .map(|t| t.map(|i| mesh.positions[i as usize]))
+        .collect();
+    for _ in 0..levels {
+        tris = tris
+            .iter()
+            .flat_map(|&[a, b, c]| {
+                let (ab, bc, ca) = ((a + b) / 2.0, (b + c) / 2.0, (c + a) / 2.0);
+                [[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]
+            })
+            .collect();
+    }
+    Mesh {
+        name: format!("{} subdivided", mesh.name),
+        positions: tris.iter().flatten().copied().collect(),
+        normals: Vec::new(),
+        uvs: Vec::new(),
+        indices: (0..tris.len() as u32)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect(),
+        material: mesh.material,
+        to_world: mesh.to_world,
+    }
+}
