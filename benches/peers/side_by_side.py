@@ -5,8 +5,9 @@ scene, same resolution and thread count, in one run:
         [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--cycles-python /work/peers-venv/bin/python]
 
 1. Throughput: --rounds rounds (default 5); in each round every renderer
-   renders --spp samples per pixel once, one after the other, so a drift of the
-   shared machine's speed hits all of them alike. Printed: each renderer's
+   renders --spp samples per pixel once, one after the other (in an order that
+   rotates from round to round), so a drift of the shared machine's speed hits
+   all of them alike. Printed: each renderer's
    median samples/s and the median over rounds of the paired ratios
    rendeq / renderer (each ratio taken within one round).
 2. Error at equal time: each renderer gets the spp that its measured throughput
@@ -70,9 +71,11 @@ with open(a.scene, "rb") as f:
 
     w, h = tomllib.load(f)["camera"]["resolution"]
 rounds = {name: [] for name in renderers}
+names = list(renderers)
 for r in range(a.rounds):
-    for name, fn in renderers.items():
-        rounds[name].append(fn(a.spp, os.path.join(tmp, "t.exr"), r + 1))
+    # rotate the order: a run right after another was measured up to 5 % slower
+    for name in names[r % len(names):] + names[: r % len(names)]:
+        rounds[name].append(renderers[name](a.spp, os.path.join(tmp, "t.exr"), r + 1))
 
 
 def median(xs):
@@ -86,6 +89,10 @@ def paired(ours, name):
 
 
 rates = {name: median(xs) for name, xs in rounds.items()}
+for r in range(a.rounds):
+    order = names[r % len(names):] + names[: r % len(names)]
+    print(f"round {r + 1}: " + ", ".join(f"{name} {rounds[name][r]:.3f}" for name in order))
+print()
 print(f"## Throughput: {os.path.basename(a.scene)} {w}x{h}, {a.spp} spp, {a.threads} threads, {a.rounds} interleaved rounds\n")
 print("| renderer | M samples/s (median) | min - max | rendeq / renderer | rendeq sobol / renderer |\n| --- | --- | --- | --- | --- |")
 for name, xs in rounds.items():
