@@ -59,24 +59,41 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
     out.assert_mass_consistent(name, 2e-3);
 }
 
-const QUAD_LIGHT: &str = r#"
+/// A `[[material]]` named `name` emitting `emission` and a `[[shape]]` quad
+/// (`corner`, `edge_u`, `edge_v`) made of it.
+fn quad_light(name: &str, emission: &str, corner: &str, edge_u: &str, edge_v: &str) -> String {
+    format!(
+        r#"
 [[material]]
-name = "light"
+name = "{name}"
 type = "lambert"
 albedo = [0, 0, 0]
-emission = [4, 3, 2]
+emission = {emission}
 
 [[shape]]
 type = "quad"
-corner = [-1, 2, -0.5]
-edge_u = [2, 0, 0]
-edge_v = [0, 0, 1.5]
-material = "light"
-"#;
+corner = {corner}
+edge_u = {edge_u}
+edge_v = {edge_v}
+material = "{name}"
+"#
+    )
+}
+
+/// The quad light most cases use: 2 x 1.5 at y = 2, emitting downwards.
+fn quad_light_above() -> String {
+    quad_light(
+        "light",
+        "[4, 3, 2]",
+        "[-1, 2, -0.5]",
+        "[2, 0, 0]",
+        "[0, 0, 1.5]",
+    )
+}
 
 #[test]
 fn chi2_triangle_lights() {
-    let text = format!("{CAMERA}{QUAD_LIGHT}");
+    let text = format!("{CAMERA}{}", quad_light_above());
     // below the quad (it emits on the side of edge_u x edge_v = -Y), near and off-centre
     check_light_set(
         "quad light from below",
@@ -92,22 +109,14 @@ fn chi2_triangle_lights() {
     );
     // a second, smaller and dimmer quad: four triangles of unequal power, so
     // the alias table's bins split between a light and its alias
-    let two = format!(
-        r#"{text}
-[[material]]
-name = "dim"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [0.5, 1, 0.25]
-
-[[shape]]
-type = "quad"
-corner = [-2, 1, 1]
-edge_u = [0.7, 0, 0]
-edge_v = [0, 0, 0.4]
-material = "dim"
-"#
+    let dim = quad_light(
+        "dim",
+        "[0.5, 1, 0.25]",
+        "[-2, 1, 1]",
+        "[0.7, 0, 0]",
+        "[0, 0, 0.4]",
     );
+    let two = format!("{text}{dim}");
     check_light_set(
         "two unequal quad lights",
         &two,
@@ -273,7 +282,8 @@ fn chi2_constant_environment() {
 #[test]
 fn chi2_area_lights_and_environment_together() {
     let text = format!(
-        "{CAMERA}{QUAD_LIGHT}\n[environment]\ntype = \"constant\"\nradiance = [0.5, 0.5, 0.5]\n"
+        "{CAMERA}{}\n[environment]\ntype = \"constant\"\nradiance = [0.5, 0.5, 0.5]\n",
+        quad_light_above()
     );
     check_light_set(
         "quad light + constant environment",
