@@ -232,6 +232,14 @@ impl PathIntegrator<'_> {
             // shadow rays and the next bounce leave on the same side: one offset origin
             let origin = offset_ray_origin(hit.p, sh.ng);
 
+            // The next bounce is sampled before next-event estimation, though it
+            // is used after: in this order the latency of its chain (a division,
+            // a square root) overlaps the shadow ray instead of following it.
+            let (uc, u) = (sampler.next_1d(), sampler.next_2d());
+            let next = bsdf
+                .sample(wo_local, uc, u)
+                .map(|bs| (sh.frame.to_world(bs.wi), bs));
+
             // next-event estimation
             if self.strategy != Strategy::Bsdf {
                 let (u_sel, u_light) = (sampler.next_1d(), sampler.next_2d());
@@ -265,12 +273,10 @@ impl PathIntegrator<'_> {
             out.add(depth + 1, beta * l_delta);
             out.rays += rays;
 
-            // BSDF sampling for the next vertex
-            let (uc, u) = (sampler.next_1d(), sampler.next_2d());
-            let Some(bs) = bsdf.sample(wo_local, uc, u) else {
+            // the next vertex, from the BSDF sample drawn above
+            let Some((wi, bs)) = next else {
                 break;
             };
-            let wi = sh.frame.to_world(bs.wi);
             if wi.dot(sh.ng) <= 0.0 {
                 break; // below the geometric surface: a shading-normal artefact, no energy
             }
