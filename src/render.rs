@@ -125,15 +125,24 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                     return;
                 }
                 let mut row_rays = 0u64;
+                // A pixel's samplers and camera rays are made first, all of them:
+                // independent of each other, they pipeline, where made one per path
+                // their dependent chain (scrambling, a normalization) would stall
+                // every path's start.
+                let mut starts = Vec::with_capacity((s1 - s0) as usize);
                 for (x, px) in row.iter_mut().enumerate() {
                     let pixel_index = y as u64 * w as u64 + x as u64;
                     let pixel_sampler =
                         PixelSampler::new(settings.sampler, settings.seed, pixel_index);
-                    for s in s0..s1 {
+                    starts.clear();
+                    starts.extend((s0..s1).map(|s| {
                         let mut sampler = pixel_sampler.sample(s as u64);
                         let jitter = sampler.next_2d();
                         let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
-                        let ps = integrator.sample(cam.position, dir, &mut sampler);
+                        (sampler, dir)
+                    }));
+                    for (sampler, dir) in &mut starts {
+                        let ps = integrator.sample(cam.position, *dir, sampler);
                         row_rays += ps.rays as u64;
                         px.add(&ps, opts.layers);
                     }
