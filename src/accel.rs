@@ -106,6 +106,26 @@ pub struct Accel {
     pub build_time: Duration,
 }
 
+/// A ray ready for [`Accel::intersect_ray`]: origin, unit direction, the
+/// direction's inverse and the range. A caller that knows its next ray early
+/// makes it early, so the division is done before the query needs it (the
+/// integrator makes its bounce ray before next-event estimation).
+#[derive(Debug, Clone, Copy)]
+pub struct TraceRay(Ray);
+
+impl TraceRay {
+    /// The ray `origin + t*dir`, t in [0, tmax]; `dir` must be unit length.
+    #[inline]
+    pub fn new(origin: Vec3A, dir: Vec3A, tmax: f32) -> Self {
+        Self(ray(origin, dir, tmax))
+    }
+
+    #[inline]
+    pub fn direction(&self) -> Vec3A {
+        self.0.direction
+    }
+}
+
 /// `Ray::new(origin, dir, 0.0, tmax)`, with obvhs's `safe_inverse` (1/x, or
 /// sign(x)/epsilon where |x| <= epsilon) done on all three lanes at once.
 #[inline(always)]
@@ -232,13 +252,19 @@ impl Accel {
     /// Closest hit along `origin + t*dir`, t in [0, tmax]; `dir` must be unit length.
     #[inline]
     pub fn intersect(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<Hit> {
+        self.intersect_ray(&TraceRay::new(origin, dir, tmax))
+    }
+
+    /// [`Accel::intersect`] of a ray made beforehand.
+    #[inline]
+    pub fn intersect_ray(&self, ray: &TraceRay) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
-        let ray = ray(origin, dir, tmax);
+        let ray = &ray.0;
         let (id, t, b) = match bvh {
-            Tree::Quad(b) => b.intersect(&ray)?,
-            Tree::Obvhs(tree) => self.obvhs_intersect(tree, &ray)?,
+            Tree::Quad(b) => b.intersect(ray)?,
+            Tree::Obvhs(tree) => self.obvhs_intersect(tree, ray)?,
         };
-        Some(self.surface(&ray, id as usize, t, b))
+        Some(self.surface(ray, id as usize, t, b))
     }
 
     /// Closest hit with an obvhs tree, plus the barycentrics of a triangle hit

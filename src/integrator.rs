@@ -17,7 +17,7 @@
 
 use glam::Vec3A;
 
-use crate::accel::{Accel, Hit};
+use crate::accel::{Accel, Hit, TraceRay};
 use crate::bsdf::Bsdf;
 use crate::frame::Frame;
 use crate::light::LightSet;
@@ -183,8 +183,7 @@ impl PathIntegrator<'_> {
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
         let mut beta = Vec3A::ONE;
-        let mut ray_o = origin;
-        let mut ray_d = dir;
+        let mut ray = TraceRay::new(origin, dir, f32::INFINITY);
         // the previous vertex and the BSDF density of the direction that left it
         let mut prev_p = origin;
         let mut prev_pdf = 0.0f32;
@@ -192,7 +191,8 @@ impl PathIntegrator<'_> {
 
         loop {
             out.rays += 1;
-            let Some(hit) = self.accel.intersect(ray_o, ray_d, f32::INFINITY) else {
+            let ray_d = ray.direction();
+            let Some(hit) = self.accel.intersect_ray(&ray) else {
                 // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
                 if let Some(env) = self.lights.environment() {
                     let le = env.lookup(ray_d);
@@ -236,9 +236,13 @@ impl PathIntegrator<'_> {
             // is used after: in this order the latency of its chain (a division,
             // a square root) overlaps the shadow ray instead of following it.
             let (uc, u) = (sampler.next_1d(), sampler.next_2d());
-            let next = bsdf
-                .sample(wo_local, uc, u)
-                .map(|bs| (sh.frame.to_world(bs.wi), bs));
+            let next = bsdf.sample(wo_local, uc, u).map(|bs| {
+                // unit to rounding already (a unit local sample in an orthonormal
+                // frame): renormalizing would put a square root and a division on
+                // the path's critical path (measured: 4 to 5 % of the render time)
+                let wi = sh.frame.to_world(bs.wi);
+                (wi, TraceRay::new(origin, wi, f32::INFINITY), bs)
+            });
 
             // next-event estimation
             if self.strategy != Strategy::Bsdf {
@@ -274,7 +278,7 @@ impl PathIntegrator<'_> {
             out.rays += rays;
 
             // the next vertex, from the BSDF sample drawn above
-            let Some((wi, bs)) = next else {
+            let Some((wi, next_ray, bs)) = next else {
                 break;
             };
             if wi.dot(sh.ng) <= 0.0 {
@@ -294,11 +298,7 @@ impl PathIntegrator<'_> {
             if beta == Vec3A::ZERO {
                 break;
             }
-            ray_o = origin;
-            // unit to rounding already (a unit local sample in an orthonormal
-            // frame); renormalizing would put a square root and a division on
-            // the path's critical path (measured: 4 to 5 % of the render time)
-            ray_d = wi;
+            ray = next_ray;
         }
         out
     }
