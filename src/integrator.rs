@@ -253,10 +253,7 @@ impl PathIntegrator<'_> {
                     if ls.wi.dot(sh.ng) > 0.0 {
                         let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
                         if f != Vec3A::ZERO {
-                            let target = offset_ray_origin(
-                                ls.p,
-                                if ls.n.dot(ls.wi) < 0.0 { ls.n } else { -ls.n },
-                            );
+                            let target = offset_ray_origin(ls.p, ls.n);
                             let d = target - origin;
                             let dist = d.length();
                             out.rays += 1;

@@ -61,7 +61,7 @@ pub struct LightSample {
     /// Unit direction from the reference point to the light point.
     pub wi: Vec3A,
     pub p: Vec3A,
-    /// Unit normal at the light point (facing the reference point for one-sided lights).
+    /// Unit normal at the light point, turned to face the reference point.
     pub n: Vec3A,
     /// Radiance arriving along `wi` if unoccluded.
     pub li: Vec3A,
@@ -109,10 +109,6 @@ impl AreaLight {
     pub fn power(&self) -> f32 {
         let sides = if self.two_sided { 2.0 } else { 1.0 };
         PI * self.area() * luminance(self.radiance) * sides
-    }
-
-    fn emits_towards(&self, n: Vec3A, w: Vec3A) -> bool {
-        self.two_sided || n.dot(w) > 0.0
     }
 
     /// True if `p` is inside (or on) the sphere, where cone sampling is undefined.
@@ -165,14 +161,16 @@ impl AreaLight {
             }
         };
         let d = p - p_ref;
-        let wi = d.normalize();
-        if !(pdf > 0.0 && pdf.is_finite() && self.emits_towards(n, -wi)) {
+        // the side is read off d, not wi: a shadow ray towards the light needs
+        // only the facing normal, so it need not wait for the normalization
+        let facing = n.dot(d) < 0.0;
+        if !(pdf > 0.0 && pdf.is_finite() && (facing || self.two_sided)) {
             return None;
         }
         Some(LightSample {
-            wi,
+            wi: d.normalize(),
             p,
-            n,
+            n: if facing { n } else { -n },
             li: self.radiance,
             pdf,
         })
