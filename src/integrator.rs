@@ -239,7 +239,7 @@ impl PathIntegrator<'_> {
             let next = bsdf.sample(wo_local, uc, u).map(|bs| {
                 // unit to rounding already (a unit local sample in an orthonormal
                 // frame): renormalizing would put a square root and a division on
-                // the path's critical path (measured: 4 to 5 % of the render time)
+                // the path's critical path (measured: 4 to 6 % of the render time)
                 let wi = sh.frame.to_world(bs.wi);
                 (wi, TraceRay::new(origin, wi, f32::INFINITY), bs)
             });
