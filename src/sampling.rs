@@ -109,13 +109,13 @@ pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     if a + b == 0.0 { 0.0 } else { a / (a + b) }
 }
 
-/// A piecewise-constant distribution over n bins of [0, 1), for choosing
-/// lights by power and for the rows/columns of environment maps.
+/// A piecewise-constant distribution over n bins of [0, 1), for the
+/// rows and columns of environment maps and for picking emitters by area.
 #[derive(Debug, Clone)]
 pub struct Distribution1D {
     /// Non-negative bin weights.
     func: Vec<f32>,
-    /// func[i] / total, precomputed: light selection reads it at every vertex.
+    /// func[i] / total, precomputed: sampling reads it at every draw.
     pmf: Vec<f32>,
     /// Normalized CDF with n + 1 entries, cdf[0] = 0, cdf[n] = 1.
     cdf: Vec<f64>,
