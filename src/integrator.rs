@@ -183,16 +183,16 @@ impl PathIntegrator<'_> {
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
         let mut beta = Vec3A::ONE;
-        let mut ray = TraceRay::new(origin, dir, f32::INFINITY);
+        let mut ray_d = dir;
+        out.rays += 1;
+        let mut found = self.accel.intersect(origin, dir, f32::INFINITY);
         // the previous vertex and the BSDF density of the direction that left it
         let mut prev_p = origin;
         let mut prev_pdf = 0.0f32;
         let mut depth = 0u32; // index of the vertex just found (1 = first hit)
 
         loop {
-            out.rays += 1;
-            let ray_d = ray.direction();
-            let Some(hit) = self.accel.intersect_ray(&ray) else {
+            let Some(hit) = found else {
                 // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
                 if let Some(env) = self.lights.environment() {
                     let le = env.lookup(ray_d);
@@ -244,7 +244,8 @@ impl PathIntegrator<'_> {
                 (wi, TraceRay::new(origin, wi, f32::INFINITY), bs)
             });
 
-            // next-event estimation
+            // next-event estimation: the shadow segment and what it carries if unoccluded
+            let mut shadow = None;
             if self.strategy != Strategy::Bsdf {
                 let (u_sel, u_light) = (sampler.next_1d(), sampler.next_2d());
                 if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
@@ -257,13 +258,13 @@ impl PathIntegrator<'_> {
                             let d = target - origin;
                             let dist = d.length();
                             out.rays += 1;
-                            if dist > 0.0 && !self.accel.occluded(origin, d / dist, dist) {
+                            if dist > 0.0 {
                                 let w = if self.strategy == Strategy::Mis {
                                     power_heuristic(ls.pdf, bsdf.pdf(wo_local, wi_local))
                                 } else {
                                     1.0
                                 };
-                                out.add(depth + 1, beta * f * ls.li * (w / ls.pdf));
+                                shadow = Some((d / dist, dist, beta * f * ls.li * (w / ls.pdf)));
                             }
                         }
                     }
@@ -274,28 +275,41 @@ impl PathIntegrator<'_> {
             out.add(depth + 1, beta * l_delta);
             out.rays += rays;
 
-            // the next vertex, from the BSDF sample drawn above
-            let Some((wi, next_ray, bs)) = next else {
-                break;
-            };
-            if wi.dot(sh.ng) <= 0.0 {
-                break; // below the geometric surface: a shading-normal artefact, no energy
-            }
-            beta *= bs.weight;
-            prev_p = hit.p;
-            prev_pdf = bs.pdf;
-
-            if depth >= RR_START_DEPTH {
-                let q = beta.max_element().min(1.0);
-                if q <= 0.0 || sampler.next_1d() >= q {
-                    break;
+            // the next vertex, from the BSDF sample drawn above, unless the path ends here
+            let next_ray = 'next: {
+                let Some((wi, next_ray, bs)) = next else {
+                    break 'next None;
+                };
+                if wi.dot(sh.ng) <= 0.0 {
+                    break 'next None; // below the geometric surface: a shading-normal artefact, no energy
                 }
-                beta /= q;
+                beta *= bs.weight;
+                prev_p = hit.p;
+                prev_pdf = bs.pdf;
+                if depth >= RR_START_DEPTH {
+                    let q = beta.max_element().min(1.0);
+                    if q <= 0.0 || sampler.next_1d() >= q {
+                        break 'next None;
+                    }
+                    beta /= q;
+                }
+                (beta != Vec3A::ZERO).then_some(next_ray)
+            };
+            // The bounce ray is traced before the shadow ray: the next vertex
+            // waits for its hit, so its work can overlap the shadow ray's traversal.
+            if let Some(ray) = &next_ray {
+                out.rays += 1;
+                ray_d = ray.direction();
+                found = self.accel.intersect_ray(ray);
             }
-            if beta == Vec3A::ZERO {
+            if let Some((dir, dist, l)) = shadow
+                && !self.accel.occluded(origin, dir, dist)
+            {
+                out.add(depth + 1, l);
+            }
+            if next_ray.is_none() {
                 break;
             }
-            ray = next_ray;
         }
         out
     }
