@@ -25,10 +25,9 @@ pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
         return Vec2::ZERO;
     }
     // theta = pi/4 (y/x) in the wedges about the x axis and pi/2 - pi/4 (x/y)
-    // about the y axis; the latter swaps cos and sin of the small angle. Selects,
-    // not a branch: which wedge a sample falls in is a coin flip.
-    // The wedge is chosen by a SIMD mask, not a jump: which one a sample
-    // falls in is a coin flip (LLVM turns a scalar `if` or bit select into a jump).
+    // about the y axis; the latter swaps cos and sin of the small angle. The
+    // wedge is chosen by a SIMD mask, not a jump: which one a sample falls in is
+    // a coin flip (LLVM turns a scalar `if`, or a bit select, into a jump).
     let about_x = Vec4::splat(o.x.abs()).cmpgt(Vec4::splat(o.y.abs()));
     let rq = Vec4::select(
         about_x,
