@@ -53,8 +53,8 @@ pub fn offset_ray_origin(p: Vec3A, n: Vec3A) -> Vec3A {
     )
 }
 
-/// Moves each coordinate of `p` by `trunc(of)` ULPs, away from zero where `of`
-/// is positive: the integer case of [`offset_ray_origin`]. Adding to the bit
+/// Moves each coordinate of `p` by `trunc(of)` ULPs towards the sign of `of`
+/// (along the normal): the integer case of [`offset_ray_origin`]. Adding to the bit
 /// pattern grows |p|, so a negative p subtracts (two's-complement negation by
 /// xor and subtract with `neg`, wrapping). On x86-64 all lanes at once in SSE2.
 #[cfg(target_arch = "x86_64")]
