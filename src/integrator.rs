@@ -241,7 +241,7 @@ impl PathIntegrator<'_> {
                 // frame): renormalizing would put a square root and a division on
                 // the path's critical path (measured: 4 to 6 % of the render time)
                 let wi = sh.frame.to_world(bs.wi);
-                (wi, TraceRay::new(origin, wi, f32::INFINITY), bs)
+                (TraceRay::new(origin, wi, f32::INFINITY), bs)
             });
 
             // next-event estimation: the shadow segment and what it carries if unoccluded
@@ -277,10 +277,10 @@ impl PathIntegrator<'_> {
 
             // the next vertex, from the BSDF sample drawn above, unless the path ends here
             let next_ray = 'next: {
-                let Some((wi, next_ray, bs)) = next else {
+                let Some((next_ray, bs)) = next else {
                     break 'next None;
                 };
-                if wi.dot(sh.ng) <= 0.0 {
+                if next_ray.direction().dot(sh.ng) <= 0.0 {
                     break 'next None; // below the geometric surface: a shading-normal artefact, no energy
                 }
                 beta *= bs.weight;

@@ -172,7 +172,7 @@ impl Distribution1D {
     /// Chooses a bin with probability proportional to its weight: the bin and
     /// its probability.
     #[inline]
-    pub fn pick(&self, u: f32) -> (usize, f32) {
+    fn pick(&self, u: f32) -> (usize, f32) {
         let u = u as f64;
         // first index whose cdf exceeds u, minus one
         let i = self
