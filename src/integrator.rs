@@ -40,9 +40,6 @@ pub enum Strategy {
     Bsdf,
 }
 
-/// Bounces before Russian roulette may end a path.
-const RR_START_DEPTH: u32 = 3;
-
 /// One camera path's estimate, split by the number of path vertices between
 /// the camera and the emitter (the light decomposition). `emitted + direct +
 /// indirect` is the full radiance, exactly, sample by sample.
@@ -82,6 +79,10 @@ pub struct PathIntegrator<'a> {
     pub lights: &'a LightSet,
     pub materials: &'a [Material],
     pub max_depth: i32,
+    /// Vertex from which Russian roulette may end a path (Mitsuba 3's
+    /// `rr_depth`): the decision after vertex `depth` is taken when
+    /// `depth >= rr_depth`. Any value >= 1 gives the same expectation.
+    pub rr_depth: u32,
     pub strategy: Strategy,
 }
 
@@ -286,7 +287,7 @@ impl PathIntegrator<'_> {
                 beta *= bs.weight;
                 prev_p = hit.p;
                 prev_pdf = bs.pdf;
-                if depth >= RR_START_DEPTH {
+                if depth >= self.rr_depth {
                     let q = beta.max_element().min(1.0);
                     if q <= 0.0 || sampler.next_1d() >= q {
                         break 'next None;

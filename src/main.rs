@@ -96,6 +96,10 @@ struct RenderArgs {
     /// Path vertices after the camera: 1 = emitters only, 2 = direct light, -1 = unlimited.
     #[arg(long, allow_hyphen_values = true)]
     max_depth: Option<i32>,
+    /// Path vertex from which Russian roulette may end a path (overrides
+    /// [render] rr_depth; Mitsuba 3's rr_depth, whose default is 5).
+    #[arg(long, allow_hyphen_values = true)]
+    rr_depth: Option<i64>,
     /// Random seed (overrides [render] seed).
     #[arg(long)]
     seed: Option<u64>,
@@ -174,6 +178,14 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         }
         scene.render.max_depth = d;
     }
+    if let Some(d) = a.rr_depth {
+        if !(1..=u32::MAX as i64).contains(&d) {
+            bail!(
+                "--rr-depth must be >= 1 (the path vertex from which Russian roulette may end a path), got {d}"
+            );
+        }
+        scene.render.rr_depth = d as u32;
+    }
     if let Some(s) = a.sampler {
         scene.render.sampler = match s {
             SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
@@ -246,9 +258,10 @@ fn run_render(a: RenderArgs) -> Result<()> {
         mean.x, mean.y, mean.z
     );
     println!(
-        "rendered {w}x{h} at {} spp, max_depth {}, {threads} thread(s): {:.3} s wall (+{:.2} ms BVH build), {:.3} M samples/s, {:.3} M rays/s",
+        "rendered {w}x{h} at {} spp, max_depth {}, rr_depth {}, {threads} thread(s): {:.3} s wall (+{:.2} ms BVH build), {:.3} M samples/s, {:.3} M rays/s",
         scene.render.spp,
         scene.render.max_depth,
+        scene.render.rr_depth,
         stats.wall.as_secs_f64(),
         stats.bvh_build.as_secs_f64() * 1e3,
         stats.samples_per_second() / 1e6,

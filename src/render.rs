@@ -86,6 +86,7 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
         lights: &lights,
         materials: &scene.materials,
         max_depth: scene.render.max_depth,
+        rr_depth: scene.render.rr_depth,
         strategy: opts.strategy,
     };
     let cam = &scene.camera;

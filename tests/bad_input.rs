@@ -193,6 +193,13 @@ fn impossible_parameters() {
         &[("tri.obj", TRI)],
         &["max_depth"],
     );
+    for rr in ["0", "-1"] {
+        expect(
+            &format!("{GOOD}\n[render]\nrr_depth = {rr}\n"),
+            &[("tri.obj", TRI)],
+            &["rr_depth"],
+        );
+    }
     expect(
         &GOOD.replace("look_at = [0, 0, 0]", "look_at = [0, 0, -3]"),
         &[("tri.obj", TRI)],
@@ -253,4 +260,17 @@ fn cli_reports_errors_without_panicking() {
         .output()
         .unwrap();
     assert_eq!(r.status.code(), Some(2), "clap rejects the flag value");
+    let good = dir.path().join("good.toml");
+    std::fs::write(&good, GOOD).unwrap();
+    std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
+    let r = Command::new(exe)
+        .arg("render")
+        .arg(&good)
+        .args(["--rr-depth", "0", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--rr-depth"));
+    assert!(!out.exists());
 }

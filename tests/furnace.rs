@@ -20,7 +20,12 @@ fn set_walls(scene: &mut Scene, rho: f32, le: f32) {
 }
 
 fn furnace(file: &str, rho: f32, le: f32, spp: u32) {
+    furnace_rr(file, rho, le, spp, 3);
+}
+
+fn furnace_rr(file: &str, rho: f32, le: f32, spp: u32, rr_depth: u32) {
     let mut scene = load(file);
+    scene.render.rr_depth = rr_depth;
     set_walls(&mut scene, rho, le);
     // Russian roulette makes the per-sample distribution skewed (rare survivors
     // carry weight 1/q), so a per-pixel z-test needs enough samples for the
@@ -33,7 +38,7 @@ fn furnace(file: &str, rho: f32, le: f32, spp: u32) {
         &film,
         Vec3A::splat(le / (1.0 - rho)),
         0.0,
-        &format!("{file} rho {rho} Le {le}"),
+        &format!("{file} rho {rho} Le {le} rr_depth {rr_depth}"),
     );
 }
 
@@ -55,6 +60,15 @@ fn inside_closed_box_rho_05() {
 #[test]
 fn inside_closed_box_rho_09() {
     furnace("furnace_box.toml", 0.9, 0.3, 256);
+}
+
+/// Where Russian roulette starts changes the variance, not the expectation:
+/// from the first hit on (every path is a roulette candidate at every vertex)
+/// and from vertex 12 (Le/(1-rho) is then mostly summed before any roulette).
+#[test]
+fn roulette_start_depth_keeps_the_solution() {
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, 1);
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, 12);
 }
 
 /// The same room at millimetre scale (x500, offset away from the origin): the

@@ -139,6 +139,8 @@ fn cli_overrides_render_settings_and_resolution() {
             "2",
             "--seed",
             "9",
+            "--rr-depth",
+            "7",
             "-o",
         ])
         .arg(&out)
@@ -155,8 +157,23 @@ fn cli_overrides_render_settings_and_resolution() {
     assert!(
         stdout.contains("3 spp")
             && stdout.contains("max_depth 2")
+            && stdout.contains("rr_depth 7")
             && stdout.contains("samples/s")
             && stdout.contains("rays/s"),
         "{stdout}"
     );
+}
+
+#[test]
+fn render_section_sets_the_roulette_start_depth() {
+    let base = std::path::Path::new(".");
+    let src = std::path::Path::new("inline.toml");
+    let parse = |render: &str| {
+        rendeq::scene::parse_scene(&format!("{CAMERA}{render}"), src, base)
+            .unwrap()
+            .render
+    };
+    assert_eq!(parse("").rr_depth, 3, "the default");
+    let r = parse("[render]\nrr_depth = 5\nmax_depth = 9\n");
+    assert_eq!((r.rr_depth, r.max_depth), (5, 9));
 }

@@ -33,6 +33,10 @@ pub struct RenderDesc {
     /// directly, 2 = direct lighting, -1 = unlimited.
     #[serde(default = "default_max_depth")]
     pub max_depth: i32,
+    /// Path vertex from which Russian roulette may end a path (Mitsuba 3's
+    /// `rr_depth`: 1 = from the first hit on).
+    #[serde(default = "default_rr_depth")]
+    pub rr_depth: u32,
     #[serde(default)]
     pub seed: u64,
     /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
@@ -55,12 +59,16 @@ fn default_spp() -> u32 {
 fn default_max_depth() -> i32 {
     -1
 }
+fn default_rr_depth() -> u32 {
+    3
+}
 
 impl Default for RenderDesc {
     fn default() -> Self {
         Self {
             spp: default_spp(),
             max_depth: default_max_depth(),
+            rr_depth: default_rr_depth(),
             seed: 0,
             sampler: SamplerName::Independent,
         }

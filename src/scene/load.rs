@@ -77,6 +77,11 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         "[render] max_depth must be -1 (unlimited) or >= 1, got {}",
         r.max_depth
     );
+    ensure!(
+        r.rr_depth >= 1,
+        "[render] rr_depth must be >= 1 (the path vertex from which Russian roulette may end a path), got {}",
+        r.rr_depth
+    );
     let sampler = match r.sampler {
         super::file::SamplerName::Independent => crate::sampler::SamplerKind::Independent,
         super::file::SamplerName::Sobol => crate::sampler::SamplerKind::Sobol,
@@ -84,6 +89,7 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let render = RenderSettings {
         spp: r.spp,
         max_depth: r.max_depth,
+        rr_depth: r.rr_depth,
         seed: r.seed,
         sampler,
     };

@@ -25,6 +25,8 @@ pub struct RenderSettings {
     pub spp: u32,
     /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
     pub max_depth: i32,
+    /// Path vertex from which Russian roulette may end a path (Mitsuba 3's `rr_depth`).
+    pub rr_depth: u32,
     pub seed: u64,
     pub sampler: crate::sampler::SamplerKind,
 }
