@@ -1,7 +1,10 @@
 """Renders a rendeq scene with Mitsuba 3 (llvm_ad_rgb, path integrator, box
-filter, independent sampler) for a side-by-side comparison.
+filter, independent sampler by default) for a side-by-side comparison. The
+integrator gets the scene's max_depth and rr_depth (Russian roulette from the
+same path vertex as rendeq), so both run the same estimator.
 
-    python3 benches/peers/mitsuba_render.py SCENE.toml --spp N --threads 2 -o out.exr [--runs 3]
+    python3 benches/peers/mitsuba_render.py SCENE.toml --spp N --threads 2 -o out.exr \
+        [--runs 3] [--rr-depth D] [--sampler independent|multijitter|ldsampler|...]
 
 Prints the median wall time of the render call (scene loading and the first,
 JIT-compiling render excluded) and samples/s. Needs `pip install mitsuba==3.9.1 numpy`
@@ -17,7 +20,10 @@ import mitsuba as mi
 
 import scene_toml
 
-a = scene_toml.parse_args("mitsuba.exr", [("--variant", {"default": "llvm_ad_rgb"})])
+a = scene_toml.parse_args(
+    "mitsuba.exr", [("--variant", {"default": "llvm_ad_rgb"}), ("--sampler", {"default": "independent"}),
+     ("--samples-per-pass", {"type": int, "default": 64})]
+)
 
 mi.set_variant(a.variant)
 dr.set_thread_count(a.threads)
@@ -31,14 +37,21 @@ def rgb(v):
 
 d = {
     "type": "scene",
-    "integrator": {"type": "path", "max_depth": render["max_depth"]},
+    # passes of at most --samples-per-pass: one wavefront of all samples slows
+    # down at high spp (measured: 2.8 M samples/s at 600 spp against 4.4 at 64)
+    "integrator": {
+        "type": "path",
+        "max_depth": render["max_depth"],
+        "rr_depth": render["rr_depth"],
+        "samples_per_pass": a.samples_per_pass,
+    },
     "sensor": {
         "type": "perspective",
         "fov": cam["fov"],
         "fov_axis": "x",
         "to_world": mi.ScalarTransform4f().look_at(origin=cam["position"], target=cam["look_at"], up=cam.get("up", [0, 1, 0])),
         "film": {"type": "hdrfilm", "width": w, "height": h, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
-        "sampler": {"type": "independent", "sample_count": spp},
+        "sampler": {"type": a.sampler, "sample_count": spp},
     },
 }
 for i, sh in enumerate(shapes):
@@ -61,6 +74,12 @@ for i, sh in enumerate(shapes):
     d[f"shape{i}"] = e
 
 scene = mi.load_dict(d)
+# stratified samplers round the count (multijitter to a product of two
+# integers): time and report what is actually taken, in passes that divide it
+spp = scene.sensors()[0].sampler().sample_count()
+d["sensor"]["sampler"]["sample_count"] = spp
+d["integrator"]["samples_per_pass"] = max(k for k in range(1, min(spp, a.samples_per_pass) + 1) if spp % k == 0)
+scene = mi.load_dict(d)
 img = mi.render(scene, spp=spp, seed=0)  # warm-up: JIT compilation
 dr.eval(img)
 dr.sync_thread()  # the launch is asynchronous: without this its run would be timed as the next one's
@@ -74,4 +93,4 @@ for run in range(a.runs):
     print(f"run {run}: {times[-1]:.3f} s")
 mi.util.write_bitmap(a.output, img)
 med = statistics.median(times)
-print(f"mitsuba {a.variant} {w}x{h} spp {spp} threads {a.threads}: median {med:.3f} s over {a.runs} runs, {w * h * spp / med / 1e6:.3f} M samples/s")
+print(f"mitsuba {a.variant} {a.sampler} rr_depth {render['rr_depth']} {w}x{h} spp {spp} (passes of {d['integrator']['samples_per_pass']}) threads {a.threads}: median {med:.3f} s over {a.runs} runs, {w * h * spp / med / 1e6:.3f} M samples/s")

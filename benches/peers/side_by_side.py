@@ -2,7 +2,15 @@
 scene, same resolution and thread count, in one run:
 
     python3 benches/peers/side_by_side.py scenes/cornell.toml --reference ref.exr \
-        [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--cycles-python /work/peers-venv/bin/python]
+        [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--rr-depth D] \
+        [--cycles-python /work/peers-venv/bin/python]
+
+rendeq and Mitsuba run the same estimator: path tracing with MIS, Russian
+roulette from the scene's rr_depth (or --rr-depth) with a throughput-based
+survival probability. Each runs with its independent sampler and with its
+best-converging one (rendeq: Sobol; Mitsuba: multijitter, which had the lowest
+error per unit time of Mitsuba's samplers on the Cornell box). Cycles keeps its
+own roulette (it has no start-depth setting to translate).
 
 1. Throughput: --rounds rounds (default 5); in each round every renderer
    renders --spp samples per pixel once, one after the other (in an order that
@@ -31,6 +39,7 @@ ap.add_argument("--spp", type=int, default=64)
 ap.add_argument("--seconds", type=float, default=10.0)
 ap.add_argument("--threads", type=int, default=2)
 ap.add_argument("--rounds", type=int, default=5)
+ap.add_argument("--rr-depth", type=int, default=None, help="overrides the scene's [render] rr_depth for rendeq and Mitsuba")
 ap.add_argument("--cycles-python", default="/work/peers-venv/bin/python")
 a = ap.parse_args()
 rendeq = os.path.join(root, "target", "release", "rendeq")
@@ -45,14 +54,17 @@ def run(cmd):
 
 
 def rendeq_run(spp, out, seed, sampler="independent"):
-    s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(seed), "--sampler", sampler, "-o", out])
-    return float(re.search(r"([0-9.]+) M samples/s", s).group(1))
+    rr = ["--rr-depth", str(a.rr_depth)] if a.rr_depth is not None else []
+    s = run([rendeq, "render", a.scene, "--spp", str(spp), "--threads", str(a.threads), "--seed", str(seed), "--sampler", sampler, *rr, "-o", out])
+    return float(re.search(r"([0-9.]+) M samples/s", s).group(1)), spp
 
 
 def peer_run(script, python, spp, out, extra=()):
     # the peer scripts time their render after a warm-up render in the same process
     s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", "1", "-o", out, *extra])
-    return float(re.findall(r"([0-9.]+) M samples/s", s)[-1])
+    # a stratified sampler may round the count: the script reports the one it took
+    taken = int(re.findall(r" spp (\d+)", s)[-1])
+    return float(re.findall(r"([0-9.]+) M samples/s", s)[-1]), taken
 
 
 def error(out):
@@ -60,10 +72,14 @@ def error(out):
     return float(re.search(r"rmse ([0-9.e+-]+)", s).group(1)), float(re.search(r"rel_mse ([0-9.e+-]+)", s).group(1))
 
 
+mitsuba_rr = ["--rr-depth", str(a.rr_depth)] if a.rr_depth is not None else []
 renderers = {
     "rendeq": lambda spp, out, seed: rendeq_run(spp, out, seed),
     "rendeq --sampler sobol": lambda spp, out, seed: rendeq_run(spp, out, seed, "sobol"),
-    "mitsuba3 llvm_ad_rgb": lambda spp, out, seed: peer_run("mitsuba_render.py", sys.executable, spp, out),
+    "mitsuba3 llvm_ad_rgb": lambda spp, out, seed: peer_run("mitsuba_render.py", sys.executable, spp, out, mitsuba_rr),
+    "mitsuba3 multijitter": lambda spp, out, seed: peer_run(
+        "mitsuba_render.py", sys.executable, spp, out, ["--sampler", "multijitter", *mitsuba_rr]
+    ),
     "cycles (light tree off)": lambda spp, out, seed: peer_run("cycles_render.py", a.cycles_python, spp, out),
 }
 with open(a.scene, "rb") as f:
@@ -75,7 +91,7 @@ names = list(renderers)
 for r in range(a.rounds):
     # rotate the order: a run right after another was measured up to 5 % slower
     for name in names[r % len(names):] + names[: r % len(names)]:
-        rounds[name].append(renderers[name](a.spp, os.path.join(tmp, "t.exr"), r + 1))
+        rounds[name].append(renderers[name](a.spp, os.path.join(tmp, "t.exr"), r + 1)[0])
 
 
 def median(xs):
@@ -98,12 +114,16 @@ print("| renderer | M samples/s (median) | min - max | rendeq / renderer | rende
 for name, xs in rounds.items():
     print(f"| {name} | {rates[name]:.3f} | {min(xs):.3f} - {max(xs):.3f} | {paired('rendeq', name):.2f} | {paired('rendeq --sampler sobol', name):.2f} |")
 print(f"\n## Error at equal time ({a.seconds:.0f} s budget each)\n")
-print("| renderer | spp | RMSE | relative MSE | RMSE ratio renderer / rendeq |\n| --- | --- | --- | --- | --- |")
+print("Each renderer gets the spp its median rate fits into the budget, rounded down to a multiple")
+print("of --spp (Mitsuba renders in passes of that size); 'time taken' is what the render then took.\n")
+print("| renderer | spp | time taken (s) | RMSE | relative MSE | RMSE ratio renderer / rendeq |\n| --- | --- | --- | --- | --- | --- |")
 errs = {}
 for name, fn in renderers.items():
     spp = max(1, int(a.seconds * rates[name] * 1e6 / (w * h)))
+    if spp >= a.spp:
+        spp -= spp % a.spp
     out = os.path.join(tmp, f"eq_{len(errs)}.exr")
-    fn(spp, out, 1)
-    errs[name] = (spp, *error(out))
-for name, (spp, rmse, rel) in errs.items():
-    print(f"| {name} | {spp} | {rmse:.4e} | {rel:.4e} | {rmse / errs['rendeq'][1]:.2f} |")
+    rate, spp = fn(spp, out, 1)
+    errs[name] = (spp, spp * w * h / (rate * 1e6), *error(out))
+for name, (spp, secs, rmse, rel) in errs.items():
+    print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {rel:.4e} | {rmse / errs['rendeq'][2]:.2f} |")
