@@ -248,7 +248,8 @@ impl PathIntegrator<'_> {
             // next-event estimation: the shadow segment and what it carries if unoccluded
             let mut shadow = None;
             if self.strategy != Strategy::Bsdf {
-                let (u_sel, u_light) = (sampler.next_1d(), sampler.next_2d());
+                // the light is chosen with 32 bits: see `AliasTable`
+                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d());
                 if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
                     let wi_local = sh.frame.to_local(ls.wi);
                     // reject light behind the geometric surface even if the shading normal allows it

@@ -330,9 +330,10 @@ impl LightSet {
         &self.lights
     }
 
-    /// Picks a light by power and samples a point on it as seen from `p_ref`.
+    /// Picks a light by power (`u_select`: a uniform 32-bit fraction) and
+    /// samples a point on it as seen from `p_ref`.
     #[inline]
-    pub fn sample(&self, p_ref: Vec3A, u_select: f32, u: Vec2) -> Option<LightSample> {
+    pub fn sample(&self, p_ref: Vec3A, u_select: u32, u: Vec2) -> Option<LightSample> {
         let select = self.select.as_ref()?;
         let (i, pmf) = select.pick(u_select);
         if i == self.lights.len() {

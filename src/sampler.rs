@@ -84,19 +84,19 @@ static DIRECTIONS: LazyLock<[[Int4; SOBOL_SETS]; 16]> = LazyLock::new(|| {
 });
 
 /// One point of a pixel's Owen-scrambled Sobol sequence: its first
-/// [`SOBOL_DIMS`] dimensions, each set of four equal to
-/// `sobol_burley::sample_4d(index, set, seed)`. The crate computes a set by
-/// XOR-ing direction vectors over the index bits; here one pass over the bits
-/// serves all sets, and the index shuffle they share is done once.
+/// [`SOBOL_DIMS`] dimensions as 32-bit fixed-point fractions, each set of four
+/// equal (as floats) to `sobol_burley::sample_4d(index, set, seed)`. The crate
+/// computes a set by XOR-ing direction vectors over the index bits; here one
+/// pass over the bits serves all sets, and the index shuffle they share is done once.
 struct SobolPoint {
-    values: [f32; SOBOL_DIMS],
+    values: [u32; SOBOL_DIMS],
     /// Next dimension; `SOBOL_DIMS` when all are used (or there are none).
     dim: usize,
 }
 
 impl SobolPoint {
     const NONE: SobolPoint = SobolPoint {
-        values: [0.0; SOBOL_DIMS],
+        values: [0; SOBOL_DIMS],
         dim: SOBOL_DIMS,
     };
 
@@ -113,22 +113,27 @@ impl SobolPoint {
                 *s ^= *d;
             }
         }
-        let mut values = [0.0; SOBOL_DIMS];
+        let mut values = [0; SOBOL_DIMS];
         for ((out, s), scramble) in values.chunks_exact_mut(4).zip(sobol).zip(pixel.scrambles) {
-            let v = owen_scramble_int4_rev(s, scramble)
-                .reverse_bits()
-                .to_f32_norm();
+            let v: [u32; 4] = owen_scramble_int4_rev(s, scramble).reverse_bits().into();
             out.copy_from_slice(&v);
         }
         Self { values, dim: 0 }
     }
 
     #[inline]
-    fn next(&mut self) -> Option<f32> {
+    fn next(&mut self) -> Option<u32> {
         let v = *self.values.get(self.dim)?;
         self.dim += 1;
         Some(v)
     }
+}
+
+/// `sobol_burley`'s conversion of a 32-bit fraction to [0, 1): its 23 high bits
+/// as a float's mantissa.
+#[inline]
+fn sobol_f32(v: u32) -> f32 {
+    f32::from_bits((v >> 9) | 0x3f80_0000) - 1.0
 }
 
 /// The part of a sampler that all samples of one pixel share, computed once
@@ -186,10 +191,21 @@ impl Sampler {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if let Some(v) = self.sobol.next() {
-            return v;
+            return sobol_f32(v);
         }
         // 24 high bits give every representable multiple of 2^-24 in [0, 1)
         (self.rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+    }
+
+    /// Next value as a 32-bit fixed-point fraction of [0, 1) (the same
+    /// dimension `next_1d` would have taken), for discrete choices among many
+    /// items, which a 24-bit float resolves too coarsely.
+    #[inline]
+    pub fn next_u32(&mut self) -> u32 {
+        match self.sobol.next() {
+            Some(v) => v,
+            None => self.rng.next_u32(),
+        }
     }
 
     #[inline]
@@ -227,7 +243,7 @@ mod tests {
                 let mut p = SobolPoint::new(&SobolPixel::new(seed), index);
                 for set in 0..SOBOL_DIMS as u32 / 4 {
                     let want = sobol_burley::sample_4d(index, set, seed);
-                    let got: Vec<f32> = (0..4).map(|_| p.next().unwrap()).collect();
+                    let got: Vec<f32> = (0..4).map(|_| sobol_f32(p.next().unwrap())).collect();
                     assert_eq!(got, want, "index {index} seed {seed} set {set}");
                 }
                 assert_eq!(p.next(), None);

@@ -218,7 +218,15 @@ impl Distribution1D {
 /// pbrt-v4's `AliasTable`: picks bin i with probability w_i / sum w in O(1),
 /// one bin read and one comparison, where inverting a CDF reads log2(n)
 /// dependent entries (with 32k emissive triangles, a sixth of the render time).
-/// Bin k is taken when the scaled remainder of u is below `q`, else its alias.
+///
+/// The choice is made from a 32-bit integer in fixed point, not from a float
+/// in [0, 1): of a 24-bit float, picking one of n bins leaves 24 - log2(n)
+/// bits for the alias coin (9 with 32k lights), so the actual selection
+/// frequencies would differ from the pmf the estimator divides by by up to
+/// 2^-9 of a bin's 1/n slot, a small bias. Here the bin is the high word of
+/// u * n and the coin compares its low word with q * 2^32: 32 - log2(n) bits
+/// (17 with 32k lights), so a bin's frequency is its pmf to within 2^-17 of a
+/// slot, far below the pmf's own f32 rounding.
 #[derive(Debug, Clone)]
 pub struct AliasTable {
     bins: Vec<AliasBin>,
@@ -226,7 +234,9 @@ pub struct AliasTable {
 
 #[derive(Debug, Clone, Copy)]
 struct AliasBin {
-    q: f32,
+    /// The share of the bin's slot that keeps the bin, as a fraction of 2^32
+    /// (2^32 = all of it).
+    q: u64,
     alias: u32,
     pmf: f32,
 }
@@ -246,7 +256,7 @@ impl AliasTable {
             (0..n).partition(|&i| scaled[i] < 1.0);
         let mut bins: Vec<AliasBin> = (0..n)
             .map(|i| AliasBin {
-                q: 1.0,
+                q: 1 << 32,
                 alias: i as u32,
                 pmf: pmf[i] as f32,
             })
@@ -254,7 +264,7 @@ impl AliasTable {
         while let (Some(&small), Some(&large)) = (under.last(), over.last()) {
             under.pop();
             over.pop();
-            bins[small].q = scaled[small] as f32;
+            bins[small].q = (scaled[small] * 2f64.powi(32)).round() as u64;
             bins[small].alias = large as u32;
             scaled[large] -= 1.0 - scaled[small];
             if scaled[large] < 1.0 {
@@ -281,16 +291,14 @@ impl AliasTable {
         self.bins[i].pmf
     }
 
-    /// Chooses a bin with probability proportional to its weight: the bin and
-    /// its probability.
+    /// Chooses a bin with probability proportional to its weight, from a
+    /// uniform 32-bit integer: the bin and its probability.
     #[inline]
-    pub fn pick(&self, u: f32) -> (usize, f32) {
-        let n = self.bins.len();
-        let scaled = u * n as f32;
-        let k = (scaled as usize).min(n - 1);
-        let bin = self.bins[k];
-        let i = if scaled - (k as f32) < bin.q {
-            k
+    pub fn pick(&self, u: u32) -> (usize, f32) {
+        let scaled = u as u64 * self.bins.len() as u64;
+        let bin = self.bins[(scaled >> 32) as usize];
+        let i = if (scaled & 0xffff_ffff) < bin.q {
+            (scaled >> 32) as usize
         } else {
             bin.alias as usize
         };
@@ -418,11 +426,11 @@ mod tests {
         let w = [1.0, 0.0, 3.0, 0.5, 2.5];
         let t = AliasTable::new(&w).unwrap();
         let total: f32 = w.iter().sum();
-        // the mass of u in [0, 1) that picks each bin, summed over a fine grid
+        // the mass of u in [0, 2^32) that picks each bin, summed over a fine grid
         let m = 1 << 20;
         let mut mass = [0u32; 5];
         for j in 0..m {
-            let (i, pmf) = t.pick((j as f32 + 0.5) / m as f32);
+            let (i, pmf) = t.pick((j << 12) + (1 << 11));
             assert_eq!(pmf, t.pmf(i));
             mass[i] += 1;
         }
@@ -437,6 +445,48 @@ mod tests {
         assert_eq!(mass[1], 0, "a zero weight is never picked");
         assert!(AliasTable::new(&[0.0, 0.0]).is_none());
         assert!(AliasTable::new(&[]).is_none());
+    }
+
+    /// With 24576 bins (not a power of two) a bin's slot is 2^32 / 24576 =
+    /// 174763 values of u, all counted: a bin no other bin aliases is chosen
+    /// exactly by the share of its own slot that keeps it, which must be its
+    /// pmf to within one value of u (2^-32; a relative 6e-6 here). A float u
+    /// would leave 24 - 14.6 bits for the coin: errors up to 2^-9.4 = 1.5e-3 of
+    /// a slot.
+    #[test]
+    fn alias_table_frequencies_match_the_pmf_with_many_bins() {
+        let n = 24576u64;
+        let w: Vec<f32> = (0..n)
+            .map(|k| 1.0 + 0.37 * (k as f32 * 0.731).sin())
+            .collect();
+        let total: f64 = w.iter().map(|&x| x as f64).sum();
+        let t = AliasTable::new(&w).unwrap();
+        let mut aliased = vec![false; n as usize];
+        for b in &t.bins {
+            if b.q < 1 << 32 {
+                aliased[b.alias as usize] = true;
+            }
+        }
+        let mut checked = 0;
+        for k in (0..n).step_by(397) {
+            if aliased[k as usize] {
+                continue;
+            }
+            // u in [ceil(k 2^32 / n), ceil((k + 1) 2^32 / n)) falls in slot k
+            let lo = (k << 32).div_ceil(n);
+            let hi = ((k + 1) << 32).div_ceil(n);
+            let own = (lo..hi)
+                .filter(|&u| t.pick(u as u32).0 == k as usize)
+                .count();
+            let want = w[k as usize] as f64 / total;
+            let got = own as f64 / 2f64.powi(32);
+            assert!(
+                (got - want).abs() <= 1.5 * 2f64.powi(-32),
+                "bin {k}: chosen with {got:e}, pmf {want:e}"
+            );
+            checked += 1;
+        }
+        assert!(checked > 20, "only {checked} bins checked");
     }
 
     #[test]

@@ -35,7 +35,7 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
         &grid,
         6,
         |u| {
-            let ls = lights.sample(p, u[2], u2(u))?;
+            let ls = lights.sample(p, (u[2] as f64 * 2f64.powi(32)) as u32, u2(u))?;
             // the reported density matches the one recomputed from the direction
             let d = ls.wi;
             let area = accel
