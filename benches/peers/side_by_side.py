@@ -20,7 +20,9 @@ own roulette (it has no start-depth setting to translate).
    rendeq / renderer (each ratio taken within one round).
 2. Error at equal time: each renderer gets the spp that its measured throughput
    fits into --seconds, and the RMSE and relative MSE against the reference
-   (a converged render, e.g. `rendeq render SCENE --spp 8192 --seed 12345`) are printed.
+   (a converged render, e.g. `rendeq render SCENE --spp 8192 --seed 12345`) are
+   printed, with the time each render took (a render that missed the budget by
+   more than 10 % is redone with its spp scaled to fit).
 Build rendeq first (`cargo build --release`).
 """
 import argparse
@@ -114,16 +116,20 @@ print("| renderer | M samples/s (median) | min - max | rendeq / renderer | rende
 for name, xs in rounds.items():
     print(f"| {name} | {rates[name]:.3f} | {min(xs):.3f} - {max(xs):.3f} | {paired('rendeq', name):.2f} | {paired('rendeq --sampler sobol', name):.2f} |")
 print(f"\n## Error at equal time ({a.seconds:.0f} s budget each)\n")
-print("Each renderer gets the spp its median rate fits into the budget, rounded down to a multiple")
-print("of --spp (Mitsuba renders in passes of that size); 'time taken' is what the render then took.\n")
+print("Each renderer gets the spp its median rate fits into the budget. A renderer whose rate")
+print("depends on the spp (Mitsuba's multijitter slows down at high counts) is run again with the")
+print("spp scaled by budget / time taken if it missed the budget by more than 10 %.\n")
 print("| renderer | spp | time taken (s) | RMSE | relative MSE | RMSE ratio renderer / rendeq |\n| --- | --- | --- | --- | --- | --- |")
 errs = {}
 for name, fn in renderers.items():
     spp = max(1, int(a.seconds * rates[name] * 1e6 / (w * h)))
-    if spp >= a.spp:
-        spp -= spp % a.spp
     out = os.path.join(tmp, f"eq_{len(errs)}.exr")
-    rate, spp = fn(spp, out, 1)
-    errs[name] = (spp, spp * w * h / (rate * 1e6), *error(out))
+    for attempt in range(3):
+        rate, spp = fn(spp, out, 1)
+        secs = spp * w * h / (rate * 1e6)
+        if abs(secs / a.seconds - 1) <= 0.1:
+            break
+        spp = max(1, int(spp * a.seconds / secs))
+    errs[name] = (spp, secs, *error(out))
 for name, (spp, secs, rmse, rel) in errs.items():
     print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {rel:.4e} | {rmse / errs['rendeq'][2]:.2f} |")
