@@ -8,8 +8,8 @@ scene, same resolution and thread count, in one run:
 rendeq and Mitsuba run the same estimator: path tracing with MIS, Russian
 roulette from the scene's rr_depth (or --rr-depth) with a throughput-based
 survival probability. Each runs with its independent sampler and with its
-best-converging one (rendeq: Sobol; Mitsuba: multijitter, which had the lowest
-error per unit time of Mitsuba's samplers on the Cornell box). Cycles keeps its
+stratified one (rendeq: Sobol; Mitsuba: multijitter, which had the lowest
+MSE x time of Mitsuba's samplers on the Cornell box at 64 spp). Cycles keeps its
 own roulette (it has no start-depth setting to translate).
 
 1. Throughput: --rounds rounds (default 5); in each round every renderer
