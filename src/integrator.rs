@@ -288,6 +288,8 @@ impl PathIntegrator<'_> {
                 beta *= bs.weight;
                 prev_p = hit.p;
                 prev_pdf = bs.pdf;
+                // the roulette's number is drawn only where it plays (as in
+                // pbrt-v4), so with Sobol rr_depth shifts later dimensions
                 if depth >= self.rr_depth {
                     let q = beta.max_element().min(1.0);
                     if q <= 0.0 || sampler.next_1d() >= q {

@@ -97,7 +97,7 @@ struct RenderArgs {
     #[arg(long, allow_hyphen_values = true)]
     max_depth: Option<i32>,
     /// Path vertex from which Russian roulette may end a path (overrides
-    /// [render] rr_depth; Mitsuba 3's rr_depth, whose default is 5).
+    /// [render] rr_depth, default 3; Mitsuba 3's rr_depth, whose default is 5).
     #[arg(long, allow_hyphen_values = true)]
     rr_depth: Option<i64>,
     /// Random seed (overrides [render] seed).
@@ -181,7 +181,8 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     if let Some(d) = a.rr_depth {
         if !(1..=u32::MAX as i64).contains(&d) {
             bail!(
-                "--rr-depth must be >= 1 (the path vertex from which Russian roulette may end a path), got {d}"
+                "--rr-depth must be between 1 and {} (the path vertex from which Russian roulette may end a path), got {d}",
+                u32::MAX
             );
         }
         scene.render.rr_depth = d as u32;

@@ -23,6 +23,7 @@ use rand_core::Rng;
 use rand_pcg::Pcg32;
 use sobol_burley::parts::{
     Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_int4_rev,
+    u32_to_f32_norm,
 };
 
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
@@ -129,13 +130,6 @@ impl SobolPoint {
     }
 }
 
-/// `sobol_burley`'s conversion of a 32-bit fraction to [0, 1): its 23 high bits
-/// as a float's mantissa.
-#[inline]
-fn sobol_f32(v: u32) -> f32 {
-    f32::from_bits((v >> 9) | 0x3f80_0000) - 1.0
-}
-
 /// The part of a sampler that all samples of one pixel share, computed once
 /// per pixel; [`PixelSampler::sample`] starts one sample (as pbrt-v4's
 /// `Sampler::StartPixelSample`).
@@ -191,7 +185,7 @@ impl Sampler {
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
         if let Some(v) = self.sobol.next() {
-            return sobol_f32(v);
+            return u32_to_f32_norm(v);
         }
         // 24 high bits give every representable multiple of 2^-24 in [0, 1)
         (self.rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
@@ -243,7 +237,8 @@ mod tests {
                 let mut p = SobolPoint::new(&SobolPixel::new(seed), index);
                 for set in 0..SOBOL_DIMS as u32 / 4 {
                     let want = sobol_burley::sample_4d(index, set, seed);
-                    let got: Vec<f32> = (0..4).map(|_| sobol_f32(p.next().unwrap())).collect();
+                    let got: Vec<f32> =
+                        (0..4).map(|_| u32_to_f32_norm(p.next().unwrap())).collect();
                     assert_eq!(got, want, "index {index} seed {seed} set {set}");
                 }
                 assert_eq!(p.next(), None);

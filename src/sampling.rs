@@ -219,14 +219,15 @@ impl Distribution1D {
 /// one bin read and one comparison, where inverting a CDF reads log2(n)
 /// dependent entries (with 32k emissive triangles, a sixth of the render time).
 ///
-/// The choice is made from a 32-bit integer in fixed point, not from a float
-/// in [0, 1): of a 24-bit float, picking one of n bins leaves 24 - log2(n)
-/// bits for the alias coin (9 with 32k lights), so the actual selection
-/// frequencies would differ from the pmf the estimator divides by by up to
-/// 2^-9 of a bin's 1/n slot, a small bias. Here the bin is the high word of
-/// u * n and the coin compares its low word with q * 2^32: 32 - log2(n) bits
-/// (17 with 32k lights), so a bin's frequency is its pmf to within 2^-17 of a
-/// slot, far below the pmf's own f32 rounding.
+/// The choice is made from a uniform 32-bit integer u, not from a float in
+/// [0, 1): of a 24-bit float, picking one of n bins leaves 24 - log2(n) bits
+/// for the alias coin (9 with 32k lights), so the selection frequencies would
+/// differ from the pmf the estimator divides by, a small bias. Here the bin is
+/// the high word of u * n and the coin compares its low word with `q`. The
+/// pmf each bin reports is the frequency this realizes, counted exactly over
+/// all 2^32 values of u, so sampling and pmf agree to f32 rounding; it differs
+/// from w_i / sum w by at most about n 2^-32 relative (8e-6 with 32k bins).
+/// A positive weight keeps a positive share, however small.
 #[derive(Debug, Clone)]
 pub struct AliasTable {
     bins: Vec<AliasBin>,
@@ -258,13 +259,14 @@ impl AliasTable {
             .map(|i| AliasBin {
                 q: 1 << 32,
                 alias: i as u32,
-                pmf: pmf[i] as f32,
+                pmf: 0.0, // the realized frequency, counted below
             })
             .collect();
         while let (Some(&small), Some(&large)) = (under.last(), over.last()) {
             under.pop();
             over.pop();
-            bins[small].q = (scaled[small] * 2f64.powi(32)).round() as u64;
+            let q = (scaled[small] * 2f64.powi(32)).round() as u64;
+            bins[small].q = if scaled[small] > 0.0 { q.max(1) } else { 0 };
             bins[small].alias = large as u32;
             scaled[large] -= 1.0 - scaled[small];
             if scaled[large] < 1.0 {
@@ -273,7 +275,16 @@ impl AliasTable {
                 over.push(large);
             }
         }
-        // what is left is 1 up to rounding, and keeps q = 1
+        // what is left is 1 up to rounding, and keeps q = 2^32
+        let mut mass = vec![0u64; n];
+        for (k, b) in bins.iter().enumerate() {
+            let (size, own) = slot_counts(k as u64, n as u64, b.q);
+            mass[k] += own;
+            mass[b.alias as usize] += size - own;
+        }
+        for (b, m) in bins.iter_mut().zip(mass) {
+            b.pmf = (m as f64 / 2f64.powi(32)) as f32;
+        }
         Some(Self { bins })
     }
 
@@ -304,6 +315,17 @@ impl AliasTable {
         };
         (i, self.bins[i].pmf)
     }
+}
+
+/// Of the u in [0, 2^32) whose `u * n` has high word `k` (bin k's slot), how
+/// many there are and how many have a low word below `q`: the low words run
+/// r0, r0 + n, r0 + 2n, ... from r0 = (first u) * n - k 2^32.
+fn slot_counts(k: u64, n: u64, q: u64) -> (u64, u64) {
+    let lo = (k << 32).div_ceil(n);
+    let hi = ((k + 1) << 32).div_ceil(n);
+    let r0 = lo * n - (k << 32);
+    let own = if q > r0 { (q - r0).div_ceil(n) } else { 0 };
+    (hi - lo, own.min(hi - lo))
 }
 
 /// A piecewise-constant distribution over the cells of a width x height grid
@@ -447,46 +469,75 @@ mod tests {
         assert!(AliasTable::new(&[]).is_none());
     }
 
-    /// With 24576 bins (not a power of two) a bin's slot is 2^32 / 24576 =
-    /// 174763 values of u, all counted: a bin no other bin aliases is chosen
-    /// exactly by the share of its own slot that keeps it, which must be its
-    /// pmf to within one value of u (2^-32; a relative 6e-6 here). A float u
-    /// would leave 24 - 14.6 bits for the coin: errors up to 2^-9.4 = 1.5e-3 of
-    /// a slot.
+    /// With 24576 bins (not a power of two) a slot is 2^32 / 24576 = 174763
+    /// values of u. For bins with and without aliases pointing at them, every
+    /// u of every slot that can choose the bin is tried: the count must be the
+    /// pmf the table reports (the frequencies it realizes), and that pmf must
+    /// be w / sum w to within the table's fixed-point resolution. A float u
+    /// would leave 24 - 14.6 bits for the alias coin: errors up to 2^-9.4 =
+    /// 1.5e-3 of a slot.
     #[test]
-    fn alias_table_frequencies_match_the_pmf_with_many_bins() {
+    fn alias_table_frequencies_are_its_pmf_with_many_bins() {
         let n = 24576u64;
         let w: Vec<f32> = (0..n)
             .map(|k| 1.0 + 0.37 * (k as f32 * 0.731).sin())
             .collect();
         let total: f64 = w.iter().map(|&x| x as f64).sum();
         let t = AliasTable::new(&w).unwrap();
-        let mut aliased = vec![false; n as usize];
-        for b in &t.bins {
+        let mut aliasers = vec![Vec::new(); n as usize];
+        for (j, b) in t.bins.iter().enumerate() {
             if b.q < 1 << 32 {
-                aliased[b.alias as usize] = true;
+                aliasers[b.alias as usize].push(j as u64);
             }
         }
-        let mut checked = 0;
-        for k in (0..n).step_by(397) {
-            if aliased[k as usize] {
+        let pmf_sum: f64 = (0..n as usize).map(|k| t.pmf(k) as f64).sum();
+        assert!((pmf_sum - 1.0).abs() < 1e-6, "pmfs sum to {pmf_sum}");
+        let (mut plain, mut targets) = (0, 0);
+        for k in (0..n).step_by(97) {
+            let k = k as usize;
+            let want = w[k] as f64 / total;
+            let slack = (1 + aliasers[k].len()) as f64 * 2f64.powi(-31);
+            assert!(
+                (t.pmf(k) as f64 - want).abs() <= slack + 1e-7 * want,
+                "bin {k}: pmf {} vs weight share {want}",
+                t.pmf(k)
+            );
+            if aliasers[k].len() > 3 || (plain > 8 && aliasers[k].is_empty()) {
                 continue;
             }
-            // u in [ceil(k 2^32 / n), ceil((k + 1) 2^32 / n)) falls in slot k
-            let lo = (k << 32).div_ceil(n);
-            let hi = ((k + 1) << 32).div_ceil(n);
-            let own = (lo..hi)
-                .filter(|&u| t.pick(u as u32).0 == k as usize)
-                .count();
-            let want = w[k as usize] as f64 / total;
-            let got = own as f64 / 2f64.powi(32);
+            let mut count = 0u64;
+            for &j in std::iter::once(&(k as u64)).chain(&aliasers[k]) {
+                let lo = (j << 32).div_ceil(n);
+                let hi = ((j + 1) << 32).div_ceil(n);
+                count += (lo..hi).filter(|&u| t.pick(u as u32).0 == k).count() as u64;
+            }
+            let got = count as f64 / 2f64.powi(32);
             assert!(
-                (got - want).abs() <= 1.5 * 2f64.powi(-32),
-                "bin {k}: chosen with {got:e}, pmf {want:e}"
+                (got - t.pmf(k) as f64).abs() <= 1e-7 * got,
+                "bin {k}: chosen with {got:e}, reports {:e}",
+                t.pmf(k)
             );
-            checked += 1;
+            if aliasers[k].is_empty() {
+                plain += 1
+            } else {
+                targets += 1
+            }
         }
-        assert!(checked > 20, "only {checked} bins checked");
+        assert!(
+            plain > 5 && targets > 5,
+            "{plain} plain bins, {targets} alias targets checked"
+        );
+    }
+
+    /// A weight too small for the fixed-point coin still gets chosen, with the
+    /// probability reported; a zero weight never is.
+    #[test]
+    fn alias_table_keeps_tiny_weights_and_drops_zero_ones() {
+        let t = AliasTable::new(&[1e-30, 1.0, 0.0]).unwrap();
+        assert_eq!(t.pick(0).0, 0, "u = 0 keeps bin 0");
+        assert!(t.pmf(0) > 0.0 && t.pmf(0) < 1e-9, "{}", t.pmf(0));
+        assert_eq!(t.pmf(2), 0.0);
+        assert!((0..1u64 << 12).all(|i| t.pick(((i << 20) | 0xfffff) as u32).0 != 2));
     }
 
     #[test]

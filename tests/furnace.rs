@@ -20,12 +20,15 @@ fn set_walls(scene: &mut Scene, rho: f32, le: f32) {
 }
 
 fn furnace(file: &str, rho: f32, le: f32, spp: u32) {
-    furnace_rr(file, rho, le, spp, 3);
+    furnace_rr(file, rho, le, spp, None);
 }
 
-fn furnace_rr(file: &str, rho: f32, le: f32, spp: u32, rr_depth: u32) {
+/// `rr_depth`: where Russian roulette starts, if not where the scene file says.
+fn furnace_rr(file: &str, rho: f32, le: f32, spp: u32, rr_depth: Option<u32>) {
     let mut scene = load(file);
-    scene.render.rr_depth = rr_depth;
+    if let Some(d) = rr_depth {
+        scene.render.rr_depth = d;
+    }
     set_walls(&mut scene, rho, le);
     // Russian roulette makes the per-sample distribution skewed (rare survivors
     // carry weight 1/q), so a per-pixel z-test needs enough samples for the
@@ -38,7 +41,10 @@ fn furnace_rr(file: &str, rho: f32, le: f32, spp: u32, rr_depth: u32) {
         &film,
         Vec3A::splat(le / (1.0 - rho)),
         0.0,
-        &format!("{file} rho {rho} Le {le} rr_depth {rr_depth}"),
+        &format!(
+            "{file} rho {rho} Le {le} rr_depth {}",
+            scene.render.rr_depth
+        ),
     );
 }
 
@@ -67,8 +73,8 @@ fn inside_closed_box_rho_09() {
 /// and from vertex 12 (Le/(1-rho) is then mostly summed before any roulette).
 #[test]
 fn roulette_start_depth_keeps_the_solution() {
-    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, 1);
-    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, 12);
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, Some(1));
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, Some(12));
 }
 
 /// The same room at millimetre scale (x500, offset away from the origin): the

@@ -4,7 +4,12 @@ integrator gets the scene's max_depth and rr_depth (Russian roulette from the
 same path vertex as rendeq), so both run the same estimator.
 
     python3 benches/peers/mitsuba_render.py SCENE.toml --spp N --threads 2 -o out.exr \
-        [--runs 3] [--rr-depth D] [--sampler independent|multijitter|ldsampler|...]
+        [--runs 3] [--rr-depth D] [--sampler independent|multijitter|ldsampler|...] \
+        [--samples-per-pass 64]
+
+The sample count is rounded up to whole passes of equal size (at most
+--samples-per-pass), and a stratified sampler may round it further; the
+summary line reports the count taken.
 
 Prints the median wall time of the render call (scene loading and the first,
 JIT-compiling render excluded) and samples/s. Needs `pip install mitsuba==3.9.1 numpy`
@@ -21,9 +26,16 @@ import mitsuba as mi
 import scene_toml
 
 a = scene_toml.parse_args(
-    "mitsuba.exr", [("--variant", {"default": "llvm_ad_rgb"}), ("--sampler", {"default": "independent"}),
-     ("--samples-per-pass", {"type": int, "default": 64})]
+    "mitsuba.exr",
+    [
+        ("--variant", {"default": "llvm_ad_rgb"}),
+        ("--sampler", {"default": "independent"}),
+        ("--samples-per-pass", {"type": int, "default": 64}),
+        ("--rr-depth", {"type": int, "default": None, "help": "overrides [render] rr_depth"}),
+    ],
 )
+if a.samples_per_pass < 1:
+    raise SystemExit(f"--samples-per-pass must be >= 1, got {a.samples_per_pass}")
 
 mi.set_variant(a.variant)
 dr.set_thread_count(a.threads)
@@ -38,7 +50,8 @@ def rgb(v):
 d = {
     "type": "scene",
     # passes of at most --samples-per-pass: one wavefront of all samples slows
-    # down at high spp (measured: 2.8 M samples/s at 600 spp against 4.4 at 64)
+    # down at high spp (measured: 2.8 M samples/s at 600 spp in one pass, 4.3
+    # in passes of 64)
     "integrator": {
         "type": "path",
         "max_depth": render["max_depth"],
@@ -73,12 +86,20 @@ for i, sh in enumerate(shapes):
         e["emitter"] = {"type": "area", "radiance": rgb(m["emission"])}
     d[f"shape{i}"] = e
 
-scene = mi.load_dict(d)
-# stratified samplers round the count (multijitter to a product of two
-# integers): time and report what is actually taken, in passes that divide it
-spp = scene.sensors()[0].sampler().sample_count()
-d["sensor"]["sampler"]["sample_count"] = spp
-d["integrator"]["samples_per_pass"] = max(k for k in range(1, min(spp, a.samples_per_pass) + 1) if spp % k == 0)
+# Mitsuba needs the count to be a multiple of the pass size, and stratified
+# samplers round the count (multijitter to a product of two integers): round it
+# up to whole equal passes until the sampler keeps it, then time and report that.
+for _ in range(5):
+    scene = mi.load_dict(d)
+    spp = scene.sensors()[0].sampler().sample_count()
+    count = -(-spp // a.samples_per_pass)
+    size = -(-spp // count)
+    d["integrator"]["samples_per_pass"] = size
+    if size * count == spp:
+        break
+    d["sensor"]["sampler"]["sample_count"] = size * count
+else:
+    raise SystemExit(f"sampler {a.sampler} takes no count of equal passes near {spp}")
 scene = mi.load_dict(d)
 img = mi.render(scene, spp=spp, seed=0)  # warm-up: JIT compilation
 dr.eval(img)

@@ -26,6 +26,7 @@ def load(path):
         sh["mat"] = mats[sh["material"]]
         shapes.append(sh)
     r = s.get("render", {})
+    # the defaults are rendeq's (src/scene/file.rs): keep them in step
     render = {"spp": r.get("spp", 16), "max_depth": r.get("max_depth", -1), "rr_depth": r.get("rr_depth", 3), "seed": r.get("seed", 0)}
     return s["camera"], render, shapes
 
@@ -50,7 +51,6 @@ def parse_args(default_output, extra=()):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--resolution", default=None)
-    ap.add_argument("--rr-depth", type=int, default=None, help="overrides [render] rr_depth")
     ap.add_argument("-o", "--output", default=default_output)
     for flag, kwargs in extra:
         ap.add_argument(flag, **kwargs)
@@ -62,7 +62,7 @@ def settings(a):
     returns (camera, render, shapes, spp, width, height)."""
     cam, render, shapes = load(a.scene)
     spp = a.spp or render["spp"]
-    if a.rr_depth is not None:
+    if getattr(a, "rr_depth", None) is not None:
         render["rr_depth"] = a.rr_depth
     w, h = cam["resolution"]
     if a.resolution:

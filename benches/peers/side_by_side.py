@@ -49,10 +49,11 @@ tmp = tempfile.mkdtemp()
 
 
 def run(cmd):
+    """Runs cmd; returns its stdout, where every renderer prints its summary line."""
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed:\n{p.stderr[-2000:]}")
-    return p.stdout + p.stderr
+    return p.stdout
 
 
 def rendeq_run(spp, out, seed, sampler="independent"):
@@ -64,9 +65,11 @@ def rendeq_run(spp, out, seed, sampler="independent"):
 def peer_run(script, python, spp, out, extra=()):
     # the peer scripts time their render after a warm-up render in the same process
     s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", "1", "-o", out, *extra])
-    # a stratified sampler may round the count: the script reports the one it took
-    taken = int(re.findall(r" spp (\d+)", s)[-1])
-    return float(re.findall(r"([0-9.]+) M samples/s", s)[-1]), taken
+    # the summary line; a stratified sampler may round the count, so it reports the one taken
+    m = re.findall(r"^(?:mitsuba|cycles) .*? spp (\d+) .*?([0-9.]+) M samples/s$", s, re.M)
+    if not m:
+        sys.exit(f"{script}: no summary line in its output:\n{s[-2000:]}")
+    return float(m[-1][1]), int(m[-1][0])
 
 
 def error(out):
@@ -119,17 +122,21 @@ print(f"\n## Error at equal time ({a.seconds:.0f} s budget each)\n")
 print("Each renderer gets the spp its median rate fits into the budget. A renderer whose rate")
 print("depends on the spp (Mitsuba's multijitter slows down at high counts) is run again with the")
 print("spp scaled by budget / time taken if it missed the budget by more than 10 %.\n")
-print("| renderer | spp | time taken (s) | RMSE | relative MSE | RMSE ratio renderer / rendeq |\n| --- | --- | --- | --- | --- | --- |")
+print("'RMSE at budget' scales the RMSE by sqrt(time taken / budget), exact for independent")
+print("samples and lenient towards an over-budget stratified sampler (whose error falls faster).\n")
+print("| renderer | spp | time taken (s) | RMSE | RMSE at budget | relative MSE | RMSE at budget, renderer / rendeq |")
+print("| --- | --- | --- | --- | --- | --- | --- |")
 errs = {}
 for name, fn in renderers.items():
     spp = max(1, int(a.seconds * rates[name] * 1e6 / (w * h)))
     out = os.path.join(tmp, f"eq_{len(errs)}.exr")
     for attempt in range(3):
-        rate, spp = fn(spp, out, 1)
-        secs = spp * w * h / (rate * 1e6)
-        if abs(secs / a.seconds - 1) <= 0.1:
+        rate, taken = fn(spp, out, 1)
+        secs = taken * w * h / (rate * 1e6)
+        if abs(secs / a.seconds - 1) <= 0.1 or attempt == 2:
             break
-        spp = max(1, int(spp * a.seconds / secs))
-    errs[name] = (spp, secs, *error(out))
-for name, (spp, secs, rmse, rel) in errs.items():
-    print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {rel:.4e} | {rmse / errs['rendeq'][2]:.2f} |")
+        spp = max(1, int(taken * a.seconds / secs))
+    rmse, rel = error(out)
+    errs[name] = (taken, secs, rmse, rmse * (secs / a.seconds) ** 0.5, rel)
+for name, (spp, secs, rmse, scaled, rel) in errs.items():
+    print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {scaled:.4e} | {rel:.4e} | {scaled / errs['rendeq'][3]:.2f} |")
