@@ -75,12 +75,19 @@ impl SobolPixel {
 /// Sets of four Sobol dimensions drawn per sample.
 const SOBOL_SETS: usize = SOBOL_DIMS / 4;
 
-/// Bit-reversed direction vectors of the first [`SOBOL_DIMS`] dimensions, one
-/// row per bit of a 16-bit sample index: row k is the (unscrambled) Sobol
-/// point of index 2^k, read out of `sobol_burley` once.
-static DIRECTIONS: LazyLock<[[Int4; SOBOL_SETS]; 16]> = LazyLock::new(|| {
-    std::array::from_fn(|k| {
-        std::array::from_fn(|set| sobol_int4_rev((1u32 << k).reverse_bits(), set as u32))
+/// The (unscrambled, bit-reversed) Sobol points of the first [`SOBOL_DIMS`]
+/// dimensions for every value of each 4-bit digit of a 16-bit sample index:
+/// `DIGITS[c][v]` is the point of index v << 4c, read out of `sobol_burley`
+/// once. A Sobol point is linear over GF(2) in its index bits, so the point of
+/// any index is the XOR of its four digits' rows: four loads per set, where a
+/// loop over the set bits would end on a mispredicted jump (their number is
+/// data) in nearly every sample.
+static DIGITS: LazyLock<[[[Int4; SOBOL_SETS]; 16]; 4]> = LazyLock::new(|| {
+    std::array::from_fn(|c| {
+        std::array::from_fn(|v| {
+            let index = (v as u32) << (4 * c);
+            std::array::from_fn(|set| sobol_int4_rev(index.reverse_bits(), set as u32))
+        })
     })
 });
 
@@ -104,16 +111,15 @@ impl SobolPoint {
     fn new(pixel: &SobolPixel, sample_index: u32) -> Self {
         debug_assert!(sample_index < 1 << 16);
         let index_rev = owen_scramble_rev(sample_index.reverse_bits(), pixel.shuffle);
-        let dirs = &*DIRECTIONS;
-        let mut sobol = [Int4::from([0; 4]); SOBOL_SETS];
-        let mut bits = index_rev & 0xffff_0000;
-        while bits != 0 {
-            let k = bits.leading_zeros() as usize;
-            bits &= !(0x8000_0000 >> k);
-            for (s, d) in sobol.iter_mut().zip(&dirs[k]) {
-                *s ^= *d;
-            }
-        }
+        // the digits of the (shuffled) index, read off its reversed bits
+        let index = (index_rev & 0xffff_0000).reverse_bits() as usize;
+        let digits = &*DIGITS;
+        let sobol: [Int4; SOBOL_SETS] = std::array::from_fn(|set| {
+            digits[0][index & 15][set]
+                ^ digits[1][(index >> 4) & 15][set]
+                ^ digits[2][(index >> 8) & 15][set]
+                ^ digits[3][(index >> 12) & 15][set]
+        });
         let mut values = [0; SOBOL_DIMS];
         for ((out, s), scramble) in values.chunks_exact_mut(4).zip(sobol).zip(pixel.scrambles) {
             let v: [u32; 4] = owen_scramble_int4_rev(s, scramble).reverse_bits().into();
