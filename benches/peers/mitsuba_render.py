@@ -87,19 +87,22 @@ for i, sh in enumerate(shapes):
     d[f"shape{i}"] = e
 
 # Mitsuba needs the count to be a multiple of the pass size, and stratified
-# samplers round the count (multijitter to a product of two integers): round it
-# up to whole equal passes until the sampler keeps it, then time and report that.
-for _ in range(5):
-    scene = mi.load_dict(d)
-    spp = scene.sensors()[0].sampler().sample_count()
-    count = -(-spp // a.samples_per_pass)
-    size = -(-spp // count)
-    d["integrator"]["samples_per_pass"] = size
-    if size * count == spp:
-        break
-    d["sensor"]["sampler"]["sample_count"] = size * count
-else:
-    raise SystemExit(f"sampler {a.sampler} takes no count of equal passes near {spp}")
+# samplers round the count (multijitter to a product of two close integers):
+# round it up to whole equal passes until the sampler keeps it, then time and
+# report that count.
+def settle(n):
+    for _ in range(200):
+        n = mi.load_dict({**d["sensor"]["sampler"], "sample_count": n}).sample_count()
+        count = -(-n // a.samples_per_pass)
+        size = -(-n // count)
+        if size * count == n:
+            return n, size
+        n = size * count
+    raise SystemExit(f"sampler {a.sampler} takes no count of equal passes near {n}")
+
+
+spp, d["integrator"]["samples_per_pass"] = settle(spp)
+d["sensor"]["sampler"]["sample_count"] = spp
 scene = mi.load_dict(d)
 img = mi.render(scene, spp=spp, seed=0)  # warm-up: JIT compilation
 dr.eval(img)
