@@ -259,8 +259,8 @@ impl PathIntegrator<'_> {
                             let target = offset_ray_origin(ls.p, ls.n);
                             let d = target - origin;
                             let dist = d.length();
-                            out.rays += 1;
                             if dist > 0.0 {
+                                out.rays += 1;
                                 let w = if self.strategy == Strategy::Mis {
                                     power_heuristic(ls.pdf, bsdf.pdf(wo_local, wi_local))
                                 } else {

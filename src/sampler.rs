@@ -94,8 +94,8 @@ static DIGITS: LazyLock<[[[Int4; SOBOL_SETS]; 16]; 4]> = LazyLock::new(|| {
 /// One point of a pixel's Owen-scrambled Sobol sequence: its first
 /// [`SOBOL_DIMS`] dimensions as 32-bit fixed-point fractions, each set of four
 /// equal (as floats) to `sobol_burley::sample_4d(index, set, seed)`. The crate
-/// computes a set by XOR-ing direction vectors over the index bits; here one
-/// pass over the bits serves all sets, and the index shuffle they share is done once.
+/// computes a set by XOR-ing direction vectors over the index bits; here all
+/// sets come from [`DIGITS`], and the index shuffle they share is done once.
 struct SobolPoint {
     values: [u32; SOBOL_DIMS],
     /// Next dimension; `SOBOL_DIMS` when all are used (or there are none).
