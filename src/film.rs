@@ -26,22 +26,19 @@ impl Welford {
         self.m2 += delta * (x - self.mean);
     }
 
-    /// Unbiased sample variance of one sample (zero for fewer than two samples).
+    /// Unbiased sample variance of one sample; NaN (unknown) for fewer than
+    /// two samples, where zero would claim an exact pixel.
     pub fn sample_variance(&self, n: u32) -> DVec3 {
         if n < 2 {
-            DVec3::ZERO
+            DVec3::NAN
         } else {
             self.m2 / (n - 1) as f64
         }
     }
 
-    /// Estimated variance of the mean: sample variance / n.
+    /// Estimated variance of the mean: sample variance / n (NaN for n < 2).
     pub fn variance_of_mean(&self, n: u32) -> DVec3 {
-        if n < 2 {
-            DVec3::ZERO
-        } else {
-            self.sample_variance(n) / n as f64
-        }
+        self.sample_variance(n) / n as f64
     }
 }
 
@@ -89,12 +86,24 @@ pub struct Film {
 pub type Plane = Vec<[f32; 3]>;
 
 impl Film {
-    pub fn new(width: u32, height: u32) -> Self {
-        Self {
+    /// An empty film, or an error if its memory cannot be had (a resolution
+    /// far too large for the machine must not abort the process).
+    pub fn new(width: u32, height: u32) -> anyhow::Result<Self> {
+        let n = width as usize * height as usize;
+        let mut pixels = Vec::new();
+        pixels.try_reserve_exact(n).map_err(|_| {
+            anyhow::anyhow!(
+                "cannot allocate the film for resolution {width}x{height} ({:.1} GB at {} bytes per pixel)",
+                (n * std::mem::size_of::<Pixel>()) as f64 / 1e9,
+                std::mem::size_of::<Pixel>()
+            )
+        })?;
+        pixels.resize(n, Pixel::default());
+        Ok(Self {
             width,
             height,
-            pixels: vec![Pixel::default(); width as usize * height as usize],
-        }
+            pixels,
+        })
     }
 
     pub fn plane(&self, f: impl Fn(&Pixel) -> DVec3) -> Plane {
@@ -109,9 +118,17 @@ impl Film {
         self.plane(|p| p.beauty.mean)
     }
 
-    /// Mean of the whole image, per channel.
+    /// Mean of the whole image, per channel, over the pixels that have
+    /// samples (after an interruption some may have none).
     pub fn image_mean(&self) -> DVec3 {
-        self.pixels.iter().map(|p| p.beauty.mean).sum::<DVec3>() / self.pixels.len().max(1) as f64
+        let (sum, n) = self
+            .pixels
+            .iter()
+            .filter(|p| p.n > 0)
+            .fold((DVec3::ZERO, 0usize), |(s, n), p| {
+                (s + p.beauty.mean, n + 1)
+            });
+        sum / n.max(1) as f64
     }
 
     /// Fewest and most samples any pixel has (they differ after an interruption).
@@ -137,5 +154,13 @@ mod tests {
         assert!((w.mean.x - mean).abs() < 1e-12);
         assert!((w.sample_variance(5).y - var).abs() < 1e-12);
         assert!((w.variance_of_mean(5).z - var / 5.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn one_sample_has_unknown_variance() {
+        let mut w = Welford::default();
+        w.push(1.0, Vec3A::ONE);
+        assert!(w.sample_variance(1).is_nan() && w.variance_of_mean(1).is_nan());
+        assert!(w.variance_of_mean(0).is_nan());
     }
 }

@@ -56,7 +56,18 @@ pub struct PathSample {
     pub normal: Vec3A,
     /// Rays traced for this sample (camera, bounce and shadow rays).
     pub rays: u32,
+    /// The path was cut at [`MAX_VERTICES`] (only possible with max_depth -1).
+    pub truncated: bool,
 }
+
+/// The most vertices a path may have when `max_depth` is -1. Russian roulette
+/// ends a path only when its throughput falls, so in a closed room of albedo 1
+/// (whose radiance Le / (1 - rho) is infinite: the rendering equation has no
+/// finite solution) or with a BRDF that gains energy, a path would bounce on
+/// for good. Cutting there is a bias only for paths that long: in a closed
+/// room of albedo 0.999 a path survives 2^16 bounces with probability e^-65.
+/// Cut paths are counted and reported ([`PathSample::truncated`]).
+pub const MAX_VERTICES: u32 = 1 << 16;
 
 impl PathSample {
     #[inline]
@@ -160,7 +171,11 @@ impl PathIntegrator<'_> {
     /// True if the path may still have a vertex with index `vertex`.
     #[inline]
     fn allows(&self, vertex: u32) -> bool {
-        self.max_depth < 0 || vertex as i64 <= self.max_depth as i64
+        if self.max_depth < 0 {
+            vertex <= MAX_VERTICES
+        } else {
+            vertex as i64 <= self.max_depth as i64
+        }
     }
 
     /// Weight of light found by a ray (a camera ray, or a BSDF sample of
@@ -225,6 +240,7 @@ impl PathIntegrator<'_> {
                 }
             }
             if !self.allows(depth + 1) {
+                out.truncated = self.max_depth < 0;
                 break;
             }
 

@@ -229,6 +229,12 @@ fn run_render(a: RenderArgs) -> Result<()> {
         .png
         .clone()
         .unwrap_or_else(|| exr_path.with_extension("png"));
+    if png_path == exr_path {
+        bail!(
+            "the EXR and the PNG would both be written to {} (give -o a .exr path, or --png another one)",
+            exr_path.display()
+        );
+    }
     let strategy = match a.strategy {
         StrategyArg::Mis => Strategy::Mis,
         StrategyArg::Nee => Strategy::Nee,
@@ -246,21 +252,45 @@ fn run_render(a: RenderArgs) -> Result<()> {
     write_exr(&exr_path, w, h, film_channels(&film, a.layers))?;
     write_png(&png_path, w, h, &film.beauty(), a.exposure).with_context(|| "writing the PNG")?;
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    let (lo, hi) = film.sample_range();
     if stats.interrupted {
-        let (lo, hi) = film.sample_range();
         eprintln!(
             "warning: interrupted; pixels hold {lo} to {hi} samples (see the EXR's samples.Y channel)"
+        );
+    }
+    if stats.truncated > 0 {
+        eprintln!(
+            "warning: {} paths reached {} vertices and were cut there, a bias: the scene may have no finite solution (a closed room of albedo 1, or a BRDF that gains energy)",
+            stats.truncated,
+            rendeq::integrator::MAX_VERTICES
+        );
+    }
+    if stats.nonfinite > 0 {
+        eprintln!(
+            "warning: {} samples have a non-finite radiance (an overflowing path throughput); the pixels they fell in are NaN or infinite",
+            stats.nonfinite
         );
     }
     let mean = film.image_mean();
     eprintln!("wrote {} and {}", exr_path.display(), png_path.display());
     eprintln!(
-        "image mean RGB ({:.6}, {:.6}, {:.6})",
-        mean.x, mean.y, mean.z
+        "image mean RGB ({:.6}, {:.6}, {:.6}){}",
+        mean.x,
+        mean.y,
+        mean.z,
+        if lo == 0 {
+            " over the pixels with samples"
+        } else {
+            ""
+        }
     );
+    let spp = if lo == hi {
+        format!("{hi} spp")
+    } else {
+        format!("{lo} to {hi} spp (of {})", scene.render.spp)
+    };
     println!(
-        "rendered {w}x{h} at {} spp, max_depth {}, rr_depth {}, {threads} thread(s): {:.3} s wall (+{:.2} ms BVH build), {:.3} M samples/s, {:.3} M rays/s",
-        scene.render.spp,
+        "rendered {w}x{h} at {spp}, max_depth {}, rr_depth {}, {threads} thread(s): {:.3} s wall (+{:.2} ms BVH build), {:.3} M samples/s, {:.3} M rays/s",
         scene.render.max_depth,
         scene.render.rr_depth,
         stats.wall.as_secs_f64(),

@@ -42,6 +42,11 @@ pub struct RenderStats {
     pub bvh_build: Duration,
     pub samples: u64,
     pub rays: u64,
+    /// Paths cut at [`crate::integrator::MAX_VERTICES`] vertices.
+    pub truncated: u64,
+    /// Samples whose radiance is not finite (an overflowing throughput, e.g.
+    /// from a BRDF that gains energy).
+    pub nonfinite: u64,
     pub interrupted: bool,
 }
 
@@ -92,7 +97,7 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let settings = scene.render;
-    let mut film = Film::new(w, h);
+    let mut film = Film::new(w, h)?;
 
     let total = w as u64 * h as u64 * settings.spp as u64;
     let bar = if opts.progress {
@@ -109,6 +114,8 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
     );
     let rays = AtomicU64::new(0);
     let samples = AtomicU64::new(0);
+    let truncated = AtomicU64::new(0);
+    let nonfinite = AtomicU64::new(0);
     let stopped = || {
         opts.stop
             .as_ref()
@@ -125,13 +132,18 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                 if stopped() {
                     return;
                 }
-                let mut row_rays = 0u64;
+                let (mut row_rays, mut row_samples) = (0u64, 0u64);
+                let (mut row_truncated, mut row_nonfinite) = (0u64, 0u64);
                 // A pixel's samplers and camera rays are made first, all of them:
                 // independent of each other, they pipeline, where made one per path
                 // their dependent chain (scrambling, a normalization) would stall
                 // every path's start.
                 let mut starts = Vec::with_capacity((s1 - s0) as usize);
                 for (x, px) in row.iter_mut().enumerate() {
+                    // per pixel, so a stop request is honoured even when paths are long
+                    if stopped() {
+                        break;
+                    }
                     let pixel_index = y as u64 * w as u64 + x as u64;
                     let pixel_sampler =
                         PixelSampler::new(settings.sampler, settings.seed, pixel_index);
@@ -145,13 +157,17 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
                     for (sampler, dir) in &mut starts {
                         let ps = integrator.sample(cam.position, *dir, sampler);
                         row_rays += ps.rays as u64;
+                        row_truncated += ps.truncated as u64;
+                        row_nonfinite += !ps.radiance().is_finite() as u64;
                         px.add(&ps, opts.layers);
                     }
+                    row_samples += starts.len() as u64;
                 }
-                let n = row.len() as u64 * (s1 - s0) as u64;
                 rays.fetch_add(row_rays, Ordering::Relaxed);
-                samples.fetch_add(n, Ordering::Relaxed);
-                bar.inc(n);
+                samples.fetch_add(row_samples, Ordering::Relaxed);
+                truncated.fetch_add(row_truncated, Ordering::Relaxed);
+                nonfinite.fetch_add(row_nonfinite, Ordering::Relaxed);
+                bar.inc(row_samples);
             });
         if stopped() {
             break;
@@ -163,6 +179,8 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
         bvh_build: accel.build_time,
         samples: samples.into_inner(),
         rays: rays.into_inner(),
+        truncated: truncated.into_inner(),
+        nonfinite: nonfinite.into_inner(),
         interrupted: stopped(),
     };
     Ok((film, stats))

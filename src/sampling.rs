@@ -6,6 +6,9 @@ use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
 use glam::{Vec2, Vec3A, Vec4};
 
+/// The largest f32 below 1.
+pub const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+
 /// (cos x, sin x) for |x| <= pi/4, from the minimax polynomials of Cephes
 /// `cosf`/`sinf` (Moshier 1989; about 1 ulp on this range). The concentric map
 /// only needs this range, so it skips libm's range reduction and call.
@@ -191,11 +194,12 @@ impl Distribution1D {
         let lo = self.cdf[i];
         let width = self.cdf[i + 1] - lo;
         let remapped = if width > 0.0 {
-            ((u - lo) / width).clamp(0.0, 1.0 - f64::EPSILON)
+            ((u - lo) / width).max(0.0) as f32
         } else {
             0.0
         };
-        (i, pmf, remapped as f32)
+        // clamped after rounding to f32: 1 - 2^-52 would round to 1.0
+        (i, pmf, remapped.min(ONE_MINUS_EPSILON))
     }
 
     /// Continuous sample on [0, 1): returns x and its density func(x)/integral.
@@ -425,6 +429,25 @@ mod tests {
                 (s - x.sin()).abs() <= 2.0 * f32::EPSILON * x.abs().max(f32::MIN_POSITIVE),
                 "sin {x}"
             );
+        }
+    }
+
+    /// The remapped offset stays below 1 even for the u just below a bin's
+    /// upper cdf edge (an f64 clamp to 1 - 2^-52 would round to 1.0 in f32).
+    #[test]
+    fn remapped_offset_stays_below_one() {
+        let mut sampler = crate::sampler::Sampler::new(9, 0, 0);
+        for _ in 0..2000 {
+            let w: Vec<f32> = (0..7).map(|_| 0.01 + sampler.next_1d()).collect();
+            let d = Distribution1D::new(&w).unwrap();
+            for &edge in &d.cdf[1..d.cdf.len() - 1] {
+                let mut u = edge as f32;
+                while u as f64 >= edge {
+                    u = f32::from_bits(u.to_bits() - 1);
+                }
+                let (i, _, r) = d.sample_discrete(u);
+                assert!(r < 1.0, "bin {i} offset {r} for u {u} below edge {edge}");
+            }
         }
     }
 

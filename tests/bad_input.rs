@@ -220,6 +220,16 @@ fn impossible_parameters() {
         &[("tri.obj", TRI)],
         &["singular"],
     );
+    // a small scale (millimetres to kilometres, say) is not singular
+    let small = GOOD.replace(
+        "material = \"white\"\n",
+        "material = \"white\"\ntransform = { scale = [1e-4, 1e-4, 1e-4] }\n",
+    );
+    assert!(small.contains("1e-4"));
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
+    std::fs::write(dir.path().join("s.toml"), &small).unwrap();
+    rendeq::scene::load_scene(dir.path().join("s.toml")).expect("scale 1e-4 loads");
     expect(
         &format!("{GOOD}\n[[material]]\nname = \"white\"\ntype = \"lambert\"\n"),
         &[("tri.obj", TRI)],
@@ -273,4 +283,70 @@ fn cli_reports_errors_without_panicking() {
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("--rr-depth"));
     assert!(!out.exists());
+    // -o out.png would have the PNG overwrite the EXR
+    let png = dir.path().join("out.png");
+    let r = Command::new(exe)
+        .arg("render")
+        .arg(&good)
+        .arg("-o")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("out.png"));
+    assert!(!png.exists());
+    // a film far beyond any machine's memory is an error, not an abort
+    let r = Command::new(exe)
+        .arg("render")
+        .arg(&good)
+        .args(["--resolution", "100000x100000", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("resolution 100000x100000"));
+    assert!(!out.exists());
+}
+
+/// A zero or non-finite vertex normal, a non-finite texture coordinate, and a
+/// textured material on a mesh without texture coordinates are errors: each
+/// would otherwise be dropped or defaulted, a silently wrong image.
+#[test]
+fn bad_vertex_attributes_and_textures_without_uvs() {
+    let zero_vn = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n";
+    expect(
+        GOOD,
+        &[("tri.obj", zero_vn)],
+        &["tri.obj", "normal of vertex", "zero"],
+    );
+    let nan_vt = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt NaN 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+    expect(
+        GOOD,
+        &[("tri.obj", nan_vt)],
+        &["tri.obj", "texture coordinate", "not finite"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    image::RgbImage::new(2, 2)
+        .save(dir.path().join("tex.png"))
+        .unwrap();
+    std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
+    let scene = dir.path().join("bad.toml");
+    std::fs::write(
+        &scene,
+        GOOD.replace(
+            "albedo = [0.5, 0.5, 0.5]",
+            "albedo = [0.5, 0.5, 0.5]\nalbedo_texture = \"tex.png\"",
+        ),
+    )
+    .unwrap();
+    let msg = format!(
+        "{:#}",
+        rendeq::scene::load_scene(&scene)
+            .map(|_| ())
+            .expect_err("must fail")
+    );
+    assert!(
+        msg.contains("tri.obj") && msg.contains("no texture coordinates") && msg.contains("white"),
+        "{msg}"
+    );
 }

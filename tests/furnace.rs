@@ -107,3 +107,29 @@ fn closed_box_at_millimetre_scale_does_not_leak() {
     let film = render_mis(&scene);
     assert_film_equals(&film, Vec3A::splat(3.0), 0.0, "mm-scale box");
 }
+
+/// A closed room of albedo 1 has no finite solution (Le / (1 - rho)), and the
+/// roulette, driven by the throughput, never ends a path there: each path is
+/// cut at `MAX_VERTICES`, counted, and the render finishes.
+#[test]
+fn albedo_one_room_cuts_and_counts_every_path() {
+    use rendeq::integrator::MAX_VERTICES;
+    use rendeq::render::{RenderOptions, render};
+    let mut scene = load("furnace_box.toml");
+    set_walls(&mut scene, 1.0, 0.5);
+    scene.set_resolution(2, 2).unwrap();
+    scene.render.spp = 1;
+    scene.render.max_depth = -1;
+    // BSDF sampling alone: every vertex finds the wall's Le with weight 1
+    let opts = RenderOptions {
+        strategy: rendeq::integrator::Strategy::Bsdf,
+        ..Default::default()
+    };
+    let (film, stats) = render(&scene, &opts).unwrap();
+    assert_eq!(stats.truncated, 4, "every path is cut");
+    assert_eq!(stats.nonfinite, 0);
+    // so each cut path carries exactly Le from each of its MAX_VERTICES vertices
+    for p in &film.pixels {
+        assert_eq!(p.beauty.mean, glam::DVec3::splat(0.5 * MAX_VERTICES as f64));
+    }
+}

@@ -490,10 +490,15 @@ pub(crate) fn transform(t: &Option<TransformDesc>) -> Result<Affine3A> {
         let tr = finite3(t.translate.unwrap_or([0.0; 3]), "transform.translate")?;
         Affine3A::from_scale_rotation_translation(s, q, tr)
     };
+    // Singular relative to its scale: |det| over the product of the column
+    // lengths (at most 1, by Hadamard's inequality) measures how far the axes
+    // are from collapsing, whatever the units (a scale of 1e-4 is fine).
     let det = m.matrix3.determinant();
+    let lengths = m.matrix3.x_axis.length() * m.matrix3.y_axis.length() * m.matrix3.z_axis.length();
     ensure!(
-        det.is_finite() && det.abs() > 1e-12,
-        "transform is singular (determinant {det})"
+        det.is_finite() && lengths > 0.0 && det.abs() / lengths > 1e-6,
+        "transform is singular (determinant {det}, {:.1e} of its columns' length product)",
+        det.abs() / lengths
     );
     Ok(m)
 }
@@ -636,25 +641,57 @@ fn load_obj(
         let normals: Vec<Vec3> = m
             .normals
             .chunks_exact(3)
-            .map(|n| Vec3::new(n[0], n[1], n[2]).normalize_or_zero())
+            .map(|n| Vec3::new(n[0], n[1], n[2]))
             .collect();
-        let normals = if normals.len() == positions.len()
-            && normals.iter().all(|n| n.is_finite() && *n != Vec3::ZERO)
+        if let Some(i) = normals
+            .iter()
+            .position(|n| !n.is_finite() || *n == Vec3::ZERO)
         {
-            normals
+            bail!(
+                "{}: the normal of vertex {} of object \"{}\" is {}: {}",
+                path.display(),
+                i + 1,
+                model.name,
+                if normals[i].is_finite() {
+                    "zero"
+                } else {
+                    "not finite"
+                },
+                normals[i]
+            );
+        }
+        let normals: Vec<Vec3> = if normals.len() == positions.len() {
+            normals.iter().map(|n| n.normalize()).collect()
         } else {
-            Vec::new()
+            Vec::new() // no `vn` (or not on every face): the geometric normal shades
         };
         let uvs: Vec<Vec2> = m
             .texcoords
             .chunks_exact(2)
             .map(|t| Vec2::new(t[0], t[1]))
             .collect();
-        let uvs = if uvs.len() == positions.len() && uvs.iter().all(|t| t.is_finite()) {
+        if let Some(i) = uvs.iter().position(|t| !t.is_finite()) {
+            bail!(
+                "{}: the texture coordinate of vertex {} of object \"{}\" is not finite: {}",
+                path.display(),
+                i + 1,
+                model.name,
+                uvs[i]
+            );
+        }
+        let uvs = if uvs.len() == positions.len() {
             uvs
         } else {
             Vec::new()
         };
+        let mat = &scene.materials[material as usize];
+        ensure!(
+            !uvs.is_empty() || (mat.diffuse_texture.is_none() && mat.normal_map.is_none()),
+            "{}: object \"{}\" has no texture coordinates (`vt` on every face), but its material \"{}\" has a texture",
+            path.display(),
+            model.name,
+            mat.name
+        );
         let mut indices = Vec::with_capacity(m.indices.len() / 3);
         for tri in m.indices.chunks_exact(3) {
             let t = [tri[0], tri[1], tri[2]];
