@@ -17,7 +17,8 @@ own roulette (it has no start-depth setting to translate).
    rotates from round to round), so a drift of the shared machine's speed hits
    all of them alike. Printed: each renderer's
    median samples/s and the median over rounds of the paired ratios
-   rendeq / renderer (each ratio taken within one round).
+   rendeq / renderer (each ratio taken within one round), with their range
+   and the number of rounds in which rendeq was the faster.
 2. Error at equal time: each renderer gets the spp that its measured throughput
    fits into --seconds, and the RMSE and relative MSE against the reference
    (a converged render, e.g. `rendeq render SCENE --spp 8192 --seed 12345`) are
@@ -106,7 +107,16 @@ def median(xs):
 
 
 def paired(ours, name):
-    return median([x / y for x, y in zip(rounds[ours], rounds[name])])
+    """Median, min and max over rounds of ours / name, and the rounds ours was faster in."""
+    rs = [x / y for x, y in zip(rounds[ours], rounds[name])]
+    return median(rs), min(rs), max(rs), sum(r > 1 for r in rs)
+
+
+def paired_cell(ours, name):
+    if ours == name:
+        return "1"
+    med, lo, hi, wins = paired(ours, name)
+    return f"{med:.2f} ({lo:.2f} - {hi:.2f}, faster in {wins}/{len(rounds[name])})"
 
 
 rates = {name: median(xs) for name, xs in rounds.items()}
@@ -115,9 +125,10 @@ for r in range(a.rounds):
     print(f"round {r + 1}: " + ", ".join(f"{name} {rounds[name][r]:.3f}" for name in order))
 print()
 print(f"## Throughput: {os.path.basename(a.scene)} {w}x{h}, {a.spp} spp, {a.threads} threads, {a.rounds} interleaved rounds\n")
+print("Paired ratios: median over rounds (min - max, rounds in which rendeq was the faster).\n")
 print("| renderer | M samples/s (median) | min - max | rendeq / renderer | rendeq sobol / renderer |\n| --- | --- | --- | --- | --- |")
 for name, xs in rounds.items():
-    print(f"| {name} | {rates[name]:.3f} | {min(xs):.3f} - {max(xs):.3f} | {paired('rendeq', name):.2f} | {paired('rendeq --sampler sobol', name):.2f} |")
+    print(f"| {name} | {rates[name]:.3f} | {min(xs):.3f} - {max(xs):.3f} | {paired_cell('rendeq', name)} | {paired_cell('rendeq --sampler sobol', name)} |")
 print(f"\n## Error at equal time ({a.seconds:.0f} s budget each)\n")
 print("Each renderer gets the spp its median rate fits into the budget. A renderer whose rate")
 print("depends on the spp (Mitsuba's multijitter slows down at high counts) is run again with the")
