@@ -125,7 +125,7 @@ r.filepath = os.path.abspath(a.output)
 bpy.ops.render.render(write_still=False)  # warm-up (kernel loading, BVH build)
 times = []
 for run in range(a.runs):
-    c.seed = run + 1
+    c.seed = a.seed + run
     t = time.perf_counter()
     bpy.ops.render.render(write_still=(run == a.runs - 1))
     times.append(time.perf_counter() - t)

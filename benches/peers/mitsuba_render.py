@@ -110,7 +110,7 @@ dr.sync_thread()  # the launch is asynchronous: without this its run would be ti
 times = []
 for run in range(a.runs):
     t = time.perf_counter()
-    img = mi.render(scene, spp=spp, seed=run + 1)
+    img = mi.render(scene, spp=spp, seed=a.seed + run)
     dr.eval(img)
     dr.sync_thread()
     times.append(time.perf_counter() - t)

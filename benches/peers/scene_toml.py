@@ -44,12 +44,14 @@ def quad_obj(sh, path):
 
 def parse_args(default_output, extra=()):
     """The command line shared by the peer scripts: SCENE --spp --threads --runs
-    --resolution -o, plus `extra` (a list of (flag, add_argument kwargs))."""
+    --seed --resolution -o, plus `extra` (a list of (flag, add_argument kwargs)).
+    Timed run r (from 0) renders with seed --seed + r."""
     ap = argparse.ArgumentParser()
     ap.add_argument("scene")
     ap.add_argument("--spp", type=int, default=None)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--resolution", default=None)
     ap.add_argument("-o", "--output", default=default_output)
     for flag, kwargs in extra:

@@ -2,7 +2,7 @@
 scene, same resolution and thread count, in one run:
 
     python3 benches/peers/side_by_side.py scenes/cornell.toml --reference ref.exr \
-        [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--rr-depth D] \
+        [--spp 64] [--seconds 10] [--threads 2] [--rounds 5] [--error-runs K] [--rr-depth D] \
         [--cycles-python /work/peers-venv/bin/python]
 
 rendeq and Mitsuba run the same estimator: path tracing with MIS, Russian
@@ -23,7 +23,8 @@ own roulette (it has no start-depth setting to translate).
    fits into --seconds, and the RMSE and relative MSE against the reference
    (a converged render, e.g. `rendeq render SCENE --spp 8192 --seed 12345`) are
    printed, with the time each render took (a render that missed the budget by
-   more than 10 % is redone with its spp scaled to fit).
+   more than 10 % is redone with its spp scaled to fit). With --error-runs K,
+   each renderer renders K times (seeds 1..K) and the MSE is their mean.
 Build rendeq first (`cargo build --release`).
 """
 import argparse
@@ -42,6 +43,7 @@ ap.add_argument("--spp", type=int, default=64)
 ap.add_argument("--seconds", type=float, default=10.0)
 ap.add_argument("--threads", type=int, default=2)
 ap.add_argument("--rounds", type=int, default=5)
+ap.add_argument("--error-runs", type=int, default=1, help="equal-time renders per renderer (seeds 1..K); the MSE is their mean")
 ap.add_argument("--rr-depth", type=int, default=None, help="overrides the scene's [render] rr_depth for rendeq and Mitsuba")
 ap.add_argument("--cycles-python", default="/work/peers-venv/bin/python")
 a = ap.parse_args()
@@ -63,9 +65,9 @@ def rendeq_run(spp, out, seed, sampler="independent"):
     return float(re.search(r"([0-9.]+) M samples/s", s).group(1)), spp
 
 
-def peer_run(script, python, spp, out, extra=()):
+def peer_run(script, python, spp, out, seed, extra=()):
     # the peer scripts time their render after a warm-up render in the same process
-    s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", "1", "-o", out, *extra])
+    s = run([python, os.path.join(here, script), a.scene, "--spp", str(spp), "--threads", str(a.threads), "--runs", "1", "--seed", str(seed), "-o", out, *extra])
     # the summary line; a stratified sampler may round the count, so it reports the one taken
     m = re.findall(r"^(?:mitsuba|cycles) .*? spp (\d+) .*?([0-9.]+) M samples/s$", s, re.M)
     if not m:
@@ -82,11 +84,11 @@ mitsuba_rr = ["--rr-depth", str(a.rr_depth)] if a.rr_depth is not None else []
 renderers = {
     "rendeq": lambda spp, out, seed: rendeq_run(spp, out, seed),
     "rendeq --sampler sobol": lambda spp, out, seed: rendeq_run(spp, out, seed, "sobol"),
-    "mitsuba3 llvm_ad_rgb": lambda spp, out, seed: peer_run("mitsuba_render.py", sys.executable, spp, out, mitsuba_rr),
+    "mitsuba3 llvm_ad_rgb": lambda spp, out, seed: peer_run("mitsuba_render.py", sys.executable, spp, out, seed, mitsuba_rr),
     "mitsuba3 multijitter": lambda spp, out, seed: peer_run(
-        "mitsuba_render.py", sys.executable, spp, out, ["--sampler", "multijitter", *mitsuba_rr]
+        "mitsuba_render.py", sys.executable, spp, out, seed, ["--sampler", "multijitter", *mitsuba_rr]
     ),
-    "cycles (light tree off)": lambda spp, out, seed: peer_run("cycles_render.py", a.cycles_python, spp, out),
+    "cycles (light tree off)": lambda spp, out, seed: peer_run("cycles_render.py", a.cycles_python, spp, out, seed),
 }
 with open(a.scene, "rb") as f:
     import tomllib
@@ -135,8 +137,12 @@ print("depends on the spp (Mitsuba's multijitter slows down at high counts) is r
 print("spp scaled by budget / time taken if it missed the budget by more than 10 %.\n")
 print("'RMSE at budget' scales the RMSE by sqrt(time taken / budget), exact for independent")
 print("samples and lenient towards an over-budget stratified sampler (whose error falls faster).\n")
-print("| renderer | spp | time taken (s) | RMSE | RMSE at budget | relative MSE | RMSE at budget, renderer / rendeq |")
-print("| --- | --- | --- | --- | --- | --- | --- |")
+print(f"With --error-runs {a.error_runs}: each renderer renders that many times (seeds 1..{a.error_runs})")
+print("at its equal-time spp; RMSE is the root of the mean MSE over the runs, 'range' the")
+print("runs' own RMSE at budget (a few hundred light-edge pixels carry most of the error, so")
+print("one run's RMSE is itself noisy).\n")
+print("| renderer | spp | time taken (s, mean) | RMSE | RMSE at budget | range | relative MSE | RMSE at budget, renderer / rendeq |")
+print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 errs = {}
 for name, fn in renderers.items():
     spp = max(1, int(a.seconds * rates[name] * 1e6 / (w * h)))
@@ -147,7 +153,14 @@ for name, fn in renderers.items():
         if abs(secs / a.seconds - 1) <= 0.1 or attempt == 2:
             break
         spp = max(1, int(taken * a.seconds / secs))
-    rmse, rel = error(out)
-    errs[name] = (taken, secs, rmse, rmse * (secs / a.seconds) ** 0.5, rel)
-for name, (spp, secs, rmse, scaled, rel) in errs.items():
-    print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {scaled:.4e} | {rel:.4e} | {scaled / errs['rendeq'][3]:.2f} |")
+    runs = [(secs, *error(out))]
+    for seed in range(2, a.error_runs + 1):
+        rate, _ = fn(taken, out, seed)
+        runs.append((taken * w * h / (rate * 1e6), *error(out)))
+    k = len(runs)
+    mse = sum(r ** 2 for _, r, _ in runs) / k
+    scaled = [r * (t / a.seconds) ** 0.5 for t, r, _ in runs]
+    mse_budget = sum(x ** 2 for x in scaled) / k
+    errs[name] = (taken, sum(t for t, _, _ in runs) / k, mse ** 0.5, mse_budget ** 0.5, min(scaled), max(scaled), sum(rel for _, _, rel in runs) / k)
+for name, (spp, secs, rmse, scaled, lo, hi, rel) in errs.items():
+    print(f"| {name} | {spp} | {secs:.1f} | {rmse:.4e} | {scaled:.4e} | {lo:.3e} - {hi:.3e} | {rel:.4e} | {scaled / errs['rendeq'][3]:.2f} |")
