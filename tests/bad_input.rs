@@ -237,6 +237,19 @@ fn impossible_parameters() {
     );
 }
 
+/// Runs `rendeq render` with `args`; returns the exit status and stderr.
+fn render_cli(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+    let r = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .arg("render")
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        r.status.code(),
+        String::from_utf8_lossy(&r.stderr).into_owned(),
+    )
+}
+
 /// The CLI reports the error and exits with status 1, not a panic (101), and
 /// writes no output file.
 #[test]
@@ -245,67 +258,49 @@ fn cli_reports_errors_without_panicking() {
     let scene = dir.path().join("broken.toml");
     std::fs::write(&scene, GOOD.replace("fov = 40", "fov = 40\nzoom = 2")).unwrap();
     let out = dir.path().join("never.exr");
-    let exe = env!("CARGO_BIN_EXE_rendeq");
-    let r = Command::new(exe)
-        .arg("render")
-        .arg(&scene)
-        .arg("-o")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&r.stderr);
+    let o = |s: &str| std::ffi::OsString::from(s);
+    let (code, err) = render_cli(&[scene.as_os_str(), &o("-o"), out.as_os_str()]);
+    assert_eq!(code, Some(1));
     assert!(err.contains("broken.toml") && err.contains("zoom"), "{err}");
     assert!(!out.exists() && !Path::new(&out.with_extension("png")).exists());
-    let r = Command::new(exe)
-        .args(["render", "/nonexistent/scene.toml"])
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("/nonexistent/scene.toml"));
-    let r = Command::new(exe)
-        .arg("render")
-        .arg(&scene)
-        .args(["--resolution", "0x5"])
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(2), "clap rejects the flag value");
+    let (code, err) = render_cli(&[&o("/nonexistent/scene.toml")]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("/nonexistent/scene.toml"));
+    let (code, _) = render_cli(&[scene.as_os_str(), &o("--resolution"), &o("0x5")]);
+    assert_eq!(code, Some(2), "clap rejects the flag value");
     let good = dir.path().join("good.toml");
     std::fs::write(&good, GOOD).unwrap();
     std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
-    let r = Command::new(exe)
-        .arg("render")
-        .arg(&good)
-        .args(["--rr-depth", "0", "-o"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("--rr-depth"));
-    assert!(!out.exists());
-    // -o out.png would have the PNG overwrite the EXR
+    // each: extra arguments, the output it must not write, what stderr must name
     let png = dir.path().join("out.png");
-    let r = Command::new(exe)
-        .arg("render")
-        .arg(&good)
-        .arg("-o")
-        .arg(&png)
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("out.png"));
-    assert!(!png.exists());
-    // a film far beyond any machine's memory is an error, not an abort
-    let r = Command::new(exe)
-        .arg("render")
-        .arg(&good)
-        .args(["--resolution", "100000x100000", "-o"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(r.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("resolution 100000x100000"));
-    assert!(!out.exists());
+    let cases: [(Vec<std::ffi::OsString>, &Path, &str); 3] = [
+        (
+            vec![o("--rr-depth"), o("0"), o("-o"), out.clone().into()],
+            &out,
+            "--rr-depth",
+        ),
+        // -o out.png would have the PNG overwrite the EXR
+        (vec![o("-o"), png.clone().into()], &png, "out.png"),
+        // a film far beyond any machine's memory is an error, not an abort
+        (
+            vec![
+                o("--resolution"),
+                o("100000x100000"),
+                o("-o"),
+                out.clone().into(),
+            ],
+            &out,
+            "resolution 100000x100000",
+        ),
+    ];
+    for (extra, never, needle) in cases {
+        let mut args = vec![good.as_os_str()];
+        args.extend(extra.iter().map(|a| a.as_os_str()));
+        let (code, err) = render_cli(&args);
+        assert_eq!(code, Some(1), "{needle}: {err}");
+        assert!(err.contains(needle), "{err}");
+        assert!(!never.exists(), "{needle}: wrote {}", never.display());
+    }
 }
 
 /// A zero or non-finite vertex normal, a non-finite texture coordinate, and a
