@@ -256,8 +256,14 @@ impl Environment {
     /// renderers use.
     #[inline]
     pub fn lookup(&self, dir: Vec3A) -> Vec3A {
-        let local = self.to_world.transpose() * dir;
-        self.map.lookup_local(local) * self.scale
+        self.map.lookup_local(self.to_map(dir)) * self.scale
+    }
+
+    /// The world direction `dir` in the map's frame (where the lat-long
+    /// seam and the cube faces are).
+    #[inline]
+    pub fn to_map(&self, dir: Vec3A) -> Vec3A {
+        self.to_world.transpose() * dir
     }
 
     /// Draws a direction with density roughly proportional to the radiance.
@@ -311,7 +317,7 @@ impl Environment {
     /// world direction `dir`.
     #[inline]
     pub fn pdf(&self, dir: Vec3A) -> f32 {
-        self.pdf_local(self.to_world.transpose() * dir)
+        self.pdf_local(self.to_map(dir))
     }
 
     fn pdf_local(&self, d: Vec3A) -> f32 {

@@ -15,7 +15,8 @@ fn library_render_is_identical_on_1_and_2_threads() {
     let a = render_with(&scene, Strategy::Mis, Some(1));
     let b = render_with(&scene, Strategy::Mis, Some(2));
     assert_eq!(a.pixels, b.pixels);
-    scene.render.seed = 1;
+    // another seed (whatever RENDEQ_TEST_SEED made the first one)
+    scene.render.seed = scene.render.seed.wrapping_add(1);
     let c = render_with(&scene, Strategy::Mis, Some(2));
     assert_ne!(a.pixels, c.pixels, "the seed changes the samples");
 }

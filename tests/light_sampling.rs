@@ -30,23 +30,28 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
     let s = scene(text, dir.path());
     let accel = Accel::build(&s);
     let lights = LightSet::build(&s);
+    // Samples whose reported density differs from the one recomputed by
+    // tracing their direction. A direction sampled within rounding of a
+    // sphere's silhouette can miss the sphere when traced in f32 (seen at
+    // about one sample in a million); a wrong density would differ far more often.
+    let mut mismatches = Vec::new();
     let out = assert_chi2(
         name,
         &grid,
-        6,
+        // the pdf jumps at a light's outline: a sub-grid fine enough that the
+        // expected counts of the cells it crosses are right (at 6 x 6 their
+        // error gave p-values of 1e-3 to 2e-2 whatever the seed)
+        16,
         |u| {
             let ls = lights.sample(p, (u[2] as f64 * 2f64.powi(32)) as u32, u2(u))?;
-            // the reported density matches the one recomputed from the direction
             let d = ls.wi;
             let area = accel
                 .intersect(p, d, f32::INFINITY)
                 .map_or(0.0, |h| lights.pdf(p, &h));
             let total = area + lights.environment_pdf(d);
-            assert!(
-                (total - ls.pdf).abs() <= 2e-3 * ls.pdf || lights.environment().is_some(),
-                "{name}: sample pdf {} vs recomputed {total}",
-                ls.pdf
-            );
+            if (total - ls.pdf).abs() > 2e-3 * ls.pdf && lights.environment().is_none() {
+                mismatches.push((ls.pdf, total, d));
+            }
             Some(d)
         },
         |d| {
@@ -57,6 +62,13 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
         },
     );
     out.assert_mass_consistent(name, 2e-3);
+    assert!(
+        mismatches.len() as f64 <= 1e-5 * out.samples as f64,
+        "{name}: {} of {} samples report a density other than the recomputed one, e.g. (pdf, recomputed, dir) {:?}",
+        mismatches.len(),
+        out.samples,
+        &mismatches[..mismatches.len().min(3)]
+    );
 }
 
 /// A `[[material]]` named `name` emitting `emission` and a `[[shape]]` quad
@@ -125,6 +137,71 @@ fn chi2_triangle_lights() {
     );
 }
 
+/// The small-cone branch of sphere sampling (sin^2 theta_max below that of
+/// 1.5 degrees, where 1 - cos is taken from its series): from 100 radii away,
+/// uniform in the cone means 1 - cos(theta) uniform on [0, 1 - cos theta_max].
+/// A chi-square on 50 bins of that fraction (a 2D grid fine enough to resolve
+/// so small a cone would also resolve the f32 steps of the directions near its
+/// axis, about 4e-6 rad here, and reject any float implementation).
+#[test]
+fn chi2_small_cone_sphere_light() {
+    let text = format!(
+        r#"{CAMERA}
+[[material]]
+name = "light"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [1, 2, 3]
+
+[[shape]]
+type = "sphere"
+center = [0, 1, 0]
+radius = 0.5
+material = "light"
+"#
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(&text, dir.path());
+    let lights = LightSet::build(&s);
+    let center = glam::DVec3::new(0.0, 1.0, 0.0);
+    let p = Vec3A::new(0.0, -49.0, 1.0);
+    let axis = (center - p.as_dvec3()).normalize();
+    let sin2_max = 0.25 / (center - p.as_dvec3()).length_squared();
+    assert!(
+        sin2_max < 6.85e-4,
+        "the case must take the small-cone branch"
+    );
+    let one_minus_cos_max = 1.0 - (1.0 - sin2_max).sqrt();
+    const BINS: usize = 50;
+    const N: usize = 200_000;
+    let mut counts = [0u32; BINS];
+    let mut rng = Sampler::new(
+        std::env::var("RENDEQ_TEST_SEED").map_or(17, |v| v.parse().unwrap()),
+        0,
+        0,
+    );
+    for _ in 0..N {
+        let ls = lights
+            .sample(p, rng.next_u32(), rng.next_2d())
+            .expect("a sample");
+        // normalized in f64: the f32 unit vector's length error alone is 2e-3 of the cone
+        let t = (1.0 - ls.wi.as_dvec3().normalize().dot(axis)) / one_minus_cos_max;
+        assert!((-1e-3..=1.0 + 1e-3).contains(&t), "outside the cone: {t}");
+        counts[((t * BINS as f64) as usize).min(BINS - 1)] += 1;
+    }
+    let expected = N as f64 / BINS as f64;
+    let x2: f64 = counts
+        .iter()
+        .map(|&c| (c as f64 - expected).powi(2) / expected)
+        .sum();
+    let p_value = statrs::function::gamma::gamma_ur((BINS - 1) as f64 / 2.0, x2 / 2.0);
+    assert!(
+        p_value > common::chi2::sidak_alpha(),
+        "small cone: X^2 = {x2:.1} with {} dof, p = {p_value:.2e}",
+        BINS - 1
+    );
+}
+
 #[test]
 fn chi2_sphere_lights() {
     let text = format!(
@@ -150,6 +227,8 @@ material = "light"
         Vec3A::new(0.0, -3.0, 0.5),
         SphereGrid::about(Vec3A::new(0.0, 4.0, -0.5), 3.0),
     );
+    // 100 radii away the cone is small enough (sin^2 theta_max = 1e-4) for
+    // the sampler's series expansion; the grid's cells crowd about its axis
     check_light_set(
         "sphere light from outside (near)",
         &text,
@@ -208,6 +287,12 @@ fn cube_faces(w: u32) -> Box<[Texture; 6]> {
 }
 
 fn check_environment(name: &str, env: &Environment) {
+    // Samples whose radiance or density is not the lookup's and pdf()'s at
+    // their direction. A sample that lands within rounding of a texel's edge
+    // (or, on a cubemap, of a seam) may be looked up in the neighbouring texel
+    // (seen at about one sample in a million); a wrong density would differ far
+    // more often.
+    let mut mismatches = Vec::new();
     // the pdf is constant per texel and jumps between texels: a fine sub-grid
     let out = assert_chi2(
         name,
@@ -215,26 +300,23 @@ fn check_environment(name: &str, env: &Environment) {
         32,
         |u| {
             let s = env.sample(u2(u))?;
-            // the sample's radiance and density are the lookup's and pdf()'s (away
-            // from cubemap seams, where rounding may pick the neighbouring face)
             let l = env.lookup(s.wi);
-            let a = s.wi.abs();
-            let seam = (a.x - a.y)
-                .abs()
-                .min((a.y - a.z).abs())
-                .min((a.x - a.z).abs())
-                < 1e-4;
-            assert!(
-                seam || (s.li - l).abs().max_element() <= 2e-3 * l.max_element() + 1e-6,
-                "{name}: sample radiance {} vs lookup {l} at {}",
-                s.li,
-                s.wi
-            );
             let p = env.pdf(s.wi);
-            assert!((s.pdf - p).abs() <= 1e-3 * p, "{name}: {} vs {p}", s.pdf);
+            if (s.li - l).abs().max_element() > 2e-3 * l.max_element() + 1e-6
+                || (s.pdf - p).abs() > 1e-3 * p
+            {
+                mismatches.push((s.li, l, s.pdf, p, s.wi));
+            }
             Some(s.wi)
         },
         |d| env.pdf(d) as f64,
+    );
+    assert!(
+        mismatches.len() as f64 <= 1e-5 * out.samples as f64,
+        "{name}: {} of {} samples differ from the lookup or pdf() at their direction, e.g. (radiance, lookup, pdf, pdf(), dir) {:?}",
+        mismatches.len(),
+        out.samples,
+        &mismatches[..mismatches.len().min(3)]
     );
     out.assert_mass_consistent(name, 2e-3);
     // every direction the lookup lights up can be sampled (light sampling alone is unbiased)

@@ -28,7 +28,7 @@ use rendeq::sampler::Sampler;
 
 /// Number of chi-square cases in the whole test suite (all test binaries):
 /// the m of the Sidak correction. Update it when adding cases.
-pub const SUITE_CASES: u32 = 38;
+pub const SUITE_CASES: u32 = 39;
 
 /// Significance of the whole suite's chi-square tests.
 pub const ALPHA: f64 = 0.01;
@@ -279,7 +279,12 @@ pub fn assert_chi2(
     sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
-    let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+    // per case, from its name; RENDEQ_TEST_SEED (as for the renders) reseeds all cases
+    let base = std::env::var("RENDEQ_TEST_SEED")
+        .ok()
+        .and_then(|s| s.parse::<u64>().ok())
+        .unwrap_or(0);
+    let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64 ^ base, |h, b| {
         (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
     });
     let out = chi2_test(name, grid, ires, 1_000_000, seed, sample, pdf);
