@@ -62,11 +62,16 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
         },
     );
     out.assert_mass_consistent(name, 2e-3);
+    assert_rare(name, "(pdf, recomputed pdf, dir)", &mismatches, out.samples);
+}
+
+/// At most 1e-5 of `samples` may be in `mismatches` (samples within rounding
+/// of an edge of the light or the map; see the callers).
+fn assert_rare<T: std::fmt::Debug>(name: &str, what: &str, mismatches: &[T], samples: usize) {
     assert!(
-        mismatches.len() as f64 <= 1e-5 * out.samples as f64,
-        "{name}: {} of {} samples report a density other than the recomputed one, e.g. (pdf, recomputed, dir) {:?}",
+        mismatches.len() as f64 <= 1e-5 * samples as f64,
+        "{name}: {} of {samples} samples disagree with the recomputed values, e.g. {what} {:?}",
         mismatches.len(),
-        out.samples,
         &mismatches[..mismatches.len().min(3)]
     );
 }
@@ -137,6 +142,26 @@ fn chi2_triangle_lights() {
     );
 }
 
+/// The camera and an emitting sphere of radius 0.5 at (0, 1, 0).
+fn sphere_light_scene(two_sided: bool) -> String {
+    format!(
+        r#"{CAMERA}
+[[material]]
+name = "light"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [1, 2, 3]
+two_sided = {two_sided}
+
+[[shape]]
+type = "sphere"
+center = [0, 1, 0]
+radius = 0.5
+material = "light"
+"#
+    )
+}
+
 /// The small-cone branch of sphere sampling (sin^2 theta_max below that of
 /// 1.5 degrees, where 1 - cos is taken from its series): from 100 radii away,
 /// uniform in the cone means 1 - cos(theta) uniform on [0, 1 - cos theta_max].
@@ -145,21 +170,7 @@ fn chi2_triangle_lights() {
 /// axis, about 4e-6 rad here, and reject any float implementation).
 #[test]
 fn chi2_small_cone_sphere_light() {
-    let text = format!(
-        r#"{CAMERA}
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [1, 2, 3]
-
-[[shape]]
-type = "sphere"
-center = [0, 1, 0]
-radius = 0.5
-material = "light"
-"#
-    );
+    let text = sphere_light_scene(false);
     let dir = tempfile::tempdir().unwrap();
     let s = scene(&text, dir.path());
     let lights = LightSet::build(&s);
@@ -204,22 +215,7 @@ material = "light"
 
 #[test]
 fn chi2_sphere_lights() {
-    let text = format!(
-        r#"{CAMERA}
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [1, 2, 3]
-two_sided = true
-
-[[shape]]
-type = "sphere"
-center = [0, 1, 0]
-radius = 0.5
-material = "light"
-"#
-    );
+    let text = sphere_light_scene(true);
     // from outside: uniform in the subtended cone (far and near)
     check_light_set(
         "sphere light from outside (far)",
@@ -311,12 +307,11 @@ fn check_environment(name: &str, env: &Environment) {
         },
         |d| env.pdf(d) as f64,
     );
-    assert!(
-        mismatches.len() as f64 <= 1e-5 * out.samples as f64,
-        "{name}: {} of {} samples differ from the lookup or pdf() at their direction, e.g. (radiance, lookup, pdf, pdf(), dir) {:?}",
-        mismatches.len(),
+    assert_rare(
+        name,
+        "(radiance, lookup, pdf, pdf(), dir)",
+        &mismatches,
         out.samples,
-        &mismatches[..mismatches.len().min(3)]
     );
     out.assert_mass_consistent(name, 2e-3);
     // every direction the lookup lights up can be sampled (light sampling alone is unbiased)
