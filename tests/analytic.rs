@@ -25,7 +25,7 @@ fn patch_under_emitting_sphere() {
         // rare Bernoulli event, so the per-pixel z-test needs many samples
         // (n R^2/d^2 >> 10) before the central limit theorem holds.
         scene.set_resolution(4, 4).unwrap();
-        scene.render.spp = 2048;
+        scene.render.spp = 8192;
         let expected = rho * l * r * r / (d * d);
         for strategy in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {
             let film = render_with(&scene, strategy, None);
@@ -67,7 +67,7 @@ fn patch_under_emitting_rectangle() {
         };
         scene.materials[1].emission = Vec3A::splat(l);
         scene.set_resolution(4, 4).unwrap();
-        scene.render.spp = 1024;
+        scene.render.spp = 4096;
         let f = 4.0 * form_factor_corner(1.0, 0.5, 1.0);
         let expected = (rho as f64 * l as f64 * f) as f32;
         for strategy in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {

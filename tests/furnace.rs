@@ -55,7 +55,7 @@ fn inside_sphere_rho_05() {
 
 #[test]
 fn inside_sphere_rho_09() {
-    furnace("furnace_sphere.toml", 0.9, 0.3, 256);
+    furnace("furnace_sphere.toml", 0.9, 0.3, 1024);
 }
 
 #[test]
@@ -65,7 +65,7 @@ fn inside_closed_box_rho_05() {
 
 #[test]
 fn inside_closed_box_rho_09() {
-    furnace("furnace_box.toml", 0.9, 0.3, 256);
+    furnace("furnace_box.toml", 0.9, 0.3, 1024);
 }
 
 /// Where Russian roulette starts changes the variance, not the expectation:
@@ -73,8 +73,8 @@ fn inside_closed_box_rho_09() {
 /// and from vertex 12 (Le/(1-rho) is then mostly summed before any roulette).
 #[test]
 fn roulette_start_depth_keeps_the_solution() {
-    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, Some(1));
-    furnace_rr("furnace_box.toml", 0.9, 0.3, 256, Some(12));
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 1024, Some(1));
+    furnace_rr("furnace_box.toml", 0.9, 0.3, 1024, Some(12));
 }
 
 /// The same room at millimetre scale (x500, offset away from the origin): the
@@ -103,7 +103,7 @@ fn closed_box_at_millimetre_scale_does_not_leak() {
     )
     .unwrap();
     scene.set_resolution(8, 8).unwrap();
-    scene.render.spp = 256;
+    scene.render.spp = 1024;
     let film = render_mis(&scene);
     assert_film_equals(&film, Vec3A::splat(3.0), 0.0, "mm-scale box");
 }

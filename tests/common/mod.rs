@@ -79,12 +79,16 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
 }
 
 /// Asserts that every pixel, and the image mean, equal `expected` within the
-/// z-threshold of their standard errors (Sidak over all pixels and channels).
-/// `rel_floor` allows for an exactly known, documented deterministic bias
-/// (e.g. the finite size of an analytic patch); pass 0 when there is none.
+/// z-threshold of their standard errors. The false-alarm rate `ALPHA` is split
+/// in halves: one for the pixels (Sidak over all pixels and channels), one for
+/// the image mean's three channels, so the mean, whose standard error is the
+/// smallest, is tested with its own, tighter threshold (a small bias, such as
+/// a leak, shows there first). `rel_floor` allows for an exactly known,
+/// documented deterministic bias (e.g. the finite size of an analytic patch);
+/// pass 0 when there is none.
 pub fn assert_film_equals(film: &Film, expected: Vec3A, rel_floor: f64, what: &str) {
-    let m = film.pixels.len() * 3 + 3;
-    let z = z_threshold(ALPHA, m);
+    let z = z_threshold(ALPHA / 2.0, film.pixels.len() * 3);
+    let z_mean = z_threshold(ALPHA / 2.0, 3);
     let exp = DVec3::new(expected.x as f64, expected.y as f64, expected.z as f64);
     for (i, p) in film.pixels.iter().enumerate() {
         let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
@@ -102,11 +106,11 @@ pub fn assert_film_equals(film: &Film, expected: Vec3A, rel_floor: f64, what: &s
     }
     let (mean, se) = image_mean_and_se(film);
     for c in 0..3 {
-        let tol = z * se[c] + rel_floor * exp[c] + 1e-7;
+        let tol = z_mean * se[c] + rel_floor * exp[c] + 1e-7;
         let d = (mean[c] - exp[c]).abs();
         assert!(
             d <= tol,
-            "{what}: image mean channel {c}: {} vs {} (|diff| {d:.3e} > {tol:.3e}, se {:.3e})",
+            "{what}: image mean channel {c}: {} vs {} (|diff| {d:.3e} > {tol:.3e} = {z_mean:.2} se + floor, se {:.3e})",
             mean[c],
             exp[c],
             se[c]
