@@ -291,14 +291,21 @@ fn bad_environment_input_is_a_clear_error() {
     assert!(e.contains("square") && e.contains("+X"), "{e}");
 }
 
-/// Pixel (x, y) must equal `expected` within 5 standard errors plus `tol`
-/// (a bound on the quadrature and interpolation error of `expected`).
+/// The z-threshold for one check per pixel and channel of `film` (Sidak over
+/// them all, at the suite's family-wise rate).
+fn z_film(film: &rendeq::film::Film) -> f64 {
+    common::z_threshold(common::ALPHA, film.pixels.len() * 3)
+}
+
+/// Pixel (x, y) must equal `expected` within z standard errors ([`z_film`])
+/// plus `tol` (a bound on the quadrature and interpolation error of `expected`).
 fn assert_pixel(film: &rendeq::film::Film, x: u32, y: u32, expected: f64, tol: f64, what: &str) {
     let (m, se) = pixel(film, x, y);
+    let z = z_film(film);
     for c in 0..3 {
         let (m, se) = (m[c], se[c]);
         assert!(
-            (m - expected).abs() <= 5.0 * se + tol,
+            (m - expected).abs() <= z * se + tol,
             "{what}: pixel ({x}, {y}) channel {c} = {m:.5} +- {se:.5}, expected {expected:.5}"
         );
     }
@@ -463,7 +470,10 @@ radiance = [1, 1, 1]
                         &format!("phong furnace kd {kd} ks {ks} n {n}"),
                     );
                     let (m, se) = pixel(&film, x, y);
-                    assert!(m.max_element() <= 1.0 + 5.0 * se.max_element(), "above 1");
+                    assert!(
+                        m.max_element() <= 1.0 + z_film(&film) * se.max_element(),
+                        "above 1"
+                    );
                     tested += 1;
                 }
             }
@@ -569,7 +579,7 @@ material = "glossy"
                 worst = worst.max(d / (se + 1e-9));
                 // 1e-3: both maps interpolate the same smooth function bilinearly
                 assert!(
-                    d <= 5.0 * se + 1e-3,
+                    d <= z_film(&a) * se + 1e-3,
                     "pixel ({x}, {y}) channel {c}: latlong {:.5} +- {:.5}, cubemap {:.5} +- {:.5}",
                     ma[c],
                     sa[c],
@@ -598,7 +608,8 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     assert_eq!(centre.emitted.mean, DVec3::ZERO);
     assert_eq!(centre.indirect.mean, DVec3::ZERO);
     let se = centre.direct.variance_of_mean(centre.n).x.sqrt();
-    assert!((centre.direct.mean.x - 0.5).abs() <= 5.0 * se + 1e-6);
+    let z = common::z_threshold(common::ALPHA, 1);
+    assert!((centre.direct.mean.x - 0.5).abs() <= z * se + 1e-6);
     // with max_depth 1 only the escaped camera rays remain
     let film = render_film(&scene(
         &text.replace("max_depth = -1", "max_depth = 1"),
@@ -688,8 +699,10 @@ file = "sky.exr"
                 let (mb, sb) = pixel(&other, x, y);
                 for c in 0..3 {
                     let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+                    // two strategies against MIS: twice the film's checks
+                    let z = common::z_threshold(common::ALPHA, 2 * mis.pixels.len() * 3);
                     assert!(
-                        (ma[c] - mb[c]).abs() <= 5.0 * se + 1e-6,
+                        (ma[c] - mb[c]).abs() <= z * se + 1e-6,
                         "pixel ({x}, {y}) channel {c}: mis {:.4} +- {:.4}, {name} {:.4} +- {:.4}",
                         ma[c],
                         sa[c],

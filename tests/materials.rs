@@ -177,8 +177,9 @@ radiance = [1, 1, 1]
             let expected = m.bsdf_at(uv).albedo();
             let (mean, se) = pixel(&film, x, y);
             for c in 0..3 {
+                let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3);
                 assert!(
-                    (mean[c] - expected[c] as f64).abs() <= 5.0 * se[c] + 1e-4,
+                    (mean[c] - expected[c] as f64).abs() <= z * se[c] + 1e-4,
                     "pixel ({x}, {y}) channel {c}: {:.5} +- {:.5}, texture {:.5}",
                     mean[c],
                     se[c],

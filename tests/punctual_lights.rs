@@ -40,7 +40,7 @@ fn point_light_in_a_closed_sphere_gives_radiance_one() {
             fov = 90
             resolution = [16, 16]
             [render]
-            spp = 64
+            spp = 128
             max_depth = -1
             [[material]]
             name = "wall"
@@ -60,10 +60,13 @@ fn point_light_in_a_closed_sphere_gives_radiance_one() {
         ))
         .unwrap();
         let (mean, sigma) = image_mean_and_se(&trace(&scene));
+        // two radii x three channels
+        let z = common::z_threshold(common::ALPHA, 6);
         for c in 0..3 {
-            assert!(sigma[c] > 0.0 && sigma[c] < 0.05, "sigma {sigma}");
+            // the check has power: a 1 % error in the radiance is > 4 se
+            assert!(sigma[c] > 0.0 && sigma[c] < 0.0025, "sigma {sigma}");
             assert!(
-                (mean[c] - 1.0).abs() < 4.0 * sigma[c],
+                (mean[c] - 1.0).abs() < z * sigma[c],
                 "r = {r}: mean {mean} +- {sigma}"
             );
         }
@@ -160,8 +163,9 @@ fn check_pixels_against(scene: &Scene, f: impl Fn(Vec3A) -> Vec3A) -> usize {
             let hi = values.iter().fold(Vec3A::NEG_INFINITY, |a, b| a.max(*b));
             let sigma = p.beauty.variance_of_mean(p.n).as_vec3().powf(0.5);
             let m = p.beauty.mean.as_vec3();
+            let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3) as f32;
             for c in 0..3 {
-                let tol = 4.0 * sigma[c] + 1e-6;
+                let tol = z * sigma[c] + 1e-6;
                 assert!(
                     m[c] >= lo[c] - tol && m[c] <= hi[c] + tol,
                     "pixel ({x}, {y}) channel {c}: {} not in [{}, {}] +- {tol}",
