@@ -24,7 +24,8 @@ resolution = [8, 8]
 
 /// Chi-square of `LightSet::sample` from `p` against the density the light set
 /// reports for the direction: `pdf(p, hit)` for the emitter the direction hits
-/// plus `environment_pdf(d)`.
+/// plus `environment_pdf(d)`. Each sample's own density must be one of the two
+/// parts: that of the strategy (area light or environment) that drew it.
 fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
     let dir = tempfile::tempdir().unwrap();
     let s = scene(text, dir.path());
@@ -48,9 +49,12 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
             let area = accel
                 .intersect(p, d, f32::INFINITY)
                 .map_or(0.0, |h| lights.pdf(p, &h));
-            let total = area + lights.environment_pdf(d);
-            if (total - ls.pdf).abs() > 2e-3 * ls.pdf && lights.environment().is_none() {
-                mismatches.push((ls.pdf, total, d));
+            // the sample reports its own strategy's density (with its selection
+            // probability): the area light's, or the environment's
+            let env = lights.environment_pdf(d);
+            let close = |x: f32| (x - ls.pdf).abs() <= 2e-3 * ls.pdf;
+            if !(close(area) || (lights.environment().is_some() && close(env))) {
+                mismatches.push((ls.pdf, area, env, d));
             }
             Some(d)
         },
@@ -62,7 +66,12 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
         },
     );
     out.assert_mass_consistent(name, 2e-3);
-    assert_rare(name, "(pdf, recomputed pdf, dir)", &mismatches, out.samples);
+    assert_rare(
+        name,
+        "(pdf, area pdf, environment pdf, dir)",
+        &mismatches,
+        out.samples,
+    );
 }
 
 /// At most 1e-5 of `samples` may be in `mismatches` (samples within rounding
