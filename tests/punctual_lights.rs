@@ -18,7 +18,7 @@ use rendeq::render::{RenderOptions, render};
 use rendeq::scene::{Scene, parse_scene};
 
 fn parse(text: &str) -> anyhow::Result<Scene> {
-    parse_scene(text, Path::new("test.toml"), Path::new("."))
+    parse_scene(text, Path::new("test.toml"), Path::new(".")).map(common::reseed)
 }
 
 fn trace(scene: &Scene) -> Film {

@@ -20,10 +20,14 @@ pub fn scene_path(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// Loads a bundled scene. `RENDEQ_TEST_SEED=n` replaces its seed, to rerun the
-/// statistical tests on other samples (`for s in 1 2 3; do RENDEQ_TEST_SEED=$s cargo test --release; done`).
+/// Loads a bundled scene, [`reseed`]ed.
 pub fn load(name: &str) -> Scene {
-    let mut scene = load_scene(scene_path(name)).unwrap_or_else(|e| panic!("{e:#}"));
+    reseed(load_scene(scene_path(name)).unwrap_or_else(|e| panic!("{e:#}")))
+}
+
+/// `RENDEQ_TEST_SEED=n` replaces a test scene's seed, to rerun the statistical
+/// tests on other samples (`for s in 1 2 3; do RENDEQ_TEST_SEED=$s cargo test --release; done`).
+pub fn reseed(mut scene: Scene) -> Scene {
     if let Ok(seed) = std::env::var("RENDEQ_TEST_SEED") {
         scene.render.seed = seed.parse().expect("RENDEQ_TEST_SEED must be an integer");
     }

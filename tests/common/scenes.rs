@@ -7,9 +7,11 @@ use glam::DVec3;
 use rendeq::film::Film;
 use rendeq::scene::{Scene, parse_scene};
 
-/// Parses scene text whose relative files resolve against `base`.
+/// Parses scene text whose relative files resolve against `base` ([`super::reseed`]ed).
 pub fn scene(text: &str, base: &Path) -> Scene {
-    parse_scene(text, &base.join("test.toml"), base).unwrap_or_else(|e| panic!("{e:#}"))
+    super::reseed(
+        parse_scene(text, &base.join("test.toml"), base).unwrap_or_else(|e| panic!("{e:#}")),
+    )
 }
 
 /// Renders with MIS on 2 threads (the image does not depend on the count).
