@@ -211,29 +211,35 @@ fn the_fitted_ambient_of_a_convex_object_under_a_uniform_sky_is_pi_l_sky() {
     let fit = fit_ambient(&t.rgb, &k, |i| interior[i]);
     assert!(fit.pixels > 150);
     let var = t.variance.as_ref().unwrap();
-    let (mut kk, mut kkv) = (DVec3::ZERO, DVec3::ZERO);
-    for i in (0..k.len()).filter(|&i| interior[i]) {
-        kk += k[i] * k[i];
-        kkv += k[i] * k[i] * var[i];
-    }
-    let se = kkv.map(f64::sqrt) / kk;
+    // the least-squares fit sum(k t) / sum(k^2) over the pixels of `mask`, and
+    // its standard error sqrt(sum(k^2 var)) / sum(k^2) (pixels are independent)
+    let fit_se = |mask: &dyn Fn(usize) -> bool| {
+        let (mut kk, mut kkv) = (DVec3::ZERO, DVec3::ZERO);
+        for i in (0..k.len()).filter(|&i| mask(i)) {
+            kk += k[i] * k[i];
+            kkv += k[i] * k[i] * var[i];
+        }
+        kkv.map(f64::sqrt) / kk
+    };
     let want = DVec3::new(0.35, 0.45, 0.6) * std::f64::consts::PI;
-    let z = z_threshold(ALPHA, 3);
-    for ch in 0..3 {
-        assert!(
-            (fit.intensity[ch] - want[ch]).abs() <= z * se[ch] + 1e-6,
-            "channel {ch}: {} vs {} ± {}",
-            fit.intensity[ch],
-            want[ch],
-            se[ch]
-        );
+    // two fits (the interior's and the report's global one) x three channels
+    let z = z_threshold(ALPHA, 6);
+    // the global fit of the report takes every pixel that sees the sphere
+    let global = DVec3::from(c.metrics.fitted_ambient.intensity);
+    for (name, got, se) in [
+        ("interior", fit.intensity, fit_se(&|i| interior[i])),
+        ("global", global, fit_se(&|i| hits[i].is_some())),
+    ] {
+        for ch in 0..3 {
+            assert!(
+                (got[ch] - want[ch]).abs() <= z * se[ch] + 1e-6,
+                "{name} fit, channel {ch}: {} vs {} ± {}",
+                got[ch],
+                want[ch],
+                se[ch]
+            );
+        }
     }
-    // the global fit of the report (all sphere pixels) is the same within a few standard errors
-    let g = c.metrics.fitted_ambient.intensity;
-    assert!(
-        (0..3).all(|ch| (g[ch] - want[ch]).abs() < 0.02 * want[ch]),
-        "{g:?}"
-    );
 }
 
 fn referenced_files(html: &str) -> Vec<String> {
