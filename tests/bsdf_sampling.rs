@@ -323,7 +323,9 @@ fn albedo(b: &Bsdf, wo: Vec3A, axis: Vec3A) -> f64 {
 /// theta_o = 0, 30, 45, 60, 75, 85 degrees.
 const ANGLES: [f32; 6] = [0.0, 30.0, 45.0, 60.0, 75.0, 85.0];
 const EXPONENTS: [f32; 4] = [1.0, 10.0, 100.0, 1000.0];
-// measured values, not constants: 0.7071 is cos 45 deg because a_s -> cos(theta_o) for large n
+// Phong: the formula's values (`phong_table_is_derived_from_the_formula`);
+// 0.7071 is cos 45 deg because a_s -> cos(theta_o) for large n.
+// Blinn-Phong: measured by this quadrature (its 0 deg column is 1 by Giesen's factor).
 #[allow(clippy::approx_constant)]
 const PHONG_TABLE: [[f64; 6]; 4] = [
     [1.0000, 0.8808, 0.7554, 0.6090, 0.4584, 0.3631],
@@ -337,6 +339,49 @@ const BLINN_TABLE: [[f64; 6]; 4] = [
     [1.0000, 0.7550, 0.5100, 0.2651, 0.0861, 0.0246],
     [1.0000, 0.7505, 0.5010, 0.2515, 0.0689, 0.0096],
 ];
+
+/// The normalized Phong lobe's albedo from its formula alone, in f64 and
+/// without the BSDF code: ks = 1, f cos = (n+2)/(2 pi) cos^n(alpha) cos(theta_i)
+/// over the upper hemisphere. About the mirror direction (polar angle theta_o),
+/// with u = cos alpha, the azimuthal integral of max(0, cos theta_i) =
+/// max(0, A + B cos phi), A = u cos theta_o, B = sin alpha sin theta_o, has a
+/// closed form; the rest is a 1D integral, taken in v = u^(n+1), where it is
+/// smooth, by the midpoint rule.
+fn phong_albedo_from_formula(n: f64, theta_o_deg: f64) -> f64 {
+    let t = theta_o_deg.to_radians();
+    let azimuthal = |u: f64| {
+        let (a, b) = (u * t.cos(), (1.0 - u * u).max(0.0).sqrt() * t.sin());
+        if a >= b {
+            2.0 * std::f64::consts::PI * a
+        } else if a <= -b {
+            0.0
+        } else {
+            let phi0 = (-a / b).acos();
+            2.0 * (a * phi0 + b * phi0.sin())
+        }
+    };
+    let steps = 200_000;
+    let sum: f64 = (0..steps)
+        .map(|i| azimuthal(((i as f64 + 0.5) / steps as f64).powf(1.0 / (n + 1.0))))
+        .sum();
+    (n + 2.0) / (2.0 * std::f64::consts::PI * (n + 1.0)) * sum / steps as f64
+}
+
+/// The Phong table is the formula's, not a snapshot of the code: every entry
+/// equals the independent 1D integral above to its 4 printed decimals.
+#[test]
+fn phong_table_is_derived_from_the_formula() {
+    for (r, &n) in EXPONENTS.iter().enumerate() {
+        for (c, &deg) in ANGLES.iter().enumerate() {
+            let a = phong_albedo_from_formula(n as f64, deg as f64);
+            assert!(
+                (a - PHONG_TABLE[r][c]).abs() <= 5e-5 + 1e-6,
+                "n {n} theta_o {deg}: formula {a:.6}, table {}",
+                PHONG_TABLE[r][c]
+            );
+        }
+    }
+}
 
 #[test]
 fn directional_albedo_matches_documented_table() {
