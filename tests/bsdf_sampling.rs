@@ -323,9 +323,8 @@ fn albedo(b: &Bsdf, wo: Vec3A, axis: Vec3A) -> f64 {
 /// theta_o = 0, 30, 45, 60, 75, 85 degrees.
 const ANGLES: [f32; 6] = [0.0, 30.0, 45.0, 60.0, 75.0, 85.0];
 const EXPONENTS: [f32; 4] = [1.0, 10.0, 100.0, 1000.0];
-// Phong: the formula's values (`phong_table_is_derived_from_the_formula`);
-// 0.7071 is cos 45 deg because a_s -> cos(theta_o) for large n.
-// Blinn-Phong: measured by this quadrature (its 0 deg column is 1 by Giesen's factor).
+// the formulas' values (`albedo_tables_are_derived_from_the_formulas`);
+// 0.7071 is cos 45 deg because a_s -> cos(theta_o) for large n
 #[allow(clippy::approx_constant)]
 const PHONG_TABLE: [[f64; 6]; 4] = [
     [1.0000, 0.8808, 0.7554, 0.6090, 0.4584, 0.3631],
@@ -367,18 +366,61 @@ fn phong_albedo_from_formula(n: f64, theta_o_deg: f64) -> f64 {
     (n + 2.0) / (2.0 * std::f64::consts::PI * (n + 1.0)) * sum / steps as f64
 }
 
-/// The Phong table is the formula's, not a snapshot of the code: every entry
-/// equals the independent 1D integral above to its 4 printed decimals.
+/// The normalized Blinn-Phong lobe's albedo from its formula alone, in f64:
+/// ks = 1, f cos = N(n) cos^n(theta_h) cos(theta_i), N = Giesen's
+/// (n+2)(n+4) / (8 pi (2^(-n/2) + n)). Integrated over the half vector h
+/// (dw_i = 4 (w_o.h) dw_h), with v = cos^(n+1)(theta_h), where the lobe is
+/// smooth, by a 2D midpoint rule.
+fn blinn_albedo_from_formula(n: f64, theta_o_deg: f64, res: usize) -> f64 {
+    use std::f64::consts::PI;
+    let norm = (n + 2.0) * (n + 4.0) / (8.0 * PI * ((-n / 2.0).exp2() + n));
+    let t = theta_o_deg.to_radians();
+    let wo = glam::DVec3::new(t.sin(), 0.0, t.cos());
+    let (nv, nphi) = (res, res);
+    let mut sum = 0.0;
+    for i in 0..nv {
+        let v = (i as f64 + 0.5) / nv as f64;
+        let cos_h = v.powf(1.0 / (n + 1.0));
+        let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();
+        for j in 0..nphi {
+            let phi = 2.0 * PI * (j as f64 + 0.5) / nphi as f64;
+            let h = glam::DVec3::new(sin_h * phi.cos(), sin_h * phi.sin(), cos_h);
+            let wo_h = wo.dot(h);
+            let cos_i = 2.0 * wo_h * h.z - wo.z; // (reflect wo about h).z
+            if wo_h > 0.0 && cos_i > 0.0 {
+                sum += cos_i * 4.0 * wo_h;
+            }
+        }
+    }
+    // cos^n(theta_h) sin(theta_h) d theta_h d phi = dv d phi / (n + 1)
+    norm * sum / (nv * nphi) as f64 * 2.0 * PI / (n + 1.0)
+}
+
+/// The albedo tables are the formulas', not a snapshot of the code: every
+/// entry equals the independent integrals above to its 4 printed decimals
+/// (5e-5), plus the integral's own error, bounded by the difference between
+/// two resolutions (the 1D integral's is below 1e-6).
 #[test]
-fn phong_table_is_derived_from_the_formula() {
+fn albedo_tables_are_derived_from_the_formulas() {
     for (r, &n) in EXPONENTS.iter().enumerate() {
         for (c, &deg) in ANGLES.iter().enumerate() {
-            let a = phong_albedo_from_formula(n as f64, deg as f64);
-            assert!(
-                (a - PHONG_TABLE[r][c]).abs() <= 5e-5 + 1e-6,
-                "n {n} theta_o {deg}: formula {a:.6}, table {}",
-                PHONG_TABLE[r][c]
-            );
+            let (n, deg) = (n as f64, deg as f64);
+            let blinn = blinn_albedo_from_formula(n, deg, 1200);
+            let blinn_err = (blinn - blinn_albedo_from_formula(n, deg, 600)).abs();
+            for (name, a, err, table) in [
+                (
+                    "phong",
+                    phong_albedo_from_formula(n, deg),
+                    1e-6,
+                    PHONG_TABLE[r][c],
+                ),
+                ("blinn_phong", blinn, blinn_err, BLINN_TABLE[r][c]),
+            ] {
+                assert!(
+                    (a - table).abs() <= 5e-5 + err,
+                    "{name} n {n} theta_o {deg}: formula {a:.6} (+- {err:.1e}), table {table}"
+                );
+            }
         }
     }
 }
