@@ -297,11 +297,19 @@ fn z_film(film: &rendeq::film::Film) -> f64 {
     common::z_threshold(common::ALPHA, film.pixels.len() * 3)
 }
 
-/// Pixel (x, y) must equal `expected` within z standard errors ([`z_film`])
-/// plus `tol` (a bound on the quadrature and interpolation error of `expected`).
-fn assert_pixel(film: &rendeq::film::Film, x: u32, y: u32, expected: f64, tol: f64, what: &str) {
+/// Pixel (x, y) must equal `expected` within `z` standard errors (the
+/// caller's [`z_film`]) plus `tol` (a bound on the quadrature and
+/// interpolation error of `expected`).
+fn assert_pixel(
+    film: &rendeq::film::Film,
+    x: u32,
+    y: u32,
+    z: f64,
+    expected: f64,
+    tol: f64,
+    what: &str,
+) {
     let (m, se) = pixel(film, x, y);
-    let z = z_film(film);
     for c in 0..3 {
         let (m, se) = (m[c], se[c]);
         assert!(
@@ -351,9 +359,10 @@ fn environment_furnace() {
     let text = lambert_sphere_under_constant_sky(1.0, 24);
     let dir = tempfile::tempdir().unwrap();
     let film = render_film(&scene(&text, dir.path()));
+    let z = z_film(&film);
     for y in 0..24 {
         for x in 0..24 {
-            assert_pixel(&film, x, y, 1.0, 1e-5, "furnace");
+            assert_pixel(&film, x, y, z, 1.0, 1e-5, "furnace");
         }
     }
     // the sphere does cover pixels (the test would be empty otherwise)
@@ -430,6 +439,7 @@ radiance = [1, 1, 1]
             );
             let dir = tempfile::tempdir().unwrap();
             let film = render_film(&scene(&text, dir.path()));
+            let z = z_film(&film);
             let mut tested = 0;
             for y in 0..res {
                 for x in 0..res {
@@ -465,15 +475,13 @@ radiance = [1, 1, 1]
                         &film,
                         x,
                         y,
+                        z,
                         expected,
                         2e-3,
                         &format!("phong furnace kd {kd} ks {ks} n {n}"),
                     );
                     let (m, se) = pixel(&film, x, y);
-                    assert!(
-                        m.max_element() <= 1.0 + z_film(&film) * se.max_element(),
-                        "above 1"
-                    );
+                    assert!(m.max_element() <= 1.0 + z * se.max_element(), "above 1");
                     tested += 1;
                 }
             }
@@ -569,6 +577,7 @@ material = "glossy"
         dir.path(),
     ));
     let mut worst = 0.0f64;
+    let z = z_film(&a);
     for y in 0..24 {
         for x in 0..24 {
             let (ma, sa) = pixel(&a, x, y);
@@ -579,7 +588,7 @@ material = "glossy"
                 worst = worst.max(d / (se + 1e-9));
                 // 1e-3: both maps interpolate the same smooth function bilinearly
                 assert!(
-                    d <= z_film(&a) * se + 1e-3,
+                    d <= z * se + 1e-3,
                     "pixel ({x}, {y}) channel {c}: latlong {:.5} +- {:.5}, cubemap {:.5} +- {:.5}",
                     ma[c],
                     sa[c],
@@ -692,6 +701,8 @@ file = "sky.exr"
     };
     use rendeq::integrator::Strategy;
     let mis = film(Strategy::Mis);
+    // two strategies against MIS: twice the film's checks
+    let z = common::z_threshold(common::ALPHA, 2 * mis.pixels.len() * 3);
     for (name, other) in [("nee", film(Strategy::Nee)), ("bsdf", film(Strategy::Bsdf))] {
         for y in 0..12 {
             for x in 0..12 {
@@ -699,8 +710,6 @@ file = "sky.exr"
                 let (mb, sb) = pixel(&other, x, y);
                 for c in 0..3 {
                     let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
-                    // two strategies against MIS: twice the film's checks
-                    let z = common::z_threshold(common::ALPHA, 2 * mis.pixels.len() * 3);
                     assert!(
                         (ma[c] - mb[c]).abs() <= z * se + 1e-6,
                         "pixel ({x}, {y}) channel {c}: mis {:.4} +- {:.4}, {name} {:.4} +- {:.4}",

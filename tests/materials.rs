@@ -169,6 +169,7 @@ radiance = [1, 1, 1]
     // the pixel centre, so every pixel must equal the lookup there
     let half = 2.0 * 20f32.to_radians().tan();
     let m = &s.materials[0];
+    let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3);
     for y in 0..16u32 {
         for x in 0..16u32 {
             let wx = (2.0 * (x as f32 + 0.5) / 16.0 - 1.0) * half;
@@ -177,7 +178,6 @@ radiance = [1, 1, 1]
             let expected = m.bsdf_at(uv).albedo();
             let (mean, se) = pixel(&film, x, y);
             for c in 0..3 {
-                let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3);
                 assert!(
                     (mean[c] - expected[c] as f64).abs() <= z * se[c] + 1e-4,
                     "pixel ({x}, {y}) channel {c}: {:.5} +- {:.5}, texture {:.5}",

@@ -144,11 +144,13 @@ fn directional_light_matches_the_rasterizers_diffuse_term_divided_by_pi() {
 
 /// Checks the path-traced pixel means of a light over the floor against the
 /// analytic direct radiance f(p): each mean must lie within the range f takes
-/// over the pixel (sampled on a 5x5 grid), widened by 4 standard errors.
+/// over the pixel (sampled on a 5x5 grid), widened by z standard errors
+/// (Sidak over the film's pixels and channels).
 fn check_pixels_against(scene: &Scene, f: impl Fn(Vec3A) -> Vec3A) -> usize {
     let film = trace(scene);
     let cam = &scene.camera;
     let mut nonzero = 0;
+    let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3) as f32;
     for y in 0..cam.height {
         for x in 0..cam.width {
             let p = &film.pixels[(y * cam.width + x) as usize];
@@ -163,7 +165,6 @@ fn check_pixels_against(scene: &Scene, f: impl Fn(Vec3A) -> Vec3A) -> usize {
             let hi = values.iter().fold(Vec3A::NEG_INFINITY, |a, b| a.max(*b));
             let sigma = p.beauty.variance_of_mean(p.n).as_vec3().powf(0.5);
             let m = p.beauty.mean.as_vec3();
-            let z = common::z_threshold(common::ALPHA, film.pixels.len() * 3) as f32;
             for c in 0..3 {
                 let tol = z * sigma[c] + 1e-6;
                 assert!(

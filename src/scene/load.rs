@@ -570,6 +570,24 @@ fn add_shape(
     Ok(())
 }
 
+/// The first vertex attribute of `object` that `problem` rejects, as an error
+/// "`what` N of object "name" is `problem`: value" (N counts from 1).
+fn check_vertices<T: std::fmt::Display>(
+    items: &[T],
+    problem: impl Fn(&T) -> Option<&'static str>,
+    what: &str,
+    object: &str,
+) -> Result<()> {
+    match items
+        .iter()
+        .enumerate()
+        .find_map(|(i, v)| problem(v).map(|p| (i, v, p)))
+    {
+        Some((i, v, p)) => bail!("{what} {} of object \"{object}\" is {p}: {v}", i + 1),
+        None => Ok(()),
+    }
+}
+
 fn load_obj(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
@@ -629,56 +647,42 @@ fn load_obj(
             .chunks_exact(3)
             .map(|p| Vec3::new(p[0], p[1], p[2]))
             .collect();
-        if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
-            bail!(
-                "{}: vertex {} of object \"{}\" is not finite: {}",
-                path.display(),
-                i + 1,
-                model.name,
-                positions[i]
-            );
-        }
         let normals: Vec<Vec3> = m
             .normals
             .chunks_exact(3)
             .map(|n| Vec3::new(n[0], n[1], n[2]))
             .collect();
-        if let Some(i) = normals
-            .iter()
-            .position(|n| !n.is_finite() || *n == Vec3::ZERO)
-        {
-            bail!(
-                "{}: the normal of vertex {} of object \"{}\" is {}: {}",
-                path.display(),
-                i + 1,
-                model.name,
-                if normals[i].is_finite() {
-                    "zero"
-                } else {
-                    "not finite"
-                },
-                normals[i]
-            );
-        }
-        let normals: Vec<Vec3> = if normals.len() == positions.len() {
-            normals.iter().map(|n| n.normalize()).collect()
-        } else {
-            Vec::new() // no `vn` (or not on every face): the geometric normal shades
-        };
         let uvs: Vec<Vec2> = m
             .texcoords
             .chunks_exact(2)
             .map(|t| Vec2::new(t[0], t[1]))
             .collect();
-        if let Some(i) = uvs.iter().position(|t| !t.is_finite()) {
-            bail!(
-                "{}: the texture coordinate of vertex {} of object \"{}\" is not finite: {}",
-                path.display(),
-                i + 1,
-                model.name,
-                uvs[i]
-            );
-        }
+        let finite = |ok: bool| (!ok).then_some("not finite");
+        let at = |what: &str| format!("{}: {what}", path.display());
+        check_vertices(
+            &positions,
+            |p| finite(p.is_finite()),
+            &at("vertex"),
+            &model.name,
+        )?;
+        check_vertices(
+            &normals,
+            |n| finite(n.is_finite()).or((*n == Vec3::ZERO).then_some("zero")),
+            &at("the normal of vertex"),
+            &model.name,
+        )?;
+        check_vertices(
+            &uvs,
+            |t| finite(t.is_finite()),
+            &at("the texture coordinate of vertex"),
+            &model.name,
+        )?;
+        // without `vn` (or `vt`) on every face, the geometric normal shades (and no uv exists)
+        let normals: Vec<Vec3> = if normals.len() == positions.len() {
+            normals.iter().map(|n| n.normalize()).collect()
+        } else {
+            Vec::new()
+        };
         let uvs = if uvs.len() == positions.len() {
             uvs
         } else {
