@@ -341,7 +341,9 @@ impl Bvh4 {
                 let leaf = &self.leaves[(cur & !LEAF) as usize];
                 for p in &self.packs[leaf.packs()] {
                     let (mut mask, t, u, v) = p.intersect(&r, best_t);
-                    let t: [f32; 4] = t.into();
+                    // arrays, not `Vec4` indexing: glam's `Index` is a jump table
+                    // on the lane, an indirect branch that mispredicts
+                    let (t, u, v): ([f32; 4], [f32; 4], [f32; 4]) = (t.into(), u.into(), v.into());
                     while mask != 0 {
                         let l = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
