@@ -1,7 +1,12 @@
 //! The acceleration structure: every triangle and analytic sphere of the scene
-//! in one 8-wide compressed BVH (obvhs `CwBvh`), with closest-hit and occlusion
-//! queries. Primitives are stored in BVH order, so a leaf's primitives are
-//! contiguous in memory.
+//! in one BVH, with closest-hit and occlusion queries. By default it is
+//! rendeq's 4-wide BVH (`accel/bvh4.rs`), collapsed from the better, by
+//! expected traversal cost, of two binary trees: obvhs's (PLOC) and a binned
+//! SAH one (`accel/sah.rs`). obvhs's own trees (CWBVH, BVH2) can be chosen for
+//! comparison ([`BvhKind`]). Primitives are stored in BVH order, so a
+//! leaf's primitives are contiguous in memory, and so is what a hit record
+//! reads (`PrimInfo`): on a mesh of 100k triangles each table a hit touches
+//! is a cache miss.
 //!
 //! Each primitive also has a *canonical id*: triangles numbered mesh by mesh in
 //! scene order, then spheres. Lights and materials are indexed by it, so nothing
@@ -13,6 +18,7 @@ use glam::{Vec2, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
+use obvhs::bvh2::leaf_collapser::collapse;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::{Ray, RayHit};
@@ -23,7 +29,8 @@ use crate::scene::Scene;
 use crate::shape::intersect_sphere;
 
 mod bvh4;
-use bvh4::Bvh4;
+mod sah;
+use bvh4::{Bvh4, Found};
 
 #[derive(Clone, Copy)]
 enum Prim {
@@ -43,13 +50,50 @@ impl Boundable for Prim {
     }
 }
 
-/// Per-triangle shading data, by canonical id.
+/// A triangle as a hit record needs it: obvhs `RtTriangle`'s vertex and
+/// edges (`e1 = v0 - v1`, `e2 = v2 - v0`) and its unit winding normal.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TriGeom {
+    v0: Vec3A,
+    e1: Vec3A,
+    e2: Vec3A,
+    n: Vec3A,
+}
+
+impl TriGeom {
+    fn new(t: &RtTriangle) -> Self {
+        Self {
+            v0: t.v0,
+            e1: t.e1,
+            e2: t.e2,
+            n: t.compute_normal(),
+        }
+    }
+}
+
+/// What a hit needs to know of its primitive besides the geometry, by BVH
+/// position: one small record (on a large mesh, every table a hit reads is a
+/// cache miss).
 #[derive(Clone, Copy)]
-struct TriShading {
-    /// Unit winding normal, precomputed: every hit needs it.
-    ng: Vec3A,
+struct PrimInfo {
+    canonical: u32,
+    material: u32,
+    /// Index into `Accel::vertex_data`; [`PrimInfo::NO_VERTEX_DATA`] for a
+    /// triangle of a mesh without normals and uvs, and for spheres.
+    vertex_data: u32,
+}
+
+impl PrimInfo {
+    const NO_VERTEX_DATA: u32 = u32::MAX;
+}
+
+/// The per-vertex attributes of a triangle whose mesh has normals or uvs.
+#[derive(Clone, Copy)]
+struct VertexData {
     /// World-space unit vertex normals, if the mesh has them.
     normals: Option<[Vec3; 3]>,
+    /// Texture coordinates; without them a hit's uv is its barycentrics
+    /// (b1, b2), the uvs (0, 0), (1, 0), (0, 1).
     uvs: [Vec2; 3],
 }
 
@@ -73,7 +117,8 @@ pub struct Hit {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BvhKind {
     /// rendeq's 4-wide BVH with SoA 4-triangle leaves (Embree's BVH4 +
-    /// Triangle4), collapsed from an obvhs binary BVH; 4-lane SIMD tests.
+    /// Triangle4), collapsed from obvhs's binary BVH or a binned-SAH one,
+    /// whichever a ray expects to traverse more cheaply; 4-lane SIMD tests.
     #[default]
     Quad,
     /// obvhs's 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
@@ -97,12 +142,11 @@ pub struct Accel {
     bvh: Option<Tree>,
     /// Primitives in BVH order.
     prims: Vec<Prim>,
-    /// BVH order -> canonical id.
-    canonical: Vec<u32>,
-    /// Canonical id -> material.
-    materials: Vec<u32>,
-    tri_shading: Vec<TriShading>,
-    /// Time spent building the BVH (core build, as obvhs reports it).
+    /// BVH order -> canonical id, material and vertex data.
+    info: Vec<PrimInfo>,
+    vertex_data: Vec<VertexData>,
+    /// Time spent building the BVH (the core build as obvhs reports it for
+    /// its trees; both candidate trees and their collapse for the BVH4).
     pub build_time: Duration,
 }
 
@@ -156,8 +200,9 @@ impl Accel {
 
     pub fn build_with(scene: &Scene, kind: BvhKind, params: BvhBuildParams) -> Self {
         let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
-        let mut materials = Vec::with_capacity(prims.capacity());
-        let mut tri_shading = Vec::with_capacity(scene.triangle_count());
+        // by canonical id until the BVH is built
+        let mut info = Vec::with_capacity(prims.capacity());
+        let mut vertex_data = Vec::new();
         for mesh in &scene.meshes {
             let p: Vec<Vec3A> = mesh.world_positions().collect();
             let nm = mesh.normal_matrix();
@@ -170,16 +215,23 @@ impl Accel {
                 let (a, b, c) = (a as usize, b as usize, c as usize);
                 let tri = RtTriangle::new(p[a], p[b], p[c]);
                 prims.push(Prim::Tri(tri));
-                materials.push(mesh.material);
-                let uvs = if mesh.uvs.is_empty() {
-                    [Vec2::ZERO, Vec2::X, Vec2::Y]
-                } else {
-                    [mesh.uvs[a], mesh.uvs[b], mesh.uvs[c]]
-                };
-                tri_shading.push(TriShading {
-                    ng: tri.compute_normal(),
-                    normals: (!n.is_empty()).then(|| [n[a], n[b], n[c]]),
-                    uvs,
+                let mut vd = PrimInfo::NO_VERTEX_DATA;
+                if !(n.is_empty() && mesh.uvs.is_empty()) {
+                    vd = vertex_data.len() as u32;
+                    let uvs = if mesh.uvs.is_empty() {
+                        [Vec2::ZERO, Vec2::X, Vec2::Y]
+                    } else {
+                        [mesh.uvs[a], mesh.uvs[b], mesh.uvs[c]]
+                    };
+                    vertex_data.push(VertexData {
+                        normals: (!n.is_empty()).then(|| [n[a], n[b], n[c]]),
+                        uvs,
+                    });
+                }
+                info.push(PrimInfo {
+                    canonical: info.len() as u32,
+                    material: mesh.material,
+                    vertex_data: vd,
                 });
             }
         }
@@ -188,7 +240,11 @@ impl Accel {
                 center: s.center,
                 radius: s.radius,
             });
-            materials.push(s.material);
+            info.push(PrimInfo {
+                canonical: info.len() as u32,
+                material: s.material,
+                vertex_data: PrimInfo::NO_VERTEX_DATA,
+            });
         }
 
         let mut build_time = Duration::ZERO;
@@ -196,19 +252,38 @@ impl Accel {
             return Self {
                 bvh: None,
                 prims,
-                canonical: Vec::new(),
-                materials,
-                tri_shading,
+                info,
+                vertex_data,
                 build_time,
             };
         }
         let (bvh, canonical) = match kind {
             BvhKind::Quad => {
-                let b2 = build_bvh2(&prims, params, &mut build_time);
+                // Two binary trees, obvhs's (PLOC) and a binned SAH one, each
+                // collapsed to a BVH4; the one a ray expects to traverse more
+                // cheaply is kept. PLOC's is the better on the Cornell box
+                // (expected cost 5.97 against 6.66), the SAH one by far on
+                // large planar grids (20 against 93 on the Cornell box split
+                // into 122,882 triangles, where PLOC merges across walls).
                 let start = std::time::Instant::now();
-                let (b, c) = Bvh4::build(&b2, &prims);
+                let mut ploc_time = Duration::ZERO;
+                let ploc = build_bvh2(&prims, params, &mut ploc_time);
+                let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
+                let mut sah = sah::build(&aabbs);
+                collapse(
+                    &mut sah,
+                    params.max_prims_per_leaf.clamp(1, 255),
+                    params.collapse_traversal_cost,
+                );
+                let a = Bvh4::build(&ploc, &prims);
+                let b = Bvh4::build(&sah, &prims);
+                let (tree, order) = if b.0.expected_cost() < a.0.expected_cost() {
+                    b
+                } else {
+                    a
+                };
                 build_time += start.elapsed();
-                (Tree::Quad(b), c)
+                (Tree::Quad(tree), order)
             }
             BvhKind::Wide => {
                 let b = build_cwbvh(&prims, params, &mut build_time);
@@ -221,13 +296,11 @@ impl Accel {
                 (Tree::Obvhs(ObvhsTree::Binary(b)), c)
             }
         };
-        let ordered = canonical.iter().map(|&i| prims[i as usize]).collect();
         Self {
             bvh: Some(bvh),
-            prims: ordered,
-            canonical,
-            materials,
-            tri_shading,
+            prims: canonical.iter().map(|&i| prims[i as usize]).collect(),
+            info: canonical.iter().map(|&i| info[i as usize]).collect(),
+            vertex_data,
             build_time,
         }
     }
@@ -260,18 +333,18 @@ impl Accel {
     pub fn intersect_ray(&self, ray: &TraceRay) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let ray = &ray.0;
-        let (id, t, b) = match bvh {
+        let found = match bvh {
             Tree::Quad(b) => b.intersect(ray)?,
             Tree::Obvhs(tree) => self.obvhs_intersect(tree, ray)?,
         };
-        Some(self.surface(ray, id as usize, t, b))
+        Some(self.surface(ray, &found))
     }
 
     /// Closest hit with an obvhs tree, plus the barycentrics of a triangle hit
     /// (rendeq's own BVH computes them during traversal). Kept out of line so
     /// the default tree's hot path does not share its frame and registers.
     #[inline(never)]
-    fn obvhs_intersect(&self, tree: &ObvhsTree, ray: &Ray) -> Option<(u32, f32, Vec2)> {
+    fn obvhs_intersect(&self, tree: &ObvhsTree, ray: &Ray) -> Option<Found> {
         let mut hit = RayHit::none();
         let test = |r: &Ray, id: usize| self.test(r, id);
         let found = match tree {
@@ -281,11 +354,16 @@ impl Accel {
         if !found {
             return None;
         }
-        let b = match &self.prims[hit.primitive_id as usize] {
-            Prim::Tri(tri) => tri.compute_barycentric(ray),
-            Prim::Sphere { .. } => Vec2::ZERO,
+        let (b, tri) = match &self.prims[hit.primitive_id as usize] {
+            Prim::Tri(tri) => (tri.compute_barycentric(ray), Some(TriGeom::new(tri))),
+            Prim::Sphere { .. } => (Vec2::ZERO, None),
         };
-        Some((hit.primitive_id, hit.t, b))
+        Some(Found {
+            id: hit.primitive_id,
+            t: hit.t,
+            b,
+            tri,
+        })
     }
 
     /// True if anything lies on the segment `origin + t*dir`, t in [0, tmax].
@@ -311,26 +389,35 @@ impl Accel {
         }
     }
 
-    /// The hit record of primitive `bvh_id` at distance `t`, with barycentrics
-    /// `b` = (b1, b2) on a triangle.
-    fn surface(&self, ray: &Ray, bvh_id: usize, t: f32, b: Vec2) -> Hit {
-        let prim = self.canonical[bvh_id];
-        let material = self.materials[prim as usize];
-        match &self.prims[bvh_id] {
-            Prim::Tri(tri) => {
+    /// The hit record of a closest hit.
+    fn surface(&self, ray: &Ray, found: &Found) -> Hit {
+        let Found { id, t, b, tri } = *found;
+        let PrimInfo {
+            canonical: prim,
+            material,
+            vertex_data,
+        } = self.info[id as usize];
+        match tri {
+            Some(tri) => {
                 let (b1, b2) = (b.x, b.y);
                 let b0 = 1.0 - b1 - b2;
                 // from the vertices, not o + t d: its error scales with |p|, as the ray offset assumes
                 let p = tri.v0 - b1 * tri.e1 + b2 * tri.e2;
-                let sh = &self.tri_shading[prim as usize];
-                let ng = sh.ng;
-                let uv = sh.uvs[0] * b0 + sh.uvs[1] * b1 + sh.uvs[2] * b2;
-                let ns = match sh.normals {
-                    Some(n) => {
-                        let ns = Vec3A::from(n[0] * b0 + n[1] * b1 + n[2] * b2).normalize_or_zero();
-                        if ns == Vec3A::ZERO { ng } else { ns }
+                let ng = tri.n;
+                let (uv, ns) = match self.vertex_data.get(vertex_data as usize) {
+                    None => (b, ng),
+                    Some(vd) => {
+                        let uv = vd.uvs[0] * b0 + vd.uvs[1] * b1 + vd.uvs[2] * b2;
+                        let ns = match vd.normals {
+                            Some(n) => {
+                                let ns = Vec3A::from(n[0] * b0 + n[1] * b1 + n[2] * b2)
+                                    .normalize_or_zero();
+                                if ns == Vec3A::ZERO { ng } else { ns }
+                            }
+                            None => ng,
+                        };
+                        (uv, ns)
                     }
-                    None => ng,
                 };
                 Hit {
                     t,
@@ -342,7 +429,10 @@ impl Accel {
                     material,
                 }
             }
-            Prim::Sphere { center, radius } => {
+            None => {
+                let Prim::Sphere { center, radius } = &self.prims[id as usize] else {
+                    unreachable!("a hit without a triangle is on a sphere")
+                };
                 let p0 = ray.origin + t * ray.direction;
                 let ng = (p0 - *center).normalize();
                 // reproject onto the surface to remove the error of t

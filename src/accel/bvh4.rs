@@ -4,7 +4,7 @@
 //! Tracing", SIGGRAPH 2014). One ray tests four boxes, or four triangles, per
 //! 4-lane SIMD operation (glam `Vec4`: SSE2 on x86-64, scalar elsewhere).
 //!
-//! The tree is collapsed from an obvhs `Bvh2` with multi-primitive leaves:
+//! The tree is collapsed from a `Bvh2` (obvhs's layout) with multi-primitive leaves:
 //! each 4-wide node takes the binary node's children and repeatedly opens the
 //! inner child of largest surface area until it has four (the usual BVH2 ->
 //! BVH4 collapse).
@@ -17,7 +17,7 @@ use obvhs::bvh2::Bvh2;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 
-use super::Prim;
+use super::{Prim, TriGeom};
 use crate::shape::intersect_sphere;
 
 /// Child-slot flag: the rest of the word indexes `Bvh4::leaves`.
@@ -68,6 +68,38 @@ struct Tri4 {
     ng: [Vec4; 3],
     /// Primitive index (position in the order returned by [`Bvh4::build`]).
     id: [u32; 4],
+    /// Unit winding normals (`RtTriangle::compute_normal`), for the hit
+    /// record: read from the pack the hit came from, which is in cache, and
+    /// not from a per-triangle table, which on a large mesh is not.
+    n: [Vec4; 3],
+}
+
+impl Tri4 {
+    /// Lane `l`'s triangle.
+    #[inline(always)]
+    fn triangle(&self, l: usize) -> TriGeom {
+        // through arrays: `Vec4` indexing by a variable lane is a jump table
+        let get = |v: &[Vec4; 3]| {
+            let [x, y, z]: [[f32; 4]; 3] = v.map(|c| c.to_array());
+            Vec3A::new(x[l], y[l], z[l])
+        };
+        TriGeom {
+            v0: get(&self.v0),
+            e1: get(&self.e1),
+            e2: get(&self.e2),
+            n: get(&self.n),
+        }
+    }
+}
+
+/// A closest hit: primitive position, t, the barycentrics (b1, b2) of a
+/// triangle hit (zero for a sphere) and the triangle.
+#[derive(Clone, Copy)]
+pub struct Found {
+    pub id: u32,
+    pub t: f32,
+    pub b: Vec2,
+    pub tri: Option<TriGeom>,
 }
 
 #[derive(Clone, Copy)]
@@ -198,6 +230,10 @@ impl Stack<'_> {
 
 const INLINE_STACK: usize = 64;
 
+/// A four-triangle pack test's cost in four-box node tests: their
+/// instruction counts (about 50 and 35 with SSE), as in [`Bvh4::expected_cost`].
+const PACK_COST: f32 = 1.4;
+
 impl Bvh4 {
     /// Collapses `bvh2` (built over `prims`) into a 4-wide tree. Returns the
     /// tree and its primitive order: position i in that order is
@@ -285,6 +321,7 @@ impl Bvh4 {
                 e2: get(&|t| t.e2),
                 ng: get(&|t| t.ng),
                 id: std::array::from_fn(|l| base + lane(l) as u32),
+                n: get(&|t| t.compute_normal()),
             });
         }
         for (i, center, radius) in spheres {
@@ -299,10 +336,53 @@ impl Bvh4 {
         (self.leaves.len() - 1) as u32
     }
 
-    /// Closest hit in `[ray.tmin, ray.tmax]`: (primitive position, t,
-    /// barycentrics of a triangle hit, zero for a sphere).
+    /// The tree's surface area heuristic cost (MacDonald and Booth 1990): the
+    /// node and pack tests a ray through the root's box expects, each child
+    /// box weighted by its half area over the root's, a pack test counted as
+    /// [`PACK_COST`] node tests.
+    pub fn expected_cost(&self) -> f32 {
+        let half_area = |lo: Vec3A, hi: Vec3A| {
+            let d = hi - lo;
+            d.x * d.y + d.y * d.z + d.z * d.x
+        };
+        let slot = |n: &Node4, i: usize| {
+            let b = &n.bounds;
+            (
+                Vec3A::new(b[0][i], b[2][i], b[4][i]),
+                Vec3A::new(b[1][i], b[3][i], b[5][i]),
+            )
+        };
+        fn used(n: &Node4) -> impl Iterator<Item = usize> + '_ {
+            (0..4).filter(|&i| n.bounds[0][i] <= n.bounds[1][i])
+        }
+        let root = &self.nodes[0];
+        let (lo, hi) = used(root).map(|i| slot(root, i)).fold(
+            (Vec3A::INFINITY, Vec3A::NEG_INFINITY),
+            |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
+        );
+        let root_area = half_area(lo, hi);
+        if !(root_area > 0.0) {
+            return 1.0;
+        }
+        let mut cost = 1.0; // the root
+        for n in &self.nodes {
+            for i in used(n) {
+                let (a, b) = slot(n, i);
+                let p = half_area(a, b) / root_area;
+                cost += if n.child[i] & LEAF != 0 {
+                    let leaf = &self.leaves[(n.child[i] & !LEAF) as usize];
+                    p * PACK_COST * leaf.packs().len() as f32
+                } else {
+                    p
+                };
+            }
+        }
+        cost
+    }
+
+    /// Closest hit in `[ray.tmin, ray.tmax]`.
     #[inline]
-    pub fn intersect(&self, ray: &Ray) -> Option<(u32, f32, Vec2)> {
+    pub fn intersect(&self, ray: &Ray) -> Option<Found> {
         if self.stack_need <= INLINE_STACK {
             let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
             self.intersect_with(ray, &mut buf)
@@ -325,21 +405,19 @@ impl Bvh4 {
     }
 
     #[inline(always)]
-    fn intersect_with(
-        &self,
-        ray: &Ray,
-        buf: &mut [MaybeUninit<Entry>],
-    ) -> Option<(u32, f32, Vec2)> {
+    fn intersect_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> Option<Found> {
         let r = Ray4::new(ray);
         let mut stack = Stack { data: buf, len: 0 };
         let mut best_t = ray.tmax;
         let mut best = u32::MAX;
         let mut best_uv = Vec2::ZERO;
+        // the best hit's pack and lane (a sphere: no pack)
+        let (mut best_pack, mut best_lane) = (usize::MAX, 0);
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
                 let leaf = &self.leaves[(cur & !LEAF) as usize];
-                for p in &self.packs[leaf.packs()] {
+                for (pi, p) in self.packs[leaf.packs()].iter().enumerate() {
                     let (mut mask, t, u, v) = p.intersect(&r, best_t);
                     // arrays, not `Vec4` indexing: glam's `Index` is a jump table
                     // on the lane, an indirect branch that mispredicts
@@ -351,6 +429,7 @@ impl Bvh4 {
                             best_t = t[l];
                             best = p.id[l];
                             best_uv = Vec2::new(u[l], v[l]);
+                            (best_pack, best_lane) = (leaf.packs.start as usize + pi, l);
                         }
                     }
                 }
@@ -359,6 +438,7 @@ impl Bvh4 {
                     best = self.spheres_closest(leaf, ray, &mut best_t, best);
                     if best != before {
                         best_uv = Vec2::ZERO;
+                        best_pack = usize::MAX;
                     }
                 }
             } else {
@@ -376,7 +456,12 @@ impl Bvh4 {
             // next node that may still hold a closer hit
             loop {
                 let Some(e) = stack.pop() else {
-                    return (best != u32::MAX).then_some((best, best_t, best_uv));
+                    return (best != u32::MAX).then(|| Found {
+                        id: best,
+                        t: best_t,
+                        b: best_uv,
+                        tri: self.packs.get(best_pack).map(|p| p.triangle(best_lane)),
+                    });
                 };
                 if e.t <= best_t * FAR_SCALE {
                     cur = e.node;
@@ -558,9 +643,7 @@ mod tests {
                 })
                 .filter(|h| h.0.is_finite())
                 .min_by(|a, b| a.0.total_cmp(&b.0));
-            let got = tree
-                .intersect(&ray)
-                .map(|(id, t, _)| (t, order[id as usize]));
+            let got = tree.intersect(&ray).map(|f| (f.t, order[f.id as usize]));
             assert_eq!(got.map(|g| g.0), brute.map(|b| b.0));
             assert_eq!(tree.occluded(&ray), brute.is_some());
             hits += brute.is_some() as u32;

@@ -1,0 +1,199 @@
+//! Top-down binned SAH build of a binary BVH (Wald, "On fast Construction of
+//! SAH-based Bounding Volume Hierarchies", 2007; pbrt-v4 `BVHAggregate`), in
+//! obvhs's `Bvh2` layout, whose leaf collapser then merges small subtrees
+//! into leaves.
+//!
+//! It stands next to obvhs's own builder (PLOC: bottom-up over Morton order),
+//! which on large planar grids of triangles merges across the walls of a room
+//! early: on the Cornell box split into 122,882 triangles
+//! (`benches/peers/dense_scene.py`) the SAH cost of its inner nodes is 6x
+//! this builder's (182 against 30), and a closest-hit ray visits 73 BVH4
+//! nodes instead of 10. On the plain Cornell box PLOC's tree is the better
+//! one; `Accel` keeps whichever is expected to be cheaper.
+
+use glam::Vec3A;
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::node::Bvh2Node;
+
+/// Centroid bins per axis.
+const BINS: usize = 32;
+
+/// A binary BVH over `aabbs` with one primitive per leaf (several only where
+/// their centroids coincide), parents before children.
+pub fn build(aabbs: &[Aabb]) -> Bvh2 {
+    let centroids: Vec<Vec3A> = aabbs.iter().map(Aabb::center).collect();
+    let mut indices: Vec<u32> = (0..aabbs.len() as u32).collect();
+    let mut nodes = vec![Bvh2Node::default(); 1];
+    nodes.reserve(2 * aabbs.len());
+    // (node, range of `indices`, depth)
+    let mut work = vec![(0usize, 0usize, aabbs.len(), 1usize)];
+    let mut max_depth = 1;
+    while let Some((node, start, end, depth)) = work.pop() {
+        max_depth = max_depth.max(depth);
+        let range = &mut indices[start..end];
+        let bounds = range
+            .iter()
+            .fold(Aabb::empty(), |b, &i| b.union(&aabbs[i as usize]));
+        let mid = match split(range, aabbs, &centroids) {
+            Some(k) => start + k,
+            None => {
+                nodes[node] = Bvh2Node::new(bounds, range.len() as u32, start as u32);
+                continue;
+            }
+        };
+        let first = nodes.len();
+        nodes.push(Bvh2Node::default());
+        nodes.push(Bvh2Node::default());
+        nodes[node] = Bvh2Node::new(bounds, 0, first as u32);
+        work.push((first, start, mid, depth + 1));
+        work.push((first + 1, mid, end, depth + 1));
+    }
+    Bvh2 {
+        nodes,
+        primitive_indices: indices,
+        children_are_ordered_after_parents: true,
+        max_depth: max_depth.max(obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH),
+        ..Bvh2::default()
+    }
+}
+
+/// Partitions `range` at the binned split of least surface area heuristic
+/// cost, A(left) N(left) + A(right) N(right), over all three axes; returns
+/// the size of the left part, or `None` for a leaf (one primitive, or
+/// centroids that all coincide).
+fn split(range: &mut [u32], aabbs: &[Aabb], centroids: &[Vec3A]) -> Option<usize> {
+    if range.len() < 2 {
+        return None;
+    }
+    let cb = range.iter().fold(Aabb::empty(), |mut b, &i| {
+        b.extend(centroids[i as usize]);
+        b
+    });
+    let extent = cb.diagonal();
+    let scale = Vec3A::select(
+        extent.cmpgt(Vec3A::ZERO),
+        Vec3A::splat(BINS as f32) / extent,
+        Vec3A::ZERO,
+    );
+    let bin = |i: u32, axis: usize| -> usize {
+        let b = (centroids[i as usize][axis] - cb.min[axis]) * scale[axis];
+        (b as usize).min(BINS - 1)
+    };
+    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, last bin on the left)
+    for axis in (0..3).filter(|&a| extent[a] > 0.0) {
+        let mut count = [0u32; BINS];
+        let mut boxes = [Aabb::empty(); BINS];
+        for &i in range.iter() {
+            let b = bin(i, axis);
+            count[b] += 1;
+            boxes[b] = boxes[b].union(&aabbs[i as usize]);
+        }
+        // cost of the right part of each split, swept from the right
+        let mut right = [0.0f32; BINS];
+        let (mut acc, mut n) = (Aabb::empty(), 0);
+        for b in (1..BINS).rev() {
+            acc = acc.union(&boxes[b]);
+            n += count[b];
+            right[b - 1] = acc.half_area() * n as f32;
+        }
+        let (mut acc, mut n) = (Aabb::empty(), 0);
+        for b in 0..BINS - 1 {
+            acc = acc.union(&boxes[b]);
+            n += count[b];
+            if n == 0 || n as usize == range.len() {
+                continue;
+            }
+            let cost = acc.half_area() * n as f32 + right[b];
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, b));
+            }
+        }
+    }
+    let (_, axis, last) = best?;
+    let mut k = 0;
+    for j in 0..range.len() {
+        if bin(range[j], axis) <= last {
+            range.swap(j, k);
+            k += 1;
+        }
+    }
+    Some(k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obvhs::rt_triangle::RtTriangle;
+
+    /// Two triangles per cell of a k x k grid over the unit square in z = 0.
+    fn grid(k: usize) -> Vec<Aabb> {
+        let mut out = Vec::new();
+        let p = |i: usize, j: usize| Vec3A::new(i as f32 / k as f32, j as f32 / k as f32, 0.0);
+        for i in 0..k {
+            for j in 0..k {
+                out.push(RtTriangle::new(p(i, j), p(i + 1, j), p(i + 1, j + 1)).aabb());
+                out.push(RtTriangle::new(p(i, j), p(i + 1, j + 1), p(i, j + 1)).aabb());
+            }
+        }
+        out
+    }
+
+    /// Every primitive in exactly one leaf, every box inside its parent's,
+    /// children after their parent.
+    fn check(bvh: &Bvh2, aabbs: &[Aabb]) {
+        let mut seen = vec![0u32; aabbs.len()];
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let node = &bvh.nodes[i];
+            let inside =
+                |b: &Aabb| node.aabb().min.cmple(b.min).all() && node.aabb().max.cmpge(b.max).all();
+            if node.is_leaf() {
+                let first = node.first_index as usize;
+                for &p in &bvh.primitive_indices[first..first + node.prim_count as usize] {
+                    seen[p as usize] += 1;
+                    assert!(inside(&aabbs[p as usize]));
+                }
+            } else {
+                let c = node.first_index as usize;
+                assert!(c > i, "children after their parent");
+                for child in [c, c + 1] {
+                    assert!(inside(bvh.nodes[child].aabb()));
+                    stack.push(child);
+                }
+            }
+        }
+        assert!(seen.iter().all(|&n| n == 1), "every primitive once");
+    }
+
+    #[test]
+    fn trees_are_valid() {
+        for aabbs in [grid(1), grid(7), grid(32)] {
+            check(&build(&aabbs), &aabbs);
+        }
+        // coinciding centroids: one leaf
+        let same = vec![grid(1)[0]; 5];
+        let bvh = build(&same);
+        check(&bvh, &same);
+        assert_eq!(bvh.nodes.len(), 1);
+    }
+
+    /// On a planar grid every level of a good tree tiles the square once, so
+    /// the inner nodes' surface area heuristic cost (the expected number of
+    /// inner nodes a ray through the root's box visits: sum of half areas
+    /// over the root's) is about the tree's depth, log2 n.
+    #[test]
+    fn a_planar_grid_gets_a_tree_of_cost_near_its_depth() {
+        let aabbs = grid(32);
+        let bvh = build(&aabbs);
+        let root = bvh.nodes[0].aabb().half_area();
+        let inner: f32 = bvh
+            .nodes
+            .iter()
+            .filter(|n| !n.is_leaf())
+            .map(|n| n.aabb().half_area() / root)
+            .sum();
+        let depth = (aabbs.len() as f32).log2();
+        assert!(inner < 1.25 * depth, "inner cost {inner}, depth {depth}");
+    }
+}
