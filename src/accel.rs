@@ -121,6 +121,10 @@ pub enum BvhKind {
     /// whichever a ray expects to traverse more cheaply; 4-lane SIMD tests.
     #[default]
     Quad,
+    /// The BVH4 from obvhs's PLOC tree only (for tests and benchmarks).
+    QuadPloc,
+    /// The BVH4 from the binned SAH tree only (for tests and benchmarks).
+    QuadSah,
     /// obvhs's 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
     Wide,
     /// obvhs's binary BVH.
@@ -144,6 +148,7 @@ pub struct Accel {
     prims: Vec<Prim>,
     /// BVH order -> canonical id, material and vertex data.
     info: Vec<PrimInfo>,
+    /// In BVH order too.
     vertex_data: Vec<VertexData>,
     /// Time spent building the BVH (the core build as obvhs reports it for
     /// its trees; both candidate trees and their collapse for the BVH4).
@@ -258,7 +263,7 @@ impl Accel {
             };
         }
         let (bvh, canonical) = match kind {
-            BvhKind::Quad => {
+            BvhKind::Quad | BvhKind::QuadPloc | BvhKind::QuadSah => {
                 // Two binary trees, obvhs's (PLOC) and a binned SAH one, each
                 // collapsed to a BVH4; the one a ray expects to traverse more
                 // cheaply is kept. PLOC's is the better on the Cornell box
@@ -266,21 +271,31 @@ impl Accel {
                 // large planar grids (20 against 93 on the Cornell box split
                 // into 122,882 triangles, where PLOC merges across walls).
                 let start = std::time::Instant::now();
-                let mut ploc_time = Duration::ZERO;
-                let ploc = build_bvh2(&prims, params, &mut ploc_time);
-                let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
-                let mut sah = sah::build(&aabbs);
-                collapse(
-                    &mut sah,
-                    params.max_prims_per_leaf.clamp(1, 255),
-                    params.collapse_traversal_cost,
-                );
-                let a = Bvh4::build(&ploc, &prims);
-                let b = Bvh4::build(&sah, &prims);
-                let (tree, order) = if b.0.expected_cost() < a.0.expected_cost() {
-                    b
-                } else {
-                    a
+                let ploc = || {
+                    let mut ploc_time = Duration::ZERO;
+                    Bvh4::build(&build_bvh2(&prims, params, &mut ploc_time), &prims)
+                };
+                let sah = || {
+                    let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
+                    let mut b2 = sah::build(&aabbs, params.max_prims_per_leaf as usize);
+                    collapse(
+                        &mut b2,
+                        params.max_prims_per_leaf.clamp(1, 255),
+                        params.collapse_traversal_cost,
+                    );
+                    Bvh4::build(&b2, &prims)
+                };
+                let (tree, order) = match kind {
+                    BvhKind::QuadPloc => ploc(),
+                    BvhKind::QuadSah => sah(),
+                    _ => {
+                        let (a, b) = (ploc(), sah());
+                        if b.0.expected_cost() < a.0.expected_cost() {
+                            b
+                        } else {
+                            a
+                        }
+                    }
                 };
                 build_time += start.elapsed();
                 (Tree::Quad(tree), order)
@@ -296,11 +311,20 @@ impl Accel {
                 (Tree::Obvhs(ObvhsTree::Binary(b)), c)
             }
         };
+        // everything a hit reads in BVH order, so neighbouring hits read neighbouring records
+        let mut info: Vec<PrimInfo> = canonical.iter().map(|&i| info[i as usize]).collect();
+        let mut ordered_vertex_data = Vec::with_capacity(vertex_data.len());
+        for pi in &mut info {
+            if let Some(&vd) = vertex_data.get(pi.vertex_data as usize) {
+                pi.vertex_data = ordered_vertex_data.len() as u32;
+                ordered_vertex_data.push(vd);
+            }
+        }
         Self {
             bvh: Some(bvh),
             prims: canonical.iter().map(|&i| prims[i as usize]).collect(),
-            info: canonical.iter().map(|&i| info[i as usize]).collect(),
-            vertex_data,
+            info,
+            vertex_data: ordered_vertex_data,
             build_time,
         }
     }

@@ -107,7 +107,13 @@ fn brute_force(scene: &Scene, ray: &Ray) -> Option<(f32, u32)> {
 fn every_bvh_kind_matches_brute_force() {
     let scene = scene();
     let n_prims = scene.triangle_count() + scene.spheres.len();
-    for kind in [BvhKind::Quad, BvhKind::Wide, BvhKind::Binary] {
+    for kind in [
+        BvhKind::Quad,
+        BvhKind::QuadPloc,
+        BvhKind::QuadSah,
+        BvhKind::Wide,
+        BvhKind::Binary,
+    ] {
         let accel = Accel::build_with(&scene, kind, default_build_params());
         assert_eq!(accel.len(), n_prims);
         let (mut hits, mut occluded, mut sphere_hits) = (0, 0, 0);
@@ -154,6 +160,40 @@ fn every_bvh_kind_matches_brute_force() {
     }
 }
 
+/// The BVH4 from either binary tree tests the same triangles with the same
+/// code, so apart from exact ties in t the hit records agree in every field.
+#[test]
+fn both_bvh4_candidates_give_the_same_hit_records() {
+    let scene = scene();
+    let a = Accel::build_with(&scene, BvhKind::QuadPloc, default_build_params());
+    let b = Accel::build_with(&scene, BvhKind::QuadSah, default_build_params());
+    let mut compared = 0;
+    for i in 0..20_000 {
+        let mut s = Sampler::new(13, i, 0);
+        let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 4.0 - Vec3A::splat(2.0);
+        let d = square_to_uniform_sphere(s.next_2d());
+        match (
+            a.intersect(o, d, f32::INFINITY),
+            b.intersect(o, d, f32::INFINITY),
+        ) {
+            (None, None) => {}
+            (Some(ha), Some(hb)) => {
+                assert_eq!(ha.t, hb.t, "ray {i}");
+                if ha.prim == hb.prim {
+                    assert_eq!(
+                        (ha.p, ha.ng, ha.ns, ha.uv, ha.material),
+                        (hb.p, hb.ng, hb.ns, hb.uv, hb.material),
+                        "ray {i}"
+                    );
+                    compared += 1;
+                }
+            }
+            (ha, hb) => panic!("ray {i}: {ha:?} against {hb:?}"),
+        }
+    }
+    assert!(compared > 5_000, "{compared} hits compared");
+}
+
 #[test]
 fn tiny_scenes_build_and_hit() {
     // a single triangle: the binary BVH is one leaf
@@ -166,7 +206,13 @@ fn tiny_scenes_build_and_hit() {
         ],
         vec![[0, 1, 2]],
     ));
-    for kind in [BvhKind::Quad, BvhKind::Wide, BvhKind::Binary] {
+    for kind in [
+        BvhKind::Quad,
+        BvhKind::QuadPloc,
+        BvhKind::QuadSah,
+        BvhKind::Wide,
+        BvhKind::Binary,
+    ] {
         let accel = Accel::build_with(&scene, kind, default_build_params());
         let h = accel.intersect(Vec3A::new(0.0, 0.0, -2.0), Vec3A::Z, f32::INFINITY);
         assert_eq!(h.map(|h| (h.t, h.prim)), Some((2.0, 0)), "{kind:?}");

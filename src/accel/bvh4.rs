@@ -339,7 +339,8 @@ impl Bvh4 {
     /// The tree's surface area heuristic cost (MacDonald and Booth 1990): the
     /// node and pack tests a ray through the root's box expects, each child
     /// box weighted by its half area over the root's, a pack test counted as
-    /// [`PACK_COST`] node tests.
+    /// [`PACK_COST`] node tests and a sphere test as one. NaN for a root box
+    /// of infinite area (no comparison then prefers this tree).
     pub fn expected_cost(&self) -> f32 {
         let half_area = |lo: Vec3A, hi: Vec3A| {
             let d = hi - lo;
@@ -371,7 +372,8 @@ impl Bvh4 {
                 let p = half_area(a, b) / root_area;
                 cost += if n.child[i] & LEAF != 0 {
                     let leaf = &self.leaves[(n.child[i] & !LEAF) as usize];
-                    p * PACK_COST * leaf.packs().len() as f32
+                    // a sphere test costs about a node test
+                    p * (PACK_COST * leaf.packs().len() as f32 + leaf.spheres().len() as f32)
                 } else {
                     p
                 };

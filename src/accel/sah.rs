@@ -19,9 +19,13 @@ use obvhs::bvh2::node::Bvh2Node;
 /// Centroid bins per axis.
 const BINS: usize = 32;
 
-/// A binary BVH over `aabbs` with one primitive per leaf (several only where
-/// their centroids coincide), parents before children.
-pub fn build(aabbs: &[Aabb]) -> Bvh2 {
+/// A binary BVH over `aabbs` (at least one) with one primitive per leaf,
+/// parents before children, each pair of children adjacent with the left one
+/// at an odd index (obvhs's layout). Primitives whose centroids coincide
+/// cannot be split by position; up to `max_leaf` of them share a leaf, more
+/// are halved by index.
+pub fn build(aabbs: &[Aabb], max_leaf: usize) -> Bvh2 {
+    debug_assert!(!aabbs.is_empty(), "no primitives");
     let centroids: Vec<Vec3A> = aabbs.iter().map(Aabb::center).collect();
     let mut indices: Vec<u32> = (0..aabbs.len() as u32).collect();
     let mut nodes = vec![Bvh2Node::default(); 1];
@@ -37,6 +41,7 @@ pub fn build(aabbs: &[Aabb]) -> Bvh2 {
             .fold(Aabb::empty(), |b, &i| b.union(&aabbs[i as usize]));
         let mid = match split(range, aabbs, &centroids) {
             Some(k) => start + k,
+            None if range.len() > max_leaf.max(1) => start + range.len() / 2,
             None => {
                 nodes[node] = Bvh2Node::new(bounds, range.len() as u32, start as u32);
                 continue;
@@ -169,13 +174,17 @@ mod tests {
     #[test]
     fn trees_are_valid() {
         for aabbs in [grid(1), grid(7), grid(32)] {
-            check(&build(&aabbs), &aabbs);
+            check(&build(&aabbs, 8), &aabbs);
         }
-        // coinciding centroids: one leaf
+        // coinciding centroids: one leaf, or leaves of at most max_leaf
         let same = vec![grid(1)[0]; 5];
-        let bvh = build(&same);
+        let bvh = build(&same, 8);
         check(&bvh, &same);
         assert_eq!(bvh.nodes.len(), 1);
+        let many = vec![grid(1)[0]; 300];
+        let bvh = build(&many, 8);
+        check(&bvh, &many);
+        assert!(bvh.nodes.iter().all(|n| n.prim_count <= 8));
     }
 
     /// On a planar grid every level of a good tree tiles the square once, so
@@ -185,7 +194,7 @@ mod tests {
     #[test]
     fn a_planar_grid_gets_a_tree_of_cost_near_its_depth() {
         let aabbs = grid(32);
-        let bvh = build(&aabbs);
+        let bvh = build(&aabbs, 8);
         let root = bvh.nodes[0].aabb().half_area();
         let inner: f32 = bvh
             .nodes
