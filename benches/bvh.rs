@@ -58,13 +58,7 @@ fn mrays(n: usize, secs: f64) -> f64 {
 }
 
 fn bench_scene(name: &str, scene: &Scene, target: impl Fn(&mut Sampler) -> Vec3A + Copy) {
-    for kind in [
-        BvhKind::Quad,
-        BvhKind::QuadPloc,
-        BvhKind::QuadSah,
-        BvhKind::Wide,
-        BvhKind::Binary,
-    ] {
+    for kind in BvhKind::ALL {
         let build = median_seconds(5, || {
             std::hint::black_box(Accel::build_with(scene, kind, default_build_params()));
         });

@@ -131,6 +131,17 @@ pub enum BvhKind {
     Binary,
 }
 
+impl BvhKind {
+    /// Every kind, for the tests and benchmarks that compare them.
+    pub const ALL: [BvhKind; 5] = [
+        BvhKind::Quad,
+        BvhKind::QuadPloc,
+        BvhKind::QuadSah,
+        BvhKind::Wide,
+        BvhKind::Binary,
+    ];
+}
+
 enum Tree {
     Quad(Bvh4),
     Obvhs(ObvhsTree),

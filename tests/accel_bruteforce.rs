@@ -107,13 +107,7 @@ fn brute_force(scene: &Scene, ray: &Ray) -> Option<(f32, u32)> {
 fn every_bvh_kind_matches_brute_force() {
     let scene = scene();
     let n_prims = scene.triangle_count() + scene.spheres.len();
-    for kind in [
-        BvhKind::Quad,
-        BvhKind::QuadPloc,
-        BvhKind::QuadSah,
-        BvhKind::Wide,
-        BvhKind::Binary,
-    ] {
+    for kind in BvhKind::ALL {
         let accel = Accel::build_with(&scene, kind, default_build_params());
         assert_eq!(accel.len(), n_prims);
         let (mut hits, mut occluded, mut sphere_hits) = (0, 0, 0);
@@ -206,13 +200,7 @@ fn tiny_scenes_build_and_hit() {
         ],
         vec![[0, 1, 2]],
     ));
-    for kind in [
-        BvhKind::Quad,
-        BvhKind::QuadPloc,
-        BvhKind::QuadSah,
-        BvhKind::Wide,
-        BvhKind::Binary,
-    ] {
+    for kind in BvhKind::ALL {
         let accel = Accel::build_with(&scene, kind, default_build_params());
         let h = accel.intersect(Vec3A::new(0.0, 0.0, -2.0), Vec3A::Z, f32::INFINITY);
         assert_eq!(h.map(|h| (h.t, h.prim)), Some((2.0, 0)), "{kind:?}");
