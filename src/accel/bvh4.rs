@@ -342,13 +342,9 @@ impl Bvh4 {
     /// [`PACK_COST`] node tests and a sphere test as one. NaN for a root box
     /// of infinite area (no comparison then prefers this tree).
     pub fn expected_cost(&self) -> f32 {
-        let half_area = |lo: Vec3A, hi: Vec3A| {
-            let d = hi - lo;
-            d.x * d.y + d.y * d.z + d.z * d.x
-        };
         let slot = |n: &Node4, i: usize| {
             let b = &n.bounds;
-            (
+            Aabb::new(
                 Vec3A::new(b[0][i], b[2][i], b[4][i]),
                 Vec3A::new(b[1][i], b[3][i], b[5][i]),
             )
@@ -357,19 +353,17 @@ impl Bvh4 {
             (0..4).filter(|&i| n.bounds[0][i] <= n.bounds[1][i])
         }
         let root = &self.nodes[0];
-        let (lo, hi) = used(root).map(|i| slot(root, i)).fold(
-            (Vec3A::INFINITY, Vec3A::NEG_INFINITY),
-            |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
-        );
-        let root_area = half_area(lo, hi);
+        let root_area = used(root)
+            .map(|i| slot(root, i))
+            .fold(Aabb::empty(), |a, b| a.union(&b))
+            .half_area();
         if !(root_area > 0.0) {
             return 1.0;
         }
         let mut cost = 1.0; // the root
         for n in &self.nodes {
             for i in used(n) {
-                let (a, b) = slot(n, i);
-                let p = half_area(a, b) / root_area;
+                let p = slot(n, i).half_area() / root_area;
                 cost += if n.child[i] & LEAF != 0 {
                     let leaf = &self.leaves[(n.child[i] & !LEAF) as usize];
                     // a sphere test costs about a node test
