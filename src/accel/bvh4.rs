@@ -20,8 +20,17 @@ use obvhs::rt_triangle::RtTriangle;
 use super::{Prim, TriGeom};
 use crate::shape::intersect_sphere;
 
-/// Child-slot flag: the rest of the word indexes `Bvh4::leaves`.
+/// Child-slot flag: the slot holds a leaf. A leaf of one to [`DIRECT_PACKS`]
+/// packs and no spheres is named in the slot itself (`first pack << 4 |
+/// packs - 1`), so traversal reads its packs without first reading a leaf
+/// record (on a large mesh a dependent cache miss per leaf: 6 % of a
+/// closest-hit query's time); any other leaf sets [`INDIRECT`] and the
+/// rest of the word (shifted by 4) indexes `Bvh4::leaves`.
 const LEAF: u32 = 1 << 31;
+const INDIRECT: u32 = 1 << 3;
+const DIRECT_PACKS: usize = 8;
+/// Packs (or leaf records) a slot can index: 27 bits.
+const MAX_SLOT_INDEX: usize = 1 << 27;
 
 /// Robust traversal (Ize, "Robust BVH Ray Traversal", JCGT 2013): widening each
 /// box's far distance by 1 + 2 gamma(3) makes the slab test conservative under
@@ -279,7 +288,7 @@ impl Bvh4 {
                 node.child[slot] = if n2[kid].is_leaf() {
                     let first = n2[kid].first_index as usize;
                     let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
-                    LEAF | tree.push_leaf(ids, prims, &mut order)
+                    tree.push_leaf(ids, prims, &mut order)
                 } else {
                     let idx = tree.nodes.len();
                     tree.nodes.push(Node4::EMPTY);
@@ -293,6 +302,19 @@ impl Bvh4 {
         (tree, order)
     }
 
+    /// The packs and spheres of the leaf in child slot word `child`.
+    #[inline(always)]
+    fn leaf(&self, child: u32) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let index = ((child & !LEAF) >> 4) as usize;
+        if child & INDIRECT == 0 {
+            (index..index + (child & 7) as usize + 1, 0..0)
+        } else {
+            let leaf = &self.leaves[index];
+            (leaf.packs(), leaf.spheres())
+        }
+    }
+
+    /// Stores a leaf's primitives and returns its child slot word.
     fn push_leaf(&mut self, ids: &[u32], prims: &[Prim], order: &mut Vec<u32>) -> u32 {
         let mut tris = Vec::new();
         let mut spheres = Vec::new();
@@ -332,8 +354,14 @@ impl Bvh4 {
             });
             order.push(i);
         }
+        let n_packs = leaf.packs().len();
+        if (1..=DIRECT_PACKS).contains(&n_packs) && leaf.spheres.is_empty() {
+            assert!(p0 as usize <= MAX_SLOT_INDEX, "more BVH4 packs than a child slot indexes");
+            return LEAF | p0 << 4 | (n_packs - 1) as u32;
+        }
+        assert!(self.leaves.len() < MAX_SLOT_INDEX, "more BVH4 leaves than a child slot indexes");
         self.leaves.push(leaf);
-        (self.leaves.len() - 1) as u32
+        LEAF | INDIRECT | ((self.leaves.len() - 1) as u32) << 4
     }
 
     /// The tree's surface area heuristic cost (MacDonald and Booth 1990): the
@@ -365,9 +393,9 @@ impl Bvh4 {
             for i in used(n) {
                 let p = slot(n, i).half_area() / root_area;
                 cost += if n.child[i] & LEAF != 0 {
-                    let leaf = &self.leaves[(n.child[i] & !LEAF) as usize];
+                    let (packs, spheres) = self.leaf(n.child[i]);
                     // a sphere test costs about a node test
-                    p * (PACK_COST * leaf.packs().len() as f32 + leaf.spheres().len() as f32)
+                    p * (PACK_COST * packs.len() as f32 + spheres.len() as f32)
                 } else {
                     p
                 };
@@ -412,8 +440,8 @@ impl Bvh4 {
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
-                let leaf = &self.leaves[(cur & !LEAF) as usize];
-                for (pi, p) in self.packs[leaf.packs()].iter().enumerate() {
+                let (packs, spheres) = self.leaf(cur);
+                for (pi, p) in self.packs[packs.clone()].iter().enumerate() {
                     let (mut mask, t, u, v) = p.intersect(&r, best_t);
                     // arrays, not `Vec4` indexing: glam's `Index` is a jump table
                     // on the lane, an indirect branch that mispredicts
@@ -425,13 +453,13 @@ impl Bvh4 {
                             best_t = t[l];
                             best = p.id[l];
                             best_uv = Vec2::new(u[l], v[l]);
-                            (best_pack, best_lane) = (leaf.packs.start as usize + pi, l);
+                            (best_pack, best_lane) = (packs.start + pi, l);
                         }
                     }
                 }
-                if !leaf.spheres.is_empty() {
+                if !spheres.is_empty() {
                     let before = best;
-                    best = self.spheres_closest(leaf, ray, &mut best_t, best);
+                    best = self.spheres_closest(spheres, ray, &mut best_t, best);
                     if best != before {
                         best_uv = Vec2::ZERO;
                         best_pack = usize::MAX;
@@ -468,8 +496,14 @@ impl Bvh4 {
     }
 
     #[inline(never)]
-    fn spheres_closest(&self, leaf: &Leaf, ray: &Ray, best_t: &mut f32, mut best: u32) -> u32 {
-        for s in &self.spheres[leaf.spheres()] {
+    fn spheres_closest(
+        &self,
+        spheres: std::ops::Range<usize>,
+        ray: &Ray,
+        best_t: &mut f32,
+        mut best: u32,
+    ) -> u32 {
+        for s in &self.spheres[spheres] {
             let r = Ray {
                 tmax: *best_t,
                 ..*ray
@@ -490,16 +524,16 @@ impl Bvh4 {
         let mut cur = 0u32;
         loop {
             if cur & LEAF != 0 {
-                let leaf = &self.leaves[(cur & !LEAF) as usize];
+                let (packs, spheres) = self.leaf(cur);
                 // strictly before tmax, as obvhs's `ray_traverse_miss`
                 let before = Vec4::splat(ray.tmax);
-                for p in &self.packs[leaf.packs()] {
+                for p in &self.packs[packs] {
                     let (mask, t, _, _) = p.intersect(&r, ray.tmax);
                     if mask & t.cmplt(before).bitmask() != 0 {
                         return true;
                     }
                 }
-                for s in &self.spheres[leaf.spheres()] {
+                for s in &self.spheres[spheres] {
                     if intersect_sphere(s.center, s.radius, ray) < ray.tmax {
                         return true;
                     }
