@@ -1,9 +1,10 @@
 //! The acceleration structure: every triangle and analytic sphere of the scene
 //! in one BVH, with closest-hit and occlusion queries. By default it is
-//! rendeq's 4-wide BVH (`accel/bvh4.rs`), collapsed from the better, by
-//! expected traversal cost, of two binary trees: obvhs's (PLOC) and a binned
-//! SAH one (`accel/sah.rs`). obvhs's own trees (CWBVH, BVH2) can be chosen for
-//! comparison ([`BvhKind`]). Primitives are stored in BVH order, so a
+//! rendeq's own wide BVH (`accel/wide_bvh.rs`: eight-wide nodes tested with
+//! AVX where the CPU has it, four-wide with SSE otherwise), collapsed from the
+//! better, by expected traversal cost, of two binary trees: obvhs's (PLOC)
+//! and a binned SAH one (`accel/sah.rs`). obvhs's own trees (CWBVH, BVH2) can
+//! be chosen for comparison ([`BvhKind`]). Primitives are stored in BVH order, so a
 //! leaf's primitives are contiguous in memory, and so is what a hit record
 //! reads (`PrimInfo`): on a mesh of 100k triangles each table a hit touches
 //! is a cache miss.
@@ -28,9 +29,12 @@ use obvhs::{Boundable, BvhBuildParams};
 use crate::scene::Scene;
 use crate::shape::intersect_sphere;
 
-mod bvh4;
+mod huge_pages;
+mod wide_bvh;
+
+use huge_pages::HugeArray;
 mod sah;
-use bvh4::{Bvh4, Found};
+use wide_bvh::{Bvh, Bvh4, Bvh8, Found};
 
 #[derive(Clone, Copy)]
 enum Prim {
@@ -113,18 +117,27 @@ pub struct Hit {
     pub material: u32,
 }
 
-/// Which obvhs tree to build. The benchmarks (`cargo bench --bench bvh`) compare them.
+/// Which tree to build. The benchmarks (`cargo bench --bench bvh`) compare them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BvhKind {
+    /// [`BvhKind::Oct`] where the CPU has AVX, else [`BvhKind::Quad`].
+    #[default]
+    Auto,
     /// rendeq's 4-wide BVH with SoA 4-triangle leaves (Embree's BVH4 +
     /// Triangle4), collapsed from obvhs's binary BVH or a binned-SAH one,
-    /// whichever a ray expects to traverse more cheaply; 4-lane SIMD tests.
-    #[default]
+    /// whichever a ray expects to traverse more cheaply; 4-lane SSE tests.
     Quad,
     /// The BVH4 from obvhs's PLOC tree only (for tests and benchmarks).
     QuadPloc,
     /// The BVH4 from the binned SAH tree only (for tests and benchmarks).
     QuadSah,
+    /// The same with 8-wide nodes (Embree's BVH8), each tested in one AVX
+    /// operation (two SSE halves on a CPU without AVX); same leaves.
+    Oct,
+    /// The BVH8 from obvhs's PLOC tree only (for tests and benchmarks).
+    OctPloc,
+    /// The BVH8 from the binned SAH tree only (for tests and benchmarks).
+    OctSah,
     /// obvhs's 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
     Wide,
     /// obvhs's binary BVH.
@@ -133,17 +146,31 @@ pub enum BvhKind {
 
 impl BvhKind {
     /// Every kind, for the tests and benchmarks that compare them.
-    pub const ALL: [BvhKind; 5] = [
+    pub const ALL: [BvhKind; 9] = [
+        BvhKind::Auto,
         BvhKind::Quad,
         BvhKind::QuadPloc,
         BvhKind::QuadSah,
+        BvhKind::Oct,
+        BvhKind::OctPloc,
+        BvhKind::OctSah,
         BvhKind::Wide,
         BvhKind::Binary,
     ];
 }
 
+/// The binary tree a wide BVH is collapsed from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Source {
+    Ploc,
+    Sah,
+    /// Both, keeping the collapsed tree of lower expected cost.
+    Cheaper,
+}
+
 enum Tree {
     Quad(Bvh4),
+    Oct(Bvh8),
     Obvhs(ObvhsTree),
 }
 
@@ -158,9 +185,9 @@ pub struct Accel {
     /// Primitives in BVH order.
     prims: Vec<Prim>,
     /// BVH order -> canonical id, material and vertex data.
-    info: Vec<PrimInfo>,
+    info: HugeArray<PrimInfo>,
     /// In BVH order too.
-    vertex_data: Vec<VertexData>,
+    vertex_data: HugeArray<VertexData>,
     /// Time spent building the BVH (the core build as obvhs reports it for
     /// its trees; both candidate trees and their collapse for the BVH4).
     pub build_time: Duration,
@@ -202,6 +229,50 @@ fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
         tmin: 0.0,
         tmax,
     }
+}
+
+/// A wide BVH collapsed from the binary tree(s) `source` names. With
+/// [`Source::Cheaper`], both binary trees, obvhs's (PLOC) and a binned SAH
+/// one, are collapsed, and the one a ray expects to traverse more cheaply is
+/// kept. PLOC's is the better on the Cornell box (BVH4 expected cost 5.97
+/// against 6.66), the SAH one by far on large planar grids (20 against 93 on
+/// the Cornell box split into 122,882 triangles, where PLOC merges across
+/// walls).
+fn build_wide<const H: usize>(
+    prims: &[Prim],
+    params: BvhBuildParams,
+    source: Source,
+    build_time: &mut Duration,
+) -> (Bvh<H>, Vec<u32>) {
+    let start = std::time::Instant::now();
+    let ploc = || {
+        let mut ploc_time = Duration::ZERO;
+        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims)
+    };
+    let sah = || {
+        let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
+        let mut b2 = sah::build(&aabbs, params.max_prims_per_leaf as usize);
+        collapse(
+            &mut b2,
+            params.max_prims_per_leaf.clamp(1, 255),
+            params.collapse_traversal_cost,
+        );
+        Bvh::build(&b2, prims)
+    };
+    let built = match source {
+        Source::Ploc => ploc(),
+        Source::Sah => sah(),
+        Source::Cheaper => {
+            let (a, b) = (ploc(), sah());
+            if b.0.expected_cost() < a.0.expected_cost() {
+                b
+            } else {
+                a
+            }
+        }
+    };
+    *build_time += start.elapsed();
+    built
 }
 
 /// Which BVH build preset to use (exposed for the benchmarks).
@@ -268,48 +339,33 @@ impl Accel {
             return Self {
                 bvh: None,
                 prims,
-                info,
-                vertex_data,
+                info: info.into(),
+                vertex_data: vertex_data.into(),
                 build_time,
             };
         }
         let (bvh, canonical) = match kind {
-            BvhKind::Quad | BvhKind::QuadPloc | BvhKind::QuadSah => {
-                // Two binary trees, obvhs's (PLOC) and a binned SAH one, each
-                // collapsed to a BVH4; the one a ray expects to traverse more
-                // cheaply is kept. PLOC's is the better on the Cornell box
-                // (expected cost 5.97 against 6.66), the SAH one by far on
-                // large planar grids (20 against 93 on the Cornell box split
-                // into 122,882 triangles, where PLOC merges across walls).
-                let start = std::time::Instant::now();
-                let ploc = || {
-                    let mut ploc_time = Duration::ZERO;
-                    Bvh4::build(&build_bvh2(&prims, params, &mut ploc_time), &prims)
+            BvhKind::Auto if wide_bvh::avx_available() => {
+                let (tree, order) = build_wide(&prims, params, Source::Cheaper, &mut build_time);
+                (Tree::Oct(tree), order)
+            }
+            BvhKind::Auto | BvhKind::Quad | BvhKind::QuadPloc | BvhKind::QuadSah => {
+                let source = match kind {
+                    BvhKind::QuadPloc => Source::Ploc,
+                    BvhKind::QuadSah => Source::Sah,
+                    _ => Source::Cheaper,
                 };
-                let sah = || {
-                    let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
-                    let mut b2 = sah::build(&aabbs, params.max_prims_per_leaf as usize);
-                    collapse(
-                        &mut b2,
-                        params.max_prims_per_leaf.clamp(1, 255),
-                        params.collapse_traversal_cost,
-                    );
-                    Bvh4::build(&b2, &prims)
-                };
-                let (tree, order) = match kind {
-                    BvhKind::QuadPloc => ploc(),
-                    BvhKind::QuadSah => sah(),
-                    _ => {
-                        let (a, b) = (ploc(), sah());
-                        if b.0.expected_cost() < a.0.expected_cost() {
-                            b
-                        } else {
-                            a
-                        }
-                    }
-                };
-                build_time += start.elapsed();
+                let (tree, order) = build_wide(&prims, params, source, &mut build_time);
                 (Tree::Quad(tree), order)
+            }
+            BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => {
+                let source = match kind {
+                    BvhKind::OctPloc => Source::Ploc,
+                    BvhKind::OctSah => Source::Sah,
+                    _ => Source::Cheaper,
+                };
+                let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+                (Tree::Oct(tree), order)
             }
             BvhKind::Wide => {
                 let b = build_cwbvh(&prims, params, &mut build_time);
@@ -334,8 +390,8 @@ impl Accel {
         Self {
             bvh: Some(bvh),
             prims: canonical.iter().map(|&i| prims[i as usize]).collect(),
-            info,
-            vertex_data: ordered_vertex_data,
+            info: info.into(),
+            vertex_data: ordered_vertex_data.into(),
             build_time,
         }
     }
@@ -370,6 +426,7 @@ impl Accel {
         let ray = &ray.0;
         let found = match bvh {
             Tree::Quad(b) => b.intersect(ray)?,
+            Tree::Oct(b) => b.intersect(ray)?,
             Tree::Obvhs(tree) => self.obvhs_intersect(tree, ray)?,
         };
         Some(self.surface(ray, &found))
@@ -410,6 +467,7 @@ impl Accel {
         let ray = ray(origin, dir, tmax);
         match bvh {
             Tree::Quad(b) => b.occluded(&ray),
+            Tree::Oct(b) => b.occluded(&ray),
             Tree::Obvhs(tree) => self.obvhs_occluded(tree, &ray),
         }
     }

@@ -154,13 +154,28 @@ fn every_bvh_kind_matches_brute_force() {
     }
 }
 
-/// The BVH4 from either binary tree tests the same triangles with the same
-/// code, so apart from exact ties in t the hit records agree in every field.
+/// rendeq's wide BVHs (4- or 8-wide, from either binary tree) test the same
+/// triangles with the same code, so apart from exact ties in t their hit
+/// records agree in every field.
 #[test]
-fn both_bvh4_candidates_give_the_same_hit_records() {
+fn every_wide_bvh_gives_the_same_hit_records() {
     let scene = scene();
     let a = Accel::build_with(&scene, BvhKind::QuadPloc, default_build_params());
-    let b = Accel::build_with(&scene, BvhKind::QuadSah, default_build_params());
+    for kind in [
+        BvhKind::QuadSah,
+        BvhKind::OctPloc,
+        BvhKind::OctSah,
+        BvhKind::Auto,
+    ] {
+        let b = Accel::build_with(&scene, kind, default_build_params());
+        let compared = same_hit_records(&a, &b);
+        assert!(compared > 5_000, "{kind:?}: {compared} hits compared");
+    }
+}
+
+/// Compares the hit records of `a` and `b` on random rays; returns how many
+/// hits were on the same primitive (and compared field by field).
+fn same_hit_records(a: &Accel, b: &Accel) -> usize {
     let mut compared = 0;
     for i in 0..20_000 {
         let mut s = Sampler::new(13, i, 0);
@@ -185,7 +200,7 @@ fn both_bvh4_candidates_give_the_same_hit_records() {
             (ha, hb) => panic!("ray {i}: {ha:?} against {hb:?}"),
         }
     }
-    assert!(compared > 5_000, "{compared} hits compared");
+    compared
 }
 
 #[test]

@@ -17,6 +17,7 @@ use obvhs::bvh2::Bvh2;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 
+use super::huge_pages::HugeArray;
 use super::{Prim, TriGeom};
 use crate::shape::intersect_sphere;
 
@@ -38,13 +39,35 @@ const MAX_SLOT_INDEX: usize = 1 << 27;
 /// culled by its own box.
 const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
-/// Four child boxes, lane i = child i. `bounds[2 * axis]` holds the minima and
-/// `bounds[2 * axis + 1]` the maxima. Empty slots have an inverted infinite box
-/// (min = +inf, max = -inf), which the slab test below always misses.
+/// 4 H child boxes in H groups of four SoA lanes: slot `4 h + i` is lane i of
+/// group h. `bounds[2 * axis][h]` holds the minima and `bounds[2 * axis + 1][h]`
+/// the maxima. Empty slots have an inverted infinite box (min = +inf,
+/// max = -inf), which the slab test below always misses.
 #[derive(Clone, Copy)]
-struct Node4 {
-    bounds: [Vec4; 6],
-    child: [u32; 4],
+struct Node<const H: usize> {
+    bounds: [[Vec4; H]; 6],
+    child: [[u32; 4]; H],
+}
+
+impl<const H: usize> Node<H> {
+    /// Byte size of one bounds plane.
+    const PLANE_BYTES: usize = size_of::<[Vec4; H]>();
+
+    /// The word in child slot `slot` (< 4 H; the hit masks have no other bits).
+    #[inline(always)]
+    fn child(&self, slot: usize) -> u32 {
+        debug_assert!(slot < 4 * H);
+        // SAFETY: slot < 4 H, the length of the flattened child array.
+        unsafe { *self.child.as_flattened().get_unchecked(slot) }
+    }
+
+    /// The bounds plane at byte offset `offset` (a [`Ray4`] near or far offset).
+    #[inline(always)]
+    fn plane(&self, offset: usize) -> &[Vec4; H] {
+        debug_assert!(offset < 6 * Self::PLANE_BYTES && offset.is_multiple_of(Self::PLANE_BYTES));
+        // SAFETY: the offset is that of one of the six planes (Ray4::new).
+        unsafe { &*self.bounds.as_ptr().byte_add(offset) }
+    }
 }
 
 #[derive(Clone)]
@@ -118,14 +141,20 @@ struct Sphere {
     id: u32,
 }
 
-pub struct Bvh4 {
-    nodes: Vec<Node4>,
+/// A BVH of 4 H-wide nodes: [`Bvh4`] (H = 1) or [`Bvh8`] (H = 2).
+pub struct Bvh<const H: usize> {
+    nodes: HugeArray<Node<H>>,
     leaves: Vec<Leaf>,
-    packs: Vec<Tri4>,
-    spheres: Vec<Sphere>,
-    /// Traversal stack entries a ray can need (3 per level below the root, plus slack).
+    packs: HugeArray<Tri4>,
+    spheres: HugeArray<Sphere>,
+    /// Traversal stack entries a ray can need (4 H - 1 per level below the root, plus slack).
     stack_need: usize,
+    /// Test eight-wide nodes with AVX (H = 2 on a CPU that has it).
+    avx: bool,
 }
+
+pub type Bvh4 = Bvh<1>;
+pub type Bvh8 = Bvh<2>;
 
 #[derive(Clone, Copy)]
 struct Entry {
@@ -133,50 +162,104 @@ struct Entry {
     t: f32,
 }
 
-/// The ray in broadcast form, with the near-plane choice per axis.
+/// The ray in broadcast form, with the near and far planes per axis.
 struct Ray4 {
     o: [Vec4; 3],
     d: [Vec4; 3],
     inv: [Vec4; 3],
-    /// `bounds` index of the near plane per axis (far = near ^ 1).
+    /// Byte offsets into a node's `bounds` of the near and far plane per
+    /// axis: precomputed, so a node test adds them to the node's address
+    /// instead of scaling a plane index at each of its six loads.
     near: [usize; 3],
+    far: [usize; 3],
     tmin: f32,
 }
 
 impl Ray4 {
+    /// `plane_bytes`: the size of one bounds plane of the tree's nodes.
     #[inline(always)]
-    fn new(ray: &Ray) -> Self {
+    fn new(ray: &Ray, plane_bytes: usize) -> Self {
         let (o, d, i) = (ray.origin, ray.direction, ray.inv_direction);
+        let near = [
+            (i.x < 0.0) as usize,
+            2 + (i.y < 0.0) as usize,
+            4 + (i.z < 0.0) as usize,
+        ];
         Self {
             o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
             inv: [Vec4::splat(i.x), Vec4::splat(i.y), Vec4::splat(i.z)],
-            near: [
-                (i.x < 0.0) as usize,
-                2 + (i.y < 0.0) as usize,
-                4 + (i.z < 0.0) as usize,
-            ],
+            near: near.map(|k| k * plane_bytes),
+            far: near.map(|k| (k ^ 1) * plane_bytes),
             tmin: ray.tmin,
         }
     }
 }
 
-impl Node4 {
-    /// Slab test of the four boxes against `[ray.tmin, tmax]` (Kay and Kajiya
-    /// 1986): returns the bitmask of hit children and their entry distances.
+impl<const H: usize> Node<H> {
+    /// Slab test of the boxes against `[ray.tmin, tmax]` (Kay and Kajiya
+    /// 1986), four per SSE operation, or with `AVX` an eight-wide node in
+    /// one AVX operation (the same floating-point operations, so the same
+    /// bits): returns the bitmask of hit children and their entry distances.
     #[inline(always)]
-    fn intersect(&self, r: &Ray4, tmax: f32) -> (u32, Vec4) {
-        let b = &self.bounds;
-        let [nx, ny, nz] = r.near;
-        let tx0 = (b[nx] - r.o[0]) * r.inv[0];
-        let ty0 = (b[ny] - r.o[1]) * r.inv[1];
-        let tz0 = (b[nz] - r.o[2]) * r.inv[2];
-        let tx1 = (b[nx ^ 1] - r.o[0]) * r.inv[0];
-        let ty1 = (b[ny ^ 1] - r.o[1]) * r.inv[1];
-        let tz1 = (b[nz ^ 1] - r.o[2]) * r.inv[2];
-        let tnear = tx0.max(ty0).max(tz0.max(Vec4::splat(r.tmin)));
-        let tfar = tx1.min(ty1).min(tz1.min(Vec4::splat(tmax))) * FAR_SCALE;
-        (tnear.cmple(tfar).bitmask(), tnear)
+    fn intersect<const AVX: bool>(&self, r: &Ray4, tmax: f32) -> (u32, [[f32; 4]; H]) {
+        #[cfg(target_arch = "x86_64")]
+        if AVX && H == 2 {
+            // SAFETY: `AVX` is only set in code compiled with the avx feature,
+            // which `Bvh::avx` enables only on CPUs that have it.
+            return unsafe { self.intersect8_avx(r, tmax) };
+        }
+        let ([nx, ny, nz], [fx, fy, fz]) = (r.near, r.far);
+        let mut mask = 0;
+        let mut near = [[0.0; 4]; H];
+        for (h, out) in near.iter_mut().enumerate() {
+            let b = |offset: usize| self.plane(offset)[h];
+            let tx0 = (b(nx) - r.o[0]) * r.inv[0];
+            let ty0 = (b(ny) - r.o[1]) * r.inv[1];
+            let tz0 = (b(nz) - r.o[2]) * r.inv[2];
+            let tx1 = (b(fx) - r.o[0]) * r.inv[0];
+            let ty1 = (b(fy) - r.o[1]) * r.inv[1];
+            let tz1 = (b(fz) - r.o[2]) * r.inv[2];
+            let tnear = tx0.max(ty0).max(tz0.max(Vec4::splat(r.tmin)));
+            let tfar = tx1.min(ty1).min(tz1.min(Vec4::splat(tmax))) * FAR_SCALE;
+            mask |= tnear.cmple(tfar).bitmask() << (4 * h);
+            *out = tnear.into();
+        }
+        (mask, near)
+    }
+
+    /// [`Node::intersect`] of an eight-wide node (H = 2) with 8-lane AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    fn intersect8_avx(&self, r: &Ray4, tmax: f32) -> (u32, [[f32; 4]; H]) {
+        use std::arch::x86_64::*;
+        debug_assert_eq!(H, 2);
+        // SAFETY: H = 2, so each bounds plane is eight contiguous f32.
+        let plane = |k: usize| unsafe { _mm256_loadu_ps(self.plane(k).as_ptr().cast()) };
+        let splat = |v: Vec4| _mm256_set1_ps(v.x);
+        let ([nx, ny, nz], [fx, fy, fz]) = (r.near, r.far);
+        let (o, inv) = (r.o.map(splat), r.inv.map(splat));
+        let slab = |k: usize, a: usize| _mm256_mul_ps(_mm256_sub_ps(plane(k), o[a]), inv[a]);
+        let (tx0, ty0, tz0) = (slab(nx, 0), slab(ny, 1), slab(nz, 2));
+        let (tx1, ty1, tz1) = (slab(fx, 0), slab(fy, 1), slab(fz, 2));
+        // operand order as `Vec4::max` / `Vec4::min` (which lane wins on NaN)
+        let tnear = _mm256_max_ps(
+            _mm256_max_ps(tx0, ty0),
+            _mm256_max_ps(tz0, _mm256_set1_ps(r.tmin)),
+        );
+        let tfar = _mm256_mul_ps(
+            _mm256_min_ps(
+                _mm256_min_ps(tx1, ty1),
+                _mm256_min_ps(tz1, _mm256_set1_ps(tmax)),
+            ),
+            _mm256_set1_ps(FAR_SCALE),
+        );
+        let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OS>(tnear, tfar)) as u32;
+        let mut near = [[0.0; 4]; H];
+        // SAFETY: `near` is eight contiguous f32.
+        unsafe { _mm256_storeu_ps(near.as_mut_ptr().cast(), tnear) };
+        (mask, near)
     }
 }
 
@@ -222,7 +305,10 @@ struct Stack<'a> {
 impl Stack<'_> {
     #[inline(always)]
     fn push(&mut self, e: Entry) {
-        self.data[self.len] = MaybeUninit::new(e);
+        debug_assert!(self.len < self.data.len());
+        // SAFETY: the buffer has `Bvh::stack_need` entries, as many as the
+        // tree's depth can push (4 H - 1 per level).
+        unsafe { *self.data.get_unchecked_mut(self.len) = MaybeUninit::new(e) };
         self.len += 1;
     }
 
@@ -233,87 +319,21 @@ impl Stack<'_> {
         }
         self.len -= 1;
         // SAFETY: every slot below the old `len` was written by `push`.
-        Some(unsafe { self.data[self.len].assume_init() })
+        Some(unsafe { self.data.get_unchecked(self.len).assume_init() })
     }
 }
 
 const INLINE_STACK: usize = 64;
 
-/// A four-triangle pack test's cost in four-box node tests: their
-/// instruction counts (about 50 and 35 with SSE), as in [`Bvh4::expected_cost`].
-const PACK_COST: f32 = 1.4;
+/// A tree's arrays while it is built.
+struct Parts<const H: usize> {
+    nodes: Vec<Node<H>>,
+    leaves: Vec<Leaf>,
+    packs: Vec<Tri4>,
+    spheres: Vec<Sphere>,
+}
 
-impl Bvh4 {
-    /// Collapses `bvh2` (built over `prims`) into a 4-wide tree. Returns the
-    /// tree and its primitive order: position i in that order is
-    /// `prims[order[i]]`, and hits report positions in it.
-    pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
-        let mut tree = Bvh4 {
-            nodes: Vec::new(),
-            leaves: Vec::new(),
-            packs: Vec::new(),
-            spheres: Vec::new(),
-            stack_need: 1,
-        };
-        let mut order = Vec::with_capacity(prims.len());
-        let n2 = &bvh2.nodes;
-        let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, node4 index, depth)
-        tree.nodes.push(Node4::EMPTY);
-        let mut max_depth = 0;
-        while let Some((src, dst, depth)) = work.pop() {
-            max_depth = max_depth.max(depth);
-            let mut kids = [0usize; 4];
-            let mut k = 1;
-            if n2[src].is_leaf() {
-                kids[0] = src;
-            } else {
-                let first = n2[src].first_index as usize;
-                kids[..2].copy_from_slice(&[first, first + 1]);
-                k = 2;
-            }
-            while k < 4 {
-                let open = (0..k).filter(|&i| !n2[kids[i]].is_leaf()).max_by(|&a, &b| {
-                    let area = |i: usize| n2[kids[i]].aabb().half_area();
-                    area(a).total_cmp(&area(b))
-                });
-                let Some(i) = open else { break };
-                let first = n2[kids[i]].first_index as usize;
-                kids[i] = first;
-                kids[k] = first + 1;
-                k += 1;
-            }
-            let mut node = Node4::EMPTY;
-            for (slot, &kid) in kids[..k].iter().enumerate() {
-                node.set_box(slot, n2[kid].aabb());
-                node.child[slot] = if n2[kid].is_leaf() {
-                    let first = n2[kid].first_index as usize;
-                    let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
-                    tree.push_leaf(ids, prims, &mut order)
-                } else {
-                    let idx = tree.nodes.len();
-                    tree.nodes.push(Node4::EMPTY);
-                    work.push((kid, idx, depth + 1));
-                    idx as u32
-                };
-            }
-            tree.nodes[dst] = node;
-        }
-        tree.stack_need = 3 * max_depth + 4;
-        (tree, order)
-    }
-
-    /// The packs and spheres of the leaf in child slot word `child`.
-    #[inline(always)]
-    fn leaf(&self, child: u32) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
-        let index = ((child & !LEAF) >> 4) as usize;
-        if child & INDIRECT == 0 {
-            (index..index + (child & 7) as usize + 1, 0..0)
-        } else {
-            let leaf = &self.leaves[index];
-            (leaf.packs(), leaf.spheres())
-        }
-    }
-
+impl<const H: usize> Parts<H> {
     /// Stores a leaf's primitives and returns its child slot word.
     fn push_leaf(&mut self, ids: &[u32], prims: &[Prim], order: &mut Vec<u32>) -> u32 {
         let mut tris = Vec::new();
@@ -356,12 +376,122 @@ impl Bvh4 {
         }
         let n_packs = leaf.packs().len();
         if (1..=DIRECT_PACKS).contains(&n_packs) && leaf.spheres.is_empty() {
-            assert!(p0 as usize <= MAX_SLOT_INDEX, "more BVH4 packs than a child slot indexes");
+            assert!(
+                p0 as usize <= MAX_SLOT_INDEX,
+                "more BVH4 packs than a child slot indexes"
+            );
             return LEAF | p0 << 4 | (n_packs - 1) as u32;
         }
-        assert!(self.leaves.len() < MAX_SLOT_INDEX, "more BVH4 leaves than a child slot indexes");
+        assert!(
+            self.leaves.len() < MAX_SLOT_INDEX,
+            "more BVH4 leaves than a child slot indexes"
+        );
         self.leaves.push(leaf);
         LEAF | INDIRECT | ((self.leaves.len() - 1) as u32) << 4
+    }
+}
+
+/// A four-triangle pack test's cost in four-box node tests: their
+/// instruction counts (about 50 and 35 with SSE), as in [`Bvh4::expected_cost`].
+const PACK_COST: f32 = 1.4;
+
+impl<const H: usize> Bvh<H> {
+    /// Child slots of a node.
+    const WIDTH: usize = 4 * H;
+
+    /// Collapses `bvh2` (built over `prims`) into a 4 H-wide tree. Returns the
+    /// tree and its primitive order: position i in that order is
+    /// `prims[order[i]]`, and hits report positions in it.
+    pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
+        let mut tree = Parts {
+            nodes: Vec::new(),
+            leaves: Vec::new(),
+            packs: Vec::new(),
+            spheres: Vec::new(),
+        };
+        let mut order = Vec::with_capacity(prims.len());
+        let n2 = &bvh2.nodes;
+        let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, node4 index, depth)
+        tree.nodes.push(Node::EMPTY);
+        let mut max_depth = 0;
+        while let Some((src, dst, depth)) = work.pop() {
+            max_depth = max_depth.max(depth);
+            let mut kids = [0usize; 8];
+            let mut k = 1;
+            if n2[src].is_leaf() {
+                kids[0] = src;
+            } else {
+                let first = n2[src].first_index as usize;
+                kids[..2].copy_from_slice(&[first, first + 1]);
+                k = 2;
+            }
+            while k < Self::WIDTH {
+                let open = (0..k).filter(|&i| !n2[kids[i]].is_leaf()).max_by(|&a, &b| {
+                    let area = |i: usize| n2[kids[i]].aabb().half_area();
+                    area(a).total_cmp(&area(b))
+                });
+                let Some(i) = open else { break };
+                let first = n2[kids[i]].first_index as usize;
+                kids[i] = first;
+                kids[k] = first + 1;
+                k += 1;
+            }
+            let mut node = Node::EMPTY;
+            for (slot, &kid) in kids[..k].iter().enumerate() {
+                node.set_box(slot, n2[kid].aabb());
+                node.child[slot / 4][slot % 4] = if n2[kid].is_leaf() {
+                    let first = n2[kid].first_index as usize;
+                    let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
+                    tree.push_leaf(ids, prims, &mut order)
+                } else {
+                    let idx = tree.nodes.len();
+                    tree.nodes.push(Node::EMPTY);
+                    work.push((kid, idx, depth + 1));
+                    let offset = idx * size_of::<Node<H>>();
+                    assert!(
+                        offset < LEAF as usize,
+                        "more BVH nodes than a child slot addresses"
+                    );
+                    offset as u32
+                };
+            }
+            tree.nodes[dst] = node;
+        }
+        let tree = Bvh {
+            nodes: tree.nodes.into(),
+            leaves: tree.leaves,
+            packs: tree.packs.into(),
+            spheres: tree.spheres.into(),
+            stack_need: (Self::WIDTH - 1) * max_depth + 4,
+            avx: H == 2 && avx_available(),
+        };
+        (tree, order)
+    }
+
+    /// The node an inner child slot names. Inner slots hold the node's byte
+    /// offset in `nodes`, not its index, so a descent does not wait for a
+    /// multiplication by the node size (112 bytes for a BVH4).
+    #[inline(always)]
+    fn node_at(&self, offset: u32) -> &Node<H> {
+        let offset = offset as usize;
+        debug_assert!(
+            offset.is_multiple_of(size_of::<Node<H>>())
+                && offset < self.nodes.len() * size_of::<Node<H>>()
+        );
+        // SAFETY: `build` writes inner slots as byte offsets of nodes in `nodes`.
+        unsafe { &*self.nodes.as_ptr().byte_add(offset) }
+    }
+
+    /// The packs and spheres of the leaf in child slot word `child`.
+    #[inline(always)]
+    fn leaf(&self, child: u32) -> (std::ops::Range<usize>, std::ops::Range<usize>) {
+        let index = ((child & !LEAF) >> 4) as usize;
+        if child & INDIRECT == 0 {
+            (index..index + (child & 7) as usize + 1, 0..0)
+        } else {
+            let leaf = &self.leaves[index];
+            (leaf.packs(), leaf.spheres())
+        }
     }
 
     /// The tree's surface area heuristic cost (MacDonald and Booth 1990): the
@@ -370,15 +500,12 @@ impl Bvh4 {
     /// [`PACK_COST`] node tests and a sphere test as one. NaN for a root box
     /// of infinite area (no comparison then prefers this tree).
     pub fn expected_cost(&self) -> f32 {
-        let slot = |n: &Node4, i: usize| {
-            let b = &n.bounds;
-            Aabb::new(
-                Vec3A::new(b[0][i], b[2][i], b[4][i]),
-                Vec3A::new(b[1][i], b[3][i], b[5][i]),
-            )
+        let slot = |n: &Node<H>, i: usize| {
+            let b = |k: usize| n.bounds[k][i / 4][i % 4];
+            Aabb::new(Vec3A::new(b(0), b(2), b(4)), Vec3A::new(b(1), b(3), b(5)))
         };
-        fn used(n: &Node4) -> impl Iterator<Item = usize> + '_ {
-            (0..4).filter(|&i| n.bounds[0][i] <= n.bounds[1][i])
+        fn used<const H: usize>(n: &Node<H>) -> impl Iterator<Item = usize> + '_ {
+            (0..4 * H).filter(|&i| n.bounds[0][i / 4][i % 4] <= n.bounds[1][i / 4][i % 4])
         }
         let root = &self.nodes[0];
         let root_area = used(root)
@@ -389,11 +516,11 @@ impl Bvh4 {
             return 1.0;
         }
         let mut cost = 1.0; // the root
-        for n in &self.nodes {
+        for n in self.nodes.iter() {
             for i in used(n) {
                 let p = slot(n, i).half_area() / root_area;
-                cost += if n.child[i] & LEAF != 0 {
-                    let (packs, spheres) = self.leaf(n.child[i]);
+                cost += if n.child(i) & LEAF != 0 {
+                    let (packs, spheres) = self.leaf(n.child(i));
                     // a sphere test costs about a node test
                     p * (PACK_COST * packs.len() as f32 + spheres.len() as f32)
                 } else {
@@ -407,30 +534,67 @@ impl Bvh4 {
     /// Closest hit in `[ray.tmin, ray.tmax]`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Found> {
-        if self.stack_need <= INLINE_STACK {
-            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
-            self.intersect_with(ray, &mut buf)
-        } else {
-            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
-            self.intersect_with(ray, &mut buf)
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has it.
+            return unsafe { self.intersect_avx(ray) };
         }
+        self.intersect_in::<false>(ray)
     }
 
     /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first hit.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is set only where the CPU has it.
+            return unsafe { self.occluded_avx(ray) };
+        }
+        self.occluded_in::<false>(ray)
+    }
+
+    /// The traversal compiled with AVX, so the eight-wide node test inlines.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn intersect_avx(&self, ray: &Ray) -> Option<Found> {
+        self.intersect_in::<true>(ray)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn occluded_avx(&self, ray: &Ray) -> bool {
+        self.occluded_in::<true>(ray)
+    }
+
+    #[inline(always)]
+    fn intersect_in<const AVX: bool>(&self, ray: &Ray) -> Option<Found> {
         if self.stack_need <= INLINE_STACK {
             let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
-            self.occluded_with(ray, &mut buf)
+            self.intersect_with::<AVX>(ray, &mut buf)
         } else {
             let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
-            self.occluded_with(ray, &mut buf)
+            self.intersect_with::<AVX>(ray, &mut buf)
         }
     }
 
     #[inline(always)]
-    fn intersect_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> Option<Found> {
-        let r = Ray4::new(ray);
+    fn occluded_in<const AVX: bool>(&self, ray: &Ray) -> bool {
+        if self.stack_need <= INLINE_STACK {
+            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
+            self.occluded_with::<AVX>(ray, &mut buf)
+        } else {
+            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
+            self.occluded_with::<AVX>(ray, &mut buf)
+        }
+    }
+
+    #[inline(always)]
+    fn intersect_with<const AVX: bool>(
+        &self,
+        ray: &Ray,
+        buf: &mut [MaybeUninit<Entry>],
+    ) -> Option<Found> {
+        let r = Ray4::new(ray, Node::<H>::PLANE_BYTES);
         let mut stack = Stack { data: buf, len: 0 };
         let mut best_t = ray.tmax;
         let mut best = u32::MAX;
@@ -466,14 +630,14 @@ impl Bvh4 {
                     }
                 }
             } else {
-                let node = &self.nodes[cur as usize];
-                let (mask, tnear) = node.intersect(&r, best_t);
+                let node = self.node_at(cur);
+                let (mask, tnear) = node.intersect::<AVX>(&r, best_t);
                 if mask != 0 {
                     if mask & (mask - 1) == 0 {
-                        cur = node.child[mask.trailing_zeros() as usize];
+                        cur = node.child(mask.trailing_zeros() as usize);
                         continue;
                     }
-                    cur = push_sorted(&mut stack, node, mask, tnear.into());
+                    cur = push_sorted(&mut stack, node, mask, tnear.as_flattened());
                     continue;
                 }
             }
@@ -518,8 +682,8 @@ impl Bvh4 {
     }
 
     #[inline(always)]
-    fn occluded_with(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> bool {
-        let r = Ray4::new(ray);
+    fn occluded_with<const AVX: bool>(&self, ray: &Ray, buf: &mut [MaybeUninit<Entry>]) -> bool {
+        let r = Ray4::new(ray, Node::<H>::PLANE_BYTES);
         let mut stack = Stack { data: buf, len: 0 };
         let mut cur = 0u32;
         loop {
@@ -539,16 +703,16 @@ impl Bvh4 {
                     }
                 }
             } else {
-                let node = &self.nodes[cur as usize];
-                let (mut mask, _) = node.intersect(&r, ray.tmax);
+                let node = self.node_at(cur);
+                let (mut mask, _) = node.intersect::<AVX>(&r, ray.tmax);
                 if mask != 0 {
-                    cur = node.child[mask.trailing_zeros() as usize];
+                    cur = node.child(mask.trailing_zeros() as usize);
                     mask &= mask - 1;
                     while mask != 0 {
                         let l = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         stack.push(Entry {
-                            node: node.child[l],
+                            node: node.child(l),
                             t: 0.0,
                         });
                     }
@@ -563,28 +727,40 @@ impl Bvh4 {
     }
 }
 
+pub(super) fn avx_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 /// Pushes the hit children (two or more) farthest first and returns the
 /// nearest, so the closest-hit search descends front to back.
 #[inline(always)]
-fn push_sorted(stack: &mut Stack, node: &Node4, mut mask: u32, tnear: [f32; 4]) -> u32 {
+fn push_sorted<const H: usize>(
+    stack: &mut Stack,
+    node: &Node<H>,
+    mut mask: u32,
+    tnear: &[f32],
+) -> u32 {
     if mask.count_ones() == 2 {
         // the common case, with one comparison (ties as the sort below: later lane first)
         let a = mask.trailing_zeros() as usize;
         let b = (mask & (mask - 1)).trailing_zeros() as usize;
         let (near, far) = if tnear[a] < tnear[b] { (a, b) } else { (b, a) };
         stack.push(Entry {
-            node: node.child[far],
+            node: node.child(far),
             t: tnear[far],
         });
-        return node.child[near];
+        return node.child(near);
     }
-    let mut e = [Entry { node: 0, t: 0.0 }; 4];
+    let mut e = [Entry { node: 0, t: 0.0 }; 8];
     let mut n = 0;
     while mask != 0 {
         let l = mask.trailing_zeros() as usize;
         mask &= mask - 1;
         let new = Entry {
-            node: node.child[l],
+            node: node.child(l),
             t: tnear[l],
         };
         // insertion sort, descending t
@@ -602,23 +778,23 @@ fn push_sorted(stack: &mut Stack, node: &Node4, mut mask: u32, tnear: [f32; 4]) 
     e[n - 1].node
 }
 
-impl Node4 {
-    const EMPTY: Node4 = Node4 {
+impl<const H: usize> Node<H> {
+    const EMPTY: Self = Node {
         bounds: [
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
-            Vec4::INFINITY,
-            Vec4::NEG_INFINITY,
+            [Vec4::INFINITY; H],
+            [Vec4::NEG_INFINITY; H],
+            [Vec4::INFINITY; H],
+            [Vec4::NEG_INFINITY; H],
+            [Vec4::INFINITY; H],
+            [Vec4::NEG_INFINITY; H],
         ],
-        child: [0; 4],
+        child: [[0; 4]; H],
     };
 
     fn set_box(&mut self, slot: usize, b: &Aabb) {
         for a in 0..3 {
-            self.bounds[2 * a][slot] = b.min[a];
-            self.bounds[2 * a + 1][slot] = b.max[a];
+            self.bounds[2 * a][slot / 4][slot % 4] = b.min[a];
+            self.bounds[2 * a + 1][slot / 4][slot % 4] = b.max[a];
         }
     }
 }
@@ -628,6 +804,61 @@ mod tests {
     use super::*;
     use obvhs::BvhBuildParams;
     use obvhs::bvh2::builder::build_bvh2;
+
+    /// The eight-wide node test in one AVX operation and in two SSE halves
+    /// computes the same floating-point operations: the same hits, t and
+    /// barycentrics, bit for bit, and the same as the four-wide tree.
+    #[test]
+    fn eight_wide_nodes_with_and_without_avx_find_the_same_hits() {
+        let mut s = crate::sampler::Sampler::new(3, 0, 0);
+        let mut point = || Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
+        let mut prims: Vec<Prim> = (0..3000)
+            .map(|_| {
+                let a = point();
+                Prim::Tri(RtTriangle::new(a, a + 0.3 * point(), a + 0.3 * point()))
+            })
+            .collect();
+        prims.extend((0..50).map(|_| Prim::Sphere {
+            center: point(),
+            radius: 0.2,
+        }));
+        let mut time = std::time::Duration::ZERO;
+        let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
+        let (quad, order4) = Bvh4::build(&bvh2, &prims);
+        let (mut oct, order8) = Bvh8::build(&bvh2, &prims);
+        let mut s = crate::sampler::Sampler::new(4, 0, 0);
+        let rays: Vec<Ray> = (0..5000)
+            .map(|_| {
+                let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 12.0 - Vec3A::ONE;
+                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                Ray::new(o, d, 0.0, 4.0 + 10.0 * s.next_1d())
+            })
+            .collect();
+        let record = |f: Option<Found>, order: &[u32]| {
+            f.map(|f| {
+                (
+                    order[f.id as usize],
+                    f.t.to_bits(),
+                    f.b.to_array().map(f32::to_bits),
+                )
+            })
+        };
+        let want: Vec<_> = rays
+            .iter()
+            .map(|r| (record(quad.intersect(r), &order4), quad.occluded(r)))
+            .collect();
+        assert!(want.iter().filter(|w| w.0.is_some()).count() > 1000);
+        for avx in [false, avx_available()] {
+            oct.avx = avx;
+            for (r, w) in rays.iter().zip(&want) {
+                assert_eq!(
+                    (record(oct.intersect(r), &order8), oct.occluded(r)),
+                    *w,
+                    "avx {avx}"
+                );
+            }
+        }
+    }
 
     /// Triangles at geometrically shrinking distances make a deep tree, whose
     /// traversal stack no longer fits the inline buffer; it must still agree
