@@ -1,9 +1,13 @@
 //! BVH benchmark: build time, and closest-hit and shadow-ray throughput in
-//! Mrays/s on the Cornell box (36 triangles) and a 131k-triangle heightfield,
-//! for rendeq's 4-wide BVH (the default), obvhs's 8-wide CWBVH and its binary BVH, on 1 and 2 threads.
-//! Figures are medians of 5 runs. Run: `cargo bench --bench bvh`.
+//! Mrays/s on the Cornell box (32 triangles) and a 131k-triangle heightfield,
+//! for every [`BvhKind`] (rendeq's 8- and 4-wide BVHs from either binary tree,
+//! obvhs's CWBVH and BVH2), on 1 and 2 threads. The kinds are timed in
+//! interleaved rounds and compared by paired ratios, since the host's speed
+//! drifts by more than the differences. Run: `cargo bench --bench bvh`.
 
 mod support;
+
+use std::time::Instant;
 
 use glam::Vec3A;
 use rayon::prelude::*;
@@ -13,6 +17,7 @@ use rendeq::sampler::Sampler;
 use rendeq::sampling::square_to_cosine_hemisphere;
 use rendeq::scene::{Scene, load_scene};
 use rendeq::shape::offset_ray_origin;
+
 use support::{median_seconds, scene_path, terrain_scene};
 
 struct Rays {
@@ -57,63 +62,111 @@ fn mrays(n: usize, secs: f64) -> f64 {
     n as f64 / secs / 1e6
 }
 
-fn bench_scene(name: &str, scene: &Scene, target: impl Fn(&mut Sampler) -> Vec3A + Copy) {
-    for kind in BvhKind::ALL {
-        let build = median_seconds(5, || {
-            std::hint::black_box(Accel::build_with(scene, kind, default_build_params()));
-        });
-        let accel = Accel::build_with(scene, kind, default_build_params());
-        let rays = make_rays(scene, &accel, target);
-        for threads in [1, 2] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            let closest = |r: &[(Vec3A, Vec3A)]| {
-                median_seconds(5, || {
-                    let hits: usize = pool.install(|| {
-                        r.par_chunks(1024)
-                            .map(|c| {
-                                c.iter()
-                                    .filter(|(o, d)| {
-                                        accel.intersect(*o, *d, f32::INFINITY).is_some()
-                                    })
-                                    .count()
-                            })
-                            .sum()
-                    });
-                    std::hint::black_box(hits);
+/// Seconds per pass of each ray set (camera, bounce, shadow) through
+/// `accel`, over `reps` passes.
+fn time_rays(accel: &Accel, rays: &Rays, pool: &rayon::ThreadPool, reps: usize) -> [f64; 3] {
+    let timed = |f: &(dyn Fn() -> usize + Sync)| {
+        let s = Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(pool.install(f));
+        }
+        s.elapsed().as_secs_f64() / reps as f64
+    };
+    let closest = |r: &[(Vec3A, Vec3A)]| {
+        timed(&|| {
+            r.par_chunks(1024)
+                .map(|c| {
+                    c.iter()
+                        .filter(|(o, d)| accel.intersect(*o, *d, f32::INFINITY).is_some())
+                        .count()
                 })
-            };
-            let cam = closest(&rays.camera);
-            let bounce = closest(&rays.bounce);
-            let shadow = median_seconds(5, || {
-                let occ: usize = pool.install(|| {
-                    rays.shadow
-                        .par_chunks(1024)
-                        .map(|c| {
-                            c.iter()
-                                .filter(|(o, d, t)| accel.occluded(*o, *d, *t))
-                                .count()
-                        })
-                        .sum()
-                });
-                std::hint::black_box(occ);
+                .sum()
+        })
+    };
+    let shadow = timed(&|| {
+        rays.shadow
+            .par_chunks(1024)
+            .map(|c| {
+                c.iter()
+                    .filter(|(o, d, t)| accel.occluded(*o, *d, *t))
+                    .count()
+            })
+            .sum()
+    });
+    [closest(&rays.camera), closest(&rays.bounce), shadow]
+}
+
+fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(|a, b| a.total_cmp(b));
+    x[x.len() / 2]
+}
+
+/// Every [`BvhKind`] on one scene: build time (median of 5), then
+/// [`ROUNDS`] rounds in which each kind traces the same rays in turn
+/// (rotating the order), so that the host's drift hits all kinds alike; prints
+/// each kind's median Mrays/s and its median ratio to the first kind's in
+/// the same round.
+fn bench_scene(name: &str, scene: &Scene, target: impl Fn(&mut Sampler) -> Vec3A + Copy) {
+    let built: Vec<(BvhKind, f64, Accel)> = BvhKind::ALL
+        .iter()
+        .map(|&kind| {
+            let build = median_seconds(5, || {
+                std::hint::black_box(Accel::build_with(scene, kind, default_build_params()));
             });
+            (
+                kind,
+                build,
+                Accel::build_with(scene, kind, default_build_params()),
+            )
+        })
+        .collect();
+    let rays = make_rays(scene, &built[0].2, target);
+    let counts = [rays.camera.len(), rays.bounce.len(), rays.shadow.len()];
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let k = built.len();
+        // passes per timing: at least 50 ms for each ray set, so that
+        // scheduling noise does not dominate the small scene
+        let first = time_rays(&built[0].2, &rays, &pool, 1);
+        let reps = (0.05 / first.iter().copied().fold(f64::INFINITY, f64::min)).ceil() as usize;
+        // secs[round][kind][ray set]
+        let mut secs = vec![vec![[0.0; 3]; k]; ROUNDS];
+        for (round, row) in secs.iter_mut().enumerate() {
+            for i in 0..k {
+                let j = (round + i) % k;
+                row[j] = time_rays(&built[j].2, &rays, &pool, reps.max(1));
+            }
+        }
+        for (j, (kind, build, accel)) in built.iter().enumerate() {
+            let rate = |set: usize| {
+                let m = median((0..ROUNDS).map(|r| secs[r][j][set]).collect());
+                let ratio = median(
+                    (0..ROUNDS)
+                        .map(|r| secs[r][0][set] / secs[r][j][set])
+                        .collect(),
+                );
+                (mrays(counts[set], m), ratio)
+            };
+            let [(c, cr), (b, br), (s, sr)] = [rate(0), rate(1), rate(2)];
             println!(
-                "{name:<10} {:>7} tris  {kind:<6?}  build {:>8.2} ms  {threads} thread(s): camera {:>6.2}  bounce {:>6.2}  shadow {:>6.2} Mrays/s",
+                "{name:<8} {:>6} tris  {kind:<8?}  build {:>7.2} ms  {threads}T: camera {c:>6.2} ({cr:.2}x)  bounce {b:>6.2} ({br:.2}x)  shadow {s:>6.2} ({sr:.2}x) Mrays/s",
                 accel.len(),
                 build * 1e3,
-                mrays(rays.camera.len(), cam),
-                mrays(rays.bounce.len(), bounce),
-                mrays(rays.shadow.len(), shadow),
             );
         }
     }
 }
 
+/// Rounds of the interleaved ray timings.
+const ROUNDS: usize = 7;
+
 fn main() {
-    println!("median of 5 runs; closest-hit for camera and bounce rays, any-hit for shadow rays");
+    println!(
+        "closest-hit for camera and bounce rays, any-hit for shadow rays; median Mrays/s over {ROUNDS} interleaved rounds, (ratio to Auto's in the same round, median)"
+    );
     let cornell = load_scene(scene_path("cornell.toml")).expect("cornell scene");
     bench_scene("cornell", &cornell, |s| {
         let u = s.next_2d();
