@@ -12,51 +12,10 @@ use std::time::Instant;
 use glam::Vec3A;
 use rayon::prelude::*;
 use rendeq::accel::{Accel, BvhKind, default_build_params};
-use rendeq::frame::Frame;
 use rendeq::sampler::Sampler;
-use rendeq::sampling::square_to_cosine_hemisphere;
 use rendeq::scene::{Scene, load_scene};
-use rendeq::shape::offset_ray_origin;
 
-use support::{median_seconds, scene_path, terrain_scene};
-
-struct Rays {
-    camera: Vec<(Vec3A, Vec3A)>,
-    bounce: Vec<(Vec3A, Vec3A)>,
-    /// origin, unit direction, distance
-    shadow: Vec<(Vec3A, Vec3A, f32)>,
-}
-
-/// Camera rays through every pixel; cosine-distributed bounce rays from their
-/// hits; shadow rays from the hits to a point 1000 units up, (almost) all unoccluded on
-/// the terrain, to the light on the Cornell box.
-fn make_rays(scene: &Scene, accel: &Accel, target: impl Fn(&mut Sampler) -> Vec3A) -> Rays {
-    let cam = &scene.camera;
-    let (mut camera, mut bounce, mut shadow) = (Vec::new(), Vec::new(), Vec::new());
-    for y in 0..cam.height {
-        for x in 0..cam.width {
-            let mut s = Sampler::new(1, (y * cam.width + x) as u64, 0);
-            let d = cam.direction(x as f32 + 0.5, y as f32 + 0.5);
-            camera.push((cam.position, d));
-            if let Some(h) = accel.intersect(cam.position, d, f32::INFINITY) {
-                let n = if h.ng.dot(d) < 0.0 { h.ng } else { -h.ng };
-                let o = offset_ray_origin(h.p, n);
-                bounce.push((
-                    o,
-                    Frame::from_normal(n).to_world(square_to_cosine_hemisphere(s.next_2d())),
-                ));
-                let to = target(&mut s) - o;
-                let dist = to.length();
-                shadow.push((o, to / dist, dist * (1.0 - 1e-4)));
-            }
-        }
-    }
-    Rays {
-        camera,
-        bounce,
-        shadow,
-    }
-}
+use support::{Rays, make_rays, median_seconds, scene_path, terrain_scene};
 
 fn mrays(n: usize, secs: f64) -> f64 {
     n as f64 / secs / 1e6
@@ -106,7 +65,11 @@ fn median(mut x: Vec<f64>) -> f64 {
 /// (rotating the order), so that the host's drift hits all kinds alike; prints
 /// each kind's median Mrays/s and its median ratio to the first kind's in
 /// the same round.
-fn bench_scene(name: &str, scene: &Scene, target: impl Fn(&mut Sampler) -> Vec3A + Copy) {
+fn bench_scene(
+    name: &str,
+    scene: &Scene,
+    target: impl Fn(Vec3A, &mut Sampler) -> Option<Vec3A> + Copy,
+) {
     let built: Vec<(BvhKind, f64, Accel)> = BvhKind::ALL
         .iter()
         .map(|&kind| {
@@ -168,10 +131,12 @@ fn main() {
         "closest-hit for camera and bounce rays, any-hit for shadow rays; median Mrays/s over {ROUNDS} interleaved rounds, (ratio to Auto's in the same round, median)"
     );
     let cornell = load_scene(scene_path("cornell.toml")).expect("cornell scene");
-    bench_scene("cornell", &cornell, |s| {
+    bench_scene("cornell", &cornell, |_, s| {
         let u = s.next_2d();
-        Vec3A::new(213.0 + 130.0 * u.x, 548.7, 227.0 + 105.0 * u.y)
+        Some(Vec3A::new(213.0 + 130.0 * u.x, 548.7, 227.0 + 105.0 * u.y))
     });
     let terrain = terrain_scene(256);
-    bench_scene("terrain", &terrain, |_| Vec3A::new(300.0, 1000.0, 200.0));
+    bench_scene("terrain", &terrain, |_, _| {
+        Some(Vec3A::new(300.0, 1000.0, 200.0))
+    });
 }

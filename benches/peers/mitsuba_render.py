@@ -15,7 +15,6 @@ Prints the median wall time of the render call (scene loading and the first,
 JIT-compiling render excluded) and samples/s. Needs `pip install mitsuba==3.9.1 numpy`
 and, for llvm_ad_rgb on this machine, `apt-get install libllvm19` (see shared/notes/peers.md).
 """
-import os
 import statistics
 import tempfile
 import time
@@ -71,14 +70,7 @@ for i, sh in enumerate(shapes):
     m = sh["mat"]
     # rendeq's scattering surfaces are two-sided; Mitsuba's diffuse is one-sided unless wrapped
     bsdf = {"type": "twosided", "material": {"type": "diffuse", "reflectance": rgb(m.get("albedo", [0.8] * 3))}}
-    if sh["type"] == "obj":
-        e = {"type": "obj", "filename": sh["file"], "face_normals": True}
-    elif sh["type"] == "quad":
-        e = {"type": "obj", "filename": scene_toml.quad_obj(sh, os.path.join(tmp, f"quad{i}.obj")), "face_normals": True}
-    elif sh["type"] == "sphere":
-        e = {"type": "sphere", "center": sh["center"], "radius": sh["radius"]}
-    else:
-        raise SystemExit(f"unsupported shape {sh['type']}")
+    e = scene_toml.mitsuba_shape(sh, tmp, i)
     e["bsdf"] = bsdf
     if any(x > 0 for x in m.get("emission", [0, 0, 0])):
         if m.get("two_sided"):

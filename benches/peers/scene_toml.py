@@ -42,6 +42,20 @@ def quad_obj(sh, path):
     return path
 
 
+def mitsuba_shape(sh, tmp, i):
+    """The Mitsuba 3 dict of shape `sh` (the i-th) without its BSDF and emitter:
+    OBJs with face normals (rendeq shades them flat unless they carry vertex
+    normals, which load() would have refused), quads as two-triangle OBJs in
+    `tmp`, analytic spheres."""
+    if sh["type"] == "obj":
+        return {"type": "obj", "filename": sh["file"], "face_normals": True}
+    if sh["type"] == "quad":
+        return {"type": "obj", "filename": quad_obj(sh, os.path.join(tmp, f"quad{i}.obj")), "face_normals": True}
+    if sh["type"] == "sphere":
+        return {"type": "sphere", "center": sh["center"], "radius": sh["radius"]}
+    raise SystemExit(f"unsupported shape {sh['type']}")
+
+
 def parse_args(default_output, extra=()):
     """The command line shared by the peer scripts: SCENE --spp --threads --runs
     --seed --resolution -o, plus `extra` (a list of (flag, add_argument kwargs)).

@@ -3,8 +3,13 @@
 
 use std::time::Instant;
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec3A};
+use rendeq::accel::Accel;
+use rendeq::frame::Frame;
+use rendeq::sampler::Sampler;
+use rendeq::sampling::square_to_cosine_hemisphere;
 use rendeq::scene::{Mesh, Scene, parse_scene};
+use rendeq::shape::offset_ray_origin;
 
 /// Median wall time in seconds of `runs` calls of `f` (after one warm-up call).
 pub fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
@@ -18,6 +23,52 @@ pub fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
         .collect();
     t.sort_by(|a, b| a.total_cmp(b));
     t[t.len() / 2]
+}
+
+/// Ray sets for traversal benchmarks.
+pub struct Rays {
+    /// origin, unit direction
+    pub camera: Vec<(Vec3A, Vec3A)>,
+    pub bounce: Vec<(Vec3A, Vec3A)>,
+    /// origin, unit direction, distance
+    pub shadow: Vec<(Vec3A, Vec3A, f32)>,
+}
+
+/// Camera rays through every pixel centre; from each camera hit, a
+/// cosine-distributed bounce ray and a shadow ray to `target(origin,
+/// sampler)` (none where it gives none), stopping just short of the target.
+pub fn make_rays(
+    scene: &Scene,
+    accel: &Accel,
+    target: impl Fn(Vec3A, &mut Sampler) -> Option<Vec3A>,
+) -> Rays {
+    let cam = &scene.camera;
+    let (mut camera, mut bounce, mut shadow) = (Vec::new(), Vec::new(), Vec::new());
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let mut s = Sampler::new(1, (y * cam.width + x) as u64, 0);
+            let d = cam.direction(x as f32 + 0.5, y as f32 + 0.5);
+            camera.push((cam.position, d));
+            if let Some(h) = accel.intersect(cam.position, d, f32::INFINITY) {
+                let n = if h.ng.dot(d) < 0.0 { h.ng } else { -h.ng };
+                let o = offset_ray_origin(h.p, n);
+                bounce.push((
+                    o,
+                    Frame::from_normal(n).to_world(square_to_cosine_hemisphere(s.next_2d())),
+                ));
+                if let Some(t) = target(o, &mut s) {
+                    let to = t - o;
+                    let dist = to.length();
+                    shadow.push((o, to / dist, dist * (1.0 - 1e-4)));
+                }
+            }
+        }
+    }
+    Rays {
+        camera,
+        bounce,
+        shadow,
+    }
 }
 
 pub fn scene_path(name: &str) -> std::path::PathBuf {
