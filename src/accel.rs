@@ -78,7 +78,7 @@ impl TriGeom {
 /// What a hit needs to know of its primitive besides the geometry, by BVH
 /// position: one small record (on a large mesh, every table a hit reads is a
 /// cache miss).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct PrimInfo {
     canonical: u32,
     material: u32,
@@ -240,6 +240,7 @@ fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
 /// walls).
 fn build_wide<const H: usize>(
     prims: &[Prim],
+    info: &[PrimInfo],
     params: BvhBuildParams,
     source: Source,
     build_time: &mut Duration,
@@ -247,7 +248,7 @@ fn build_wide<const H: usize>(
     let start = std::time::Instant::now();
     let ploc = || {
         let mut ploc_time = Duration::ZERO;
-        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims)
+        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims, info)
     };
     let sah = || {
         let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
@@ -257,7 +258,7 @@ fn build_wide<const H: usize>(
             params.max_prims_per_leaf.clamp(1, 255),
             params.collapse_traversal_cost,
         );
-        Bvh::build(&b2, prims)
+        Bvh::build(&b2, prims, info)
     };
     let built = match source {
         Source::Ploc => ploc(),
@@ -346,7 +347,8 @@ impl Accel {
         }
         let (bvh, canonical) = match kind {
             BvhKind::Auto if wide_bvh::avx_available() => {
-                let (tree, order) = build_wide(&prims, params, Source::Cheaper, &mut build_time);
+                let (tree, order) =
+                    build_wide(&prims, &info, params, Source::Cheaper, &mut build_time);
                 (Tree::Oct(tree), order)
             }
             BvhKind::Auto | BvhKind::Quad | BvhKind::QuadPloc | BvhKind::QuadSah => {
@@ -355,7 +357,7 @@ impl Accel {
                     BvhKind::QuadSah => Source::Sah,
                     _ => Source::Cheaper,
                 };
-                let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+                let (tree, order) = build_wide(&prims, &info, params, source, &mut build_time);
                 (Tree::Quad(tree), order)
             }
             BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => {
@@ -364,7 +366,7 @@ impl Accel {
                     BvhKind::OctSah => Source::Sah,
                     _ => Source::Cheaper,
                 };
-                let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+                let (tree, order) = build_wide(&prims, &info, params, source, &mut build_time);
                 (Tree::Oct(tree), order)
             }
             BvhKind::Wide => {
@@ -455,6 +457,7 @@ impl Accel {
             t: hit.t,
             b,
             tri,
+            info: None,
         })
     }
 
@@ -484,12 +487,18 @@ impl Accel {
 
     /// The hit record of a closest hit.
     fn surface(&self, ray: &Ray, found: &Found) -> Hit {
-        let Found { id, t, b, tri } = *found;
+        let Found {
+            id,
+            t,
+            b,
+            tri,
+            info,
+        } = *found;
         let PrimInfo {
             canonical: prim,
             material,
             vertex_data,
-        } = self.info[id as usize];
+        } = info.unwrap_or_else(|| self.info[id as usize]);
         match tri {
             Some(tri) => {
                 let (b1, b2) = (b.x, b.y);

@@ -18,7 +18,7 @@ use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 
 use super::huge_pages::HugeArray;
-use super::{Prim, TriGeom};
+use super::{Prim, PrimInfo, TriGeom};
 use crate::shape::intersect_sphere;
 
 /// Child-slot flag: the slot holds a leaf. A leaf of one to [`DIRECT_PACKS`]
@@ -100,10 +100,13 @@ struct Tri4 {
     ng: [Vec4; 3],
     /// Primitive index (position in the order returned by [`Bvh4::build`]).
     id: [u32; 4],
-    /// Unit winding normals (`RtTriangle::compute_normal`), for the hit
-    /// record: read from the pack the hit came from, which is in cache, and
-    /// not from a per-triangle table, which on a large mesh is not.
+    /// Unit winding normals (`RtTriangle::compute_normal`) and each
+    /// triangle's hit-record data, for the hit record: read from the pack the
+    /// hit came from, which is in cache, and not from per-triangle tables,
+    /// which on a large mesh are not (the `PrimInfo` table's miss was 10 % of
+    /// a closest-hit query on 122,882 triangles).
     n: [Vec4; 3],
+    info: [PrimInfo; 4],
 }
 
 impl Tri4 {
@@ -125,13 +128,16 @@ impl Tri4 {
 }
 
 /// A closest hit: primitive position, t, the barycentrics (b1, b2) of a
-/// triangle hit (zero for a sphere) and the triangle.
+/// triangle hit (zero for a sphere), and the triangle with its hit-record
+/// data where the tree has them at hand (None: the caller looks them up by
+/// position).
 #[derive(Clone, Copy)]
 pub struct Found {
     pub id: u32,
     pub t: f32,
     pub b: Vec2,
     pub tri: Option<TriGeom>,
+    pub info: Option<PrimInfo>,
 }
 
 #[derive(Clone, Copy)]
@@ -335,7 +341,13 @@ struct Parts<const H: usize> {
 
 impl<const H: usize> Parts<H> {
     /// Stores a leaf's primitives and returns its child slot word.
-    fn push_leaf(&mut self, ids: &[u32], prims: &[Prim], order: &mut Vec<u32>) -> u32 {
+    fn push_leaf(
+        &mut self,
+        ids: &[u32],
+        prims: &[Prim],
+        info: &[PrimInfo],
+        order: &mut Vec<u32>,
+    ) -> u32 {
         let mut tris = Vec::new();
         let mut spheres = Vec::new();
         for &i in ids {
@@ -364,6 +376,7 @@ impl<const H: usize> Parts<H> {
                 ng: get(&|t| t.ng),
                 id: std::array::from_fn(|l| base + lane(l) as u32),
                 n: get(&|t| t.compute_normal()),
+                info: std::array::from_fn(|l| info[chunk[lane(l)].0 as usize]),
             });
         }
         for (i, center, radius) in spheres {
@@ -399,10 +412,11 @@ impl<const H: usize> Bvh<H> {
     /// Child slots of a node.
     const WIDTH: usize = 4 * H;
 
-    /// Collapses `bvh2` (built over `prims`) into a 4 H-wide tree. Returns the
-    /// tree and its primitive order: position i in that order is
-    /// `prims[order[i]]`, and hits report positions in it.
-    pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
+    /// Collapses `bvh2` (built over `prims`, whose hit-record data is `info`)
+    /// into a 4 H-wide tree. Returns the tree and its primitive order:
+    /// position i in that order is `prims[order[i]]`, and hits report
+    /// positions in it.
+    pub fn build(bvh2: &Bvh2, prims: &[Prim], info: &[PrimInfo]) -> (Self, Vec<u32>) {
         let mut tree = Parts {
             nodes: Vec::new(),
             leaves: Vec::new(),
@@ -442,7 +456,7 @@ impl<const H: usize> Bvh<H> {
                 node.child[slot / 4][slot % 4] = if n2[kid].is_leaf() {
                     let first = n2[kid].first_index as usize;
                     let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
-                    tree.push_leaf(ids, prims, &mut order)
+                    tree.push_leaf(ids, prims, info, &mut order)
                 } else {
                     let idx = tree.nodes.len();
                     tree.nodes.push(Node::EMPTY);
@@ -649,6 +663,7 @@ impl<const H: usize> Bvh<H> {
                         t: best_t,
                         b: best_uv,
                         tri: self.packs.get(best_pack).map(|p| p.triangle(best_lane)),
+                        info: self.packs.get(best_pack).map(|p| p.info[best_lane]),
                     });
                 };
                 if e.t <= best_t * FAR_SCALE {
@@ -805,6 +820,17 @@ mod tests {
     use obvhs::BvhBuildParams;
     use obvhs::bvh2::builder::build_bvh2;
 
+    /// Hit-record data naming each primitive by its index.
+    fn info_for(prims: &[Prim]) -> Vec<PrimInfo> {
+        (0..prims.len() as u32)
+            .map(|i| PrimInfo {
+                canonical: i,
+                material: i % 7,
+                vertex_data: PrimInfo::NO_VERTEX_DATA,
+            })
+            .collect()
+    }
+
     /// The eight-wide node test in one AVX operation and in two SSE halves
     /// computes the same floating-point operations: the same hits, t and
     /// barycentrics, bit for bit, and the same as the four-wide tree.
@@ -824,8 +850,9 @@ mod tests {
         }));
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
-        let (quad, order4) = Bvh4::build(&bvh2, &prims);
-        let (mut oct, order8) = Bvh8::build(&bvh2, &prims);
+        let info = info_for(&prims);
+        let (quad, order4) = Bvh4::build(&bvh2, &prims, &info);
+        let (mut oct, order8) = Bvh8::build(&bvh2, &prims, &info);
         let mut s = crate::sampler::Sampler::new(4, 0, 0);
         let rays: Vec<Ray> = (0..5000)
             .map(|_| {
@@ -878,7 +905,7 @@ mod tests {
             .collect();
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
-        let (tree, order) = Bvh4::build(&bvh2, &prims);
+        let (tree, order) = Bvh4::build(&bvh2, &prims, &info_for(&prims));
         assert!(
             tree.stack_need > INLINE_STACK,
             "depth only needs {}",
