@@ -329,7 +329,10 @@ impl Stack<'_> {
     }
 }
 
-const INLINE_STACK: usize = 64;
+/// Traversal stack entries kept on the call stack (2 KB, never initialized): a
+/// BVH8 up to 36 levels deep, a BVH4 up to 84. A deeper tree takes its stack
+/// from the heap, once per query.
+const INLINE_STACK: usize = 256;
 
 /// A tree's arrays while it is built.
 struct Parts<const H: usize> {
@@ -887,11 +890,12 @@ mod tests {
         }
     }
 
-    /// Triangles at geometrically shrinking distances make a deep tree, whose
-    /// traversal stack no longer fits the inline buffer; it must still agree
-    /// with a brute-force loop.
+    /// Triangles at geometrically shrinking distances make a deep tree (its
+    /// traversal needs more stack than the old 64-entry buffer held); it must
+    /// agree with a brute-force loop with the inline stack and with the heap
+    /// stack that trees deeper than the inline buffer get.
     #[test]
-    fn deep_tree_uses_the_heap_stack_and_stays_exact() {
+    fn deep_tree_and_the_heap_stack_stay_exact() {
         let prims: Vec<Prim> = (0..400)
             .map(|i| {
                 let x = 0.93f32.powi(i);
@@ -905,12 +909,19 @@ mod tests {
             .collect();
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
-        let (tree, order) = Bvh4::build(&bvh2, &prims, &info_for(&prims));
-        assert!(
-            tree.stack_need > INLINE_STACK,
-            "depth only needs {}",
-            tree.stack_need
-        );
+        let (mut tree, order) = Bvh4::build(&bvh2, &prims, &info_for(&prims));
+        assert!(tree.stack_need > 64, "depth only needs {}", tree.stack_need);
+        assert!(tree.stack_need <= INLINE_STACK);
+        for heap in [false, true] {
+            if heap {
+                // as a tree too deep for the inline buffer would
+                tree.stack_need = INLINE_STACK + 1;
+            }
+            check_against_brute_force(&tree, &order, &prims);
+        }
+    }
+
+    fn check_against_brute_force(tree: &Bvh4, order: &[u32], prims: &[Prim]) {
         let mut sampler = crate::sampler::Sampler::new(5, 0, 0);
         let mut hits = 0;
         for _ in 0..2000 {
