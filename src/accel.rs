@@ -89,6 +89,12 @@ struct PrimInfo {
 
 impl PrimInfo {
     const NO_VERTEX_DATA: u32 = u32::MAX;
+    /// A placeholder until the BVH order is known.
+    const UNSET: PrimInfo = PrimInfo {
+        canonical: u32::MAX,
+        material: u32::MAX,
+        vertex_data: PrimInfo::NO_VERTEX_DATA,
+    };
 }
 
 /// The per-vertex attributes of a triangle whose mesh has normals or uvs.
@@ -240,7 +246,6 @@ fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
 /// walls).
 fn build_wide<const H: usize>(
     prims: &[Prim],
-    info: &[PrimInfo],
     params: BvhBuildParams,
     source: Source,
     build_time: &mut Duration,
@@ -248,7 +253,7 @@ fn build_wide<const H: usize>(
     let start = std::time::Instant::now();
     let ploc = || {
         let mut ploc_time = Duration::ZERO;
-        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims, info)
+        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims)
     };
     let sah = || {
         let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
@@ -258,7 +263,7 @@ fn build_wide<const H: usize>(
             params.max_prims_per_leaf.clamp(1, 255),
             params.collapse_traversal_cost,
         );
-        Bvh::build(&b2, prims, info)
+        Bvh::build(&b2, prims)
     };
     let built = match source {
         Source::Ploc => ploc(),
@@ -345,29 +350,31 @@ impl Accel {
                 build_time,
             };
         }
-        let (bvh, canonical) = match kind {
-            BvhKind::Auto if wide_bvh::avx_available() => {
-                let (tree, order) =
-                    build_wide(&prims, &info, params, Source::Cheaper, &mut build_time);
-                (Tree::Oct(tree), order)
-            }
-            BvhKind::Auto | BvhKind::Quad | BvhKind::QuadPloc | BvhKind::QuadSah => {
+        let (mut bvh, canonical) = match kind {
+            BvhKind::Auto
+            | BvhKind::Quad
+            | BvhKind::QuadPloc
+            | BvhKind::QuadSah
+            | BvhKind::Oct
+            | BvhKind::OctPloc
+            | BvhKind::OctSah => {
                 let source = match kind {
-                    BvhKind::QuadPloc => Source::Ploc,
-                    BvhKind::QuadSah => Source::Sah,
+                    BvhKind::QuadPloc | BvhKind::OctPloc => Source::Ploc,
+                    BvhKind::QuadSah | BvhKind::OctSah => Source::Sah,
                     _ => Source::Cheaper,
                 };
-                let (tree, order) = build_wide(&prims, &info, params, source, &mut build_time);
-                (Tree::Quad(tree), order)
-            }
-            BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => {
-                let source = match kind {
-                    BvhKind::OctPloc => Source::Ploc,
-                    BvhKind::OctSah => Source::Sah,
-                    _ => Source::Cheaper,
+                let eight_wide = match kind {
+                    BvhKind::Auto => wide_bvh::avx_available(),
+                    BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => true,
+                    _ => false,
                 };
-                let (tree, order) = build_wide(&prims, &info, params, source, &mut build_time);
-                (Tree::Oct(tree), order)
+                if eight_wide {
+                    let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+                    (Tree::Oct(tree), order)
+                } else {
+                    let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+                    (Tree::Quad(tree), order)
+                }
             }
             BvhKind::Wide => {
                 let b = build_cwbvh(&prims, params, &mut build_time);
@@ -388,6 +395,12 @@ impl Accel {
                 pi.vertex_data = ordered_vertex_data.len() as u32;
                 ordered_vertex_data.push(vd);
             }
+        }
+        // the packs carry the final records (vertex data renumbered above)
+        match &mut bvh {
+            Tree::Quad(b) => b.set_hit_records(&info),
+            Tree::Oct(b) => b.set_hit_records(&info),
+            Tree::Obvhs(_) => {}
         }
         Self {
             bvh: Some(bvh),

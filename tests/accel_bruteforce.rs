@@ -228,3 +228,84 @@ fn tiny_scenes_build_and_hit() {
         );
     }
 }
+
+/// Every kind's hit records name the hit triangle's own mesh: its material,
+/// and its vertex normals and uvs where it has them (the geometric normal
+/// where it has none). Four interleaved meshes of random triangles, each with
+/// its own material and constant vertex attributes (mesh k: uv (k, 2k), a
+/// normal of its own; mesh 3 has neither), so a record taken from the wrong
+/// triangle's tables shows.
+#[test]
+fn hit_records_carry_each_meshs_own_material_normals_and_uvs() {
+    let text = SCENE.to_owned()
+        + r#"
+[[material]]
+name = "a"
+type = "lambert"
+albedo = [0.1, 0.2, 0.3]
+[[material]]
+name = "b"
+type = "lambert"
+albedo = [0.3, 0.2, 0.1]
+[[material]]
+name = "c"
+type = "lambert"
+albedo = [0.2, 0.2, 0.2]
+"#;
+    let mut scene = parse_scene(&text, "records.toml".as_ref(), ".".as_ref()).unwrap();
+    let normal = |k: usize| Vec3::new(1.0, k as f32, -2.0).normalize();
+    let mut s = Sampler::new(11, 0, 0);
+    let per_mesh = 300;
+    for k in 0..4 {
+        let mut positions = Vec::new();
+        for _ in 0..per_mesh {
+            let c = Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) * 3.0 - Vec3::splat(1.5);
+            let mut corner = || c + (Vec3::new(s.next_1d(), s.next_1d(), s.next_1d()) - 0.5) * 0.4;
+            positions.extend([corner(), corner(), corner()]);
+        }
+        let n = positions.len();
+        let mut m = mesh(
+            positions,
+            (0..per_mesh as u32)
+                .map(|i| [3 * i, 3 * i + 1, 3 * i + 2])
+                .collect(),
+        );
+        m.material = k as u32;
+        if k < 3 {
+            m.normals = vec![normal(k); n];
+            m.uvs = vec![glam::Vec2::new(k as f32, 2.0 * k as f32); n];
+        }
+        scene.meshes.push(m);
+    }
+    for kind in BvhKind::ALL {
+        let accel = Accel::build_with(&scene, kind, default_build_params());
+        let mut hits = 0;
+        for i in 0..4000 {
+            let mut s = Sampler::new(12, i, 0);
+            let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 4.0 - Vec3A::splat(2.0);
+            let Some(h) = accel.intersect(o, square_to_uniform_sphere(s.next_2d()), f32::INFINITY)
+            else {
+                continue;
+            };
+            let k = h.prim as usize / per_mesh;
+            assert_eq!(h.material as usize, k, "{kind:?} ray {i}");
+            if k < 3 {
+                let want_uv = glam::Vec2::new(k as f32, 2.0 * k as f32);
+                assert!(
+                    (h.uv - want_uv).abs().max_element() < 1e-4,
+                    "{kind:?} ray {i}: uv {}",
+                    h.uv
+                );
+                assert!(
+                    (h.ns - Vec3A::from(normal(k))).length() < 1e-4,
+                    "{kind:?} ray {i}: ns {}",
+                    h.ns
+                );
+            } else {
+                assert_eq!(h.ns, h.ng, "{kind:?} ray {i}");
+            }
+            hits += 1;
+        }
+        assert!(hits > 1000, "{kind:?}: {hits} hits");
+    }
+}

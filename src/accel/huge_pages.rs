@@ -1,4 +1,4 @@
-//! Read-only arrays of the acceleration structure, on transparent huge pages
+//! Arrays of the acceleration structure, on transparent huge pages
 //! where the OS offers them.
 //!
 //! A ray through a large mesh reads nodes, triangle packs and hit records
@@ -12,7 +12,7 @@
 //! samples/s on a 122,882-triangle scene (see the README). Embree does the
 //! same for its BVHs. Smaller arrays, and other systems, keep a `Vec`.
 
-use std::ops::Deref;
+use std::ops::{Deref, DerefMut};
 
 /// The huge page size of x86-64 and of most aarch64 kernels.
 const HUGE_PAGE: usize = 2 << 20;
@@ -22,7 +22,7 @@ const HUGE_PAGE: usize = 2 << 20;
 const MAPPED_FROM: usize = HUGE_PAGE / 4;
 
 pub struct HugeArray<T> {
-    ptr: *const T,
+    ptr: *mut T,
     len: usize,
     #[allow(dead_code, reason = "owned for its memory, read through `ptr`")]
     storage: Storage<T>,
@@ -36,8 +36,8 @@ enum Storage<T> {
     Mapped(memmap2::MmapMut),
 }
 
-// SAFETY: a HugeArray is an owned, immutable [T]; the raw pointer only
-// stands for the storage it owns.
+// SAFETY: a HugeArray is an owned [T]; the raw pointer only stands for the
+// storage it owns.
 unsafe impl<T: Send> Send for HugeArray<T> {}
 unsafe impl<T: Sync> Sync for HugeArray<T> {}
 
@@ -49,8 +49,9 @@ impl<T: Copy> From<Vec<T>> for HugeArray<T> {
         {
             return mapped;
         }
+        let mut items = items;
         Self {
-            ptr: items.as_ptr(),
+            ptr: items.as_mut_ptr(),
             len: items.len(),
             storage: Storage::Heap(items),
         }
@@ -99,6 +100,14 @@ impl<T> Deref for HugeArray<T> {
     fn deref(&self) -> &[T] {
         // SAFETY: `ptr` points to `len` initialized T owned by `storage`.
         unsafe { std::slice::from_raw_parts(self.ptr, self.len) }
+    }
+}
+
+impl<T> DerefMut for HugeArray<T> {
+    #[inline(always)]
+    fn deref_mut(&mut self) -> &mut [T] {
+        // SAFETY: as for `deref`, and `&mut self` makes the borrow unique.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr, self.len) }
     }
 }
 

@@ -344,13 +344,7 @@ struct Parts<const H: usize> {
 
 impl<const H: usize> Parts<H> {
     /// Stores a leaf's primitives and returns its child slot word.
-    fn push_leaf(
-        &mut self,
-        ids: &[u32],
-        prims: &[Prim],
-        info: &[PrimInfo],
-        order: &mut Vec<u32>,
-    ) -> u32 {
+    fn push_leaf(&mut self, ids: &[u32], prims: &[Prim], order: &mut Vec<u32>) -> u32 {
         let mut tris = Vec::new();
         let mut spheres = Vec::new();
         for &i in ids {
@@ -379,7 +373,7 @@ impl<const H: usize> Parts<H> {
                 ng: get(&|t| t.ng),
                 id: std::array::from_fn(|l| base + lane(l) as u32),
                 n: get(&|t| t.compute_normal()),
-                info: std::array::from_fn(|l| info[chunk[lane(l)].0 as usize]),
+                info: [PrimInfo::UNSET; 4],
             });
         }
         for (i, center, radius) in spheres {
@@ -415,11 +409,11 @@ impl<const H: usize> Bvh<H> {
     /// Child slots of a node.
     const WIDTH: usize = 4 * H;
 
-    /// Collapses `bvh2` (built over `prims`, whose hit-record data is `info`)
-    /// into a 4 H-wide tree. Returns the tree and its primitive order:
-    /// position i in that order is `prims[order[i]]`, and hits report
-    /// positions in it.
-    pub fn build(bvh2: &Bvh2, prims: &[Prim], info: &[PrimInfo]) -> (Self, Vec<u32>) {
+    /// Collapses `bvh2` (built over `prims`) into a 4 H-wide tree. Returns the
+    /// tree and its primitive order: position i in that order is
+    /// `prims[order[i]]`, and hits report positions in it. The packs' hit-record
+    /// data is unset until [`Bvh::set_hit_records`].
+    pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
         let mut tree = Parts {
             nodes: Vec::new(),
             leaves: Vec::new(),
@@ -459,7 +453,7 @@ impl<const H: usize> Bvh<H> {
                 node.child[slot / 4][slot % 4] = if n2[kid].is_leaf() {
                     let first = n2[kid].first_index as usize;
                     let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
-                    tree.push_leaf(ids, prims, info, &mut order)
+                    tree.push_leaf(ids, prims, &mut order)
                 } else {
                     let idx = tree.nodes.len();
                     tree.nodes.push(Node::EMPTY);
@@ -497,6 +491,15 @@ impl<const H: usize> Bvh<H> {
         );
         // SAFETY: `build` writes inner slots as byte offsets of nodes in `nodes`.
         unsafe { &*self.nodes.as_ptr().byte_add(offset) }
+    }
+
+    /// Copies each triangle's hit-record data into its pack: `info[i]` is that
+    /// of the primitive at position i of the tree's order (the final records,
+    /// whatever their owner renumbered after the build).
+    pub fn set_hit_records(&mut self, info: &[PrimInfo]) {
+        for p in self.packs.iter_mut() {
+            p.info = p.id.map(|i| info[i as usize]);
+        }
     }
 
     /// The packs and spheres of the leaf in child slot word `child`.
@@ -585,23 +588,22 @@ impl<const H: usize> Bvh<H> {
 
     #[inline(always)]
     fn intersect_in<const AVX: bool>(&self, ray: &Ray) -> Option<Found> {
-        if self.stack_need <= INLINE_STACK {
-            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
-            self.intersect_with::<AVX>(ray, &mut buf)
-        } else {
-            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
-            self.intersect_with::<AVX>(ray, &mut buf)
-        }
+        self.with_stack(|buf| self.intersect_with::<AVX>(ray, buf))
     }
 
     #[inline(always)]
     fn occluded_in<const AVX: bool>(&self, ray: &Ray) -> bool {
+        self.with_stack(|buf| self.occluded_with::<AVX>(ray, buf))
+    }
+
+    /// Runs `query` with traversal stack storage: [`INLINE_STACK`] entries on
+    /// the call stack, or the heap for a tree that needs more.
+    #[inline(always)]
+    fn with_stack<R>(&self, query: impl FnOnce(&mut [MaybeUninit<Entry>]) -> R) -> R {
         if self.stack_need <= INLINE_STACK {
-            let mut buf = [MaybeUninit::uninit(); INLINE_STACK];
-            self.occluded_with::<AVX>(ray, &mut buf)
+            query(&mut [MaybeUninit::uninit(); INLINE_STACK])
         } else {
-            let mut buf = vec![MaybeUninit::uninit(); self.stack_need];
-            self.occluded_with::<AVX>(ray, &mut buf)
+            query(&mut vec![MaybeUninit::uninit(); self.stack_need])
         }
     }
 
@@ -823,10 +825,12 @@ mod tests {
     use obvhs::BvhBuildParams;
     use obvhs::bvh2::builder::build_bvh2;
 
-    /// Hit-record data naming each primitive by its index.
-    fn info_for(prims: &[Prim]) -> Vec<PrimInfo> {
-        (0..prims.len() as u32)
-            .map(|i| PrimInfo {
+    /// Hit-record data in the tree's order, naming each primitive by its
+    /// input index.
+    fn info_for(order: &[u32]) -> Vec<PrimInfo> {
+        order
+            .iter()
+            .map(|&i| PrimInfo {
                 canonical: i,
                 material: i % 7,
                 vertex_data: PrimInfo::NO_VERTEX_DATA,
@@ -853,9 +857,10 @@ mod tests {
         }));
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
-        let info = info_for(&prims);
-        let (quad, order4) = Bvh4::build(&bvh2, &prims, &info);
-        let (mut oct, order8) = Bvh8::build(&bvh2, &prims, &info);
+        let (mut quad, order4) = Bvh4::build(&bvh2, &prims);
+        let (mut oct, order8) = Bvh8::build(&bvh2, &prims);
+        quad.set_hit_records(&info_for(&order4));
+        oct.set_hit_records(&info_for(&order8));
         let mut s = crate::sampler::Sampler::new(4, 0, 0);
         let rays: Vec<Ray> = (0..5000)
             .map(|_| {
@@ -909,7 +914,8 @@ mod tests {
             .collect();
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
-        let (mut tree, order) = Bvh4::build(&bvh2, &prims, &info_for(&prims));
+        let (mut tree, order) = Bvh4::build(&bvh2, &prims);
+        tree.set_hit_records(&info_for(&order));
         assert!(tree.stack_need > 64, "depth only needs {}", tree.stack_need);
         assert!(tree.stack_need <= INLINE_STACK);
         for heap in [false, true] {
