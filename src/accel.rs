@@ -195,7 +195,7 @@ pub struct Accel {
     /// In BVH order too.
     vertex_data: HugeArray<VertexData>,
     /// Time spent building the BVH (the core build as obvhs reports it for
-    /// its trees; both candidate trees and their collapse for the BVH4).
+    /// its trees; both candidate trees and their collapse for rendeq's wide BVH).
     pub build_time: Duration,
 }
 

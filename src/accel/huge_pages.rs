@@ -18,7 +18,7 @@ use std::ops::{Deref, DerefMut};
 const HUGE_PAGE: usize = 2 << 20;
 
 /// Arrays from this size on get a mapping of their own (rounded up to whole
-/// huge pages: at most 1.5 MB unused per array).
+/// huge pages: less than 2 MB unused per array).
 const MAPPED_FROM: usize = HUGE_PAGE / 4;
 
 pub struct HugeArray<T> {
@@ -67,7 +67,8 @@ impl<T: Copy> HugeArray<T> {
         const { assert!(align_of::<T>() <= 4096) };
         let bytes = size_of_val(items);
         // Whole huge pages, so the kernel can back all of it with them
-        // (it aligns anonymous mappings of 2 MB and more to 2 MB).
+        // (Linux 6.7 and later align anonymous mappings of 2 MB and more to
+        // 2 MB; older kernels may leave the first and last page small).
         let mut map = memmap2::MmapMut::map_anon(bytes.next_multiple_of(HUGE_PAGE)).ok()?;
         // Best effort: without THP the array simply stays on 4 KB pages.
         let _ = map.advise(memmap2::Advice::HugePage);

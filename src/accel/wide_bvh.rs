@@ -1,13 +1,14 @@
-//! A 4-wide BVH whose nodes hold their four child boxes as SoA lanes and whose
-//! leaves hold triangles in SoA packs of four: the BVH4 + Triangle4 layout of
-//! Embree (Wald et al., "Embree: A Kernel Framework for Efficient CPU Ray
-//! Tracing", SIGGRAPH 2014). One ray tests four boxes, or four triangles, per
-//! 4-lane SIMD operation (glam `Vec4`: SSE2 on x86-64, scalar elsewhere).
+//! Wide BVHs whose nodes hold their 4 or 8 child boxes as SoA lanes and whose
+//! leaves hold triangles in SoA packs of four: the BVH4 / BVH8 + Triangle4
+//! layouts of Embree (Wald et al., "Embree: A Kernel Framework for Efficient
+//! CPU Ray Tracing", SIGGRAPH 2014). One ray tests four boxes, or four
+//! triangles, per 4-lane SIMD operation (glam `Vec4`: SSE on x86-64, scalar
+//! elsewhere), or an eight-wide node's boxes in one AVX operation.
 //!
 //! The tree is collapsed from a `Bvh2` (obvhs's layout) with multi-primitive leaves:
-//! each 4-wide node takes the binary node's children and repeatedly opens the
-//! inner child of largest surface area until it has four (the usual BVH2 ->
-//! BVH4 collapse).
+//! each wide node takes the binary node's children and repeatedly opens the
+//! inner child of largest surface area until it has 4 (or 8) (the usual BVH2
+//! -> BVH4 collapse).
 
 use std::mem::MaybeUninit;
 
@@ -26,7 +27,7 @@ use crate::shape::intersect_sphere;
 /// packs - 1`), so traversal reads its packs without first reading a leaf
 /// record (on a large mesh a dependent cache miss per leaf: 6 % of a
 /// closest-hit query's time); any other leaf sets [`INDIRECT`] and the
-/// rest of the word (shifted by 4) indexes `Bvh4::leaves`.
+/// rest of the word (shifted by 4) indexes `Bvh::leaves`.
 const LEAF: u32 = 1 << 31;
 const INDIRECT: u32 = 1 << 3;
 const DIRECT_PACKS: usize = 8;
@@ -42,7 +43,9 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32
 /// 4 H child boxes in H groups of four SoA lanes: slot `4 h + i` is lane i of
 /// group h. `bounds[2 * axis][h]` holds the minima and `bounds[2 * axis + 1][h]`
 /// the maxima. Empty slots have an inverted infinite box (min = +inf,
-/// max = -inf), which the slab test below always misses.
+/// max = -inf), which the slab test below misses for every ray with a finite
+/// origin and direction (the only rays [`Bvh::intersect`] traverses: with a
+/// NaN every box would be hit, and an empty slot names the root).
 #[derive(Clone, Copy)]
 struct Node<const H: usize> {
     bounds: [[Vec4; H]; 6],
@@ -153,7 +156,8 @@ pub struct Bvh<const H: usize> {
     leaves: Vec<Leaf>,
     packs: HugeArray<Tri4>,
     spheres: HugeArray<Sphere>,
-    /// Traversal stack entries a ray can need (4 H - 1 per level below the root, plus slack).
+    /// Traversal stack entries a ray can need: each inner node on the path,
+    /// the root included, leaves at most 4 H - 1 entries behind.
     stack_need: usize,
     /// Test eight-wide nodes with AVX (H = 2 on a CPU that has it).
     avx: bool,
@@ -240,7 +244,8 @@ impl<const H: usize> Node<H> {
     #[inline]
     fn intersect8_avx(&self, r: &Ray4, tmax: f32) -> (u32, [[f32; 4]; H]) {
         use std::arch::x86_64::*;
-        debug_assert_eq!(H, 2);
+        // free for H = 2; the stores below would overrun `near` for H = 1
+        assert_eq!(H, 2);
         // SAFETY: H = 2, so each bounds plane is eight contiguous f32.
         let plane = |k: usize| unsafe { _mm256_loadu_ps(self.plane(k).as_ptr().cast()) };
         let splat = |v: Vec4| _mm256_set1_ps(v.x);
@@ -330,8 +335,8 @@ impl Stack<'_> {
 }
 
 /// Traversal stack entries kept on the call stack (2 KB, never initialized): a
-/// BVH8 up to 36 levels deep, a BVH4 up to 84. A deeper tree takes its stack
-/// from the heap, once per query.
+/// BVH8 of up to 36 levels of inner nodes, a BVH4 of up to 85. A deeper tree
+/// takes its stack from the heap, once per query.
 const INLINE_STACK: usize = 256;
 
 /// A tree's arrays while it is built.
@@ -387,14 +392,14 @@ impl<const H: usize> Parts<H> {
         let n_packs = leaf.packs().len();
         if (1..=DIRECT_PACKS).contains(&n_packs) && leaf.spheres.is_empty() {
             assert!(
-                p0 as usize <= MAX_SLOT_INDEX,
-                "more BVH4 packs than a child slot indexes"
+                (p0 as usize) < MAX_SLOT_INDEX,
+                "more BVH packs than a child slot indexes"
             );
             return LEAF | p0 << 4 | (n_packs - 1) as u32;
         }
         assert!(
             self.leaves.len() < MAX_SLOT_INDEX,
-            "more BVH4 leaves than a child slot indexes"
+            "more BVH leaves than a child slot indexes"
         );
         self.leaves.push(leaf);
         LEAF | INDIRECT | ((self.leaves.len() - 1) as u32) << 4
@@ -473,7 +478,7 @@ impl<const H: usize> Bvh<H> {
             leaves: tree.leaves,
             packs: tree.packs.into(),
             spheres: tree.spheres.into(),
-            stack_need: (Self::WIDTH - 1) * max_depth + 4,
+            stack_need: (Self::WIDTH - 1) * (max_depth + 1) + 1,
             avx: H == 2 && avx_available(),
         };
         (tree, order)
@@ -481,7 +486,7 @@ impl<const H: usize> Bvh<H> {
 
     /// The node an inner child slot names. Inner slots hold the node's byte
     /// offset in `nodes`, not its index, so a descent does not wait for a
-    /// multiplication by the node size (112 bytes for a BVH4).
+    /// multiplication by the node size (112 bytes for a BVH4, 224 for a BVH8).
     #[inline(always)]
     fn node_at(&self, offset: u32) -> &Node<H> {
         let offset = offset as usize;
@@ -551,9 +556,13 @@ impl<const H: usize> Bvh<H> {
         cost
     }
 
-    /// Closest hit in `[ray.tmin, ray.tmax]`.
+    /// Closest hit in `[ray.tmin, ray.tmax]`; none for a ray whose origin or
+    /// direction is not finite.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Found> {
+        if !finite(ray) {
+            return None;
+        }
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is set only where the CPU has it.
@@ -562,9 +571,13 @@ impl<const H: usize> Bvh<H> {
         self.intersect_in::<false>(ray)
     }
 
-    /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first hit.
+    /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first
+    /// hit. False for a ray whose origin or direction is not finite.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
+        if !finite(ray) {
+            return false;
+        }
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is set only where the CPU has it.
@@ -747,6 +760,13 @@ impl<const H: usize> Bvh<H> {
     }
 }
 
+/// A NaN or infinite origin or direction makes every slab test pass, empty
+/// slots included (which name the root), so such a ray would never finish.
+#[inline(always)]
+fn finite(ray: &Ray) -> bool {
+    ray.origin.is_finite() && ray.direction.is_finite()
+}
+
 pub(super) fn avx_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     return std::arch::is_x86_feature_detected!("avx");
@@ -925,9 +945,39 @@ mod tests {
             }
             check_against_brute_force(&tree, &order, &prims);
         }
+        // the eight-wide tree of the same binary tree
+        let (mut oct, order8) = Bvh8::build(&bvh2, &prims);
+        oct.set_hit_records(&info_for(&order8));
+        check_against_brute_force(&oct, &order8, &prims);
     }
 
-    fn check_against_brute_force(tree: &Bvh4, order: &[u32], prims: &[Prim]) {
+    /// Rays with a NaN or infinite origin or direction miss (they would pass
+    /// every slab test and never end).
+    #[test]
+    fn non_finite_rays_miss() {
+        let prims = vec![Prim::Tri(RtTriangle::new(
+            Vec3A::new(-1.0, -1.0, 1.0),
+            Vec3A::new(1.0, -1.0, 1.0),
+            Vec3A::new(0.0, 1.0, 1.0),
+        ))];
+        let mut time = std::time::Duration::ZERO;
+        let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
+        let (quad, _) = Bvh4::build(&bvh2, &prims);
+        let (oct, _) = Bvh8::build(&bvh2, &prims);
+        for (o, d) in [
+            (Vec3A::ZERO, Vec3A::new(f32::NAN, 0.0, 1.0)),
+            (Vec3A::new(0.0, f32::NAN, 0.0), Vec3A::Z),
+            (Vec3A::new(0.0, 0.0, f32::NEG_INFINITY), Vec3A::Z),
+        ] {
+            let ray = Ray::new(o, d, 0.0, f32::INFINITY);
+            assert!(quad.intersect(&ray).is_none() && !quad.occluded(&ray));
+            assert!(oct.intersect(&ray).is_none() && !oct.occluded(&ray));
+        }
+        let ray = Ray::new(Vec3A::ZERO, Vec3A::Z, 0.0, f32::INFINITY);
+        assert!(quad.intersect(&ray).is_some() && oct.occluded(&ray));
+    }
+
+    fn check_against_brute_force<const H: usize>(tree: &Bvh<H>, order: &[u32], prims: &[Prim]) {
         let mut sampler = crate::sampler::Sampler::new(5, 0, 0);
         let mut hits = 0;
         for _ in 0..2000 {
