@@ -30,6 +30,8 @@ use crate::shape::intersect_sphere;
 /// rest of the word (shifted by 4) indexes `Bvh::leaves`.
 const LEAF: u32 = 1 << 31;
 const INDIRECT: u32 = 1 << 3;
+/// The word of an empty child slot: leaf record 0, which holds nothing.
+const EMPTY_SLOT: u32 = LEAF | INDIRECT;
 const DIRECT_PACKS: usize = 8;
 /// Packs (or leaf records) a slot can index: 27 bits.
 const MAX_SLOT_INDEX: usize = 1 << 27;
@@ -43,9 +45,10 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32
 /// 4 H child boxes in H groups of four SoA lanes: slot `4 h + i` is lane i of
 /// group h. `bounds[2 * axis][h]` holds the minima and `bounds[2 * axis + 1][h]`
 /// the maxima. Empty slots have an inverted infinite box (min = +inf,
-/// max = -inf), which the slab test below misses for every ray with a finite
-/// origin and direction (the only rays [`Bvh::intersect`] traverses: with a
-/// NaN every box would be hit, and an empty slot names the root).
+/// max = -inf), which the slab test below misses, and name an empty leaf
+/// ([`EMPTY_SLOT`]): a ray with a NaN or infinite origin or direction passes
+/// every slab test, and must find nothing there (had empty slots named the
+/// root, as a zero word would, it would loop for ever).
 #[derive(Clone, Copy)]
 struct Node<const H: usize> {
     bounds: [[Vec4; H]; 6],
@@ -421,7 +424,11 @@ impl<const H: usize> Bvh<H> {
     pub fn build(bvh2: &Bvh2, prims: &[Prim]) -> (Self, Vec<u32>) {
         let mut tree = Parts {
             nodes: Vec::new(),
-            leaves: Vec::new(),
+            // record 0: the empty leaf that empty slots name
+            leaves: vec![Leaf {
+                packs: 0..0,
+                spheres: 0..0,
+            }],
             packs: Vec::new(),
             spheres: Vec::new(),
         };
@@ -556,13 +563,9 @@ impl<const H: usize> Bvh<H> {
         cost
     }
 
-    /// Closest hit in `[ray.tmin, ray.tmax]`; none for a ray whose origin or
-    /// direction is not finite.
+    /// Closest hit in `[ray.tmin, ray.tmax]`.
     #[inline]
     pub fn intersect(&self, ray: &Ray) -> Option<Found> {
-        if !finite(ray) {
-            return None;
-        }
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is set only where the CPU has it.
@@ -571,13 +574,9 @@ impl<const H: usize> Bvh<H> {
         self.intersect_in::<false>(ray)
     }
 
-    /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first
-    /// hit. False for a ray whose origin or direction is not finite.
+    /// True if anything lies in `[ray.tmin, ray.tmax]`; stops at the first hit.
     #[inline]
     pub fn occluded(&self, ray: &Ray) -> bool {
-        if !finite(ray) {
-            return false;
-        }
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is set only where the CPU has it.
@@ -599,24 +598,24 @@ impl<const H: usize> Bvh<H> {
         self.occluded_in::<true>(ray)
     }
 
+    // The two queries pick their stack storage alike, but each spells it out:
+    // through a shared helper taking a closure, a Cornell render took 7 % more
+    // instructions (measured).
     #[inline(always)]
     fn intersect_in<const AVX: bool>(&self, ray: &Ray) -> Option<Found> {
-        self.with_stack(|buf| self.intersect_with::<AVX>(ray, buf))
+        if self.stack_need <= INLINE_STACK {
+            self.intersect_with::<AVX>(ray, &mut [MaybeUninit::uninit(); INLINE_STACK])
+        } else {
+            self.intersect_with::<AVX>(ray, &mut vec![MaybeUninit::uninit(); self.stack_need])
+        }
     }
 
     #[inline(always)]
     fn occluded_in<const AVX: bool>(&self, ray: &Ray) -> bool {
-        self.with_stack(|buf| self.occluded_with::<AVX>(ray, buf))
-    }
-
-    /// Runs `query` with traversal stack storage: [`INLINE_STACK`] entries on
-    /// the call stack, or the heap for a tree that needs more.
-    #[inline(always)]
-    fn with_stack<R>(&self, query: impl FnOnce(&mut [MaybeUninit<Entry>]) -> R) -> R {
         if self.stack_need <= INLINE_STACK {
-            query(&mut [MaybeUninit::uninit(); INLINE_STACK])
+            self.occluded_with::<AVX>(ray, &mut [MaybeUninit::uninit(); INLINE_STACK])
         } else {
-            query(&mut vec![MaybeUninit::uninit(); self.stack_need])
+            self.occluded_with::<AVX>(ray, &mut vec![MaybeUninit::uninit(); self.stack_need])
         }
     }
 
@@ -760,13 +759,6 @@ impl<const H: usize> Bvh<H> {
     }
 }
 
-/// A NaN or infinite origin or direction makes every slab test pass, empty
-/// slots included (which name the root), so such a ray would never finish.
-#[inline(always)]
-fn finite(ray: &Ray) -> bool {
-    ray.origin.is_finite() && ray.direction.is_finite()
-}
-
 pub(super) fn avx_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     return std::arch::is_x86_feature_detected!("avx");
@@ -828,7 +820,7 @@ impl<const H: usize> Node<H> {
             [Vec4::INFINITY; H],
             [Vec4::NEG_INFINITY; H],
         ],
-        child: [[0; 4]; H],
+        child: [[EMPTY_SLOT; 4]; H],
     };
 
     fn set_box(&mut self, slot: usize, b: &Aabb) {
@@ -951,8 +943,8 @@ mod tests {
         check_against_brute_force(&oct, &order8, &prims);
     }
 
-    /// Rays with a NaN or infinite origin or direction miss (they would pass
-    /// every slab test and never end).
+    /// Rays with a NaN or infinite origin or direction find nothing, and end
+    /// (they pass every slab test, empty slots included).
     #[test]
     fn non_finite_rays_miss() {
         let prims = vec![Prim::Tri(RtTriangle::new(
