@@ -30,10 +30,10 @@ use crate::scene::Scene;
 use crate::shape::intersect_sphere;
 
 mod huge_pages;
+mod sah;
 mod wide_bvh;
 
 use huge_pages::HugeArray;
-mod sah;
 use wide_bvh::{Bvh, Bvh4, Bvh8, Found};
 
 #[derive(Clone, Copy)]
@@ -78,7 +78,7 @@ impl TriGeom {
 /// What a hit needs to know of its primitive besides the geometry, by BVH
 /// position: one small record (on a large mesh, every table a hit reads is a
 /// cache miss).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy)]
 struct PrimInfo {
     canonical: u32,
     material: u32,
