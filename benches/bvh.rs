@@ -7,57 +7,15 @@
 
 mod support;
 
-use std::time::Instant;
-
 use glam::Vec3A;
-use rayon::prelude::*;
 use rendeq::accel::{Accel, BvhKind, default_build_params};
 use rendeq::sampler::Sampler;
 use rendeq::scene::{Scene, load_scene};
 
-use support::{Rays, make_rays, median_seconds, scene_path, terrain_scene};
+use support::{make_rays, median, median_seconds, reps_for, scene_path, terrain_scene, time_rays};
 
 fn mrays(n: usize, secs: f64) -> f64 {
     n as f64 / secs / 1e6
-}
-
-/// Seconds per pass of each ray set (camera, bounce, shadow) through
-/// `accel`, over `reps` passes.
-fn time_rays(accel: &Accel, rays: &Rays, pool: &rayon::ThreadPool, reps: usize) -> [f64; 3] {
-    let timed = |f: &(dyn Fn() -> usize + Sync)| {
-        let s = Instant::now();
-        for _ in 0..reps {
-            std::hint::black_box(pool.install(f));
-        }
-        s.elapsed().as_secs_f64() / reps as f64
-    };
-    let closest = |r: &[(Vec3A, Vec3A)]| {
-        timed(&|| {
-            r.par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|(o, d)| accel.intersect(*o, *d, f32::INFINITY).is_some())
-                        .count()
-                })
-                .sum()
-        })
-    };
-    let shadow = timed(&|| {
-        rays.shadow
-            .par_chunks(1024)
-            .map(|c| {
-                c.iter()
-                    .filter(|(o, d, t)| accel.occluded(*o, *d, *t))
-                    .count()
-            })
-            .sum()
-    });
-    [closest(&rays.camera), closest(&rays.bounce), shadow]
-}
-
-fn median(mut x: Vec<f64>) -> f64 {
-    x.sort_by(|a, b| a.total_cmp(b));
-    x[x.len() / 2]
 }
 
 /// Every [`BvhKind`] on one scene: build time (median of 5), then
@@ -93,14 +51,13 @@ fn bench_scene(
         let k = built.len();
         // passes per timing: at least 50 ms for each ray set, so that
         // scheduling noise does not dominate the small scene
-        let first = time_rays(&built[0].2, &rays, &pool, 1);
-        let reps = (0.05 / first.iter().copied().fold(f64::INFINITY, f64::min)).ceil() as usize;
+        let reps = reps_for(&built[0].2, &rays, &pool);
         // secs[round][kind][ray set]
         let mut secs = vec![vec![[0.0; 3]; k]; ROUNDS];
         for (round, row) in secs.iter_mut().enumerate() {
             for i in 0..k {
                 let j = (round + i) % k;
-                row[j] = time_rays(&built[j].2, &rays, &pool, reps.max(1));
+                row[j] = time_rays(&built[j].2, &rays, &pool, reps);
             }
         }
         for (j, (kind, build, accel)) in built.iter().enumerate() {

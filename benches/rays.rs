@@ -14,21 +14,19 @@
 //! the scene's own light sampling picks). rendeq's figure includes its hit
 //! record (position, normals, uv, material); Mitsuba's is
 //! `ray_intersect_preliminary` (t, primitive, uv) and `ray_test`. Printed:
-//! median Mrays/s over 5 timings of at least 50 ms each, and the number of
-//! hits, which must agree between the two.
+//! median Mrays/s over 5 timings of at least 50 ms per set, and the number
+//! of hits, which must agree between the two.
 
 mod support;
 
 use std::io::Write;
 use std::path::PathBuf;
-use std::time::Instant;
 
 use glam::Vec3A;
-use rayon::prelude::*;
 use rendeq::accel::Accel;
 use rendeq::light::LightSet;
 use rendeq::scene::load_scene;
-use support::{make_rays, scene_path};
+use support::{make_rays, median, reps_for, scene_path, time_rays, trace};
 
 /// One ray: origin, direction, tmax.
 type Ray7 = [f32; 7];
@@ -55,16 +53,6 @@ fn main() {
         let (sel, u) = (s.next_u32(), s.next_2d());
         lights.sample(o, sel, u).map(|ls| ls.p)
     });
-    let closest = |v: &[(Vec3A, Vec3A)]| -> Vec<Ray7> {
-        v.iter()
-            .map(|(o, d)| [o.x, o.y, o.z, d.x, d.y, d.z, f32::INFINITY])
-            .collect()
-    };
-    let shadow: Vec<Ray7> = rays
-        .shadow
-        .iter()
-        .map(|(o, d, t)| [o.x, o.y, o.z, d.x, d.y, d.z, *t])
-        .collect();
     std::fs::create_dir_all(&out).expect("output directory");
     println!(
         "{}: {} primitives; rays in {}",
@@ -72,41 +60,46 @@ fn main() {
         accel.len(),
         out.display()
     );
-    for (name, set, is_closest) in [
-        ("camera", closest(&rays.camera), true),
-        ("bounce", closest(&rays.bounce), true),
-        ("shadow", shadow, false),
-    ] {
-        for (order, set) in [("in_order", set.clone()), ("shuffled", shuffled(&set))] {
-            let file = out.join(format!("{name}_{order}.bin"));
-            write_rays(&file, &set);
-            for threads in [1, 2] {
-                let (mrays, hits) = time(&accel, &set, is_closest, threads);
+    let names = ["camera", "bounce", "shadow"];
+    for (order, rays) in [("in_order", rays.clone()), ("shuffled", rays.shuffled())] {
+        let files: [Vec<Ray7>; 3] = [
+            rays.camera
+                .iter()
+                .map(|&(o, d)| ray7(o, d, f32::INFINITY))
+                .collect(),
+            rays.bounce
+                .iter()
+                .map(|&(o, d)| ray7(o, d, f32::INFINITY))
+                .collect(),
+            rays.shadow.iter().map(|&(o, d, t)| ray7(o, d, t)).collect(),
+        ];
+        for (name, set) in names.iter().zip(&files) {
+            write_rays(&out.join(format!("{name}_{order}.bin")), set);
+        }
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let reps = reps_for(&accel, &rays, &pool);
+            let timings: Vec<[f64; 3]> = (0..5)
+                .map(|_| time_rays(&accel, &rays, &pool, reps))
+                .collect();
+            for (set, name) in names.iter().enumerate() {
+                let hits = trace(&accel, &rays, set, &pool);
+                let secs = median(timings.iter().map(|t| t[set]).collect());
                 println!(
-                    "rendeq {threads}T {name:<6} {order:<8}: {:>7} rays, {hits:>7} hits, {mrays:>6.2} Mrays/s",
-                    set.len()
+                    "rendeq {threads}T {name:<6} {order:<8}: {:>7} rays, {hits:>7} hits, {:>6.2} Mrays/s",
+                    files[set].len(),
+                    files[set].len() as f64 / secs / 1e6
                 );
             }
         }
     }
 }
 
-/// The rays in a fixed pseudo-random order (sorted by a hash of their index).
-fn shuffled(rays: &[Ray7]) -> Vec<Ray7> {
-    let mut keyed: Vec<(u64, Ray7)> = rays
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            (
-                (i as u64)
-                    .wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                    .rotate_left(29),
-                *r,
-            )
-        })
-        .collect();
-    keyed.sort_by_key(|k| k.0);
-    keyed.into_iter().map(|k| k.1).collect()
+fn ray7(o: Vec3A, d: Vec3A, tmax: f32) -> Ray7 {
+    [o.x, o.y, o.z, d.x, d.y, d.z, tmax]
 }
 
 /// Written whole or not at all: to a temporary file, then renamed.
@@ -121,45 +114,4 @@ fn write_rays(path: &std::path::Path, rays: &[Ray7]) {
         .and_then(|mut f| f.write_all(&bytes))
         .and_then(|_| std::fs::rename(&tmp, path))
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-}
-
-/// Median Mrays/s over 5 timings (of at least 50 ms each) and the hit count.
-fn time(accel: &Accel, rays: &[Ray7], closest: bool, threads: usize) -> (f64, usize) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    let pass = || -> usize {
-        pool.install(|| {
-            rays.par_chunks(1024)
-                .map(|c| {
-                    c.iter()
-                        .filter(|r| {
-                            let o = Vec3A::new(r[0], r[1], r[2]);
-                            let d = Vec3A::new(r[3], r[4], r[5]);
-                            if closest {
-                                accel.intersect(o, d, r[6]).is_some()
-                            } else {
-                                accel.occluded(o, d, r[6])
-                            }
-                        })
-                        .count()
-                })
-                .sum()
-        })
-    };
-    let start = Instant::now();
-    let hits = pass();
-    let reps = (0.05 / start.elapsed().as_secs_f64()).ceil().max(1.0) as usize;
-    let mut secs: Vec<f64> = (0..5)
-        .map(|_| {
-            let s = Instant::now();
-            for _ in 0..reps {
-                std::hint::black_box(pass());
-            }
-            s.elapsed().as_secs_f64() / reps as f64
-        })
-        .collect();
-    secs.sort_by(|a, b| a.total_cmp(b));
-    (rays.len() as f64 / secs[2] / 1e6, hits)
 }

@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use glam::{Vec2, Vec3, Vec3A};
+use rayon::prelude::*;
 use rendeq::accel::Accel;
 use rendeq::frame::Frame;
 use rendeq::sampler::Sampler;
@@ -26,6 +27,7 @@ pub fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {
 }
 
 /// Ray sets for traversal benchmarks.
+#[derive(Clone)]
 pub struct Rays {
     /// origin, unit direction
     pub camera: Vec<(Vec3A, Vec3A)>,
@@ -69,6 +71,86 @@ pub fn make_rays(
         bounce,
         shadow,
     }
+}
+
+impl Rays {
+    /// The same rays, each set in a fixed pseudo-random order: incoherent from
+    /// ray to ray, as a path tracer's deeper bounces are.
+    pub fn shuffled(&self) -> Rays {
+        fn shuffle<T: Copy>(v: &[T]) -> Vec<T> {
+            let mut keyed: Vec<(u64, T)> = v
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    (
+                        (i as u64)
+                            .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                            .rotate_left(29),
+                        *r,
+                    )
+                })
+                .collect();
+            keyed.sort_by_key(|k| k.0);
+            keyed.into_iter().map(|k| k.1).collect()
+        }
+        Rays {
+            camera: shuffle(&self.camera),
+            bounce: shuffle(&self.bounce),
+            shadow: shuffle(&self.shadow),
+        }
+    }
+}
+
+/// One pass of ray set `set` (0 camera, 1 bounce: closest hit; 2 shadow:
+/// any hit) through `accel` on `pool`: its hits.
+pub fn trace(accel: &Accel, rays: &Rays, set: usize, pool: &rayon::ThreadPool) -> usize {
+    let closest = |r: &[(Vec3A, Vec3A)]| -> usize {
+        r.par_chunks(1024)
+            .map(|c| {
+                c.iter()
+                    .filter(|(o, d)| accel.intersect(*o, *d, f32::INFINITY).is_some())
+                    .count()
+            })
+            .sum()
+    };
+    pool.install(|| match set {
+        0 => closest(&rays.camera),
+        1 => closest(&rays.bounce),
+        _ => rays
+            .shadow
+            .par_chunks(1024)
+            .map(|c| {
+                c.iter()
+                    .filter(|(o, d, t)| accel.occluded(*o, *d, *t))
+                    .count()
+            })
+            .sum(),
+    })
+}
+
+/// Seconds per pass of each ray set through `accel`, over `reps` passes.
+pub fn time_rays(accel: &Accel, rays: &Rays, pool: &rayon::ThreadPool, reps: usize) -> [f64; 3] {
+    [0, 1, 2].map(|set| {
+        let s = Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(trace(accel, rays, set, pool));
+        }
+        s.elapsed().as_secs_f64() / reps as f64
+    })
+}
+
+/// Passes per timing so that each ray set takes at least 50 ms (scheduling
+/// noise would dominate a small scene's single pass).
+pub fn reps_for(accel: &Accel, rays: &Rays, pool: &rayon::ThreadPool) -> usize {
+    let one = time_rays(accel, rays, pool, 1);
+    (0.05 / one.iter().copied().fold(f64::INFINITY, f64::min))
+        .ceil()
+        .max(1.0) as usize
+}
+
+pub fn median(mut x: Vec<f64>) -> f64 {
+    x.sort_by(|a, b| a.total_cmp(b));
+    x[x.len() / 2]
 }
 
 pub fn scene_path(name: &str) -> std::path::PathBuf {
