@@ -19,7 +19,6 @@ use glam::{Vec2, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
-use obvhs::bvh2::leaf_collapser::collapse;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::{Ray, RayHit};
@@ -29,6 +28,7 @@ use obvhs::{Boundable, BvhBuildParams};
 use crate::scene::Scene;
 use crate::shape::intersect_sphere;
 
+mod collapse;
 mod huge_pages;
 mod sah;
 mod wide_bvh;
@@ -237,13 +237,13 @@ fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
     }
 }
 
-/// A wide BVH collapsed from the binary tree(s) `source` names. With
-/// [`Source::Cheaper`], both binary trees, obvhs's (PLOC) and a binned SAH
-/// one, are collapsed, and the one a ray expects to traverse more cheaply is
-/// kept. PLOC's is the better on the Cornell box (BVH4 expected cost 5.97
-/// against 6.66), the SAH one by far on large planar grids (20 against 93 on
-/// the Cornell box split into 122,882 triangles, where PLOC merges across
-/// walls).
+/// A wide BVH collapsed from the binary tree(s) `source` names, both built
+/// with one primitive per leaf so that the SAH-optimal collapse
+/// (`accel/collapse.rs`) chooses the leaves. With [`Source::Cheaper`], both
+/// binary trees, obvhs's (PLOC) and a binned SAH one, are collapsed, and the
+/// one a ray expects to traverse more cheaply is kept: PLOC's on the Cornell
+/// box (BVH8 expected cost 4.40), the SAH one by far on large planar grids
+/// (where PLOC merges across walls).
 fn build_wide<const H: usize>(
     prims: &[Prim],
     params: BvhBuildParams,
@@ -253,17 +253,16 @@ fn build_wide<const H: usize>(
     let start = std::time::Instant::now();
     let ploc = || {
         let mut ploc_time = Duration::ZERO;
-        Bvh::build(&build_bvh2(prims, params, &mut ploc_time), prims)
+        // obvhs would otherwise merge leaves by its own cost model first
+        let fine = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..params
+        };
+        Bvh::build(&build_bvh2(prims, fine, &mut ploc_time), prims)
     };
     let sah = || {
         let aabbs: Vec<Aabb> = prims.iter().map(Boundable::aabb).collect();
-        let mut b2 = sah::build(&aabbs, params.max_prims_per_leaf as usize);
-        collapse(
-            &mut b2,
-            params.max_prims_per_leaf.clamp(1, 255),
-            params.collapse_traversal_cost,
-        );
-        Bvh::build(&b2, prims)
+        Bvh::build(&sah::build(&aabbs, wide_bvh::MAX_LEAF as usize), prims)
     };
     let built = match source {
         Source::Ploc => ploc(),

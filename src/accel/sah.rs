@@ -1,7 +1,7 @@
 //! Top-down binned SAH build of a binary BVH (Wald, "On fast Construction of
 //! SAH-based Bounding Volume Hierarchies", 2007; pbrt-v4 `BVHAggregate`), in
-//! obvhs's `Bvh2` layout, whose leaf collapser then merges small subtrees
-//! into leaves.
+//! obvhs's `Bvh2` layout with one primitive per leaf (the wide tree's
+//! collapse chooses the leaves).
 //!
 //! It stands next to obvhs's own builder (PLOC: bottom-up over Morton order),
 //! which on large planar grids of triangles merges across the walls of a room

@@ -5,10 +5,8 @@
 //! triangles, per 4-lane SIMD operation (glam `Vec4`: SSE on x86-64, scalar
 //! elsewhere), or an eight-wide node's boxes in one AVX operation.
 //!
-//! The tree is collapsed from a `Bvh2` (obvhs's layout) with multi-primitive leaves:
-//! each wide node takes the binary node's children and repeatedly opens the
-//! inner child of largest surface area until it has 4 (or 8) (the usual BVH2
-//! -> BVH4 collapse).
+//! The tree is collapsed from a `Bvh2` (obvhs's layout) by the SAH-optimal
+//! dynamic program of `accel/collapse.rs`, which also chooses the leaves.
 
 use std::mem::MaybeUninit;
 
@@ -18,6 +16,7 @@ use obvhs::bvh2::Bvh2;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 
+use super::collapse::{Contents, Plan, primitives_under};
 use super::huge_pages::HugeArray;
 use super::{Prim, PrimInfo, TriGeom};
 use crate::shape::intersect_sphere;
@@ -413,6 +412,10 @@ impl<const H: usize> Parts<H> {
 /// instruction counts (about 50 and 35 with SSE), as in [`Bvh4::expected_cost`].
 const PACK_COST: f32 = 1.4;
 
+/// The most primitives the collapse puts in one leaf (a binary leaf with
+/// more stays whole).
+pub(super) const MAX_LEAF: u32 = 8;
+
 impl<const H: usize> Bvh<H> {
     /// Child slots of a node.
     const WIDTH: usize = 4 * H;
@@ -433,39 +436,31 @@ impl<const H: usize> Bvh<H> {
             spheres: Vec::new(),
         };
         let mut order = Vec::with_capacity(prims.len());
-        let n2 = &bvh2.nodes;
-        let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, node4 index, depth)
+        let plan = Plan::new(bvh2, Self::WIDTH, MAX_LEAF, PACK_COST, 1.0, |i| match prims
+            [i as usize]
+        {
+            Prim::Tri(_) => Contents {
+                triangles: 1,
+                spheres: 0,
+            },
+            Prim::Sphere { .. } => Contents {
+                triangles: 0,
+                spheres: 1,
+            },
+        });
+        let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, wide node index, depth)
         tree.nodes.push(Node::EMPTY);
         let mut max_depth = 0;
+        let (mut kids, mut ids) = (Vec::new(), Vec::new());
         while let Some((src, dst, depth)) = work.pop() {
             max_depth = max_depth.max(depth);
-            let mut kids = [0usize; 8];
-            let mut k = 1;
-            if n2[src].is_leaf() {
-                kids[0] = src;
-            } else {
-                let first = n2[src].first_index as usize;
-                kids[..2].copy_from_slice(&[first, first + 1]);
-                k = 2;
-            }
-            while k < Self::WIDTH {
-                let open = (0..k).filter(|&i| !n2[kids[i]].is_leaf()).max_by(|&a, &b| {
-                    let area = |i: usize| n2[kids[i]].aabb().half_area();
-                    area(a).total_cmp(&area(b))
-                });
-                let Some(i) = open else { break };
-                let first = n2[kids[i]].first_index as usize;
-                kids[i] = first;
-                kids[k] = first + 1;
-                k += 1;
-            }
+            plan.children(bvh2, src, &mut kids);
             let mut node = Node::EMPTY;
-            for (slot, &kid) in kids[..k].iter().enumerate() {
-                node.set_box(slot, n2[kid].aabb());
-                node.child[slot / 4][slot % 4] = if n2[kid].is_leaf() {
-                    let first = n2[kid].first_index as usize;
-                    let ids = &bvh2.primitive_indices[first..first + n2[kid].prim_count as usize];
-                    tree.push_leaf(ids, prims, &mut order)
+            for (slot, &kid) in kids.iter().enumerate() {
+                node.set_box(slot, bvh2.nodes[kid].aabb());
+                node.child[slot / 4][slot % 4] = if plan.is_leaf(kid) {
+                    primitives_under(bvh2, kid, &mut ids);
+                    tree.push_leaf(&ids, prims, &mut order)
                 } else {
                     let idx = tree.nodes.len();
                     tree.nodes.push(Node::EMPTY);
@@ -904,6 +899,51 @@ mod tests {
                     "avx {avx}"
                 );
             }
+        }
+    }
+
+    /// The wide trees are the collapse's plan: their surface area heuristic
+    /// cost, computed from the built nodes, is the cost the plan promised.
+    #[test]
+    fn wide_trees_cost_what_their_collapse_planned() {
+        let mut s = crate::sampler::Sampler::new(8, 0, 0);
+        let mut point = || Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
+        let mut prims: Vec<Prim> = (0..2000)
+            .map(|_| {
+                let a = point();
+                Prim::Tri(RtTriangle::new(a, a + 0.3 * point(), a + 0.3 * point()))
+            })
+            .collect();
+        prims.extend((0..40).map(|_| Prim::Sphere {
+            center: point(),
+            radius: 0.2,
+        }));
+        for leaf in [1, 8] {
+            let params = BvhBuildParams {
+                max_prims_per_leaf: leaf,
+                ..BvhBuildParams::medium_build()
+            };
+            let bvh2 = build_bvh2(&prims, params, &mut Default::default());
+            let contents = |i: u32| match prims[i as usize] {
+                Prim::Tri(_) => Contents {
+                    triangles: 1,
+                    spheres: 0,
+                },
+                Prim::Sphere { .. } => Contents {
+                    triangles: 0,
+                    spheres: 1,
+                },
+            };
+            let plan4 = Plan::new(&bvh2, 4, MAX_LEAF, PACK_COST, 1.0, contents);
+            let plan8 = Plan::new(&bvh2, 8, MAX_LEAF, PACK_COST, 1.0, contents);
+            let (c4, c8) = (
+                Bvh4::build(&bvh2, &prims).0.expected_cost(),
+                Bvh8::build(&bvh2, &prims).0.expected_cost(),
+            );
+            for (got, want) in [(c4, plan4.root_cost(&bvh2)), (c8, plan8.root_cost(&bvh2))] {
+                assert!((got - want).abs() <= 1e-4 * want, "tree {got}, plan {want}");
+            }
+            assert!(c8 < c4);
         }
     }
 
