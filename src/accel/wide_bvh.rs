@@ -48,7 +48,12 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32
 /// ([`EMPTY_SLOT`]): a ray with a NaN or infinite origin or direction passes
 /// every slab test, and must find nothing there (had empty slots named the
 /// root, as a zero word would, it would loop for ever).
+///
+/// Aligned to 32 bytes so that each bounds plane of an eight-wide node is one
+/// aligned AVX load: the unaligned form is split into two 16-byte loads and
+/// an insert by the build's generic (`x86-64-v2`) tuning.
 #[derive(Clone, Copy)]
+#[repr(C, align(32))]
 struct Node<const H: usize> {
     bounds: [[Vec4; H]; 6],
     child: [[u32; 4]; H],
@@ -208,13 +213,17 @@ impl Ray4 {
     }
 }
 
+/// A node test's entry distances, one per child slot, aligned for one AVX store.
+#[repr(C, align(32))]
+struct Lanes<const H: usize>([[f32; 4]; H]);
+
 impl<const H: usize> Node<H> {
     /// Slab test of the boxes against `[ray.tmin, tmax]` (Kay and Kajiya
     /// 1986), four per SSE operation, or with `AVX` an eight-wide node in
     /// one AVX operation (the same floating-point operations, so the same
     /// bits): returns the bitmask of hit children and their entry distances.
     #[inline(always)]
-    fn intersect<const AVX: bool>(&self, r: &Ray4, tmax: f32) -> (u32, [[f32; 4]; H]) {
+    fn intersect<const AVX: bool>(&self, r: &Ray4, tmax: f32) -> (u32, Lanes<H>) {
         #[cfg(target_arch = "x86_64")]
         if AVX && H == 2 {
             // SAFETY: `AVX` is only set in code compiled with the avx feature,
@@ -223,8 +232,8 @@ impl<const H: usize> Node<H> {
         }
         let ([nx, ny, nz], [fx, fy, fz]) = (r.near, r.far);
         let mut mask = 0;
-        let mut near = [[0.0; 4]; H];
-        for (h, out) in near.iter_mut().enumerate() {
+        let mut near = Lanes([[0.0; 4]; H]);
+        for (h, out) in near.0.iter_mut().enumerate() {
             let b = |offset: usize| self.plane(offset)[h];
             let tx0 = (b(nx) - r.o[0]) * r.inv[0];
             let ty0 = (b(ny) - r.o[1]) * r.inv[1];
@@ -244,12 +253,13 @@ impl<const H: usize> Node<H> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     #[inline]
-    fn intersect8_avx(&self, r: &Ray4, tmax: f32) -> (u32, [[f32; 4]; H]) {
+    fn intersect8_avx(&self, r: &Ray4, tmax: f32) -> (u32, Lanes<H>) {
         use std::arch::x86_64::*;
         // free for H = 2; the stores below would overrun `near` for H = 1
         assert_eq!(H, 2);
-        // SAFETY: H = 2, so each bounds plane is eight contiguous f32.
-        let plane = |k: usize| unsafe { _mm256_loadu_ps(self.plane(k).as_ptr().cast()) };
+        // SAFETY: H = 2, so each bounds plane is eight contiguous f32, 32-byte
+        // aligned (the node is, and a plane is 32 bytes).
+        let plane = |k: usize| unsafe { _mm256_load_ps(self.plane(k).as_ptr().cast()) };
         let splat = |v: Vec4| _mm256_set1_ps(v.x);
         let ([nx, ny, nz], [fx, fy, fz]) = (r.near, r.far);
         let (o, inv) = (r.o.map(splat), r.inv.map(splat));
@@ -269,9 +279,9 @@ impl<const H: usize> Node<H> {
             _mm256_set1_ps(FAR_SCALE),
         );
         let mask = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OS>(tnear, tfar)) as u32;
-        let mut near = [[0.0; 4]; H];
-        // SAFETY: `near` is eight contiguous f32.
-        unsafe { _mm256_storeu_ps(near.as_mut_ptr().cast(), tnear) };
+        let mut near = Lanes([[0.0; 4]; H]);
+        // SAFETY: `near` is eight contiguous f32, 32-byte aligned.
+        unsafe { _mm256_store_ps(near.0.as_mut_ptr().cast(), tnear) };
         (mask, near)
     }
 }
@@ -663,7 +673,7 @@ impl<const H: usize> Bvh<H> {
                         cur = node.child(mask.trailing_zeros() as usize);
                         continue;
                     }
-                    cur = push_sorted(&mut stack, node, mask, tnear.as_flattened());
+                    cur = push_sorted(&mut stack, node, mask, tnear.0.as_flattened());
                     continue;
                 }
             }
