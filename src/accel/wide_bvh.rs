@@ -123,9 +123,10 @@ impl Tri4 {
     /// Lane `l`'s triangle.
     #[inline(always)]
     fn triangle(&self, l: usize) -> TriGeom {
-        // through arrays: `Vec4` indexing by a variable lane is a jump table
+        // loads from the pack through arrays: `Vec4` indexing by a variable
+        // lane is a jump table, and copying the vectors out first stores them
         let get = |v: &[Vec4; 3]| {
-            let [x, y, z]: [[f32; 4]; 3] = v.map(|c| c.to_array());
+            let [x, y, z] = v.each_ref().map(AsRef::<[f32; 4]>::as_ref);
             Vec3A::new(x[l], y[l], z[l])
         };
         TriGeom {
