@@ -427,6 +427,23 @@ const PACK_COST: f32 = 1.4;
 /// more stays whole).
 pub(super) const MAX_LEAF: u32 = 8;
 
+/// The SAH-optimal collapse of `bvh2` (built over `prims`) into
+/// `width`-wide nodes, with this tree's leaf and pack costs.
+fn plan(bvh2: &Bvh2, prims: &[Prim], width: usize) -> Plan {
+    Plan::new(bvh2, width, MAX_LEAF, PACK_COST, 1.0, |i| {
+        match prims[i as usize] {
+            Prim::Tri(_) => Contents {
+                triangles: 1,
+                spheres: 0,
+            },
+            Prim::Sphere { .. } => Contents {
+                triangles: 0,
+                spheres: 1,
+            },
+        }
+    })
+}
+
 impl<const H: usize> Bvh<H> {
     /// Child slots of a node.
     const WIDTH: usize = 4 * H;
@@ -447,18 +464,7 @@ impl<const H: usize> Bvh<H> {
             spheres: Vec::new(),
         };
         let mut order = Vec::with_capacity(prims.len());
-        let plan = Plan::new(bvh2, Self::WIDTH, MAX_LEAF, PACK_COST, 1.0, |i| match prims
-            [i as usize]
-        {
-            Prim::Tri(_) => Contents {
-                triangles: 1,
-                spheres: 0,
-            },
-            Prim::Sphere { .. } => Contents {
-                triangles: 0,
-                spheres: 1,
-            },
-        });
+        let plan = plan(bvh2, prims, Self::WIDTH);
         let mut work = vec![(0usize, 0usize, 0usize)]; // (bvh2 node, wide node index, depth)
         tree.nodes.push(Node::EMPTY);
         let mut max_depth = 0;
@@ -856,23 +862,29 @@ mod tests {
             .collect()
     }
 
-    /// The eight-wide node test in one AVX operation and in two SSE halves
-    /// computes the same floating-point operations: the same hits, t and
-    /// barycentrics, bit for bit, and the same as the four-wide tree.
-    #[test]
-    fn eight_wide_nodes_with_and_without_avx_find_the_same_hits() {
-        let mut s = crate::sampler::Sampler::new(3, 0, 0);
+    /// Random triangles and small spheres in a 10-unit cube.
+    fn soup(seed: u64, triangles: usize, spheres: usize) -> Vec<Prim> {
+        let mut s = crate::sampler::Sampler::new(seed, 0, 0);
         let mut point = || Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
-        let mut prims: Vec<Prim> = (0..3000)
+        let mut prims: Vec<Prim> = (0..triangles)
             .map(|_| {
                 let a = point();
                 Prim::Tri(RtTriangle::new(a, a + 0.3 * point(), a + 0.3 * point()))
             })
             .collect();
-        prims.extend((0..50).map(|_| Prim::Sphere {
+        prims.extend((0..spheres).map(|_| Prim::Sphere {
             center: point(),
             radius: 0.2,
         }));
+        prims
+    }
+
+    /// The eight-wide node test in one AVX operation and in two SSE halves
+    /// computes the same floating-point operations: the same hits, t and
+    /// barycentrics, bit for bit, and the same as the four-wide tree.
+    #[test]
+    fn eight_wide_nodes_with_and_without_avx_find_the_same_hits() {
+        let prims = soup(3, 3000, 50);
         let mut time = std::time::Duration::ZERO;
         let bvh2 = build_bvh2(&prims, BvhBuildParams::medium_build(), &mut time);
         let (mut quad, order4) = Bvh4::build(&bvh2, &prims);
@@ -917,36 +929,15 @@ mod tests {
     /// cost, computed from the built nodes, is the cost the plan promised.
     #[test]
     fn wide_trees_cost_what_their_collapse_planned() {
-        let mut s = crate::sampler::Sampler::new(8, 0, 0);
-        let mut point = || Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
-        let mut prims: Vec<Prim> = (0..2000)
-            .map(|_| {
-                let a = point();
-                Prim::Tri(RtTriangle::new(a, a + 0.3 * point(), a + 0.3 * point()))
-            })
-            .collect();
-        prims.extend((0..40).map(|_| Prim::Sphere {
-            center: point(),
-            radius: 0.2,
-        }));
+        let prims = soup(8, 2000, 40);
         for leaf in [1, 8] {
             let params = BvhBuildParams {
                 max_prims_per_leaf: leaf,
                 ..BvhBuildParams::medium_build()
             };
             let bvh2 = build_bvh2(&prims, params, &mut Default::default());
-            let contents = |i: u32| match prims[i as usize] {
-                Prim::Tri(_) => Contents {
-                    triangles: 1,
-                    spheres: 0,
-                },
-                Prim::Sphere { .. } => Contents {
-                    triangles: 0,
-                    spheres: 1,
-                },
-            };
-            let plan4 = Plan::new(&bvh2, 4, MAX_LEAF, PACK_COST, 1.0, contents);
-            let plan8 = Plan::new(&bvh2, 8, MAX_LEAF, PACK_COST, 1.0, contents);
+
+            let (plan4, plan8) = (plan(&bvh2, &prims, 4), plan(&bvh2, &prims, 8));
             let (c4, c8) = (
                 Bvh4::build(&bvh2, &prims).0.expected_cost(),
                 Bvh8::build(&bvh2, &prims).0.expected_cost(),
