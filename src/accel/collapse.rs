@@ -9,8 +9,12 @@
 //!
 //! Costs are in units of one wide-node test: a ray that reaches a box of half
 //! area A pays A per wide node there, `pack_cost` per four-triangle pack of a
-//! leaf and `sphere_cost` per sphere (the wide tree's constants).
+//! leaf and `sphere_cost` per sphere (the wide tree's constants). They are
+//! summed in f64 from areas computed in f64: a box's f32 half area overflows
+//! from extents of about 1e19 on (a sphere of that radius is a valid scene),
+//! and every choice above it would then tie at infinity.
 
+use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 
 /// What a leaf made of a subtree holds: triangles and spheres.
@@ -25,7 +29,7 @@ pub struct Plan {
     width: usize,
     /// `cost[n * width + i - 1]`: least cost of subtree `n` represented by at
     /// most `i` child slots of its wide parent.
-    cost: Vec<f32>,
+    cost: Vec<f64>,
     /// `split[n * width + i - 1]` for i >= 2: the slots given to `n`'s left
     /// child in that best representation, or 0 if it uses at most i - 1 slots.
     split: Vec<u8>,
@@ -58,10 +62,10 @@ impl Plan {
             leaf: vec![false; nodes.len()],
         };
         let mut held = vec![Contents::default(); nodes.len()];
-        let mut dist = vec![(f32::INFINITY, 0u8); width + 1];
+        let mut dist = vec![(f64::INFINITY, 0u8); width + 1];
         for n in post_order(bvh2) {
             let node = &nodes[n];
-            let area = node.aabb().half_area();
+            let area = half_area(node.aabb());
             let row = n * width;
             if node.is_leaf() {
                 let first = node.first_index as usize;
@@ -83,7 +87,8 @@ impl Plan {
                 triangles: held[l].triangles + held[r].triangles,
                 spheres: held[l].spheres + held[r].spheres,
             };
-            // the best split of j slots between the two children
+            // the best split of j slots between the two children (each gets one
+            // at least; the first of equal costs)
             for (j, d) in dist.iter_mut().enumerate().skip(2) {
                 *d = (1..j)
                     .map(|k| {
@@ -92,16 +97,18 @@ impl Plan {
                             k as u8,
                         )
                     })
-                    .fold((f32::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a });
+                    .min_by(|a, b| a.0.total_cmp(&b.0))
+                    .expect("j >= 2 slots split at least one way");
             }
             let as_node = area + dist[width].0;
             plan.node_split[n] = dist[width].1;
-            let as_leaf = if held[n].triangles + held[n].spheres <= max_leaf {
+            let fits = held[n].triangles + held[n].spheres <= max_leaf;
+            let as_leaf = if fits {
                 area * leaf_cost(held[n], pack_cost, sphere_cost)
             } else {
-                f32::INFINITY
+                f64::INFINITY
             };
-            plan.leaf[n] = as_leaf <= as_node;
+            plan.leaf[n] = fits && as_leaf <= as_node;
             plan.cost[row] = as_leaf.min(as_node);
             for (i, &(split, k)) in dist.iter().enumerate().skip(2) {
                 let fewer = plan.cost[row + i - 2];
@@ -158,9 +165,9 @@ impl Plan {
     /// to the root's area: what `Bvh::expected_cost` of the tree built from
     /// this plan must give.
     #[cfg(test)]
-    pub fn root_cost(&self, bvh2: &Bvh2) -> f32 {
+    pub fn root_cost(&self, bvh2: &Bvh2) -> f64 {
         let root = &bvh2.nodes[0];
-        let area = root.aabb().half_area();
+        let area = half_area(root.aabb());
         let c = if root.is_leaf() {
             area + self.cost[0]
         } else {
@@ -174,8 +181,14 @@ impl Plan {
 }
 
 /// Cost of testing a leaf's primitives, per unit of its box's area.
-fn leaf_cost(c: Contents, pack_cost: f32, sphere_cost: f32) -> f32 {
-    pack_cost * c.triangles.div_ceil(4) as f32 + sphere_cost * c.spheres as f32
+fn leaf_cost(c: Contents, pack_cost: f32, sphere_cost: f32) -> f64 {
+    pack_cost as f64 * c.triangles.div_ceil(4) as f64 + sphere_cost as f64 * c.spheres as f64
+}
+
+/// Half the surface area of a box, in f64.
+fn half_area(b: &Aabb) -> f64 {
+    let d = b.max.as_dvec3() - b.min.as_dvec3();
+    d.x * d.y + d.y * d.z + d.z * d.x
 }
 
 /// The binary tree's nodes, children before parents.
@@ -256,7 +269,7 @@ mod tests {
         n: usize,
         width: usize,
         s: &mut crate::sampler::Sampler,
-    ) -> f32 {
+    ) -> f64 {
         let nodes = &bvh2.nodes;
         let mut slots = if nodes[n].is_leaf() {
             vec![n]
@@ -278,14 +291,14 @@ mod tests {
             slots[i] = first;
             slots.push(first + 1);
         }
-        let mut cost = nodes[n].aabb().half_area();
+        let mut cost = half_area(nodes[n].aabb());
         for c in slots {
             let mut prims = Vec::new();
             primitives_under(bvh2, c, &mut prims);
-            let area = nodes[c].aabb().half_area();
+            let area = half_area(nodes[c].aabb());
             let may_leaf = nodes[c].is_leaf() || prims.len() <= 8;
             cost += if nodes[c].is_leaf() || (may_leaf && s.next_1d() < 0.5) {
-                area * PACK * prims.len().div_ceil(4) as f32
+                area * PACK as f64 * prims.len().div_ceil(4) as f64
             } else {
                 random_collapse(bvh2, c, width, s)
             };
@@ -302,8 +315,8 @@ mod tests {
             let bvh2 = random_tree(n, n as u64);
             let plan = Plan::new(&bvh2, width, 8, PACK, 1.0, tri);
             let best = plan.root_cost(&bvh2);
-            let root_area = bvh2.nodes[0].aabb().half_area();
-            let mut least = f32::INFINITY;
+            let root_area = half_area(bvh2.nodes[0].aabb());
+            let mut least = f64::INFINITY;
             for _ in 0..3000 {
                 let c = random_collapse(&bvh2, 0, width, &mut s) / root_area;
                 assert!(
@@ -319,20 +332,18 @@ mod tests {
         }
     }
 
-    /// Every primitive is under exactly one planned slot, and planned leaves
-    /// are binary leaves or hold at most `max_leaf` primitives.
-    #[test]
-    fn the_plan_covers_every_primitive_once() {
-        let bvh2 = random_tree(500, 3);
-        let plan = Plan::new(&bvh2, 8, 8, PACK, 1.0, tri);
-        let (mut seen, mut kids, mut ids) = (vec![0u32; 500], Vec::new(), Vec::new());
+    /// Every primitive of `bvh2` (`n` of them) is under exactly one planned
+    /// slot, wide nodes have 1 to `width` slots, and planned leaves are
+    /// binary leaves or hold at most 8 primitives.
+    fn check_covers(bvh2: &Bvh2, plan: &Plan, n: usize, width: usize) {
+        let (mut seen, mut kids, mut ids) = (vec![0u32; n], Vec::new(), Vec::new());
         let mut work = vec![0usize];
-        while let Some(n) = work.pop() {
-            plan.children(&bvh2, n, &mut kids);
-            assert!(!kids.is_empty() && kids.len() <= 8);
+        while let Some(node) = work.pop() {
+            plan.children(bvh2, node, &mut kids);
+            assert!(!kids.is_empty() && kids.len() <= width);
             for &k in &kids {
                 if plan.is_leaf(k) {
-                    primitives_under(&bvh2, k, &mut ids);
+                    primitives_under(bvh2, k, &mut ids);
                     assert!(bvh2.nodes[k].is_leaf() || ids.len() <= 8);
                     for &i in &ids {
                         seen[i as usize] += 1;
@@ -343,5 +354,43 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&c| c == 1));
+    }
+
+    #[test]
+    fn the_plan_covers_every_primitive_once() {
+        let bvh2 = random_tree(500, 3);
+        check_covers(&bvh2, &Plan::new(&bvh2, 8, 8, PACK, 1.0, tri), 500, 8);
+    }
+
+    /// Boxes whose f32 half area overflows (extents of 1e25, finite
+    /// coordinates) still get a valid plan, and a finite cost.
+    #[test]
+    fn huge_boxes_get_a_valid_plan() {
+        let mut tris: Vec<Triangle> = (0..40)
+            .map(|i| {
+                let a = Vec3A::new(i as f32, 0.0, 0.0);
+                Triangle {
+                    v0: a,
+                    v1: a + Vec3A::X,
+                    v2: a + Vec3A::Y,
+                }
+            })
+            .collect();
+        tris.push(Triangle {
+            v0: Vec3A::splat(-1e25),
+            v1: Vec3A::new(1e25, -1e25, 1e25),
+            v2: Vec3A::splat(1e25),
+        });
+        let params = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..BvhBuildParams::medium_build()
+        };
+        let bvh2 = build_bvh2(&tris, params, &mut Default::default());
+        assert!(bvh2.nodes[0].aabb().half_area().is_infinite());
+        for width in [4, 8] {
+            let plan = Plan::new(&bvh2, width, 8, PACK, 1.0, tri);
+            assert!(plan.root_cost(&bvh2).is_finite());
+            check_covers(&bvh2, &plan, tris.len(), width);
+        }
     }
 }

@@ -51,7 +51,8 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32
 ///
 /// Aligned to 32 bytes so that each bounds plane of an eight-wide node is one
 /// aligned AVX load: the unaligned form is split into two 16-byte loads and
-/// an insert by the build's generic (`x86-64-v2`) tuning.
+/// an insert by the build's generic (`x86-64-v2`) tuning. A four-wide node
+/// (112 bytes of data) is padded to 128, two whole cache lines.
 #[derive(Clone, Copy)]
 #[repr(C, align(32))]
 struct Node<const H: usize> {
@@ -505,7 +506,7 @@ impl<const H: usize> Bvh<H> {
 
     /// The node an inner child slot names. Inner slots hold the node's byte
     /// offset in `nodes`, not its index, so a descent does not wait for a
-    /// multiplication by the node size (112 bytes for a BVH4, 224 for a BVH8).
+    /// multiplication by the node size (128 bytes for a BVH4, 224 for a BVH8).
     #[inline(always)]
     fn node_at(&self, offset: u32) -> &Node<H> {
         let offset = offset as usize;
@@ -943,10 +944,53 @@ mod tests {
                 Bvh8::build(&bvh2, &prims).0.expected_cost(),
             );
             for (got, want) in [(c4, plan4.root_cost(&bvh2)), (c8, plan8.root_cost(&bvh2))] {
+                let got = got as f64;
                 assert!((got - want).abs() <= 1e-4 * want, "tree {got}, plan {want}");
             }
             assert!(c8 < c4);
         }
+    }
+
+    /// A sphere too large for an f32 surface area (radius 1e19: its box's
+    /// half area overflows) beside small triangles: the trees build, and find
+    /// what a brute-force loop finds.
+    #[test]
+    fn a_huge_sphere_builds_and_is_found() {
+        let mut prims = soup(9, 300, 0);
+        prims.push(Prim::Sphere {
+            center: Vec3A::new(0.0, -1.5e19, 0.0),
+            radius: 1e19,
+        });
+        let params = BvhBuildParams {
+            max_prims_per_leaf: 1,
+            ..BvhBuildParams::medium_build()
+        };
+        let bvh2 = build_bvh2(&prims, params, &mut Default::default());
+        let (quad, order4) = Bvh4::build(&bvh2, &prims);
+        let (oct, order8) = Bvh8::build(&bvh2, &prims);
+        let mut s = crate::sampler::Sampler::new(10, 0, 0);
+        let mut spheres = 0;
+        for _ in 0..500 {
+            let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
+            let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let ray = Ray::new(o, d, 0.0, f32::INFINITY);
+            let brute = prims
+                .iter()
+                .enumerate()
+                .map(|(i, p)| match p {
+                    Prim::Tri(t) => (t.intersect(&ray), i as u32),
+                    Prim::Sphere { center, radius } => {
+                        (intersect_sphere(*center, *radius, &ray), i as u32)
+                    }
+                })
+                .filter(|h| h.0.is_finite())
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|h| h.1);
+            spheres += (brute == Some(300)) as u32;
+            assert_eq!(quad.intersect(&ray).map(|f| order4[f.id as usize]), brute);
+            assert_eq!(oct.intersect(&ray).map(|f| order8[f.id as usize]), brute);
+        }
+        assert!(spheres >= 10, "only {spheres} rays hit the sphere");
     }
 
     /// Triangles at geometrically shrinking distances make a deep tree (its
