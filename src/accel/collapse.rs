@@ -24,6 +24,16 @@ pub struct Contents {
     pub spheres: u32,
 }
 
+impl std::ops::Add for Contents {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            triangles: self.triangles + o.triangles,
+            spheres: self.spheres + o.spheres,
+        }
+    }
+}
+
 /// The collapse's decisions over the nodes of one binary tree.
 pub struct Plan {
     width: usize,
@@ -70,23 +80,16 @@ impl Plan {
             if node.is_leaf() {
                 let first = node.first_index as usize;
                 let ids = &bvh2.primitive_indices[first..first + node.prim_count as usize];
-                held[n] = ids.iter().fold(Contents::default(), |a, &i| {
-                    let c = contents(i);
-                    Contents {
-                        triangles: a.triangles + c.triangles,
-                        spheres: a.spheres + c.spheres,
-                    }
-                });
+                held[n] = ids
+                    .iter()
+                    .fold(Contents::default(), |a, &i| a + contents(i));
                 let c = area * leaf_cost(held[n], pack_cost, sphere_cost);
                 plan.cost[row..row + width].fill(c);
                 plan.leaf[n] = true;
                 continue;
             }
             let (l, r) = (node.first_index as usize, node.first_index as usize + 1);
-            held[n] = Contents {
-                triangles: held[l].triangles + held[r].triangles,
-                spheres: held[l].spheres + held[r].spheres,
-            };
+            held[n] = held[l] + held[r];
             // the best split of j slots between the two children (each gets one
             // at least; the first of equal costs)
             for (j, d) in dist.iter_mut().enumerate().skip(2) {
