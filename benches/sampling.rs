@@ -7,8 +7,8 @@ use std::hint::black_box;
 
 use glam::{Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
+use rendeq::bsdf::{PhongBrdf, PhongModel};
 use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
-use rendeq::phong::{PhongBrdf, PhongModel};
 use rendeq::sampler::{PixelSampler, SOBOL_DIMS, Sampler, SamplerKind};
 use rendeq::texture::Texture;
 
@@ -81,7 +81,7 @@ fn phong_eval_and_pdf(bencher: divan::Bencher) {
     let b = phong(PhongModel::Phong, 100.0);
     let dirs: Vec<Vec3A> = uniforms()
         .iter()
-        .map(|&(_, u)| rendeq::sampling::square_to_cosine_hemisphere(u))
+        .map(|&(_, u)| rendeq::warp::square_to_cosine_hemisphere(u))
         .collect();
     bencher.bench(|| {
         let mut acc = 0.0f32;
@@ -147,7 +147,7 @@ fn bench_sample(bencher: divan::Bencher, env: &Environment) {
 fn bench_lookup_pdf(bencher: divan::Bencher, env: &Environment) {
     let dirs: Vec<Vec3A> = uniforms()
         .iter()
-        .map(|&(_, u)| rendeq::sampling::square_to_uniform_sphere(u))
+        .map(|&(_, u)| rendeq::warp::square_to_uniform_sphere(u))
         .collect();
     bencher.bench(|| {
         let mut acc = 0.0f32;

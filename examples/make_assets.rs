@@ -25,7 +25,7 @@ use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec3A};
 use rendeq::environment::{cube_direction, latlong_direction};
-use rendeq::output::write_exr;
+use rendeq::image_io::write_exr;
 
 /// Unit direction towards the sun.
 fn sun_dir() -> Vec3A {

@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use rendeq::output::write_png;
+use rendeq::image_io::write_png;
 use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render};
 use rendeq::scene::load_scene;
 

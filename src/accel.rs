@@ -26,7 +26,7 @@ use obvhs::rt_triangle::RtTriangle;
 use obvhs::{Boundable, BvhBuildParams};
 
 use crate::scene::Scene;
-use crate::shape::intersect_sphere;
+use crate::shape::{Hit, intersect_sphere};
 
 mod collapse;
 mod huge_pages;
@@ -105,22 +105,6 @@ struct VertexData {
     /// Texture coordinates; without them a hit's uv is its barycentrics
     /// (b1, b2), the uvs (0, 0), (1, 0), (0, 1).
     uvs: [Vec2; 3],
-}
-
-/// A surface point found by [`Accel::intersect`].
-#[derive(Debug, Clone, Copy)]
-pub struct Hit {
-    pub t: f32,
-    pub p: Vec3A,
-    /// Unit geometric normal: the winding normal (v1-v0)x(v2-v0) for triangles,
-    /// outward for spheres. One-sided emitters emit on this side.
-    pub ng: Vec3A,
-    /// Unit shading normal (interpolated vertex normal, else `ng`).
-    pub ns: Vec3A,
-    pub uv: Vec2,
-    /// Canonical primitive id.
-    pub prim: u32,
-    pub material: u32,
 }
 
 /// Which tree to build. The benchmarks (`cargo bench --bench bvh`) compare them.

@@ -30,8 +30,9 @@ use std::f32::consts::{FRAC_1_PI, PI};
 use glam::{Mat3A, Vec2, Vec3A};
 
 use crate::color::luminance;
-use crate::sampling::{Distribution2D, UNIFORM_SPHERE_PDF, square_to_uniform_sphere};
+use crate::distribution::Distribution2D;
 use crate::texture::{Texture, Wrap};
+use crate::warp::{UNIFORM_SPHERE_PDF, square_to_uniform_sphere};
 
 /// The stored radiance function, in the map's own frame.
 #[derive(Debug, Clone, PartialEq)]

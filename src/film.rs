@@ -6,7 +6,45 @@
 
 use glam::{DVec3, Vec3A};
 
-use crate::integrator::PathSample;
+use crate::image_io::{Channel, Plane, rgb_channels};
+
+/// One camera path's estimate, split by the number of path vertices between
+/// the camera and the emitter (the light decomposition). `emitted + direct +
+/// indirect` is the full radiance, exactly, sample by sample.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PathSample {
+    /// Emitters seen directly (light vertex 1).
+    pub emitted: Vec3A,
+    /// One bounce (light vertex 2).
+    pub direct: Vec3A,
+    /// Two and more bounces (light vertex >= 3).
+    pub indirect: Vec3A,
+    /// Diffuse albedo and shading normal at the first hit (zero on a miss).
+    pub albedo: Vec3A,
+    pub normal: Vec3A,
+    /// Rays traced for this sample (camera, bounce and shadow rays).
+    pub rays: u32,
+    /// The path was cut at [`crate::integrator::MAX_VERTICES`] (only possible
+    /// with max_depth -1).
+    pub truncated: bool,
+}
+
+impl PathSample {
+    #[inline]
+    pub fn radiance(&self) -> Vec3A {
+        self.emitted + self.direct + self.indirect
+    }
+
+    /// Adds light that reached the camera over `light_vertex` path vertices.
+    #[inline]
+    pub fn add(&mut self, light_vertex: u32, l: Vec3A) {
+        match light_vertex {
+            0 | 1 => self.emitted += l,
+            2 => self.direct += l,
+            _ => self.indirect += l,
+        }
+    }
+}
 
 /// Running mean and sum of squared deviations of an RGB quantity.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -82,9 +120,6 @@ pub struct Film {
     pub pixels: Vec<Pixel>,
 }
 
-/// One named RGB plane extracted from the film.
-pub type Plane = Vec<[f32; 3]>;
-
 impl Film {
     /// An empty film, or an error if its memory cannot be had (a resolution
     /// far too large for the machine must not abort the process).
@@ -137,6 +172,58 @@ impl Film {
         let max = self.pixels.iter().map(|p| p.n).max().unwrap_or(0);
         (min, max)
     }
+}
+
+/// The channels rendeq writes for a path-traced film:
+/// - `R G B`: mean radiance (beauty);
+/// - `variance.R/G/B`: variance of each pixel's mean (its squared standard error);
+/// - `albedo.R/G/B`, `normal.X/Y/Z`: first-hit AOVs (means);
+/// - `samples.Y`: samples in the pixel;
+/// - with `layers`: `emitted`, `direct`, `indirect` (`.R/G/B`) and their
+///   `emitted_variance`, `direct_variance`, `indirect_variance`.
+pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
+    let mut ch = Vec::new();
+    ch.extend(rgb_channels("", &film.beauty(), ["R", "G", "B"]));
+    ch.extend(rgb_channels(
+        "variance",
+        &film.plane(|p| p.beauty.variance_of_mean(p.n)),
+        ["R", "G", "B"],
+    ));
+    ch.extend(rgb_channels(
+        "albedo",
+        &film.plane(|p| p.albedo),
+        ["R", "G", "B"],
+    ));
+    ch.extend(rgb_channels(
+        "normal",
+        &film.plane(|p| p.normal),
+        ["X", "Y", "Z"],
+    ));
+    ch.push((
+        "samples.Y".into(),
+        film.pixels.iter().map(|p| p.n as f32).collect(),
+    ));
+    if layers {
+        type Get = fn(&Pixel) -> &Welford;
+        let parts: [(&str, Get); 3] = [
+            ("emitted", |p| &p.emitted),
+            ("direct", |p| &p.direct),
+            ("indirect", |p| &p.indirect),
+        ];
+        for (name, get) in parts {
+            ch.extend(rgb_channels(
+                name,
+                &film.plane(|p| get(p).mean),
+                ["R", "G", "B"],
+            ));
+            ch.extend(rgb_channels(
+                &format!("{name}_variance"),
+                &film.plane(|p| get(p).variance_of_mean(p.n)),
+                ["R", "G", "B"],
+            ));
+        }
+    }
+    ch
 }
 
 #[cfg(test)]

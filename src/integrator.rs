@@ -17,13 +17,14 @@
 
 use glam::Vec3A;
 
-use crate::accel::{Accel, Hit, TraceRay};
+use crate::accel::{Accel, TraceRay};
 use crate::bsdf::Bsdf;
+use crate::film::PathSample;
 use crate::frame::Frame;
 use crate::light::LightSet;
 use crate::material::Material;
 use crate::sampler::Sampler;
-use crate::sampling::power_heuristic;
+use crate::shape::Hit;
 use crate::shape::offset_ray_origin;
 
 /// Which estimator of the light transport to use. All three are unbiased
@@ -40,26 +41,6 @@ pub enum Strategy {
     Bsdf,
 }
 
-/// One camera path's estimate, split by the number of path vertices between
-/// the camera and the emitter (the light decomposition). `emitted + direct +
-/// indirect` is the full radiance, exactly, sample by sample.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct PathSample {
-    /// Emitters seen directly (light vertex 1).
-    pub emitted: Vec3A,
-    /// One bounce (light vertex 2).
-    pub direct: Vec3A,
-    /// Two and more bounces (light vertex >= 3).
-    pub indirect: Vec3A,
-    /// Diffuse albedo and shading normal at the first hit (zero on a miss).
-    pub albedo: Vec3A,
-    pub normal: Vec3A,
-    /// Rays traced for this sample (camera, bounce and shadow rays).
-    pub rays: u32,
-    /// The path was cut at [`MAX_VERTICES`] (only possible with max_depth -1).
-    pub truncated: bool,
-}
-
 /// The most vertices a path may have when `max_depth` is -1. Russian roulette
 /// ends a path only when its throughput falls, so in a closed room of albedo 1
 /// (whose radiance Le / (1 - rho) is infinite: the rendering equation has no
@@ -69,20 +50,15 @@ pub struct PathSample {
 /// Cut paths are counted and reported ([`PathSample::truncated`]).
 pub const MAX_VERTICES: u32 = 1 << 16;
 
-impl PathSample {
-    #[inline]
-    pub fn radiance(&self) -> Vec3A {
-        self.emitted + self.direct + self.indirect
+/// Veach's power heuristic with beta = 2 for two one-sample strategies.
+#[inline]
+pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
+    let a = pdf_a * pdf_a;
+    let b = pdf_b * pdf_b;
+    if a.is_infinite() {
+        return 1.0;
     }
-
-    #[inline]
-    fn add(&mut self, light_vertex: u32, l: Vec3A) {
-        match light_vertex {
-            0 | 1 => self.emitted += l,
-            2 => self.direct += l,
-            _ => self.indirect += l,
-        }
-    }
+    if a + b == 0.0 { 0.0 } else { a / (a + b) }
 }
 
 pub struct PathIntegrator<'a> {
@@ -332,5 +308,17 @@ impl PathIntegrator<'_> {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_heuristic_weights_sum_to_one() {
+        for (a, b) in [(1.0, 2.0), (0.3, 0.0), (5.0, 5.0)] {
+            assert!((power_heuristic(a, b) + power_heuristic(b, a) - 1.0).abs() < 1e-6);
+        }
     }
 }

@@ -23,13 +23,14 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3A};
 
-use crate::accel::Hit;
 use crate::color::luminance;
+use crate::distribution::AliasTable;
 use crate::environment::Environment;
 use crate::frame::Frame;
 use crate::punctual::PunctualLight;
-use crate::sampling::{AliasTable, square_to_triangle, square_to_uniform_sphere};
 use crate::scene::Scene;
+use crate::shape::Hit;
+use crate::warp::{square_to_triangle, square_to_uniform_sphere};
 
 /// The geometry of an area light, in world space.
 #[derive(Debug, Clone, Copy)]

@@ -11,8 +11,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
+use rendeq::film::film_channels;
+use rendeq::image_io::{write_exr, write_png};
 use rendeq::integrator::Strategy;
-use rendeq::output::{film_channels, write_exr, write_png};
 use rendeq::render::{RenderOptions, render};
 use rendeq::scene::{Scene, load_scene};
 

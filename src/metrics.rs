@@ -49,7 +49,7 @@ pub fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<Imag
 
 /// The beauty (R, G, B channels) of an EXR written by rendeq, Mitsuba or Cycles.
 pub fn read_rgb(path: &std::path::Path) -> Result<(u32, u32, Vec<[f32; 3]>)> {
-    let (w, h, ch) = crate::output::read_exr(path)?;
+    let (w, h, ch) = crate::image_io::read_exr(path)?;
     let get = |name: &str| {
         ch.get(name).or_else(|| {
             ch.iter()

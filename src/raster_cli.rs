@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 
-use rendeq::output::{Channel, write_exr, write_png};
+use rendeq::image_io::{Channel, write_exr, write_png};
 use rendeq::raster::{
     FrameOptions, LightingModel, OutputMode, RasterScene, Shading, no_environment, render,
 };
@@ -139,7 +139,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let t_frame = t1.elapsed();
 
     let (w, h) = (img.width, img.height);
-    let plane = |p: &rendeq::film::Plane, prefix: &str| -> [Channel; 3] {
+    let plane = |p: &rendeq::image_io::Plane, prefix: &str| -> [Channel; 3] {
         ["R", "G", "B"].map(|c| {
             let k = match c {
                 "R" => 0,

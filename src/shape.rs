@@ -1,8 +1,26 @@
-//! Analytic shape routines: robust ray-sphere intersection and the geometry
-//! helpers shared by the acceleration structure and the lights.
+//! Ray-surface geometry shared by the acceleration structure, the lights and
+//! the integrator: the hit record, robust ray-sphere intersection, and the
+//! ray-origin offset that keeps a ray from re-hitting its own surface.
 
-use glam::Vec3A;
+use glam::{Vec2, Vec3A};
 use obvhs::ray::Ray;
+
+/// A surface point found by a ray (the acceleration structure's closest hit):
+/// what shading, lights and the film need to know of it.
+#[derive(Debug, Clone, Copy)]
+pub struct Hit {
+    pub t: f32,
+    pub p: Vec3A,
+    /// Unit geometric normal: the winding normal (v1-v0)x(v2-v0) for triangles,
+    /// outward for spheres. One-sided emitters emit on this side.
+    pub ng: Vec3A,
+    /// Unit shading normal (interpolated vertex normal, else `ng`).
+    pub ns: Vec3A,
+    pub uv: Vec2,
+    /// Canonical primitive id.
+    pub prim: u32,
+    pub material: u32,
+}
 
 /// Ray-sphere intersection in the numerically careful form of Haines et al.,
 /// "Precision Improvements for Ray/Sphere Intersection", Ray Tracing Gems ch. 7:
@@ -137,7 +155,7 @@ mod tests {
                 }
             };
             let p = Vec3A::new(r(), r(), r());
-            let n = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let n = crate::warp::square_to_uniform_sphere(s.next_2d());
             let (a, b) = (offset_ray_origin(p, n), offset_reference(p, n));
             assert_eq!(
                 a.to_array().map(f32::to_bits),

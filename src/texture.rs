@@ -188,7 +188,7 @@ impl Texture {
     }
 
     fn load_exr(path: &Path) -> Result<Self> {
-        let (w, h, ch) = crate::output::read_exr(path)?;
+        let (w, h, ch) = crate::image_io::read_exr(path)?;
         let get = |name: &str| ch.get(name).or_else(|| ch.get(&format!("rgba.{name}")));
         let texels = match (get("R"), get("G"), get("B"), get("Y")) {
             (Some(r), Some(g), Some(b), _) => {

@@ -8,9 +8,9 @@ use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 use rendeq::accel::{Accel, BvhKind, default_build_params};
 use rendeq::sampler::Sampler;
-use rendeq::sampling::square_to_uniform_sphere;
 use rendeq::scene::{Mesh, Scene, SphereDesc, parse_scene};
 use rendeq::shape::intersect_sphere;
+use rendeq::warp::square_to_uniform_sphere;
 
 const SCENE: &str = r#"
 [camera]

@@ -15,9 +15,7 @@ use rendeq::integrator::Strategy;
 fn patch_under_emitting_sphere() {
     for (rho, l, r, d) in [(0.8f32, 10.0f32, 0.5f32, 2.0f32), (0.5, 3.0, 1.0, 1.5)] {
         let mut scene = load("sphere_light.toml");
-        scene.materials[0].bsdf = Bsdf::Lambert {
-            albedo: Vec3A::splat(rho),
-        };
+        scene.materials[0].bsdf = Bsdf::lambert(Vec3A::splat(rho));
         scene.materials[1].emission = Vec3A::splat(l);
         scene.spheres[0].radius = r;
         scene.spheres[0].center = Vec3A::new(0.0, d, 0.0);
@@ -62,9 +60,7 @@ fn patch_under_emitting_rectangle() {
     let scene0 = load("rect_light.toml");
     for (rho, l) in [(0.8f32, 5.0f32), (0.3, 20.0)] {
         let mut scene = scene0.clone();
-        scene.materials[0].bsdf = Bsdf::Lambert {
-            albedo: Vec3A::splat(rho),
-        };
+        scene.materials[0].bsdf = Bsdf::lambert(Vec3A::splat(rho));
         scene.materials[1].emission = Vec3A::splat(l);
         scene.set_resolution(4, 4).unwrap();
         scene.render.spp = 4096;

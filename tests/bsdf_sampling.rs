@@ -8,7 +8,7 @@ mod common;
 use common::chi2::{SphereGrid, assert_chi2, u2};
 use glam::{Vec2, Vec3A};
 use rendeq::bsdf::Bsdf;
-use rendeq::phong::{PhongBrdf, PhongModel};
+use rendeq::bsdf::{PhongBrdf, PhongModel};
 use rendeq::sampler::Sampler;
 
 fn phong(kd: f32, ks: f32, n: f32, model: PhongModel) -> Bsdf {
@@ -40,9 +40,7 @@ fn check_bsdf(name: &str, bsdf: Bsdf, wo: Vec3A, grid: SphereGrid, ires: usize) 
 
 #[test]
 fn chi2_lambert() {
-    let b = Bsdf::Lambert {
-        albedo: Vec3A::splat(0.7),
-    };
+    let b = Bsdf::lambert(Vec3A::splat(0.7));
     for deg in [0.0, 60.0] {
         check_bsdf(
             &format!("lambert wo {deg}"),
@@ -174,9 +172,7 @@ fn chi2_blinn_phong_and_classic_models() {
 fn all_bsdfs() -> Vec<(String, Bsdf)> {
     let mut v = vec![(
         "lambert".to_string(),
-        Bsdf::Lambert {
-            albedo: Vec3A::new(0.2, 0.5, 0.9),
-        },
+        Bsdf::lambert(Vec3A::new(0.2, 0.5, 0.9)),
     )];
     for model in [
         PhongModel::Phong,
@@ -249,7 +245,7 @@ fn sample_weight_is_eval_cos_over_pdf() {
 }
 
 fn random_upper(rng: &mut Sampler) -> Vec3A {
-    let w = rendeq::sampling::square_to_uniform_sphere(rng.next_2d());
+    let w = rendeq::warp::square_to_uniform_sphere(rng.next_2d());
     Vec3A::new(w.x, w.y, w.z.abs().max(1e-3)).normalize()
 }
 
@@ -271,12 +267,7 @@ fn max_asymmetry(b: &Bsdf, pairs: usize) -> f32 {
 #[test]
 fn reciprocity() {
     let physical = [
-        (
-            "lambert",
-            Bsdf::Lambert {
-                albedo: Vec3A::splat(0.6),
-            },
-        ),
+        ("lambert", Bsdf::lambert(Vec3A::splat(0.6))),
         ("phong n 10", phong(0.3, 0.6, 10.0, PhongModel::Phong)),
         ("phong n 500", phong(0.0, 1.0, 500.0, PhongModel::Phong)),
         (
@@ -512,7 +503,7 @@ fn chi2_harness_rejects_a_wrong_pdf() {
     );
     assert!(out.p_value < 1e-6, "p = {}", out.p_value);
     // cosine-weighted samples claimed to be uniform on the hemisphere
-    let lambert = Bsdf::Lambert { albedo: Vec3A::ONE };
+    let lambert = Bsdf::lambert(Vec3A::ONE);
     let out = common::chi2::chi2_test(
         "control: cosine sampled, uniform claimed",
         &SphereGrid::equal_area(),

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use rendeq::output::read_exr;
+use rendeq::image_io::read_exr;
 use rendeq::raster::{FrameOptions, LightingModel, RasterScene, Shading, no_environment, render};
 use rendeq::scene::load_scene;
 

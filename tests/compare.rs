@@ -11,7 +11,7 @@ use glam::{DVec3, Vec3A};
 use rendeq::accel::Accel;
 use rendeq::ambient::fit_ambient;
 use rendeq::compare::{CompareOptions, compare, pixels};
-use rendeq::output::read_exr;
+use rendeq::image_io::read_exr;
 use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render as raster};
 use rendeq::scene::{Scene, parse_scene};
 

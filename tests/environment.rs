@@ -11,11 +11,11 @@ use common::chi2::SphereGrid;
 use common::scenes::{pixel, render_film, scene};
 use glam::{DVec3, Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
+use rendeq::bsdf::{PhongBrdf, PhongModel};
 use rendeq::environment::{
     EnvMap, Environment, cube_direction, cube_face_st, latlong_direction, latlong_uv,
 };
-use rendeq::output::write_exr;
-use rendeq::phong::{PhongBrdf, PhongModel};
+use rendeq::image_io::write_exr;
 use rendeq::texture::Texture;
 
 const AXES: [Vec3A; 6] = [

@@ -12,9 +12,7 @@ use rendeq::scene::Scene;
 
 fn set_walls(scene: &mut Scene, rho: f32, le: f32) {
     for m in &mut scene.materials {
-        m.bsdf = Bsdf::Lambert {
-            albedo: Vec3A::splat(rho),
-        };
+        m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
         m.emission = Vec3A::splat(le);
     }
 }

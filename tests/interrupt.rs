@@ -33,7 +33,7 @@ fn sigint_writes_the_partial_image() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
-    let (_, _, ch) = rendeq::output::read_exr(&out).unwrap();
+    let (_, _, ch) = rendeq::image_io::read_exr(&out).unwrap();
     let samples = &ch["samples.Y"];
     assert!(
         samples.iter().all(|n| (1.0..1_000_000.0).contains(n)),

@@ -326,7 +326,7 @@ fn check_environment(name: &str, env: &Environment) {
     // every direction the lookup lights up can be sampled (light sampling alone is unbiased)
     let mut rng = Sampler::new(3, 1, 4);
     for _ in 0..20_000 {
-        let d = rendeq::sampling::square_to_uniform_sphere(rng.next_2d());
+        let d = rendeq::warp::square_to_uniform_sphere(rng.next_2d());
         if env.lookup(d).max_element() > 0.0 {
             assert!(env.pdf(d) > 0.0, "{name}: radiance at {d} but zero density");
         }

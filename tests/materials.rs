@@ -8,8 +8,8 @@ use std::path::Path;
 use common::scenes::{pixel, render_film, scene};
 use glam::{Vec2, Vec3A};
 use rendeq::bsdf::Bsdf;
+use rendeq::bsdf::PhongModel;
 use rendeq::color::srgb_to_linear;
-use rendeq::phong::PhongModel;
 use rendeq::scene::parse_scene;
 
 const CAMERA: &str = r#"
@@ -267,9 +267,7 @@ fn mtl_maps_kd_ks_ns_and_map_kd() {
     let s = obj_scene(dir.path(), "newmtl painted\nKd 0.2 0.4 0.6\nKs 0 0 0\n").unwrap();
     assert_eq!(
         s.materials[0].bsdf,
-        Bsdf::Lambert {
-            albedo: Vec3A::new(0.2, 0.4, 0.6)
-        }
+        Bsdf::lambert(Vec3A::new(0.2, 0.4, 0.6))
     );
 
     // Kd + Ks > 1 is rejected, naming the MTL material

@@ -149,7 +149,7 @@ fn a_flat_normal_map_renders_as_no_map() {
     }
     // (0.5, 0.5, 1) exactly, as float EXR: the decoded normal is exactly +z
     let half = |n: usize| vec![0.5f32; n];
-    rendeq::output::write_exr(
+    rendeq::image_io::write_exr(
         &d.join("flat.exr"),
         4,
         4,

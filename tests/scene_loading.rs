@@ -38,12 +38,7 @@ fn obj_without_material_uses_its_mtl() {
         .iter()
         .find(|m| m.name == "m.obj:paint")
         .unwrap();
-    assert_eq!(
-        paint.bsdf,
-        Bsdf::Lambert {
-            albedo: Vec3A::new(0.2, 0.4, 0.6)
-        }
-    );
+    assert_eq!(paint.bsdf, Bsdf::lambert(Vec3A::new(0.2, 0.4, 0.6)));
     assert!(!paint.is_emissive());
     let lamp = scene
         .materials
@@ -147,7 +142,7 @@ fn cli_overrides_render_settings_and_resolution() {
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let (w, h, ch) = rendeq::output::read_exr(&out).unwrap();
+    let (w, h, ch) = rendeq::image_io::read_exr(&out).unwrap();
     assert_eq!((w, h), (12, 7));
     assert!(ch["samples.Y"].iter().all(|&n| n == 3.0));
     for name in ["R", "G", "B", "variance.R", "albedo.G", "normal.Z"] {

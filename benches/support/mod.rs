@@ -8,9 +8,9 @@ use rayon::prelude::*;
 use rendeq::accel::Accel;
 use rendeq::frame::Frame;
 use rendeq::sampler::Sampler;
-use rendeq::sampling::square_to_cosine_hemisphere;
 use rendeq::scene::{Mesh, Scene, parse_scene};
 use rendeq::shape::offset_ray_origin;
+use rendeq::warp::square_to_cosine_hemisphere;
 
 /// Median wall time in seconds of `runs` calls of `f` (after one warm-up call).
 pub fn median_seconds(runs: usize, mut f: impl FnMut()) -> f64 {

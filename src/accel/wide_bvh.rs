@@ -896,7 +896,7 @@ mod tests {
         let rays: Vec<Ray> = (0..5000)
             .map(|_| {
                 let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 12.0 - Vec3A::ONE;
-                let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+                let d = crate::warp::square_to_uniform_sphere(s.next_2d());
                 Ray::new(o, d, 0.0, 4.0 + 10.0 * s.next_1d())
             })
             .collect();
@@ -972,7 +972,7 @@ mod tests {
         let mut spheres = 0;
         for _ in 0..500 {
             let o = Vec3A::new(s.next_1d(), s.next_1d(), s.next_1d()) * 10.0;
-            let d = crate::sampling::square_to_uniform_sphere(s.next_2d());
+            let d = crate::warp::square_to_uniform_sphere(s.next_2d());
             let ray = Ray::new(o, d, 0.0, f32::INFINITY);
             let brute = prims
                 .iter()

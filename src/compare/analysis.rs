@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::pixels::PixelHit;
 use crate::ambient::{AmbientFit, fit_ambient};
 use crate::color::luminance;
-use crate::film::Plane;
+use crate::image_io::Plane;
 use crate::metrics::image_error;
 
 /// Rec. 709 luminance of an f64 colour.

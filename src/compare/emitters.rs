@@ -19,9 +19,10 @@ use std::f32::consts::PI;
 
 use glam::{Vec2, Vec3A};
 
+use crate::distribution::Distribution1D;
 use crate::punctual::{PunctualKind, PunctualLight};
-use crate::sampling::{Distribution1D, square_to_triangle};
 use crate::scene::Scene;
+use crate::warp::square_to_triangle;
 
 /// One emissive triangle in world space.
 #[derive(Debug, Clone, Copy)]

@@ -8,9 +8,9 @@ use rayon::prelude::*;
 
 use crate::accel::Accel;
 use crate::frame::Frame;
-use crate::sampling::square_to_cosine_hemisphere;
 use crate::scene::Scene;
 use crate::shape::offset_ray_origin;
+use crate::warp::square_to_cosine_hemisphere;
 
 /// The surface a pixel centre sees.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -14,7 +14,8 @@ use super::analysis::{ErrorRow, FitInfo, Metrics, lum, to_plane};
 use super::falsecolor::{robust_range, signed_map_with_bar};
 use super::plot::{Series, bar_chart_svg, line_plot_svg};
 use super::{Comparison, Image, ImageKind};
-use crate::output::{Channel, film_channels, write_atomically, write_exr, write_png};
+use crate::film::film_channels;
+use crate::image_io::{Channel, write_atomically, write_exr, write_png};
 
 type Layer = (Vec<DVec3>, Vec<DVec3>);
 

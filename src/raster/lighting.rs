@@ -28,7 +28,7 @@ use std::f32::consts::FRAC_1_PI;
 
 use super::material::RasterMaterial;
 use super::settings::{LightingModel, OutputMode, RasterSettings};
-use crate::phong::PhongModel;
+use crate::bsdf::PhongModel;
 use crate::punctual::PunctualLight;
 
 /// The material side of the lighting equation, as plain values.
@@ -334,7 +334,7 @@ mod tests {
     /// BRDF, for all four Phong-family models, and nothing below the horizon.
     #[test]
     fn radiometric_terms_are_the_path_tracers_brdf_times_the_cosine() {
-        use crate::phong::PhongBrdf;
+        use crate::bsdf::{BsdfModel, PhongBrdf};
         let (kd, ks) = (Vec3A::new(0.3, 0.2, 0.1), Vec3A::new(0.5, 0.6, 0.7));
         let dirs = [
             Vec3A::new(0.3, 0.1, 0.9),

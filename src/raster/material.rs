@@ -7,8 +7,8 @@ use glam::Vec3A;
 
 use super::mipmap::MipMap;
 use crate::bsdf::Bsdf;
+use crate::bsdf::PhongModel;
 use crate::material::Material;
-use crate::phong::PhongModel;
 
 /// Material inputs of [`super::lighting`], derived from a scene [`Material`].
 #[derive(Debug, Clone, PartialEq)]
@@ -64,7 +64,7 @@ impl RasterMaterial {
     /// scene has an environment.
     pub fn from_material(m: &Material) -> anyhow::Result<Self> {
         let (kd, ks, shininess, brdf) = match m.bsdf {
-            Bsdf::Lambert { albedo } => (albedo, Vec3A::ZERO, 1.0, None),
+            Bsdf::Lambert(b) => (b.albedo, Vec3A::ZERO, 1.0, None),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent, Some(p.model)),
         };
         let color_map = mipmapped(&m.diffuse_texture, |t| MipMap::from_texture(t), &m.name)?;

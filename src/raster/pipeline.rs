@@ -28,7 +28,7 @@ use super::lighting::{LitTerms, SpecularTerm, light_terms_with, output_color};
 use super::material::RasterMaterial;
 use super::settings::{RasterSettings, Shading};
 use crate::camera::Camera;
-use crate::film::Plane;
+use crate::image_io::Plane;
 use crate::punctual::{PunctualKind, PunctualLight};
 use crate::scene::Scene;
 

@@ -15,11 +15,11 @@ use super::file::{
 use super::lights::{light_label, punctual_light, raster_settings};
 use super::{Mesh, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
+use crate::bsdf::{PhongBrdf, PhongModel};
 use crate::camera::Camera;
 use crate::environment::{EnvMap, Environment};
 use crate::material::Material;
 use crate::normal_map::NormalMap;
-use crate::phong::{PhongBrdf, PhongModel};
 use crate::texture::{Encoding, Texture};
 
 /// Reads and validates the scene at `path`.
@@ -352,7 +352,7 @@ fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Re
             );
             Ok(Material {
                 name: name.clone(),
-                bsdf: Bsdf::Lambert { albedo },
+                bsdf: Bsdf::lambert(albedo),
                 diffuse_texture: tex,
                 normal_map: normal_map(normal, bump_map, *bump_scale, base, textures)?,
                 emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
@@ -849,7 +849,7 @@ fn mtl_material(
             max.max_element() <= 1.0,
             "Kd must be <= 1 per channel, got {max}"
         );
-        Bsdf::Lambert { albedo: kd }
+        Bsdf::lambert(kd)
     };
     Ok(Material {
         name: m.name.clone(),

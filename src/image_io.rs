@@ -1,9 +1,12 @@
-//! Writing and reading images. Files are written to a temporary file in the
-//! target directory and renamed into place, so an output file is either whole
-//! or absent (an interrupted or failed write never leaves half an image).
+//! Reading and writing image files (EXR, PNG), with no renderer types: what
+//! is written is named f32 channels or an RGB plane. Files are written to a
+//! temporary file in the target directory and renamed into place, so an
+//! output file is either whole or absent (an interrupted or failed write
+//! never leaves half an image).
 //!
-//! EXR layout (one part, f32): the beauty image as plain `R`, `G`, `B` (every
-//! viewer shows it), further layers as `<layer>.<channel>`; see [`film_channels`].
+//! EXR layout (one part, f32): an image's plain `R`, `G`, `B` (every viewer
+//! shows them), further layers as `<layer>.<channel>`; the path tracer's
+//! channels are listed at `crate::film::film_channels`.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -13,12 +16,14 @@ use exr::prelude::*;
 use glam::DVec3;
 
 use crate::color::linear_to_srgb;
-use crate::film::{Film, Plane};
 
 /// A named f32 channel, rows top to bottom.
 pub type Channel = (String, Vec<f32>);
 
-fn rgb_channels(prefix: &str, plane: &Plane, names: [&str; 3]) -> [Channel; 3] {
+/// An RGB image in f32, rows top to bottom.
+pub type Plane = Vec<[f32; 3]>;
+
+pub fn rgb_channels(prefix: &str, plane: &Plane, names: [&str; 3]) -> [Channel; 3] {
     let dot = if prefix.is_empty() {
         String::new()
     } else {
@@ -30,58 +35,6 @@ fn rgb_channels(prefix: &str, plane: &Plane, names: [&str; 3]) -> [Channel; 3] {
             plane.iter().map(|p| p[c]).collect(),
         )
     })
-}
-
-/// The channels rendeq writes for a path-traced film:
-/// - `R G B`: mean radiance (beauty);
-/// - `variance.R/G/B`: variance of each pixel's mean (its squared standard error);
-/// - `albedo.R/G/B`, `normal.X/Y/Z`: first-hit AOVs (means);
-/// - `samples.Y`: samples in the pixel;
-/// - with `layers`: `emitted`, `direct`, `indirect` (`.R/G/B`) and their
-///   `emitted_variance`, `direct_variance`, `indirect_variance`.
-pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
-    let mut ch = Vec::new();
-    ch.extend(rgb_channels("", &film.beauty(), ["R", "G", "B"]));
-    ch.extend(rgb_channels(
-        "variance",
-        &film.plane(|p| p.beauty.variance_of_mean(p.n)),
-        ["R", "G", "B"],
-    ));
-    ch.extend(rgb_channels(
-        "albedo",
-        &film.plane(|p| p.albedo),
-        ["R", "G", "B"],
-    ));
-    ch.extend(rgb_channels(
-        "normal",
-        &film.plane(|p| p.normal),
-        ["X", "Y", "Z"],
-    ));
-    ch.push((
-        "samples.Y".into(),
-        film.pixels.iter().map(|p| p.n as f32).collect(),
-    ));
-    if layers {
-        type Get = fn(&crate::film::Pixel) -> &crate::film::Welford;
-        let parts: [(&str, Get); 3] = [
-            ("emitted", |p| &p.emitted),
-            ("direct", |p| &p.direct),
-            ("indirect", |p| &p.indirect),
-        ];
-        for (name, get) in parts {
-            ch.extend(rgb_channels(
-                name,
-                &film.plane(|p| get(p).mean),
-                ["R", "G", "B"],
-            ));
-            ch.extend(rgb_channels(
-                &format!("{name}_variance"),
-                &film.plane(|p| get(p).variance_of_mean(p.n)),
-                ["R", "G", "B"],
-            ));
-        }
-    }
-    ch
 }
 
 /// Writes named f32 channels as a single-part EXR (ZIP compression), atomically.

@@ -28,9 +28,10 @@ use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::{Vec2, Vec3A};
 
+use super::{BsdfModel, BsdfSample};
 use crate::color::luminance;
 use crate::frame::Frame;
-use crate::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+use crate::warp::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 
 /// Which glossy lobe a [`PhongBrdf`] has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -142,18 +143,7 @@ impl PhongBrdf {
         }
     }
 
-    /// The same BRDF with another diffuse colour (a texture lookup).
-    #[inline]
-    pub fn with_kd(&self, kd: Vec3A) -> Self {
-        let (ld, ls) = (luminance(kd), luminance(self.ks));
-        Self {
-            kd,
-            glossy_prob: if ld + ls > 0.0 { ls / (ld + ls) } else { 0.0 },
-            ..*self
-        }
-    }
-
-    /// Probability that [`PhongBrdf::sample`] picks the glossy lobe.
+    /// Probability that sampling picks the glossy lobe.
     pub fn glossy_probability(&self) -> f32 {
         self.glossy_prob
     }
@@ -166,16 +156,6 @@ impl PhongBrdf {
         } else {
             wi.dot(reflect_z(wo))
         }
-    }
-
-    /// f(wo, wi) without the cosine; both directions must be above the surface.
-    #[inline]
-    pub fn eval(&self, wo: Vec3A, wi: Vec3A) -> Vec3A {
-        let mut lobe = pow_lobe(self.lobe_cos(wo, wi), self.exponent);
-        if !self.model.is_physical() {
-            lobe /= wi.z;
-        }
-        self.kd * FRAC_1_PI + self.ks_norm * lobe
     }
 
     /// Density of the glossy lobe's sampling routine at wi (above the surface).
@@ -193,22 +173,10 @@ impl PhongBrdf {
         }
     }
 
-    /// Mixture density of [`PhongBrdf::sample`] (both directions above the surface).
-    #[inline]
-    pub fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
-        let p = self.glossy_prob;
-        let glossy = if p > 0.0 {
-            self.glossy_pdf(wo, wi)
-        } else {
-            0.0
-        };
-        p * glossy + (1.0 - p) * cosine_hemisphere_pdf(wi.z)
-    }
-
     /// Draws wi: `uc` chooses the lobe, `u` the direction. `None` if the
-    /// direction is below the surface (no energy) or has zero density.
+    /// direction is below the surface (no energy).
     #[inline]
-    pub fn sample(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<Vec3A> {
+    fn sample_direction(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<Vec3A> {
         let wi = if uc < self.glossy_prob {
             let local = sample_power_cosine(u, self.exponent);
             if self.model.uses_half_vector() {
@@ -225,6 +193,60 @@ impl PhongBrdf {
             square_to_cosine_hemisphere(u)
         };
         (wi.z > 0.0).then_some(wi)
+    }
+}
+
+impl BsdfModel for PhongBrdf {
+    /// f(wo, wi) without the cosine; both directions must be above the surface.
+    #[inline]
+    fn eval(&self, wo: Vec3A, wi: Vec3A) -> Vec3A {
+        let mut lobe = pow_lobe(self.lobe_cos(wo, wi), self.exponent);
+        if !self.model.is_physical() {
+            lobe /= wi.z;
+        }
+        self.kd * FRAC_1_PI + self.ks_norm * lobe
+    }
+
+    /// Mixture density of the sampling routine (both directions above the surface).
+    #[inline]
+    fn pdf(&self, wo: Vec3A, wi: Vec3A) -> f32 {
+        let p = self.glossy_prob;
+        let glossy = if p > 0.0 {
+            self.glossy_pdf(wo, wi)
+        } else {
+            0.0
+        };
+        p * glossy + (1.0 - p) * cosine_hemisphere_pdf(wi.z)
+    }
+
+    #[inline]
+    fn sample(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<BsdfSample> {
+        let wi = self.sample_direction(wo, uc, u)?;
+        let pdf = self.pdf(wo, wi);
+        if !(pdf > 0.0) {
+            return None;
+        }
+        let f = self.eval(wo, wi);
+        Some(BsdfSample {
+            wi,
+            f,
+            pdf,
+            weight: f * (wi.z / pdf),
+        })
+    }
+
+    fn diffuse(&self) -> Vec3A {
+        self.kd
+    }
+
+    #[inline]
+    fn with_diffuse(&self, kd: Vec3A) -> Self {
+        let (ld, ls) = (luminance(kd), luminance(self.ks));
+        Self {
+            kd,
+            glossy_prob: if ld + ls > 0.0 { ls / (ld + ls) } else { 0.0 },
+            ..*self
+        }
     }
 }
 
