@@ -12,8 +12,8 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use glam::{Affine3A, Vec2, Vec3A};
-use rendeq::punctual::{PunctualKind, PunctualLight};
-use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render};
+use rendeq::light::punctual::{PunctualKind, PunctualLight};
+use rendeq::raster::{DrawOptions, RasterScene, ShadingMethod, no_environment, rasterize};
 use rendeq::scene::{Mesh, Scene, load_scene};
 
 fn point(position: Vec3A, intensity: f32) -> PunctualLight {
@@ -76,11 +76,13 @@ fn heightfield() -> Scene {
     s.spheres.clear();
     s.lights = vec![
         point(Vec3A::new(0.5, 1.2, 0.8), 2.0),
-        PunctualLight {
-            kind: PunctualKind::Directional {
-                direction: Vec3A::new(-0.3, -1.0, -0.4).normalize(),
+        RasterLight {
+            light: PunctualLight {
+                kind: PunctualKind::Directional {
+                    direction: Vec3A::new(-0.3, -1.0, -0.4).normalize(),
+                },
+                intensity: Vec3A::splat(0.6),
             },
-            intensity: Vec3A::splat(0.6),
             ambient: Vec3A::ZERO,
         },
     ];
@@ -89,7 +91,7 @@ fn heightfield() -> Scene {
 
 fn bench(name: &str, mut scene: Scene) {
     scene.set_resolution(512, 512).unwrap();
-    scene.raster.shading = Shading::Phong;
+    scene.raster.settings.shading = ShadingMethod::Phong;
     let t = Instant::now();
     let rs = RasterScene::from_scene(&scene).expect("raster scene");
     let setup = t.elapsed();
@@ -102,12 +104,7 @@ fn bench(name: &str, mut scene: Scene) {
         let frame = || {
             let t = Instant::now();
             let img = pool.install(|| {
-                render(
-                    &rs,
-                    &scene.camera,
-                    &no_environment,
-                    &FrameOptions::default(),
-                )
+                rasterize(&rs, &scene.camera, &no_environment, &DrawOptions::default())
             });
             std::hint::black_box(&img);
             t.elapsed()

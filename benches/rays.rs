@@ -24,7 +24,7 @@ use std::path::PathBuf;
 
 use glam::Vec3A;
 use rendeq::accel::Accel;
-use rendeq::light::LightSet;
+use rendeq::prepared::PreparedScene;
 use rendeq::scene::load_scene;
 use support::{make_rays, median, reps_for, scene_path, time_rays, trace};
 
@@ -47,8 +47,8 @@ fn main() {
             .join("rays")
     });
     let scene = load_scene(&scene_file).unwrap_or_else(|e| panic!("{e:#}"));
-    let accel = Accel::build(&scene);
-    let lights = LightSet::build(&scene);
+    let prepared = PreparedScene::new(&scene);
+    let (accel, lights) = (&prepared.accel, &prepared.lights);
     let rays = make_rays(&scene, &accel, |o, s| {
         let (sel, u) = (s.next_u32(), s.next_2d());
         lights.sample(o, sel, u).map(|ls| ls.p)

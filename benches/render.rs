@@ -7,7 +7,7 @@
 mod support;
 
 use rendeq::integrator::Strategy;
-use rendeq::render::{RenderOptions, render};
+use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 use support::{scene_path, subdivide};
 
@@ -42,7 +42,7 @@ fn bench(name: &str, scene: &Scene) {
             stop: None,
         };
         let mut runs: Vec<_> = (0..5)
-            .map(|_| render(scene, &opts).expect("render").1)
+            .map(|_| path_trace_scene(scene, &opts).expect("render").1)
             .collect();
         runs.sort_by_key(|r| r.wall);
         let m = &runs[runs.len() / 2];

@@ -8,7 +8,7 @@ use std::hint::black_box;
 use glam::{Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::bsdf::{PhongBrdf, PhongModel};
-use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
+use rendeq::light::environment::{EnvMap, Environment, cube_direction, latlong_direction};
 use rendeq::sampler::{PixelSampler, SOBOL_DIMS, Sampler, SamplerKind};
 use rendeq::texture::Texture;
 

@@ -24,8 +24,8 @@
 use std::path::Path;
 
 use glam::{Vec2, Vec3, Vec3A};
-use rendeq::environment::{cube_direction, latlong_direction};
 use rendeq::image_io::write_exr;
+use rendeq::light::environment::{cube_direction, latlong_direction};
 
 /// Unit direction towards the sun.
 fn sun_dir() -> Vec3A {

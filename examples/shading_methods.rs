@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use rendeq::image_io::write_png;
-use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render};
+use rendeq::raster::{DrawOptions, RasterScene, ShadingMethod, no_environment, rasterize};
 use rendeq::scene::load_scene;
 
 fn main() -> Result<()> {
@@ -19,21 +19,20 @@ fn main() -> Result<()> {
         .unwrap_or_else(|| root.join("docs/shading_methods.png"));
     let mut scene = load_scene(root.join("scenes/shading.toml"))?;
     scene.set_resolution(240, 180)?;
-    scene.raster.supersampling = 2;
+    scene.raster.settings.supersampling = 2;
     let (w, h) = scene.resolution();
     let mut rs = RasterScene::from_scene(&scene)?;
     let mut strip = vec![[0.0f32; 3]; (3 * w * h) as usize];
-    for (col, shading) in [Shading::Flat, Shading::Gouraud, Shading::Phong]
-        .into_iter()
-        .enumerate()
+    for (col, shading) in [
+        ShadingMethod::Flat,
+        ShadingMethod::Gouraud,
+        ShadingMethod::Phong,
+    ]
+    .into_iter()
+    .enumerate()
     {
         rs.settings.shading = shading;
-        let img = render(
-            &rs,
-            &scene.camera,
-            &no_environment,
-            &FrameOptions::default(),
-        );
+        let img = rasterize(&rs, &scene.camera, &no_environment, &DrawOptions::default());
         for y in 0..h {
             for x in 0..w {
                 strip[(y * 3 * w + col as u32 * w + x) as usize] = img.color[(y * w + x) as usize];

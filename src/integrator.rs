@@ -23,6 +23,7 @@ use crate::film::PathSample;
 use crate::frame::Frame;
 use crate::light::LightSet;
 use crate::material::Material;
+use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
 use crate::shape::Hit;
 use crate::shape::offset_ray_origin;
@@ -75,12 +76,12 @@ pub struct PathIntegrator<'a> {
 
 /// The surface frame at a hit, turned to the side the path arrives from
 /// (scattering surfaces are two-sided).
-struct Shading {
+struct VertexFrame {
     ng: Vec3A,
     frame: Frame,
 }
 
-impl Shading {
+impl VertexFrame {
     #[inline]
     fn new(hit: &Hit, wo: Vec3A) -> Self {
         let ng = if hit.ng.dot(wo) >= 0.0 {
@@ -100,7 +101,20 @@ impl Shading {
     }
 }
 
-impl PathIntegrator<'_> {
+impl<'a> PathIntegrator<'a> {
+    /// The path tracer of a prepared scene with its render settings.
+    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+        let settings = &scene.scene.render;
+        Self {
+            accel: &scene.accel,
+            lights: &scene.lights,
+            materials: &scene.scene.materials,
+            max_depth: settings.max_depth,
+            rr_depth: settings.rr_depth,
+            strategy,
+        }
+    }
+
     /// Reflected radiance from every punctual light at `hit` (before the path
     /// throughput) and the number of shadow rays traced from `origin` (the
     /// vertex's offset ray origin):
@@ -108,7 +122,7 @@ impl PathIntegrator<'_> {
     fn delta_lights(
         &self,
         hit: &Hit,
-        sh: &Shading,
+        sh: &VertexFrame,
         bsdf: &Bsdf,
         wo_local: Vec3A,
         origin: Vec3A,
@@ -220,7 +234,7 @@ impl PathIntegrator<'_> {
                 break;
             }
 
-            let sh = Shading::new(&hit, wo);
+            let sh = VertexFrame::new(&hit, wo);
             let wo_local = sh.frame.to_local(wo);
             // shadow rays and the next bounce leave on the same side: one offset origin
             let origin = offset_ray_origin(hit.p, sh.ng);

@@ -14,7 +14,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use rendeq::film::film_channels;
 use rendeq::image_io::{write_exr, write_png};
 use rendeq::integrator::Strategy;
-use rendeq::render::{RenderOptions, render};
+use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 
 #[derive(Parser)]
@@ -248,7 +248,7 @@ fn run_render(a: RenderArgs) -> Result<()> {
         progress: true,
         stop: Some(stop_flag()),
     };
-    let (film, stats) = render(&scene, &opts)?;
+    let (film, stats) = path_trace_scene(&scene, &opts)?;
     let (w, h) = scene.resolution();
     write_exr(&exr_path, w, h, film_channels(&film, a.layers))?;
     write_png(&png_path, w, h, &film.beauty(), a.exposure).with_context(|| "writing the PNG")?;

@@ -6,7 +6,6 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3A};
 
 use crate::bsdf::Bsdf;
-use crate::normal_map::NormalMap;
 use crate::texture::Texture;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -19,16 +18,10 @@ pub struct Material {
     /// (the image's, or `alpha_texture` / MTL `map_d`) is the rasterizer's
     /// transparency; the path tracer ignores it.
     pub diffuse_texture: Option<Arc<Texture>>,
-    /// `normal_map` / `bump_map`: the rasterizer's shading-normal
-    /// perturbation; the path tracer ignores it.
-    pub normal_map: Option<NormalMap>,
     /// Emitted radiance (linear RGB), zero for non-emitters.
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.
     pub two_sided: bool,
-    /// The rasterizer's ambient reflectance k_amb; `None` means "the diffuse
-    /// colour" (the path tracer ignores it).
-    pub k_amb: Option<Vec3A>,
 }
 
 impl Material {

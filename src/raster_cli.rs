@@ -8,7 +8,7 @@ use clap::ValueEnum;
 
 use rendeq::image_io::{Channel, write_exr, write_png};
 use rendeq::raster::{
-    FrameOptions, LightingModel, OutputMode, RasterScene, Shading, no_environment, render,
+    DrawOptions, LightingModel, OutputMode, RasterScene, ShadingMethod, no_environment, rasterize,
 };
 use rendeq::scene::load_scene;
 
@@ -38,7 +38,7 @@ pub struct RasterArgs {
     /// (default: the scene's name with .png, in the current directory).
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// Shading method (overrides [raster] shading).
+    /// ShadingMethod method (overrides [raster] shading).
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
     /// Specular term (overrides [raster] model).
@@ -95,12 +95,12 @@ pub fn run(a: RasterArgs) -> Result<()> {
     if let Some((w, h)) = a.resolution {
         scene.set_resolution(w, h)?;
     }
-    let s = &mut scene.raster;
+    let s = &mut scene.raster.settings;
     if let Some(sh) = a.shading {
         s.shading = match sh {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
+            ShadingArg::Flat => ShadingMethod::Flat,
+            ShadingArg::Gouraud => ShadingMethod::Gouraud,
+            ShadingArg::Phong => ShadingMethod::Phong,
         };
     }
     if let Some(m) = a.model {
@@ -130,11 +130,11 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let rs = RasterScene::from_scene(&scene)?;
     let t_build = t0.elapsed();
     let t1 = Instant::now();
-    let opts = FrameOptions::default();
+    let opts = DrawOptions::default();
     // environment mapping looks up the path tracer's [environment], if any
     let img = pool.install(|| match &scene.environment {
-        Some(env) => render(&rs, &scene.camera, env.as_ref(), &opts),
-        None => render(&rs, &scene.camera, &no_environment, &opts),
+        Some(env) => rasterize(&rs, &scene.camera, env.as_ref(), &opts),
+        None => rasterize(&rs, &scene.camera, &no_environment, &opts),
     });
     let t_frame = t1.elapsed();
 
@@ -153,7 +153,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     channels.extend(plane(&img.raw, "raw."));
     write_exr(&exr_path, w, h, channels)?;
     write_png(&png_path, w, h, &img.color, 0.0).context("writing the PNG")?;
-    let s = &scene.raster;
+    let s = &scene.raster.settings;
     eprintln!("wrote {} and {}", png_path.display(), exr_path.display());
     println!(
         "rasterized {w}x{h} ({:?} shading, {:?}, {}x{} supersampling): {} triangles ({} after clipping and culling), {:.2} ms per frame (+{:.2} ms scene setup)",

@@ -10,14 +10,14 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::accel::Accel;
 use crate::film::Film;
 use crate::integrator::{PathIntegrator, Strategy};
-use crate::light::LightSet;
+use crate::parallel::with_threads;
+use crate::prepared::PreparedScene;
 use crate::sampler::PixelSampler;
 use crate::scene::Scene;
 
@@ -73,27 +73,26 @@ fn passes(spp: u32) -> Vec<(u32, u32)> {
     out
 }
 
-/// Renders `scene` with its [`crate::scene::RenderSettings`].
-pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = opts.threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().context("cannot start the worker threads")?;
-    pool.install(|| render_in_pool(scene, opts))
+/// Prepares `scene` and path-traces it with its
+/// [`crate::scene::RenderSettings`], all on `opts.threads` worker threads.
+pub fn path_trace_scene(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    with_threads(opts.threads, || {
+        path_trace_in_pool(&PreparedScene::new(scene), opts)
+    })?
 }
 
-fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
-    let accel = Accel::build(scene);
-    let lights = LightSet::build(scene);
-    let integrator = PathIntegrator {
-        accel: &accel,
-        lights: &lights,
-        materials: &scene.materials,
-        max_depth: scene.render.max_depth,
-        rr_depth: scene.render.rr_depth,
-        strategy: opts.strategy,
-    };
+/// Path-traces a prepared scene with its [`crate::scene::RenderSettings`] on
+/// `opts.threads` worker threads.
+pub fn path_trace(prepared: &PreparedScene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
+    with_threads(opts.threads, || path_trace_in_pool(prepared, opts))?
+}
+
+fn path_trace_in_pool(
+    prepared: &PreparedScene,
+    opts: &RenderOptions,
+) -> Result<(Film, RenderStats)> {
+    let scene = prepared.scene;
+    let integrator = PathIntegrator::new(prepared, opts.strategy);
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let settings = scene.render;
@@ -176,7 +175,7 @@ fn render_in_pool(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderSt
     bar.finish_and_clear();
     let stats = RenderStats {
         wall: start.elapsed(),
-        bvh_build: accel.build_time,
+        bvh_build: prepared.accel.build_time,
         samples: samples.into_inner(),
         rays: rays.into_inner(),
         truncated: truncated.into_inner(),

@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use rendeq::image_io::read_exr;
-use rendeq::raster::{FrameOptions, LightingModel, RasterScene, Shading, no_environment, render};
+use rendeq::raster::{
+    DrawOptions, LightingModel, RasterScene, ShadingMethod, no_environment, rasterize,
+};
 use rendeq::scene::load_scene;
 
 fn scene_path() -> PathBuf {
@@ -52,13 +54,13 @@ fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
     }
     let mut s = load_scene(&scene).unwrap();
     s.set_resolution(40, 30).unwrap();
-    s.raster.shading = Shading::Gouraud;
-    s.raster.model = LightingModel::Phong;
-    let img = render(
+    s.raster.settings.shading = ShadingMethod::Gouraud;
+    s.raster.settings.model = LightingModel::Phong;
+    let img = rasterize(
         &RasterScene::from_scene(&s).unwrap(),
         &s.camera,
         &no_environment,
-        &FrameOptions::default(),
+        &DrawOptions::default(),
     );
     for (c, name) in ["R", "G", "B"].iter().enumerate() {
         let color: Vec<f32> = img.color.iter().map(|p| p[c]).collect();

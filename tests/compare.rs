@@ -12,7 +12,9 @@ use rendeq::accel::Accel;
 use rendeq::ambient::fit_ambient;
 use rendeq::compare::{CompareOptions, compare, pixels};
 use rendeq::image_io::read_exr;
-use rendeq::raster::{FrameOptions, RasterScene, Shading, no_environment, render as raster};
+use rendeq::raster::{
+    DrawOptions, RasterScene, ShadingMethod, no_environment, rasterize as raster,
+};
 use rendeq::scene::{Scene, parse_scene};
 
 /// A convex scene (a cube of six quads, three visible) with Lambert, normalized
@@ -127,15 +129,10 @@ fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
     }
     let film = render_mis(&scene);
     let mut rs = RasterScene::from_scene(&scene).unwrap();
-    rs.settings.shading = Shading::Phong;
+    rs.settings.shading = ShadingMethod::Phong;
     rs.settings.radiometric = true;
     rs.settings.supersampling = 8;
-    let img = raster(
-        &rs,
-        &scene.camera,
-        &no_environment,
-        &FrameOptions::default(),
-    );
+    let img = raster(&rs, &scene.camera, &no_environment, &DrawOptions::default());
     let accel = Accel::build(&scene);
     let hits = pixels::primary_hits(&scene, &accel);
     let interior = pixels::interior_mask(&hits, scene.camera.width);
@@ -174,7 +171,7 @@ fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
         &amb,
         &scene.camera,
         &no_environment,
-        &FrameOptions::default(),
+        &DrawOptions::default(),
     );
     for &i in &checked {
         let k = match hits[i].unwrap().object {

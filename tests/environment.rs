@@ -12,10 +12,10 @@ use common::scenes::{pixel, render_film, scene};
 use glam::{DVec3, Vec2, Vec3, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::bsdf::{PhongBrdf, PhongModel};
-use rendeq::environment::{
+use rendeq::image_io::write_exr;
+use rendeq::light::environment::{
     EnvMap, Environment, cube_direction, cube_face_st, latlong_direction, latlong_uv,
 };
-use rendeq::image_io::write_exr;
 use rendeq::texture::Texture;
 
 const AXES: [Vec3A; 6] = [
@@ -697,7 +697,7 @@ file = "sky.exr"
             strategy,
             ..Default::default()
         };
-        rendeq::render::render(&s, &opts).unwrap().0
+        rendeq::render::path_trace_scene(&s, &opts).unwrap().0
     };
     use rendeq::integrator::Strategy;
     let mis = film(Strategy::Mis);

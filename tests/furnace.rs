@@ -112,7 +112,7 @@ fn closed_box_at_millimetre_scale_does_not_leak() {
 #[test]
 fn albedo_one_room_cuts_and_counts_every_path() {
     use rendeq::integrator::MAX_VERTICES;
-    use rendeq::render::{RenderOptions, render};
+    use rendeq::render::{RenderOptions, path_trace_scene};
     let mut scene = load("furnace_box.toml");
     set_walls(&mut scene, 1.0, 0.5);
     scene.set_resolution(2, 2).unwrap();
@@ -123,7 +123,7 @@ fn albedo_one_room_cuts_and_counts_every_path() {
         strategy: rendeq::integrator::Strategy::Bsdf,
         ..Default::default()
     };
-    let (film, stats) = render(&scene, &opts).unwrap();
+    let (film, stats) = path_trace_scene(&scene, &opts).unwrap();
     assert_eq!(stats.truncated, 4, "every path is cut");
     assert_eq!(stats.nonfinite, 0);
     // so each cut path carries exactly Le from each of its MAX_VERTICES vertices

@@ -8,9 +8,8 @@ mod common;
 use common::chi2::{SphereGrid, assert_chi2, u2};
 use common::scenes::scene;
 use glam::{Vec2, Vec3, Vec3A};
-use rendeq::accel::Accel;
-use rendeq::environment::{EnvMap, Environment, cube_direction, latlong_direction};
-use rendeq::light::LightSet;
+use rendeq::light::environment::{EnvMap, Environment, cube_direction, latlong_direction};
+use rendeq::prepared::PreparedScene;
 use rendeq::sampler::Sampler;
 use rendeq::texture::Texture;
 
@@ -29,8 +28,8 @@ resolution = [8, 8]
 fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
     let dir = tempfile::tempdir().unwrap();
     let s = scene(text, dir.path());
-    let accel = Accel::build(&s);
-    let lights = LightSet::build(&s);
+    let prepared = PreparedScene::new(&s);
+    let (accel, lights) = (&prepared.accel, &prepared.lights);
     // Samples whose reported density differs from the one recomputed by
     // tracing their direction. A direction sampled within rounding of a
     // sphere's silhouette can miss the sphere when traced in f32 (seen at
@@ -182,7 +181,7 @@ fn chi2_small_cone_sphere_light() {
     let text = sphere_light_scene(false);
     let dir = tempfile::tempdir().unwrap();
     let s = scene(&text, dir.path());
-    let lights = LightSet::build(&s);
+    let lights = PreparedScene::new(&s).lights;
     let center = glam::DVec3::new(0.0, 1.0, 0.0);
     let p = Vec3A::new(0.0, -49.0, 1.0);
     let axis = (center - p.as_dvec3()).normalize();

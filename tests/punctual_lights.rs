@@ -10,11 +10,12 @@ use std::path::Path;
 use common::image_mean_and_se;
 use glam::{DVec3, Vec3A};
 use rendeq::film::Film;
-use rendeq::punctual::{PunctualKind, attenuation, spot_multiplier};
+use rendeq::light::punctual::{PunctualKind, attenuation, spot_multiplier};
 use rendeq::raster::{
-    FrameOptions, LightingModel, OutputMode, RasterScene, Shading, no_environment, render as raster,
+    DrawOptions, LightingModel, OutputMode, RasterScene, ShadingMethod, no_environment,
+    rasterize as raster,
 };
-use rendeq::render::{RenderOptions, render};
+use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, parse_scene};
 
 fn parse(text: &str) -> anyhow::Result<Scene> {
@@ -22,7 +23,9 @@ fn parse(text: &str) -> anyhow::Result<Scene> {
 }
 
 fn trace(scene: &Scene) -> Film {
-    render(scene, &RenderOptions::default()).unwrap().0
+    path_trace_scene(scene, &RenderOptions::default())
+        .unwrap()
+        .0
 }
 
 /// pbrt-v4's analytic test (integrators_test.cpp): inside a closed sphere of
@@ -111,13 +114,8 @@ fn directional_light_matches_the_rasterizers_diffuse_term_divided_by_pi() {
     let l = Vec3A::new(-1.0, 2.0, -0.5).normalize();
     let expected = Vec3A::new(0.5, 0.25, 0.75) / PI * Vec3A::new(3.0, 1.5, 0.75) * l.y;
     let mut rs = RasterScene::from_scene(&scene).unwrap();
-    rs.settings.shading = Shading::Phong;
-    let img = raster(
-        &rs,
-        &scene.camera,
-        &no_environment,
-        &FrameOptions::default(),
-    );
+    rs.settings.shading = ShadingMethod::Phong;
+    let img = raster(&rs, &scene.camera, &no_environment, &DrawOptions::default());
     for (i, p) in film.pixels.iter().enumerate() {
         // a delta light on a plane: every sample of every pixel is the same
         let got = p.beauty.mean.as_vec3();
@@ -276,9 +274,10 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
         "#,
     )
     .unwrap();
-    assert_eq!(scene.materials[0].k_amb, Some(Vec3A::splat(0.1)));
+    assert_eq!(scene.raster.materials[0].k_amb, Some(Vec3A::splat(0.1)));
     let l = &scene.lights;
-    assert_eq!(l.len(), 3);
+    let ambient = &scene.raster.light_ambient;
+    assert_eq!((l.len(), ambient.len()), (3, 3));
     assert_eq!(
         l[0].kind,
         PunctualKind::Point {
@@ -286,7 +285,7 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
             attenuation: [0.0, 0.0, 1.0]
         }
     );
-    assert_eq!((l[0].intensity, l[0].ambient), (Vec3A::ONE, Vec3A::ZERO));
+    assert_eq!((l[0].intensity, ambient[0]), (Vec3A::ONE, Vec3A::ZERO));
     match l[1].kind {
         PunctualKind::Spot {
             direction,
@@ -304,16 +303,20 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
     }
     assert_eq!(l[1].intensity, Vec3A::new(2.0, 1.0, 0.0));
     assert_eq!(
-        l[1].ambient,
+        ambient[1],
         Vec3A::new(0.5, 0.25, 0.0),
         "ambient = number times color"
     );
-    assert_eq!(l[2].ambient, Vec3A::new(0.1, 0.2, 0.3));
-    let r = scene.raster;
+    assert_eq!(ambient[2], Vec3A::new(0.1, 0.2, 0.3));
+    let r = scene.raster.settings;
     assert!(!r.headlight && r.ambient == Vec3A::ZERO);
     assert_eq!(
         (r.model, r.shading, r.output),
-        (LightingModel::BlinnPhong, Shading::Phong, OutputMode::Clamp)
+        (
+            LightingModel::BlinnPhong,
+            ShadingMethod::Phong,
+            OutputMode::Clamp
+        )
     );
 
     let scene = parse(
@@ -335,7 +338,7 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
         "#,
     )
     .unwrap();
-    let r = scene.raster;
+    let r = scene.raster.settings;
     assert!(r.headlight && r.backface_culling);
     assert_eq!(r.ambient, Vec3A::splat(0.2));
     assert_eq!(
@@ -348,7 +351,7 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
         ),
         (
             LightingModel::Phong,
-            Shading::Gouraud,
+            ShadingMethod::Gouraud,
             OutputMode::Scale,
             3,
             10

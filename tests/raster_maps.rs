@@ -15,7 +15,7 @@ use glam::{Quat, Vec2, Vec3, Vec3A};
 use rendeq::color::srgb_to_linear;
 use rendeq::raster::lighting::{SurfaceInputs, lighting};
 use rendeq::raster::{
-    FrameOptions, LightingModel, RasterImage, RasterScene, no_environment, render,
+    DrawOptions, LightingModel, RasterImage, RasterLight, RasterScene, no_environment, rasterize,
 };
 use rendeq::scene::{Scene, load_scene};
 
@@ -52,12 +52,7 @@ fn load(path: &Path) -> Scene {
 
 fn raster(scene: &Scene) -> RasterImage {
     let rs = RasterScene::from_scene(scene).unwrap();
-    render(
-        &rs,
-        &scene.camera,
-        &no_environment,
-        &FrameOptions::default(),
-    )
+    rasterize(&rs, &scene.camera, &no_environment, &DrawOptions::default())
 }
 
 /// A camera at z = 3 looking at a 20 x 20 quad in the xy plane (u along +x,
@@ -113,11 +108,12 @@ fn lit(scene: &Scene, kd: f32, n: Vec3A) -> f32 {
         m_em: Vec3A::ZERO,
     };
     // a directional light's diffuse term depends on neither p nor v
+    let lights: Vec<RasterLight> = scene.lights.iter().map(|&l| l.into()).collect();
     lighting(
         Vec3A::ZERO,
         n,
         Vec3A::Z,
-        &scene.lights,
+        &lights,
         Vec3A::ZERO,
         LightingModel::BlinnPhong,
         &m,
@@ -613,7 +609,7 @@ fn the_bundled_maps_scene_uses_every_kind_of_map() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/maps.toml");
     let mut scene = load(&path);
     scene.set_resolution(48, 36).unwrap();
-    scene.raster.supersampling = 1;
+    scene.raster.settings.supersampling = 1;
     let rs = RasterScene::from_scene(&scene).unwrap();
     let by_name = |n: &str| {
         let i = scene.materials.iter().position(|m| m.name == n).unwrap();
@@ -622,23 +618,18 @@ fn the_bundled_maps_scene_uses_every_kind_of_map() {
     assert!(by_name("bricks").normal_map.is_some(), "bump map");
     assert!(by_name("plate").normal_map.is_some(), "normal map");
     assert!(by_name("glass").is_transparent(), "alpha texture");
-    let mapped = render(
-        &rs,
-        &scene.camera,
-        &no_environment,
-        &FrameOptions::default(),
-    );
+    let mapped = rasterize(&rs, &scene.camera, &no_environment, &DrawOptions::default());
     // without the maps the wall, the floor and the glass change
     let mut plain = rs.clone();
     for m in &mut plain.materials {
         m.normal_map = None;
         m.color_map = None;
     }
-    let unmapped = render(
+    let unmapped = rasterize(
         &plain,
         &scene.camera,
         &no_environment,
-        &FrameOptions::default(),
+        &DrawOptions::default(),
     );
     let changed = mapped
         .color

@@ -7,12 +7,12 @@ use std::sync::Arc;
 
 use glam::{Affine3A, Quat, Vec2, Vec3, Vec3A, Vec4};
 use rendeq::camera::Camera;
-use rendeq::environment::{EnvMap, Environment, latlong_uv};
-use rendeq::punctual::{PunctualKind, PunctualLight};
+use rendeq::light::environment::{EnvMap, Environment, latlong_uv};
+use rendeq::light::punctual::{PunctualKind, PunctualLight};
 use rendeq::raster::lighting::{LitTerms, SurfaceInputs, light_terms, lighting};
 use rendeq::raster::{
-    FrameOptions, LightingModel, MipMap, RasterImage, RasterMaterial, RasterMesh, RasterScene,
-    RasterSettings, Shading, no_environment, normal_matrix, render,
+    DrawOptions, LightingModel, MipMap, RasterImage, RasterLight, RasterMaterial, RasterMesh,
+    RasterScene, RasterSettings, ShadingMethod, no_environment, normal_matrix, rasterize,
 };
 
 fn camera(pos: Vec3, at: Vec3, up: Vec3, fov: f32, w: u32, h: u32) -> Camera {
@@ -43,7 +43,7 @@ fn emissive(c: Vec3A) -> RasterMaterial {
 fn scene(
     meshes: Vec<RasterMesh>,
     materials: Vec<RasterMaterial>,
-    lights: Vec<PunctualLight>,
+    lights: Vec<RasterLight>,
     settings: RasterSettings,
 ) -> RasterScene {
     RasterScene {
@@ -55,28 +55,26 @@ fn scene(
 }
 
 fn draw(s: &RasterScene, cam: &Camera) -> RasterImage {
-    render(s, cam, &no_environment, &FrameOptions::default())
+    rasterize(s, cam, &no_environment, &DrawOptions::default())
 }
 
-fn directional(direction: Vec3A, intensity: f32) -> PunctualLight {
-    PunctualLight {
+fn directional(direction: Vec3A, intensity: f32) -> RasterLight {
+    RasterLight::from(PunctualLight {
         kind: PunctualKind::Directional {
             direction: direction.normalize(),
         },
         intensity: Vec3A::splat(intensity),
-        ambient: Vec3A::ZERO,
-    }
+    })
 }
 
-fn point(position: Vec3A, intensity: f32) -> PunctualLight {
-    PunctualLight {
+fn point(position: Vec3A, intensity: f32) -> RasterLight {
+    RasterLight::from(PunctualLight {
         kind: PunctualKind::Point {
             position,
             attenuation: [0.0, 0.0, 1.0],
         },
         intensity: Vec3A::splat(intensity),
-        ambient: Vec3A::ZERO,
-    }
+    })
 }
 
 /// World point seen through the centre of pixel (x, y) on the plane y = 0, if any.
@@ -141,7 +139,7 @@ fn phong_shaded_vertex_normals_match_the_face_under_non_uniform_scale() {
         RasterSettings::default(),
     );
     let phong = draw(&s, &cam);
-    s.settings.shading = Shading::Flat;
+    s.settings.shading = ShadingMethod::Flat;
     let flat = draw(&s, &cam);
     let mut covered = 0;
     for (p, f) in phong.raw.iter().zip(&flat.raw) {
@@ -155,7 +153,7 @@ fn phong_shaded_vertex_normals_match_the_face_under_non_uniform_scale() {
 
 /// An equilateral triangle of circumradius 20 on y = 0 centred at the origin,
 /// seen from straight above, a point light 1 above its centre.
-fn highlight_scene(shading: Shading) -> (RasterScene, Camera) {
+fn highlight_scene(shading: ShadingMethod) -> (RasterScene, Camera) {
     let r = 20.0;
     let verts: Vec<Vec3A> = [0.0f32, 120.0, 240.0]
         .iter()
@@ -196,11 +194,11 @@ fn highlight_scene(shading: Shading) -> (RasterScene, Camera) {
 
 #[test]
 fn phong_shading_shows_the_highlight_gouraud_misses_it_flat_is_constant() {
-    let (s, cam) = highlight_scene(Shading::Phong);
+    let (s, cam) = highlight_scene(ShadingMethod::Phong);
     let phong = draw(&s, &cam);
-    let (s, _) = highlight_scene(Shading::Gouraud);
+    let (s, _) = highlight_scene(ShadingMethod::Gouraud);
     let gouraud = draw(&s, &cam);
-    let (s, _) = highlight_scene(Shading::Flat);
+    let (s, _) = highlight_scene(ShadingMethod::Flat);
     let flat = draw(&s, &cam);
 
     // Phong at the centre: n = l = v = h = +Y, d = 1: kd + ks = 1
@@ -325,11 +323,11 @@ fn check_coverage(tri: [Vec3A; 3], cam: &Camera, near: f32) -> (usize, usize) {
         vec![],
         Default::default(),
     );
-    let img = render(
+    let img = rasterize(
         &s,
         cam,
         &no_environment,
-        &FrameOptions {
+        &DrawOptions {
             near: Some(near),
             far: Some(100.0),
         },
@@ -550,7 +548,7 @@ fn mirror_sphere_centre_pixel_reflects_what_is_behind_the_camera() {
     // camera on +Z looking at the sphere: "behind the camera" is +Z
     let cam = camera(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0, 33, 33);
     let s = scene(vec![sphere], vec![mirror], vec![], Default::default());
-    let img = render(&s, &cam, &env, &FrameOptions::default());
+    let img = rasterize(&s, &cam, &env, &DrawOptions::default());
     let c = img.raw_pixel(16, 16);
     let want = Vec3A::from(texel(7, 3));
     assert!(
@@ -591,15 +589,17 @@ fn spot_outside_its_cone_lights_nothing_and_inside_follows_the_ramp() {
         40,
         40,
     );
-    let spot = |direction: Vec3A| PunctualLight {
-        kind: PunctualKind::Spot {
-            position: Vec3A::new(0.0, 2.0, 0.0),
-            attenuation: [0.0, 0.0, 1.0],
-            direction: direction.normalize(),
-            beam_width: 15f32.to_radians(),
-            cut_off: 35f32.to_radians(),
+    let spot = |direction: Vec3A| RasterLight {
+        light: PunctualLight {
+            kind: PunctualKind::Spot {
+                position: Vec3A::new(0.0, 2.0, 0.0),
+                attenuation: [0.0, 0.0, 1.0],
+                direction: direction.normalize(),
+                beam_width: 15f32.to_radians(),
+                cut_off: 35f32.to_radians(),
+            },
+            intensity: Vec3A::splat(3.0),
         },
-        intensity: Vec3A::splat(3.0),
         ambient: Vec3A::splat(0.5),
     };
     let mat = RasterMaterial::new(Vec3A::splat(0.5), Vec3A::ZERO, 1.0);
@@ -906,7 +906,11 @@ fn images_do_not_depend_on_the_thread_count() {
         RasterMaterial::new(Vec3A::splat(0.6), Vec3A::ZERO, 1.0),
     ];
     let cam = camera(Vec3::new(0.0, 1.0, 4.0), Vec3::ZERO, Vec3::Y, 50.0, 40, 30);
-    for shading in [Shading::Flat, Shading::Gouraud, Shading::Phong] {
+    for shading in [
+        ShadingMethod::Flat,
+        ShadingMethod::Gouraud,
+        ShadingMethod::Phong,
+    ] {
         let s = scene(
             vec![sphere.clone(), floor.clone()],
             mats.clone(),

@@ -20,7 +20,7 @@ use std::f32::consts::PI;
 use glam::{Vec2, Vec3A};
 
 use crate::distribution::Distribution1D;
-use crate::punctual::{PunctualKind, PunctualLight};
+use crate::light::punctual::{PunctualKind, PunctualLight};
 use crate::scene::Scene;
 use crate::warp::square_to_triangle;
 
@@ -138,7 +138,6 @@ fn cosine_light(
             two_sided,
         },
         intensity,
-        ambient: Vec3A::ZERO,
     }
 }
 
@@ -157,7 +156,6 @@ impl Emitter {
                     attenuation: [0.0, 0.0, 1.0],
                 },
                 intensity: self.radiance * (PI * radius * radius),
-                ambient: Vec3A::ZERO,
             }],
             (Geometry::Triangles(_), Some(n)) => vec![cosine_light(
                 self.centroid,

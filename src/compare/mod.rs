@@ -33,16 +33,17 @@ pub mod report;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use glam::{DVec3, Vec3A};
 
-use crate::accel::Accel;
 use crate::ambient::fit_ambient;
 use crate::film::{Film, Pixel, Welford};
 use crate::integrator::Strategy;
-use crate::punctual::PunctualLight;
-use crate::raster::{FrameOptions, RasterScene, no_environment};
-use crate::render::{RenderOptions, render};
+use crate::light::punctual::PunctualLight;
+use crate::parallel::with_threads;
+use crate::prepared::PreparedScene;
+use crate::raster::{DrawOptions, RasterLight, RasterScene, no_environment};
+use crate::render::{RenderOptions, path_trace};
 use crate::scene::Scene;
 use analysis::{
     EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
@@ -160,12 +161,7 @@ pub fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f3
 
 /// Runs the comparison of `scene` (with its `[render]` and `[raster]` settings).
 pub fn compare(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = opts.threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().context("cannot start the worker threads")?;
-    pool.install(|| compare_in_pool(scene, opts))
+    with_threads(opts.threads, || compare_in_pool(scene, opts))?
 }
 
 /// The scene reduced to its direct light from `lights` alone: no environment,
@@ -180,17 +176,13 @@ fn delta_light_scene(scene: &Scene, lights: &[PunctualLight], spp: u32) -> Scene
     s.meshes.retain(|m| !emissive(m.material));
     s.spheres.retain(|sp| !emissive(sp.material));
     s.lights.extend_from_slice(lights);
+    s.raster.light_ambient.resize(s.lights.len(), Vec3A::ZERO);
     s
 }
 
-fn without_ambient(lights: &[PunctualLight]) -> Vec<PunctualLight> {
-    lights
-        .iter()
-        .map(|l| PunctualLight {
-            ambient: Vec3A::ZERO,
-            ..*l
-        })
-        .collect()
+/// Lights for the raster, without ambient contributions.
+fn plain(lights: &[PunctualLight]) -> Vec<RasterLight> {
+    lights.iter().map(|&l| RasterLight::from(l)).collect()
 }
 
 fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
@@ -215,7 +207,10 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         "path tracing {w}x{h} at {} spp, max_depth {}",
         scene.render.spp, scene.render.max_depth
     ));
-    let (film, _) = render(scene, &ro)?;
+    // one BVH for the scene and its variants with other lights, one more for
+    // the scene without its emitters (whose punctual stand-ins they would shadow)
+    let prepared = PreparedScene::new(scene);
+    let (film, _) = path_trace(&prepared, &ro)?;
     let (beauty, beauty_var) = layer(&film, |p| &p.beauty);
     let (emitted, emitted_var) = layer(&film, |p| &p.emitted);
     let (direct, direct_var) = layer(&film, |p| &p.direct);
@@ -225,7 +220,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         let mut s = scene.clone();
         s.environment = None;
         s.render.max_depth = 2;
-        layer(&render(&s, &ro)?.0, |p| &p.direct)
+        let variant = PreparedScene::with_accel(&s, prepared.accel.clone());
+        layer(&path_trace(&variant, &ro)?.0, |p| &p.direct)
     } else {
         (direct.clone(), direct_var.clone())
     };
@@ -243,13 +239,17 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let centroid = emitters::proxy_lights(&ems, None);
     let vpl_lights = opts.vpls.map(|n| emitters::proxy_lights(&ems, Some(n)));
     let delta_spp = scene.render.spp.min(64);
-    let delta_direct = |lights: &[PunctualLight], what: &str| -> Result<(Vec<DVec3>, Vec<DVec3>)> {
-        say(&format!(
-            "path tracing the direct light of {what} ({delta_spp} spp)"
-        ));
-        let s = delta_light_scene(scene, lights, delta_spp);
-        Ok(layer(&render(&s, &ro)?.0, |p| &p.direct))
-    };
+    let mut delta_accel = None;
+    let mut delta_direct =
+        |lights: &[PunctualLight], what: &str| -> Result<(Vec<DVec3>, Vec<DVec3>)> {
+            say(&format!(
+                "path tracing the direct light of {what} ({delta_spp} spp)"
+            ));
+            let s = delta_light_scene(scene, lights, delta_spp);
+            let accel = delta_accel.get_or_insert_with(|| PreparedScene::new(&s).accel);
+            let variant = PreparedScene::with_accel(&s, accel.clone());
+            Ok(layer(&path_trace(&variant, &ro)?.0, |p| &p.direct))
+        };
     let (direct_point, direct_point_var) = if ems.is_empty() {
         (direct_local.clone(), direct_local_var.clone())
     } else {
@@ -268,26 +268,26 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     base.settings.radiometric = true;
     base.settings.headlight = false;
     base.settings.supersampling = opts.supersampling;
-    let lights_plain = without_ambient(&scene.lights);
-    let with_plain = |extra: &[PunctualLight]| [lights_plain.as_slice(), extra].concat();
-    let raster = |lights: Vec<PunctualLight>, ambient: Vec3A, emission: bool, env: bool| {
+    let lights_plain = plain(&scene.lights);
+    let with_plain = |extra: &[PunctualLight]| [lights_plain.clone(), plain(extra)].concat();
+    let raster = |lights: Vec<RasterLight>, ambient: Vec3A, emission: bool, env: bool| {
         let mut rs = base.clone();
         rs.lights = lights;
         rs.settings.ambient = ambient;
         if !emission {
             rs.materials.iter_mut().for_each(|m| m.m_em = Vec3A::ZERO);
         }
-        let fo = FrameOptions::default();
+        let fo = DrawOptions::default();
         let img = match (&scene.environment, env) {
-            (Some(e), true) => crate::raster::render(&rs, &scene.camera, e.as_ref(), &fo),
-            _ => crate::raster::render(&rs, &scene.camera, &no_environment, &fo),
+            (Some(e), true) => crate::raster::rasterize(&rs, &scene.camera, e.as_ref(), &fo),
+            _ => crate::raster::rasterize(&rs, &scene.camera, &no_environment, &fo),
         };
         from_plane(&img.raw)
     };
     let r_none = raster(with_plain(&centroid), Vec3A::ZERO, true, true);
     let r_scene = raster(
-        [scene.lights.as_slice(), &centroid].concat(),
-        scene.raster.ambient,
+        [base.lights.clone(), plain(&centroid)].concat(),
+        scene.raster.settings.ambient,
         true,
         true,
     );
@@ -297,8 +297,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let k_over_pi: Vec<DVec3> = k_amb.iter().map(|k| *k / PI).collect();
 
     // 4. what each pixel shows, and the fits
-    let accel = Accel::build(scene);
-    let hits = pixels::primary_hits(scene, &accel);
+    let accel = &prepared.accel;
+    let hits = pixels::primary_hits(scene, accel);
     let objects = object_labels(&hits);
     let materials = material_labels(&hits);
     let object_names = pixels::object_names(scene);
@@ -402,7 +402,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let interior = pixels::interior_mask(&hits, w);
     let radius = pixels::OPENNESS_RADIUS * pixels::scene_diagonal(scene);
     let cands = probes::candidates(w, h, &interior, &target, &k_amb, |i| {
-        hits[i].map_or(0.0, |hit| pixels::openness(&accel, &hit, radius))
+        hits[i].map_or(0.0, |hit| pixels::openness(accel, &hit, radius))
     });
     let sites = probes::choose(&cands, w, h, fitted.intensity);
     let probe_list: Vec<analysis::Probe> = sites
@@ -458,8 +458,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
             })
             .collect(),
         vpls: opts.vpls,
-        scene_ambient: scene.raster.ambient.as_dvec3().to_array(),
-        scene_light_ambients: scene.lights.iter().any(|l| l.ambient != Vec3A::ZERO),
+        scene_ambient: scene.raster.settings.ambient.as_dvec3().to_array(),
+        scene_light_ambients: scene.raster.light_ambient.iter().any(|&a| a != Vec3A::ZERO),
         fitted_ambient: fitted.into(),
         fitted_by_object: by_object.into_iter().map(|(_, f)| f).collect(),
         fitted_by_material: by_material.into_iter().map(|(_, f)| f).collect(),

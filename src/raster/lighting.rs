@@ -12,7 +12,7 @@
 //!            = k_spec (x) L^k max(v.r, 0)^shi,  r = 2(n.l)n - l        (Phong)
 //!
 //! d^k = 1/(sc + sl r + sq r^2) for positional lights, 1 for directional ones;
-//! c_spot^k the spot ramp ([`crate::punctual::spot_multiplier`]); m_amb = k_amb.
+//! c_spot^k the spot ramp ([`crate::light::punctual::spot_multiplier`]); m_amb = k_amb.
 //! All vectors are unit vectors in eye space; (x) is the component-wise product.
 //!
 //! As on the slide, the specular term is not gated by n.l > 0 (OpenGL's
@@ -27,9 +27,38 @@ use glam::Vec3A;
 use std::f32::consts::FRAC_1_PI;
 
 use super::material::RasterMaterial;
-use super::settings::{LightingModel, OutputMode, RasterSettings};
 use crate::bsdf::PhongModel;
-use crate::punctual::PunctualLight;
+use crate::light::punctual::PunctualLight;
+use crate::scene::raster_inputs::{LightingModel, OutputMode, RasterSettings};
+
+/// A punctual light as the lecture's equation sees it: the light (its
+/// I_diff^k = I_spec^k and position or direction) and its ambient
+/// intensity I_amb^k.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RasterLight {
+    pub light: PunctualLight,
+    pub ambient: Vec3A,
+}
+
+impl From<PunctualLight> for RasterLight {
+    /// The light without an ambient contribution.
+    fn from(light: PunctualLight) -> Self {
+        Self {
+            light,
+            ambient: Vec3A::ZERO,
+        }
+    }
+}
+
+impl RasterLight {
+    /// The same light carried by `m` (see [`PunctualLight::transformed`]).
+    pub fn transformed(&self, m: &glam::Affine3A) -> Self {
+        Self {
+            light: self.light.transformed(m),
+            ..*self
+        }
+    }
+}
 
 /// The material side of the lighting equation, as plain values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +160,7 @@ pub fn light_terms(
     p: Vec3A,
     n: Vec3A,
     v: Vec3A,
-    lights: &[PunctualLight],
+    lights: &[RasterLight],
     a_glob: Vec3A,
     model: LightingModel,
     shininess: Option<f32>,
@@ -150,7 +179,7 @@ pub fn light_terms_with(
     p: Vec3A,
     n: Vec3A,
     v: Vec3A,
-    lights: &[PunctualLight],
+    lights: &[RasterLight],
     a_glob: Vec3A,
     spec: Option<SpecularTerm>,
     radiometric: bool,
@@ -159,14 +188,14 @@ pub fn light_terms_with(
         ambient: a_glob,
         ..Default::default()
     };
-    for light in lights {
+    for RasterLight { light, ambient } in lights {
         let Some(inc) = light.incidence(p) else {
             continue;
         };
         let l = inc.l;
         let n_dot_l = n.dot(l);
         let f = inc.factor; // d^k c_spot^k
-        t.ambient += f * light.ambient;
+        t.ambient += f * *ambient;
         if radiometric && n_dot_l <= 0.0 {
             continue;
         }
@@ -205,7 +234,7 @@ pub fn lighting(
     p: Vec3A,
     n: Vec3A,
     v: Vec3A,
-    lights: &[PunctualLight],
+    lights: &[RasterLight],
     a_glob: Vec3A,
     model: LightingModel,
     m: &SurfaceInputs,
@@ -232,20 +261,19 @@ pub fn output_color(c: Vec3A, mode: OutputMode) -> Vec3A {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::punctual::PunctualKind;
+    use crate::light::punctual::PunctualKind;
     use std::f32::consts::PI;
 
     /// The headlight of the slide "Headlight": a white point light at the eye
     /// without attenuation, so l = v.
-    fn headlight_at(eye: Vec3A) -> PunctualLight {
-        PunctualLight {
+    fn headlight_at(eye: Vec3A) -> RasterLight {
+        RasterLight::from(PunctualLight {
             kind: PunctualKind::Point {
                 position: eye,
                 attenuation: [1.0, 0.0, 0.0],
             },
             intensity: Vec3A::ONE,
-            ambient: Vec3A::ZERO,
-        }
+        })
     }
 
     /// Übungsaufgabe 3 of the lecture: c = (0.1824, 0.3624, 0.5424).
@@ -275,12 +303,14 @@ mod tests {
     #[test]
     fn ambient_terms_attenuation_and_emission() {
         let p = Vec3A::ZERO;
-        let light = PunctualLight {
-            kind: PunctualKind::Point {
-                position: Vec3A::new(0.0, 0.0, 2.0),
-                attenuation: [0.0, 0.0, 1.0],
+        let light = RasterLight {
+            light: PunctualLight {
+                kind: PunctualKind::Point {
+                    position: Vec3A::new(0.0, 0.0, 2.0),
+                    attenuation: [0.0, 0.0, 1.0],
+                },
+                intensity: Vec3A::splat(4.0),
             },
-            intensity: Vec3A::splat(4.0),
             ambient: Vec3A::new(0.4, 0.0, 0.0),
         };
         let m = SurfaceInputs {
@@ -309,9 +339,11 @@ mod tests {
     fn phong_and_blinn_phong_peak_at_the_mirror_direction() {
         let l = Vec3A::new(1.0, 0.0, 1.0).normalize();
         let v = Vec3A::new(-1.0, 0.0, 1.0).normalize();
-        let light = PunctualLight {
-            kind: PunctualKind::Directional { direction: -l },
-            intensity: Vec3A::ONE,
+        let light = RasterLight {
+            light: PunctualLight {
+                kind: PunctualKind::Directional { direction: -l },
+                intensity: Vec3A::ONE,
+            },
             ambient: Vec3A::ZERO,
         };
         for model in [LightingModel::Phong, LightingModel::BlinnPhong] {
@@ -353,9 +385,11 @@ mod tests {
                 let brdf = PhongBrdf::new(kd, ks, shi, model);
                 for &v in &dirs {
                     for &l in &dirs {
-                        let light = PunctualLight {
-                            kind: PunctualKind::Directional { direction: -l },
-                            intensity: Vec3A::splat(2.0),
+                        let light = RasterLight {
+                            light: PunctualLight {
+                                kind: PunctualKind::Directional { direction: -l },
+                                intensity: Vec3A::splat(2.0),
+                            },
                             ambient: Vec3A::splat(0.5),
                         };
                         let spec = SpecularTerm::radiometric(model, shi);
@@ -380,11 +414,13 @@ mod tests {
             }
         }
         // below the horizon a light gives nothing, not even the lecture's ungated specular
-        let light = PunctualLight {
-            kind: PunctualKind::Directional {
-                direction: Vec3A::new(0.0, -0.2, 1.0).normalize(),
+        let light = RasterLight {
+            light: PunctualLight {
+                kind: PunctualKind::Directional {
+                    direction: Vec3A::new(0.0, -0.2, 1.0).normalize(),
+                },
+                intensity: Vec3A::ONE,
             },
-            intensity: Vec3A::ONE,
             ambient: Vec3A::ZERO,
         };
         let spec = Some(SpecularTerm::radiometric(PhongModel::PhongClassic, 1.0));

@@ -9,6 +9,7 @@ use super::mipmap::MipMap;
 use crate::bsdf::Bsdf;
 use crate::bsdf::PhongModel;
 use crate::material::Material;
+use crate::scene::RasterMaterialInputs;
 
 /// Material inputs of [`super::lighting`], derived from a scene [`Material`].
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +49,8 @@ impl RasterMaterial {
         }
     }
 
-    /// Derives (kd, ks, shininess, k_amb, m_em) from a scene material. The
+    /// Derives (kd, ks, shininess, k_amb, m_em) from a scene material and
+    /// what only the rasterizer reads of it (k_amb, the normal map). The
     /// path tracer's energy limits do not apply here: the lecture's own
     /// exercise has kd + ks > 1.
     /// - Lambert: kd = albedo, ks = 0;
@@ -62,15 +64,15 @@ impl RasterMaterial {
     ///
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
-    pub fn from_material(m: &Material) -> anyhow::Result<Self> {
+    pub fn from_material(m: &Material, inputs: &RasterMaterialInputs) -> anyhow::Result<Self> {
         let (kd, ks, shininess, brdf) = match m.bsdf {
             Bsdf::Lambert(b) => (b.albedo, Vec3A::ZERO, 1.0, None),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent, Some(p.model)),
         };
         let color_map = mipmapped(&m.diffuse_texture, |t| MipMap::from_texture(t), &m.name)?;
-        let normal_map = mipmapped(&m.normal_map, MipMap::from_normal_map, &m.name)?;
+        let normal_map = mipmapped(&inputs.normal_map, MipMap::from_normal_map, &m.name)?;
         Ok(Self {
-            k_amb: m.k_amb,
+            k_amb: inputs.k_amb,
             m_em: m.emission,
             color_map,
             normal_map,

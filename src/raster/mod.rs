@@ -5,7 +5,7 @@
 //! the same scenes as the path tracer so the two can be compared.
 //!
 //! Data flows one way: [`crate::scene::Scene`] -> [`RasterScene`] (meshes,
-//! spheres tessellated, [`RasterMaterial`]s) -> [`render`] -> [`RasterImage`].
+//! spheres tessellated, [`RasterMaterial`]s) -> [`rasterize`] -> [`RasterImage`].
 
 pub mod clip;
 pub mod geometry;
@@ -13,12 +13,12 @@ pub mod lighting;
 pub mod material;
 pub mod mipmap;
 pub mod pipeline;
-pub mod settings;
 
+pub use crate::scene::raster_inputs::{LightingModel, OutputMode, RasterSettings, ShadingMethod};
 pub use geometry::RasterMesh;
+pub use lighting::RasterLight;
 pub use material::RasterMaterial;
 pub use mipmap::MipMap;
 pub use pipeline::{
-    EnvLookup, FrameOptions, RasterImage, RasterScene, no_environment, normal_matrix, render,
+    DrawOptions, EnvLookup, RasterImage, RasterScene, no_environment, normal_matrix, rasterize,
 };
-pub use settings::{LightingModel, OutputMode, RasterSettings, Shading};

@@ -24,13 +24,14 @@ use rayon::prelude::*;
 
 use super::clip::{ClipVertex, clip_triangle, outcode};
 use super::geometry::RasterMesh;
+use super::lighting::RasterLight;
 use super::lighting::{LitTerms, SpecularTerm, light_terms_with, output_color};
 use super::material::RasterMaterial;
-use super::settings::{RasterSettings, Shading};
 use crate::camera::Camera;
 use crate::image_io::Plane;
-use crate::punctual::{PunctualKind, PunctualLight};
+use crate::light::punctual::{PunctualKind, PunctualLight};
 use crate::scene::Scene;
+use crate::scene::raster_inputs::{RasterSettings, ShadingMethod};
 
 /// The surroundings seen by environment mapping: radiance arriving from the
 /// world-space unit direction `dir`.
@@ -47,7 +48,7 @@ impl<F: Fn(Vec3A) -> Vec3A + Sync> EnvLookup for F {
 
 /// The scene's `[environment]`: the path tracer's lookup (same conventions,
 /// rotation and scale).
-impl EnvLookup for crate::environment::Environment {
+impl EnvLookup for crate::light::environment::Environment {
     #[inline]
     fn radiance(&self, dir: Vec3A) -> Vec3A {
         self.lookup(dir)
@@ -65,7 +66,7 @@ pub struct RasterScene {
     pub meshes: Vec<RasterMesh>,
     pub materials: Vec<RasterMaterial>,
     /// World-space punctual lights (the headlight is added per frame).
-    pub lights: Vec<PunctualLight>,
+    pub lights: Vec<RasterLight>,
     pub settings: RasterSettings,
 }
 
@@ -82,11 +83,16 @@ impl RasterScene {
             .map(RasterMesh::from_scene_mesh)
             .collect();
         meshes.extend(scene.spheres.iter().map(|s| {
-            RasterMesh::sphere(s.center, s.radius, scene.raster.sphere_segments, s.material)
+            RasterMesh::sphere(
+                s.center,
+                s.radius,
+                scene.raster.settings.sphere_segments,
+                s.material,
+            )
         }));
         let mut materials = Vec::with_capacity(scene.materials.len());
-        for m in &scene.materials {
-            let mut r = RasterMaterial::from_material(m)?;
+        for (m, inputs) in scene.materials.iter().zip(&scene.raster.materials) {
+            let mut r = RasterMaterial::from_material(m, inputs)?;
             if scene.environment.is_some() {
                 r.k_refl = r.ks;
             }
@@ -95,8 +101,13 @@ impl RasterScene {
         Ok(Self {
             meshes,
             materials,
-            lights: scene.lights.clone(),
-            settings: scene.raster,
+            lights: scene
+                .lights
+                .iter()
+                .zip(&scene.raster.light_ambient)
+                .map(|(&light, &ambient)| RasterLight { light, ambient })
+                .collect(),
+            settings: scene.raster.settings,
         })
     }
 
@@ -116,7 +127,7 @@ impl RasterScene {
 
 /// Per-frame options.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct FrameOptions {
+pub struct DrawOptions {
     /// Near and far clipping distances along the view axis; `None` picks
     /// far = 1.01 x the distance to the farthest vertex and near = far / 10^5
     /// (depth is tested on 1/w, so the ratio costs no depth precision).
@@ -225,7 +236,7 @@ struct Frame<'a, E> {
     materials: &'a [RasterMaterial],
     /// Each material's specular term under the settings.
     specular: Vec<Option<SpecularTerm>>,
-    lights: Vec<PunctualLight>,
+    lights: Vec<RasterLight>,
     settings: RasterSettings,
     eye_to_world: Affine3A,
     env: &'a E,
@@ -235,11 +246,11 @@ struct Frame<'a, E> {
 
 /// Renders one frame of `scene` as seen by `camera` (its resolution and field
 /// of view), with `env` for environment-mapped materials.
-pub fn render<E: EnvLookup>(
+pub fn rasterize<E: EnvLookup>(
     scene: &RasterScene,
     camera: &Camera,
     env: &E,
-    opts: &FrameOptions,
+    opts: &DrawOptions,
 ) -> RasterImage {
     let s = scene.settings;
     let ss = s.supersampling.max(1);
@@ -255,15 +266,16 @@ pub fn render<E: EnvLookup>(
         near,
         far,
     );
-    let mut lights: Vec<PunctualLight> =
-        scene.lights.iter().map(|l| l.transformed(&view)).collect();
+    let mut lights: Vec<RasterLight> = scene.lights.iter().map(|l| l.transformed(&view)).collect();
     if s.headlight {
-        lights.push(PunctualLight {
-            kind: PunctualKind::Point {
-                position: Vec3A::ZERO,
-                attenuation: [1.0, 0.0, 0.0],
+        lights.push(RasterLight {
+            light: PunctualLight {
+                kind: PunctualKind::Point {
+                    position: Vec3A::ZERO,
+                    attenuation: [1.0, 0.0, 0.0],
+                },
+                intensity: Vec3A::ONE,
             },
-            intensity: Vec3A::ONE,
             ambient: Vec3A::ZERO,
         });
     }
@@ -283,9 +295,9 @@ pub fn render<E: EnvLookup>(
     };
 
     let tiles = match s.shading {
-        Shading::Flat => frame.draw::<FLAT_ATTRS>(scene, camera, &view, &proj),
-        Shading::Phong => frame.draw::<PHONG_ATTRS>(scene, camera, &view, &proj),
-        Shading::Gouraud => frame.draw::<GOURAUD_ATTRS>(scene, camera, &view, &proj),
+        ShadingMethod::Flat => frame.draw::<FLAT_ATTRS>(scene, camera, &view, &proj),
+        ShadingMethod::Phong => frame.draw::<PHONG_ATTRS>(scene, camera, &view, &proj),
+        ShadingMethod::Gouraud => frame.draw::<GOURAUD_ATTRS>(scene, camera, &view, &proj),
     };
     let n = (camera.width * camera.height) as usize;
     let mut img = RasterImage {
@@ -491,7 +503,7 @@ impl<E: EnvLookup> Frame<'_, E> {
         }
         let sign = facing.signum();
         let face_n = sign * ng;
-        let face_terms = if self.settings.shading == Shading::Flat {
+        let face_terms = if self.settings.shading == ShadingMethod::Flat {
             self.terms(
                 centroid,
                 face_n,
@@ -767,8 +779,8 @@ impl<E: EnvLookup> Frame<'_, E> {
         let p = get3(a, P);
         let v = (-p).normalize_or_zero();
         let (terms, n) = match s.shading {
-            Shading::Flat => (t.face_terms, t.face_n),
-            Shading::Gouraud => {
+            ShadingMethod::Flat => (t.face_terms, t.face_n),
+            ShadingMethod::Gouraud => {
                 let terms = LitTerms {
                     ambient: get3(a, AMB),
                     diffuse: get3(a, DIF),
@@ -776,7 +788,7 @@ impl<E: EnvLookup> Frame<'_, E> {
                 };
                 (terms, t.sign * get3(a, N).normalize_or_zero())
             }
-            Shading::Phong => {
+            ShadingMethod::Phong => {
                 let mut n = get3(a, N).normalize_or_zero();
                 if let Some(map) = &m.normal_map {
                     n = perturb(

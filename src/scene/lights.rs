@@ -4,8 +4,8 @@ use anyhow::{Result, ensure};
 use glam::Vec3A;
 
 use super::file::{AmbientDesc, LightDesc, ModelDesc, RasterDesc, ShadingDesc};
-use crate::punctual::{PunctualKind, PunctualLight};
-use crate::raster::{LightingModel, OutputMode, RasterSettings, Shading};
+use super::raster_inputs::{LightingModel, OutputMode, RasterSettings, ShadingMethod};
+use crate::light::punctual::{PunctualKind, PunctualLight};
 
 fn rgb(a: [f32; 3], what: &str) -> Result<Vec3A> {
     ensure!(
@@ -73,8 +73,9 @@ pub(super) fn light_label(i: usize, d: &LightDesc) -> String {
     format!("light #{} ({kind})", i + 1)
 }
 
-/// Validates one `[[light]]`.
-pub(super) fn punctual_light(d: &LightDesc) -> Result<PunctualLight> {
+/// Validates one `[[light]]`: the light and its ambient intensity I_amb
+/// (the rasterizer's).
+pub(super) fn punctual_light(d: &LightDesc) -> Result<(PunctualLight, Vec3A)> {
     match d {
         LightDesc::Directional {
             direction,
@@ -83,13 +84,15 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<PunctualLight> {
             ambient: a,
         } => {
             let (color, intensity) = intensity(*color, *i)?;
-            Ok(PunctualLight {
-                kind: PunctualKind::Directional {
-                    direction: unit(*direction, "direction")?,
+            Ok((
+                PunctualLight {
+                    kind: PunctualKind::Directional {
+                        direction: unit(*direction, "direction")?,
+                    },
+                    intensity,
                 },
-                intensity,
-                ambient: ambient(a, color)?,
-            })
+                ambient(a, color)?,
+            ))
         }
         LightDesc::Point {
             position,
@@ -99,14 +102,16 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<PunctualLight> {
             ambient: a,
         } => {
             let (color, intensity) = intensity(*color, *i)?;
-            Ok(PunctualLight {
-                kind: PunctualKind::Point {
-                    position: point(*position, "position")?,
-                    attenuation: attenuation(*att)?,
+            Ok((
+                PunctualLight {
+                    kind: PunctualKind::Point {
+                        position: point(*position, "position")?,
+                        attenuation: attenuation(*att)?,
+                    },
+                    intensity,
                 },
-                intensity,
-                ambient: ambient(a, color)?,
-            })
+                ambient(a, color)?,
+            ))
         }
         LightDesc::Spot {
             position,
@@ -127,17 +132,19 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<PunctualLight> {
                 beam_width.is_finite() && *beam_width >= 0.0 && beam_width <= cut_off_angle,
                 "beam_width must be in [0, cut_off_angle = {cut_off_angle}] degrees, got {beam_width}"
             );
-            Ok(PunctualLight {
-                kind: PunctualKind::Spot {
-                    position: point(*position, "position")?,
-                    attenuation: attenuation(*att)?,
-                    direction: unit(*direction, "direction")?,
-                    beam_width: beam_width.to_radians(),
-                    cut_off: cut_off_angle.to_radians(),
+            Ok((
+                PunctualLight {
+                    kind: PunctualKind::Spot {
+                        position: point(*position, "position")?,
+                        attenuation: attenuation(*att)?,
+                        direction: unit(*direction, "direction")?,
+                        beam_width: beam_width.to_radians(),
+                        cut_off: cut_off_angle.to_radians(),
+                    },
+                    intensity,
                 },
-                intensity,
-                ambient: ambient(a, color)?,
-            })
+                ambient(a, color)?,
+            ))
         }
     }
 }
@@ -162,9 +169,9 @@ pub(super) fn raster_settings(d: &RasterDesc) -> Result<RasterSettings> {
             ModelDesc::BlinnPhong => LightingModel::BlinnPhong,
         },
         shading: match d.shading {
-            ShadingDesc::Flat => Shading::Flat,
-            ShadingDesc::Gouraud => Shading::Gouraud,
-            ShadingDesc::Phong => Shading::Phong,
+            ShadingDesc::Flat => ShadingMethod::Flat,
+            ShadingDesc::Gouraud => ShadingMethod::Gouraud,
+            ShadingDesc::Phong => ShadingMethod::Phong,
         },
         output: if d.clamp {
             OutputMode::Clamp

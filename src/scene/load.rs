@@ -13,11 +13,11 @@ use super::file::{
     EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
 };
 use super::lights::{light_label, punctual_light, raster_settings};
-use super::{Mesh, RenderSettings, Scene, SphereDesc};
+use super::{Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
 use crate::bsdf::{PhongBrdf, PhongModel};
 use crate::camera::Camera;
-use crate::environment::{EnvMap, Environment};
+use crate::light::environment::{EnvMap, Environment};
 use crate::material::Material;
 use crate::normal_map::NormalMap;
 use crate::texture::{Encoding, Texture};
@@ -96,10 +96,11 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
 
     let mut textures = TextureCache::default();
     let mut materials = Vec::new();
+    let mut raster_materials = Vec::new();
     let mut by_name = HashMap::new();
     for desc in &file.materials {
         let name = desc.name().to_string();
-        let m =
+        let (m, r) =
             material(desc, base, &mut textures).with_context(|| format!("material \"{name}\""))?;
         ensure!(
             by_name
@@ -108,15 +109,22 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
             "material \"{name}\" is defined twice"
         );
         materials.push(m);
+        raster_materials.push(r);
     }
 
-    let lights = file
+    let (lights, light_ambient): (Vec<_>, Vec<_>) = file
         .lights
         .iter()
         .enumerate()
         .map(|(i, d)| punctual_light(d).with_context(|| light_label(i, d)))
-        .collect::<Result<Vec<_>>>()?;
-    let raster = raster_settings(&file.raster)?;
+        .collect::<Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
+    let raster = RasterInputs {
+        settings: raster_settings(&file.raster)?,
+        materials: raster_materials,
+        light_ambient,
+    };
 
     let mut scene = Scene {
         source: source.to_path_buf(),
@@ -284,12 +292,15 @@ fn check_energy(
     Ok(())
 }
 
+/// A scene material and what only the rasterizer reads of it.
+type MaterialParts = (Material, RasterMaterialInputs);
+
 fn phong_material(
     p: &PhongDesc,
     model: PhongModel,
     base: &Path,
     textures: &mut TextureCache,
-) -> Result<Material> {
+) -> Result<MaterialParts> {
     let (kd, tex) = diffuse(
         p.kd,
         &p.kd_texture,
@@ -311,18 +322,26 @@ fn phong_material(
         "kd + ks"
     };
     check_energy(kd, &tex, ks, p.allow_energy_gain, what)?;
-    Ok(Material {
-        name: p.name.clone(),
-        bsdf: Bsdf::Phong(PhongBrdf::new(kd, ks, p.shininess, model)),
-        diffuse_texture: tex,
-        normal_map: normal_map(&p.normal_map, &p.bump_map, p.bump_scale, base, textures)?,
-        emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
-        two_sided: p.two_sided,
-        k_amb: p.k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
-    })
+    Ok((
+        Material {
+            name: p.name.clone(),
+            bsdf: Bsdf::Phong(PhongBrdf::new(kd, ks, p.shininess, model)),
+            diffuse_texture: tex,
+            emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
+            two_sided: p.two_sided,
+        },
+        RasterMaterialInputs {
+            k_amb: p.k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
+            normal_map: normal_map(&p.normal_map, &p.bump_map, p.bump_scale, base, textures)?,
+        },
+    ))
 }
 
-fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Result<Material> {
+fn material(
+    desc: &MaterialDesc,
+    base: &Path,
+    textures: &mut TextureCache,
+) -> Result<MaterialParts> {
     match desc {
         MaterialDesc::Lambert {
             name,
@@ -350,15 +369,19 @@ fn material(desc: &MaterialDesc, base: &Path, textures: &mut TextureCache) -> Re
                 max.max_element() <= 1.0,
                 "albedo must be <= 1 per channel (energy conservation), got {max}"
             );
-            Ok(Material {
-                name: name.clone(),
-                bsdf: Bsdf::lambert(albedo),
-                diffuse_texture: tex,
-                normal_map: normal_map(normal, bump_map, *bump_scale, base, textures)?,
-                emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
-                two_sided: *two_sided,
-                k_amb: k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
-            })
+            Ok((
+                Material {
+                    name: name.clone(),
+                    bsdf: Bsdf::lambert(albedo),
+                    diffuse_texture: tex,
+                    emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
+                    two_sided: *two_sided,
+                },
+                RasterMaterialInputs {
+                    k_amb: k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
+                    normal_map: normal_map(normal, bump_map, *bump_scale, base, textures)?,
+                },
+            ))
         }
         MaterialDesc::Phong(p) => phong_material(p, PhongModel::Phong, base, textures),
         MaterialDesc::PhongClassic(p) => {
@@ -622,6 +645,7 @@ fn load_obj(
                 .with_context(|| format!("{}: MTL material \"{}\"", path.display(), m.name))?;
             mat.name = key.clone();
             scene.materials.push(mat);
+            scene.raster.materials.push(RasterMaterialInputs::default());
             by_name.insert(key, id);
             mtl_ids.push(id);
         }
@@ -690,7 +714,11 @@ fn load_obj(
         };
         let mat = &scene.materials[material as usize];
         ensure!(
-            !uvs.is_empty() || (mat.diffuse_texture.is_none() && mat.normal_map.is_none()),
+            !uvs.is_empty()
+                || (mat.diffuse_texture.is_none()
+                    && scene.raster.materials[material as usize]
+                        .normal_map
+                        .is_none()),
             "{}: object \"{}\" has no texture coordinates (`vt` on every face), but its material \"{}\" has a texture",
             path.display(),
             model.name,
@@ -855,10 +883,8 @@ fn mtl_material(
         name: m.name.clone(),
         bsdf,
         diffuse_texture: tex,
-        normal_map: None,
         emission,
         two_sided: false,
-        k_amb: None,
     })
 }
 

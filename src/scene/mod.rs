@@ -5,6 +5,7 @@
 pub mod file;
 mod lights;
 mod load;
+pub mod raster_inputs;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -12,12 +13,12 @@ use std::sync::Arc;
 use glam::{Affine3A, Vec2, Vec3, Vec3A};
 
 use crate::camera::Camera;
-use crate::environment::Environment;
+use crate::light::environment::Environment;
+use crate::light::punctual::PunctualLight;
 use crate::material::Material;
-use crate::punctual::PunctualLight;
-use crate::raster::RasterSettings;
 
 pub use load::{load_scene, parse_scene};
+pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
 
 /// Path tracer settings after CLI overrides.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,8 +82,9 @@ pub struct Scene {
     pub spheres: Vec<SphereDesc>,
     /// Punctual lights (`[[light]]`), used by both renderers.
     pub lights: Vec<PunctualLight>,
-    /// The rasterizer's settings (`[raster]`); the path tracer ignores them.
-    pub raster: RasterSettings,
+    /// What only the rasterizer reads (`[raster]`, k_amb, normal maps, the
+    /// lights' ambient); the path tracer ignores it.
+    pub raster: RasterInputs,
     /// `[environment]`: light from directions no geometry covers.
     pub environment: Option<Arc<Environment>>,
 }
@@ -101,6 +103,28 @@ impl Scene {
         );
         self.camera = self.camera.with_resolution(width, height);
         Ok(())
+    }
+
+    /// Bounding sphere (centre, radius) of every mesh and sphere; radius 0
+    /// for a scene without geometry.
+    pub fn bounding_sphere(&self) -> (Vec3A, f32) {
+        let mut lo = Vec3A::splat(f32::INFINITY);
+        let mut hi = Vec3A::splat(f32::NEG_INFINITY);
+        for mesh in &self.meshes {
+            for p in mesh.world_positions() {
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        for s in &self.spheres {
+            lo = lo.min(s.center - Vec3A::splat(s.radius));
+            hi = hi.max(s.center + Vec3A::splat(s.radius));
+        }
+        if lo.x > hi.x {
+            return (Vec3A::ZERO, 0.0);
+        }
+        let c = 0.5 * (lo + hi);
+        (c, (hi - c).length())
     }
 
     /// Total triangle count, for reports.

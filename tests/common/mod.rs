@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use glam::{DVec3, Vec3A};
 use rendeq::film::Film;
 use rendeq::integrator::Strategy;
-use rendeq::render::{RenderOptions, render};
+use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 
 pub fn scene_path(name: &str) -> PathBuf {
@@ -42,7 +42,7 @@ pub fn render_with(scene: &Scene, strategy: Strategy, threads: Option<usize>) ->
         progress: false,
         stop: None,
     };
-    render(scene, &opts).expect("render").0
+    path_trace_scene(scene, &opts).expect("render").0
 }
 
 pub fn render_mis(scene: &Scene) -> Film {

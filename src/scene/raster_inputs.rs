@@ -1,8 +1,36 @@
-//! Rasterizer settings: the `[raster]` table after validation, with CLI overrides.
+//! What only the rasterizer reads of a scene: the `[raster]` table after
+//! validation (with CLI overrides), each material's ambient reflectance and
+//! normal map, and each punctual light's ambient intensity. The path tracer
+//! never reads these; they are plain data, and `crate::raster` turns them
+//! into its own materials and lights.
 
-/// Where the lighting equation is evaluated (slide "Flat-, Gouraud- & Phong-Shading").
+use glam::Vec3A;
+
+use crate::normal_map::NormalMap;
+
+/// The rasterizer's inputs of a scene (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub struct RasterInputs {
+    pub settings: RasterSettings,
+    /// Per material, indexed as `Scene::materials`.
+    pub materials: Vec<RasterMaterialInputs>,
+    /// I_amb^k of each punctual light, indexed as `Scene::lights` (X3D
+    /// `ambientIntensity` times the light's colour, or an RGB triple).
+    pub light_ambient: Vec<Vec3A>,
+}
+
+/// What only the rasterizer reads of a material.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RasterMaterialInputs {
+    /// The ambient reflectance k_amb; `None` means "the diffuse colour".
+    pub k_amb: Option<Vec3A>,
+    /// `normal_map` / `bump_map`: the shading-normal perturbation.
+    pub normal_map: Option<NormalMap>,
+}
+
+/// Where the lighting equation is evaluated (slide "Flat-, Gouraud- & Phong-ShadingMethod").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Shading {
+pub enum ShadingMethod {
     /// Once per triangle, with the face normal, at the triangle's centroid.
     Flat,
     /// Once per vertex with the vertex normal; the result is interpolated.
@@ -39,9 +67,9 @@ pub struct RasterSettings {
     /// Adds a white point light of intensity 1 at the camera, without attenuation.
     pub headlight: bool,
     /// a_glob, the global ambient light.
-    pub ambient: glam::Vec3A,
+    pub ambient: Vec3A,
     pub model: LightingModel,
-    pub shading: Shading,
+    pub shading: ShadingMethod,
     pub output: OutputMode,
     /// Discard triangles whose front face (counter-clockwise winding) looks away.
     pub backface_culling: bool,
@@ -64,9 +92,9 @@ impl Default for RasterSettings {
     fn default() -> Self {
         Self {
             headlight: false,
-            ambient: glam::Vec3A::ZERO,
+            ambient: Vec3A::ZERO,
             model: LightingModel::default(),
-            shading: Shading::default(),
+            shading: ShadingMethod::default(),
             output: OutputMode::default(),
             backface_culling: false,
             supersampling: 1,

@@ -61,8 +61,6 @@ pub struct PunctualLight {
     /// `color * intensity`: the lecture's I_diff^k = I_spec^k, and the path
     /// tracer's radiant intensity (point, spot) or irradiance (directional).
     pub intensity: Vec3A,
-    /// I_amb^k, the light's ambient contribution (rasterizer only).
-    pub ambient: Vec3A,
 }
 
 /// How a punctual light reaches a point.
@@ -252,7 +250,6 @@ mod tests {
                 cut_off: 30f32.to_radians(),
             },
             intensity: Vec3A::ONE,
-            ambient: Vec3A::ZERO,
         };
         let below = spot.incidence(Vec3A::ZERO).unwrap();
         assert!((below.l - Vec3A::Y).length() < 1e-6);
@@ -272,7 +269,6 @@ mod tests {
                 two_sided,
             },
             intensity: Vec3A::ONE,
-            ambient: Vec3A::ZERO,
         };
         let below = light(false).incidence(Vec3A::ZERO).unwrap();
         assert!((below.factor - 0.25).abs() < 1e-6);
@@ -293,7 +289,6 @@ mod tests {
                 direction: Vec3A::new(0.0, -1.0, 0.0),
             },
             intensity: Vec3A::splat(2.0),
-            ambient: Vec3A::ZERO,
         };
         let inc = d.incidence(Vec3A::new(5.0, -3.0, 1.0)).unwrap();
         assert_eq!(inc.l, Vec3A::Y);
