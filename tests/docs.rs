@@ -1,0 +1,537 @@
+//! Checks of the documentation, with std only (this test does not use the
+//! rendeq library):
+//!
+//! 1. every relative Markdown link or image in `README.md` and `docs/**/*.md`
+//!    names an existing file (relative to the Markdown file), and a
+//!    `#fragment` into a Markdown file names a heading of it (GitHub's slugs);
+//! 2. `README.md` has at most 250 lines;
+//! 3. every field name of the scene-file schema (`src/scene/file.rs`: struct
+//!    fields, the named fields of enum variants, and the `type` names that
+//!    `rename_all` derives from variant names) appears in
+//!    `docs/guide/scene-format.md` as `` `name` `` (or `` `"name"` ``).
+//!
+//! Each check reports everything it finds wrong in one failure message.
+
+use std::collections::{BTreeSet, HashMap};
+use std::fs;
+use std::path::{Component, Path, PathBuf};
+
+const README_MAX_LINES: usize = 250;
+
+/// Files the docs may link to before they exist, because they are written in
+/// parallel (paths relative to the repository root). A listed file that
+/// exists is checked like any other, fragments included.
+const PENDING: &[&str] = &["docs/architecture.md"];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `README.md` and every `*.md` under `docs/`, sorted.
+fn markdown_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = vec![root().join("README.md")];
+    walk(&root().join("docs"), &mut files);
+    files.sort();
+    files
+}
+
+/// The lines of `text` outside fenced code blocks, with their 1-based numbers.
+fn prose_lines(text: &str) -> Vec<(usize, &str)> {
+    let mut fence: Option<&str> = None;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim_start();
+        match fence {
+            Some(f) => {
+                if t.starts_with(f) {
+                    fence = None;
+                }
+            }
+            None if t.starts_with("```") => fence = Some("```"),
+            None if t.starts_with("~~~") => fence = Some("~~~"),
+            None => out.push((i + 1, line)),
+        }
+    }
+    out
+}
+
+/// `line` without its inline code spans (a run of n backticks up to the next
+/// run of n backticks).
+fn strip_code_spans(line: &str) -> String {
+    let b = line.as_bytes();
+    let mut out = String::new();
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'`' {
+            let mut n = 0;
+            while i + n < b.len() && b[i + n] == b'`' {
+                n += 1;
+            }
+            let fence = &line[i..i + n];
+            if let Some(end) = line[i + n..].find(fence) {
+                i += n + end + n;
+                continue;
+            }
+            out.push_str(fence);
+            i += n;
+        } else {
+            let c = line[i..].chars().next().unwrap();
+            out.push(c);
+            i += c.len_utf8();
+        }
+    }
+    out
+}
+
+/// Link targets of one prose line: inline links and images `[..](target)`,
+/// reference definitions `[label]: target`, and HTML `src="..."`/`href="..."`.
+fn link_targets(line: &str) -> Vec<String> {
+    let line = strip_code_spans(line);
+    let mut out = Vec::new();
+    let mut rest = line.as_str();
+    while let Some(k) = rest.find("](") {
+        let after = &rest[k + 2..];
+        let target = if let Some(inner) = after.strip_prefix('<') {
+            inner.split('>').next().unwrap_or("")
+        } else {
+            // up to the closing parenthesis, balancing inner ones; a title
+            // after whitespace is not part of the target
+            let mut depth = 0;
+            let mut end = after.len();
+            for (j, c) in after.char_indices() {
+                match c {
+                    '(' => depth += 1,
+                    ')' if depth == 0 => {
+                        end = j;
+                        break;
+                    }
+                    ')' => depth -= 1,
+                    _ => {}
+                }
+            }
+            after[..end].split_whitespace().next().unwrap_or("")
+        };
+        out.push(target.to_string());
+        rest = after;
+    }
+    let t = line.trim_start();
+    if t.starts_with('[')
+        && let Some(k) = t.find("]:")
+        && !t[1..k].contains(']')
+    {
+        if let Some(target) = t[k + 2..].split_whitespace().next() {
+            out.push(target.trim_matches(['<', '>']).to_string());
+        }
+    }
+    for attr in ["src=\"", "href=\""] {
+        let mut rest = line.as_str();
+        while let Some(k) = rest.find(attr) {
+            let after = &rest[k + attr.len()..];
+            out.push(after.split('"').next().unwrap_or("").to_string());
+            rest = after;
+        }
+    }
+    out
+}
+
+fn is_external(target: &str) -> bool {
+    let t = target.to_ascii_lowercase();
+    ["http://", "https://", "mailto:", "ftp://", "data:"]
+        .iter()
+        .any(|p| t.starts_with(p))
+}
+
+/// `%20` and friends.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && b[i + 1].is_ascii_hexdigit()
+            && b[i + 2].is_ascii_hexdigit()
+        {
+            let hex = |c: u8| (c as char).to_digit(16).unwrap() as u8;
+            out.push(hex(b[i + 1]) * 16 + hex(b[i + 2]));
+            i += 3;
+        } else {
+            out.push(b[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// GitHub's anchor for a heading: the rendered text, lower-cased, without
+/// punctuation other than `-` and `_`, spaces turned into `-`.
+fn slug(heading: &str) -> String {
+    // links in headings show only their text
+    let mut text = String::new();
+    let mut rest = heading;
+    while let Some(open) = rest.find('[') {
+        match rest[open..].find("](") {
+            Some(mid) => {
+                let close = rest[open + mid..].find(')').map(|c| open + mid + c);
+                let Some(close) = close else { break };
+                text.push_str(&rest[..open]);
+                text.push_str(&rest[open + 1..open + mid]);
+                rest = &rest[close + 1..];
+            }
+            None => break,
+        }
+    }
+    text.push_str(rest);
+    text.to_lowercase()
+        .chars()
+        .filter_map(|c| match c {
+            ' ' => Some('-'),
+            '-' | '_' => Some(c),
+            c if c.is_alphanumeric() => Some(c),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The anchors of a Markdown file: heading slugs (duplicates get `-1`, `-2`,
+/// as on GitHub) and explicit `<a id="...">` / `<a name="...">` anchors.
+fn anchors(text: &str) -> BTreeSet<String> {
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    let mut out = BTreeSet::new();
+    for (_, line) in prose_lines(text) {
+        let t = line.trim_start();
+        let hashes = t.chars().take_while(|&c| c == '#').count();
+        if (1..=6).contains(&hashes) && t[hashes..].starts_with(' ') {
+            let h = t[hashes..].trim().trim_end_matches('#').trim();
+            let s = slug(h);
+            let n = seen.entry(s.clone()).or_insert(0);
+            out.insert(if *n == 0 {
+                s.clone()
+            } else {
+                format!("{s}-{n}")
+            });
+            *n += 1;
+        }
+        for attr in ["id=\"", "name=\""] {
+            let mut rest = t;
+            while let Some(k) = rest.find(attr) {
+                let after = &rest[k + attr.len()..];
+                out.insert(after.split('"').next().unwrap_or("").to_string());
+                rest = after;
+            }
+        }
+    }
+    out
+}
+
+/// `path` with `.` and `..` resolved lexically (so a missing file still has a
+/// name to report and to compare with `PENDING`).
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[test]
+fn relative_links_resolve() {
+    let root = root();
+    let files = markdown_files();
+    assert!(
+        files.len() > 1,
+        "no Markdown files found under {}",
+        root.display()
+    );
+    let mut anchor_cache: HashMap<PathBuf, BTreeSet<String>> = HashMap::new();
+    let mut anchors_of = |p: &Path| -> BTreeSet<String> {
+        anchor_cache
+            .entry(p.to_path_buf())
+            .or_insert_with(|| anchors(&fs::read_to_string(p).unwrap_or_default()))
+            .clone()
+    };
+    let mut checked = 0;
+    let mut broken = Vec::new();
+    for file in &files {
+        let text = fs::read_to_string(file).unwrap();
+        let rel_file = file
+            .strip_prefix(&root)
+            .unwrap_or(file)
+            .display()
+            .to_string();
+        let dir = file.parent().unwrap();
+        for (n, line) in prose_lines(&text) {
+            for target in link_targets(line) {
+                if target.is_empty() || is_external(&target) {
+                    continue;
+                }
+                checked += 1;
+                let (path_part, fragment) = match target.split_once('#') {
+                    Some((p, f)) => (p, Some(f)),
+                    None => (target.as_str(), None),
+                };
+                let dest = if path_part.is_empty() {
+                    file.clone()
+                } else {
+                    normalize(&dir.join(percent_decode(path_part)))
+                };
+                let rel_dest = dest.strip_prefix(&root).unwrap_or(&dest);
+                if !dest.exists() {
+                    let pending = PENDING.iter().any(|p| Path::new(p) == rel_dest);
+                    if !pending {
+                        broken.push(format!(
+                            "{rel_file}:{n}: ({target}): {} does not exist",
+                            rel_dest.display()
+                        ));
+                    }
+                    continue;
+                }
+                if let Some(fragment) = fragment.filter(|f| !f.is_empty()) {
+                    if dest.extension().is_some_and(|x| x == "md") {
+                        let fragment = percent_decode(fragment).to_lowercase();
+                        if !anchors_of(&dest).contains(&fragment) {
+                            broken.push(format!(
+                                "{rel_file}:{n}: ({target}): no heading #{fragment} in {}",
+                                rel_dest.display()
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 0,
+        "found no relative links at all: the scan is broken"
+    );
+    assert!(
+        broken.is_empty(),
+        "{} broken relative link(s) of {checked} checked:\n{}",
+        broken.len(),
+        broken.join("\n")
+    );
+}
+
+#[test]
+fn readme_is_short() {
+    let text = fs::read_to_string(root().join("README.md")).unwrap();
+    let lines = text.lines().count();
+    assert!(
+        lines <= README_MAX_LINES,
+        "README.md has {lines} lines, at most {README_MAX_LINES} allowed: move details into docs/"
+    );
+}
+
+/// serde's `rename_all` of a variant or field name.
+fn rename(name: &str, rule: &str) -> String {
+    let words = |sep: &str| {
+        let mut s = String::new();
+        for (i, c) in name.chars().enumerate() {
+            if c.is_uppercase() && i > 0 {
+                s.push_str(sep);
+            }
+            s.extend(c.to_lowercase());
+        }
+        s
+    };
+    match rule {
+        "snake_case" => words("_"),
+        "kebab-case" => words("-"),
+        "lowercase" => name.to_lowercase(),
+        "UPPERCASE" => name.to_uppercase(),
+        "SCREAMING_SNAKE_CASE" => words("_").to_uppercase(),
+        _ => name.to_string(),
+    }
+}
+
+/// The value of `key = "..."` in an attribute text, if any.
+fn attr_value(attrs: &str, key: &str) -> Option<String> {
+    let mut rest = attrs;
+    while let Some(k) = rest.find(key) {
+        let before_ok = k == 0
+            || !rest.as_bytes()[k - 1].is_ascii_alphanumeric() && rest.as_bytes()[k - 1] != b'_';
+        let after = rest[k + key.len()..].trim_start();
+        if before_ok && let Some(v) = after.strip_prefix('=') {
+            let v = v.trim_start();
+            if let Some(v) = v.strip_prefix('"') {
+                return v.split('"').next().map(str::to_string);
+            }
+        }
+        rest = &rest[k + key.len()..];
+    }
+    None
+}
+
+/// The identifier at the start of `s`.
+fn ident(s: &str) -> &str {
+    let end = s
+        .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .unwrap_or(s.len());
+    &s[..end]
+}
+
+/// Names a scene file can contain, from the serde schema: field names (after
+/// `rename`/`rename_all`) and the variant names of enums with a `rename_all`
+/// that are not `untagged`. A line-based reading of `file.rs`, which keeps
+/// one field or variant per line.
+fn schema_names(src: &str) -> BTreeSet<String> {
+    enum Item {
+        Struct {
+            rename_all: Option<String>,
+        },
+        Enum {
+            rename_all: Option<String>,
+            untagged: bool,
+        },
+    }
+    let mut names = BTreeSet::new();
+    let mut attrs = String::new(); // attributes before the next item, field or variant
+    let mut item: Option<Item> = None;
+    let mut depth = 0i32;
+    for raw in src.lines() {
+        let line = raw.trim();
+        if line.starts_with("//") || line.is_empty() {
+            continue;
+        }
+        if line.starts_with("#[") {
+            attrs.push_str(line);
+            attrs.push(' ');
+            continue;
+        }
+        let line_attrs = std::mem::take(&mut attrs);
+        let code = line.split("//").next().unwrap_or("");
+        let opens = code.matches('{').count() as i32;
+        let closes = code.matches('}').count() as i32;
+        if depth == 0 {
+            let decl = code.strip_prefix("pub ").unwrap_or(code);
+            let item_attrs = line_attrs;
+            let rename_all = attr_value(&item_attrs, "rename_all");
+            // the tag of an internally tagged enum is a field too (`type`)
+            if let Some(tag) = attr_value(&item_attrs, "tag") {
+                names.insert(tag);
+            }
+            item = if decl.starts_with("struct ") && opens > 0 {
+                Some(Item::Struct { rename_all })
+            } else if decl.starts_with("enum ") && opens > 0 {
+                Some(Item::Enum {
+                    rename_all,
+                    untagged: item_attrs.contains("untagged"),
+                })
+            } else {
+                None
+            };
+        } else if let Some(it) = &item {
+            let field_attrs = line_attrs;
+            let decl = code.strip_prefix("pub ").unwrap_or(code);
+            let id = ident(decl);
+            let is_field = !id.is_empty() && decl[id.len()..].trim_start().starts_with(':');
+            let field_name = |rule: &Option<String>| {
+                attr_value(&field_attrs, "rename").unwrap_or_else(|| match rule {
+                    Some(r) => rename(id, r),
+                    None => id.to_string(),
+                })
+            };
+            match it {
+                Item::Struct { rename_all } if depth == 1 && is_field => {
+                    names.insert(field_name(rename_all));
+                }
+                Item::Enum {
+                    rename_all,
+                    untagged,
+                } if depth == 1 && !id.is_empty() => {
+                    if !untagged && rename_all.is_some() {
+                        let r = rename_all.as_deref().unwrap();
+                        names.insert(
+                            attr_value(&field_attrs, "rename").unwrap_or_else(|| rename(id, r)),
+                        );
+                    }
+                }
+                // named fields of a struct-like variant (`rename_all` on an
+                // enum renames variants, not their fields)
+                Item::Enum { .. } if depth == 2 && is_field => {
+                    names.insert(field_name(&None));
+                }
+                _ => {}
+            }
+        }
+        depth += opens - closes;
+        if depth == 0 {
+            item = None;
+        }
+    }
+    names
+}
+
+#[test]
+fn scene_format_documents_every_field() {
+    let root = root();
+    let src = fs::read_to_string(root.join("src/scene/file.rs")).unwrap();
+    let doc = fs::read_to_string(root.join("docs/guide/scene-format.md")).unwrap();
+    let names = schema_names(&src);
+    // guard against a parser that silently finds nothing
+    for known in [
+        "position",
+        "max_depth",
+        "lambert",
+        "edge_u",
+        "blinn-phong",
+        "material",
+    ] {
+        assert!(
+            names.contains(known),
+            "the schema reader did not find `{known}` in src/scene/file.rs (found: {names:?})"
+        );
+    }
+    let missing: Vec<&String> = names
+        .iter()
+        .filter(|n| !doc.contains(&format!("`{n}`")) && !doc.contains(&format!("`\"{n}\"`")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{} scene-file name(s) from src/scene/file.rs are not documented in docs/guide/scene-format.md (as `name`): {}",
+        missing.len(),
+        missing
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+}
+
+#[test]
+fn slugs_follow_github() {
+    assert_eq!(
+        slug("Multiple importance sampling"),
+        "multiple-importance-sampling"
+    );
+    assert_eq!(
+        slug("Sphere lights: the cone pdf"),
+        "sphere-lights-the-cone-pdf"
+    );
+    assert_eq!(slug("`rendeq raster`"), "rendeq-raster");
+    assert_eq!(slug("`type = \"lambert\"`"), "type--lambert");
+    assert_eq!(slug("`[[material]]`"), "material");
+    assert_eq!(slug("Lat-long: the Jacobian"), "lat-long-the-jacobian");
+    assert_eq!(slug("See [the guide](x.md) now"), "see-the-guide-now");
+    let a = anchors("# A\n\n```\n# not a heading\n```\n## A\n");
+    assert!(a.contains("a") && a.contains("a-1") && !a.contains("not-a-heading"));
+}
