@@ -1,7 +1,7 @@
 //! The BSDF sampling routines against their pdfs (chi-square), per-sample
 //! consistency of sample/eval/pdf, reciprocity, and the directional albedo of
 //! the Phong family by quadrature against the table in
-//! docs/materials-and-environment.md.
+//! docs/theory/phong.md#directional-albedo-of-the-normalized-models.
 
 mod common;
 
@@ -318,8 +318,8 @@ fn albedo(b: &Bsdf, wo: Vec3A, axis: Vec3A) -> f64 {
     grid.integrate(4, &|wi| (b.eval(wo, wi).x * wi.z.max(0.0)) as f64)
 }
 
-/// The documented table (docs/materials-and-environment.md): glossy-lobe
-/// albedo with ks = 1, kd = 0, rows n = 1, 10, 100, 1000, columns
+/// The documented table (docs/theory/phong.md#directional-albedo-of-the-normalized-models):
+/// glossy-lobe albedo with ks = 1, kd = 0, rows n = 1, 10, 100, 1000, columns
 /// theta_o = 0, 30, 45, 60, 75, 85 degrees.
 const ANGLES: [f32; 6] = [0.0, 30.0, 45.0, 60.0, 75.0, 85.0];
 const EXPONENTS: [f32; 4] = [1.0, 10.0, 100.0, 1000.0];
