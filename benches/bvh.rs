@@ -1,14 +1,14 @@
 //! BVH benchmark: build time, and closest-hit and shadow-ray throughput in
 //! Mrays/s on the Cornell box (32 triangles) and a 131k-triangle heightfield,
-//! for every [`BvhKind`] (rendeq's 8- and 4-wide BVHs from either binary tree,
-//! obvhs's CWBVH and BVH2), on 1 and 2 threads. The kinds are timed in
+//! for every [`BvhKind`] (rendeq's 8- and 4-wide BVHs from either binary tree),
+//! on 1 and 2 threads. The kinds are timed in
 //! interleaved rounds and compared by paired ratios, since the host's speed
 //! drifts by more than the differences. Run: `cargo bench --bench bvh`.
 
 mod support;
 
 use glam::Vec3A;
-use rendeq::accel::{Accel, BvhKind, default_build_params};
+use rendeq::accel::{Accel, BvhKind};
 use rendeq::sampler::Sampler;
 use rendeq::scene::{Scene, load_scene};
 
@@ -32,13 +32,9 @@ fn bench_scene(
         .iter()
         .map(|&kind| {
             let build = median_seconds(5, || {
-                std::hint::black_box(Accel::build_with(scene, kind, default_build_params()));
+                std::hint::black_box(Accel::build_with(scene, kind));
             });
-            (
-                kind,
-                build,
-                Accel::build_with(scene, kind, default_build_params()),
-            )
+            (kind, build, Accel::build_with(scene, kind))
         })
         .collect();
     let rays = make_rays(scene, &built[0].2, target);

@@ -3,8 +3,10 @@
 //! rendeq's own wide BVH (`accel/wide_bvh.rs`: eight-wide nodes tested with
 //! AVX where the CPU has it, four-wide with SSE otherwise), collapsed from the
 //! better, by expected traversal cost, of two binary trees: obvhs's (PLOC)
-//! and a binned SAH one (`accel/sah.rs`). obvhs's own trees (CWBVH, BVH2) can
-//! be chosen for comparison ([`BvhKind`]). Primitives are stored in BVH order, so a
+//! and a binned SAH one (`accel/sah.rs`). Its interface is narrow: build
+//! ([`Accel::build`]), closest hit ([`Accel::intersect`]) and occlusion
+//! ([`Accel::occluded`]); [`BvhKind`] forces one width or one binary tree,
+//! for the tests and benchmarks. Primitives are stored in BVH order, so a
 //! leaf's primitives are contiguous in memory, and so is what a hit record
 //! reads (`PrimInfo`): on a mesh of 100k triangles each table a hit touches
 //! is a cache miss.
@@ -17,16 +19,13 @@ use std::time::Duration;
 
 use glam::{Vec2, Vec3, Vec3A};
 use obvhs::aabb::Aabb;
-use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2;
-use obvhs::cwbvh::CwBvh;
-use obvhs::cwbvh::builder::build_cwbvh;
-use obvhs::ray::{Ray, RayHit};
+use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::{Boundable, BvhBuildParams};
 
 use crate::scene::Scene;
-use crate::shape::{Hit, intersect_sphere};
+use crate::shape::Hit;
 
 mod collapse;
 mod huge_pages;
@@ -62,17 +61,6 @@ pub(crate) struct TriGeom {
     e1: Vec3A,
     e2: Vec3A,
     n: Vec3A,
-}
-
-impl TriGeom {
-    fn new(t: &RtTriangle) -> Self {
-        Self {
-            v0: t.v0,
-            e1: t.e1,
-            e2: t.e2,
-            n: t.compute_normal(),
-        }
-    }
 }
 
 /// What a hit needs to know of its primitive besides the geometry, by BVH
@@ -128,15 +116,11 @@ pub enum BvhKind {
     OctPloc,
     /// The BVH8 from the binned SAH tree only (for tests and benchmarks).
     OctSah,
-    /// obvhs's 8-wide compressed BVH (CWBVH, Ylitie et al. 2017), SSE node tests.
-    Wide,
-    /// obvhs's binary BVH.
-    Binary,
 }
 
 impl BvhKind {
     /// Every kind, for the tests and benchmarks that compare them.
-    pub const ALL: [BvhKind; 9] = [
+    pub const ALL: [BvhKind; 7] = [
         BvhKind::Auto,
         BvhKind::Quad,
         BvhKind::QuadPloc,
@@ -144,8 +128,6 @@ impl BvhKind {
         BvhKind::Oct,
         BvhKind::OctPloc,
         BvhKind::OctSah,
-        BvhKind::Wide,
-        BvhKind::Binary,
     ];
 }
 
@@ -161,13 +143,6 @@ enum Source {
 enum Tree {
     Quad(Bvh4),
     Oct(Bvh8),
-    Obvhs(ObvhsTree),
-}
-
-/// The trees obvhs traverses itself.
-enum ObvhsTree {
-    Wide(CwBvh),
-    Binary(Bvh2),
 }
 
 pub struct Accel {
@@ -264,17 +239,21 @@ fn build_wide<const H: usize>(
     built
 }
 
-/// Which BVH build preset to use (exposed for the benchmarks).
-pub fn default_build_params() -> BvhBuildParams {
+/// obvhs's build preset for its PLOC tree.
+fn build_params() -> BvhBuildParams {
     BvhBuildParams::medium_build()
 }
 
 impl Accel {
+    /// The BVH over every triangle and sphere of `scene`.
     pub fn build(scene: &Scene) -> Self {
-        Self::build_with(scene, BvhKind::default(), default_build_params())
+        Self::build_with(scene, BvhKind::default())
     }
 
-    pub fn build_with(scene: &Scene, kind: BvhKind, params: BvhBuildParams) -> Self {
+    /// The BVH of the given kind (for tests and benchmarks; renderers use
+    /// [`Accel::build`]).
+    pub fn build_with(scene: &Scene, kind: BvhKind) -> Self {
+        let params = build_params();
         let mut prims = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
         // by canonical id until the BVH is built
         let mut info = Vec::with_capacity(prims.capacity());
@@ -333,42 +312,22 @@ impl Accel {
                 build_time,
             };
         }
-        let (mut bvh, canonical) = match kind {
-            BvhKind::Auto
-            | BvhKind::Quad
-            | BvhKind::QuadPloc
-            | BvhKind::QuadSah
-            | BvhKind::Oct
-            | BvhKind::OctPloc
-            | BvhKind::OctSah => {
-                let source = match kind {
-                    BvhKind::QuadPloc | BvhKind::OctPloc => Source::Ploc,
-                    BvhKind::QuadSah | BvhKind::OctSah => Source::Sah,
-                    _ => Source::Cheaper,
-                };
-                let eight_wide = match kind {
-                    BvhKind::Auto => wide_bvh::avx_available(),
-                    BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => true,
-                    _ => false,
-                };
-                if eight_wide {
-                    let (tree, order) = build_wide(&prims, params, source, &mut build_time);
-                    (Tree::Oct(tree), order)
-                } else {
-                    let (tree, order) = build_wide(&prims, params, source, &mut build_time);
-                    (Tree::Quad(tree), order)
-                }
-            }
-            BvhKind::Wide => {
-                let b = build_cwbvh(&prims, params, &mut build_time);
-                let c = b.primitive_indices.clone();
-                (Tree::Obvhs(ObvhsTree::Wide(b)), c)
-            }
-            BvhKind::Binary => {
-                let b = build_bvh2(&prims, params, &mut build_time);
-                let c = b.primitive_indices.clone();
-                (Tree::Obvhs(ObvhsTree::Binary(b)), c)
-            }
+        let source = match kind {
+            BvhKind::QuadPloc | BvhKind::OctPloc => Source::Ploc,
+            BvhKind::QuadSah | BvhKind::OctSah => Source::Sah,
+            _ => Source::Cheaper,
+        };
+        let eight_wide = match kind {
+            BvhKind::Auto => wide_bvh::avx_available(),
+            BvhKind::Oct | BvhKind::OctPloc | BvhKind::OctSah => true,
+            _ => false,
+        };
+        let (mut bvh, canonical) = if eight_wide {
+            let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+            (Tree::Oct(tree), order)
+        } else {
+            let (tree, order) = build_wide(&prims, params, source, &mut build_time);
+            (Tree::Quad(tree), order)
         };
         // everything a hit reads in BVH order, so neighbouring hits read neighbouring records
         let mut info: Vec<PrimInfo> = canonical.iter().map(|&i| info[i as usize]).collect();
@@ -383,7 +342,6 @@ impl Accel {
         match &mut bvh {
             Tree::Quad(b) => b.set_hit_records(&info),
             Tree::Oct(b) => b.set_hit_records(&info),
-            Tree::Obvhs(_) => {}
         }
         Self {
             bvh: Some(bvh),
@@ -403,14 +361,6 @@ impl Accel {
         self.prims.is_empty()
     }
 
-    #[inline(always)]
-    fn test(&self, ray: &Ray, id: usize) -> f32 {
-        match &self.prims[id] {
-            Prim::Tri(t) => t.intersect(ray),
-            Prim::Sphere { center, radius } => intersect_sphere(*center, *radius, ray),
-        }
-    }
-
     /// Closest hit along `origin + t*dir`, t in [0, tmax]; `dir` must be unit length.
     #[inline]
     pub fn intersect(&self, origin: Vec3A, dir: Vec3A, tmax: f32) -> Option<Hit> {
@@ -425,36 +375,8 @@ impl Accel {
         let found = match bvh {
             Tree::Quad(b) => b.intersect(ray)?,
             Tree::Oct(b) => b.intersect(ray)?,
-            Tree::Obvhs(tree) => self.obvhs_intersect(tree, ray)?,
         };
         Some(self.surface(ray, &found))
-    }
-
-    /// Closest hit with an obvhs tree, plus the barycentrics of a triangle hit
-    /// (rendeq's own BVH computes them during traversal). Kept out of line so
-    /// the default tree's hot path does not share its frame and registers.
-    #[inline(never)]
-    fn obvhs_intersect(&self, tree: &ObvhsTree, ray: &Ray) -> Option<Found> {
-        let mut hit = RayHit::none();
-        let test = |r: &Ray, id: usize| self.test(r, id);
-        let found = match tree {
-            ObvhsTree::Wide(b) => b.ray_traverse(*ray, &mut hit, test),
-            ObvhsTree::Binary(b) => b.ray_traverse(*ray, &mut hit, test),
-        };
-        if !found {
-            return None;
-        }
-        let (b, tri) = match &self.prims[hit.primitive_id as usize] {
-            Prim::Tri(tri) => (tri.compute_barycentric(ray), Some(TriGeom::new(tri))),
-            Prim::Sphere { .. } => (Vec2::ZERO, None),
-        };
-        Some(Found {
-            id: hit.primitive_id,
-            t: hit.t,
-            b,
-            tri,
-            info: None,
-        })
     }
 
     /// True if anything lies on the segment `origin + t*dir`, t in [0, tmax].
@@ -467,17 +389,6 @@ impl Accel {
         match bvh {
             Tree::Quad(b) => b.occluded(&ray),
             Tree::Oct(b) => b.occluded(&ray),
-            Tree::Obvhs(tree) => self.obvhs_occluded(tree, &ray),
-        }
-    }
-
-    /// [`Accel::occluded`] with an obvhs tree (out of line, as `obvhs_intersect`).
-    #[inline(never)]
-    fn obvhs_occluded(&self, tree: &ObvhsTree, ray: &Ray) -> bool {
-        let test = |r: &Ray, id: usize| self.test(r, id);
-        !match tree {
-            ObvhsTree::Wide(b) => b.ray_traverse_miss(*ray, test),
-            ObvhsTree::Binary(b) => b.ray_traverse_miss(*ray, test),
         }
     }
 

@@ -10,7 +10,6 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
-pub mod ambient;
 pub mod bsdf;
 pub mod camera;
 pub mod color;

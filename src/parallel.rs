@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 pub fn with_threads<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> Result<R> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        anyhow::ensure!(t >= 1, "--threads must be >= 1");
+        anyhow::ensure!(t >= 1, "the thread count must be >= 1, got 0");
         builder = builder.num_threads(t);
     }
     let pool = builder.build().context("cannot start the worker threads")?;

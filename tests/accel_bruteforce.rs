@@ -6,7 +6,7 @@
 use glam::{Affine3A, Vec3, Vec3A};
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
-use rendeq::accel::{Accel, BvhKind, default_build_params};
+use rendeq::accel::{Accel, BvhKind};
 use rendeq::sampler::Sampler;
 use rendeq::scene::{Mesh, Scene, SphereDesc, parse_scene};
 use rendeq::shape::intersect_sphere;
@@ -108,7 +108,7 @@ fn every_bvh_kind_matches_brute_force() {
     let scene = scene();
     let n_prims = scene.triangle_count() + scene.spheres.len();
     for kind in BvhKind::ALL {
-        let accel = Accel::build_with(&scene, kind, default_build_params());
+        let accel = Accel::build_with(&scene, kind);
         assert_eq!(accel.len(), n_prims);
         let (mut hits, mut occluded, mut sphere_hits) = (0, 0, 0);
         for i in 0..20_000 {
@@ -160,14 +160,14 @@ fn every_bvh_kind_matches_brute_force() {
 #[test]
 fn every_wide_bvh_gives_the_same_hit_records() {
     let scene = scene();
-    let a = Accel::build_with(&scene, BvhKind::QuadPloc, default_build_params());
+    let a = Accel::build_with(&scene, BvhKind::QuadPloc);
     for kind in [
         BvhKind::QuadSah,
         BvhKind::OctPloc,
         BvhKind::OctSah,
         BvhKind::Auto,
     ] {
-        let b = Accel::build_with(&scene, kind, default_build_params());
+        let b = Accel::build_with(&scene, kind);
         let compared = same_hit_records(&a, &b);
         assert!(compared > 5_000, "{kind:?}: {compared} hits compared");
     }
@@ -216,7 +216,7 @@ fn tiny_scenes_build_and_hit() {
         vec![[0, 1, 2]],
     ));
     for kind in BvhKind::ALL {
-        let accel = Accel::build_with(&scene, kind, default_build_params());
+        let accel = Accel::build_with(&scene, kind);
         let h = accel.intersect(Vec3A::new(0.0, 0.0, -2.0), Vec3A::Z, f32::INFINITY);
         assert_eq!(h.map(|h| (h.t, h.prim)), Some((2.0, 0)), "{kind:?}");
         assert!(accel.occluded(Vec3A::new(0.0, 0.0, -2.0), Vec3A::Z, 3.0));
@@ -278,7 +278,7 @@ albedo = [0.2, 0.2, 0.2]
         scene.meshes.push(m);
     }
     for kind in BvhKind::ALL {
-        let accel = Accel::build_with(&scene, kind, default_build_params());
+        let accel = Accel::build_with(&scene, kind);
         let mut hits = 0;
         for i in 0..4000 {
             let mut s = Sampler::new(12, i, 0);

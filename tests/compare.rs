@@ -9,7 +9,7 @@ use std::process::Command;
 use common::{ALPHA, load, render_mis, z_threshold};
 use glam::{DVec3, Vec3A};
 use rendeq::accel::Accel;
-use rendeq::ambient::fit_ambient;
+use rendeq::compare::ambient::fit_ambient;
 use rendeq::compare::{CompareOptions, compare, pixels};
 use rendeq::image_io::read_exr;
 use rendeq::raster::{

@@ -6,8 +6,8 @@
 use glam::{DVec3, Vec3A};
 use serde::Serialize;
 
+use super::ambient::{AmbientFit, fit_ambient};
 use super::pixels::PixelHit;
-use crate::ambient::{AmbientFit, fit_ambient};
 use crate::color::luminance;
 use crate::image_io::Plane;
 use crate::metrics::image_error;

@@ -22,6 +22,7 @@
 //!   lights, a_glob = pi, emission off), so the fit uses exactly what the
 //!   raster's ambient term multiplies, textures and coverage included.
 
+pub mod ambient;
 pub mod analysis;
 pub mod emitters;
 pub mod falsecolor;
@@ -36,7 +37,6 @@ use std::time::Instant;
 use anyhow::Result;
 use glam::{DVec3, Vec3A};
 
-use crate::ambient::fit_ambient;
 use crate::film::{Film, Pixel, Welford};
 use crate::integrator::Strategy;
 use crate::light::punctual::PunctualLight;
@@ -45,6 +45,7 @@ use crate::prepared::PreparedScene;
 use crate::raster::{DrawOptions, RasterLight, RasterScene, no_environment};
 use crate::render::{RenderOptions, path_trace};
 use crate::scene::Scene;
+use ambient::fit_ambient;
 use analysis::{
     EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
     object_labels, region_fits,

@@ -6,7 +6,8 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::ValueEnum;
 
-use rendeq::image_io::{Channel, write_exr, write_png};
+use rendeq::image_io::{Channel, rgb_channels, write_exr, write_png};
+use rendeq::parallel::with_threads;
 use rendeq::raster::{
     DrawOptions, LightingModel, OutputMode, RasterScene, ShadingMethod, no_environment, rasterize,
 };
@@ -38,14 +39,14 @@ pub struct RasterArgs {
     /// (default: the scene's name with .png, in the current directory).
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// ShadingMethod method (overrides [raster] shading).
+    /// Shading method (overrides [raster] shading).
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
     /// Specular term (overrides [raster] model).
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
     /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = crate::parse_resolution)]
+    #[arg(long, value_parser = super::parse_resolution)]
     resolution: Option<(u32, u32)>,
     /// true: clamp colours to 1; false: scale them down by their largest channel
     /// (overrides [raster] clamp).
@@ -121,36 +122,21 @@ pub fn run(a: RasterArgs) -> Result<()> {
     }
     s.radiometric |= a.radiometric;
 
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = a.threads {
-        builder = builder.num_threads(t);
-    }
-    let pool = builder.build().context("cannot start the worker threads")?;
     let t0 = Instant::now();
     let rs = RasterScene::from_scene(&scene)?;
     let t_build = t0.elapsed();
     let t1 = Instant::now();
     let opts = DrawOptions::default();
     // environment mapping looks up the path tracer's [environment], if any
-    let img = pool.install(|| match &scene.environment {
+    let img = with_threads(a.threads, || match &scene.environment {
         Some(env) => rasterize(&rs, &scene.camera, env.as_ref(), &opts),
         None => rasterize(&rs, &scene.camera, &no_environment, &opts),
-    });
+    })?;
     let t_frame = t1.elapsed();
 
     let (w, h) = (img.width, img.height);
-    let plane = |p: &rendeq::image_io::Plane, prefix: &str| -> [Channel; 3] {
-        ["R", "G", "B"].map(|c| {
-            let k = match c {
-                "R" => 0,
-                "G" => 1,
-                _ => 2,
-            };
-            (format!("{prefix}{c}"), p.iter().map(|v| v[k]).collect())
-        })
-    };
-    let mut channels: Vec<Channel> = plane(&img.color, "").into();
-    channels.extend(plane(&img.raw, "raw."));
+    let mut channels: Vec<Channel> = rgb_channels("", &img.color, ["R", "G", "B"]).into();
+    channels.extend(rgb_channels("raw", &img.raw, ["R", "G", "B"]));
     write_exr(&exr_path, w, h, channels)?;
     write_png(&png_path, w, h, &img.color, 0.0).context("writing the PNG")?;
     let s = &scene.raster.settings;

@@ -24,7 +24,7 @@ pub struct CompareArgs {
     #[arg(long)]
     threads: Option<usize>,
     /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = crate::parse_resolution)]
+    #[arg(long, value_parser = super::parse_resolution)]
     resolution: Option<(u32, u32)>,
     /// Also approximate each area light by N virtual point lights.
     #[arg(long)]
@@ -52,7 +52,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         bail!("--exposure must be a finite number of stops, got {e}");
     }
     let mut scene = load_scene(&a.scene)?;
-    crate::apply_common_overrides(&mut scene, a.spp, a.seed, a.resolution)?;
+    super::apply_common_overrides(&mut scene, a.spp, a.seed, a.resolution)?;
     let opts = CompareOptions {
         threads: a.threads,
         vpls: a.vpls,

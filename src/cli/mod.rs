@@ -1,0 +1,70 @@
+//! The subcommands, one module each, and what they share: scene overrides,
+//! the resolution syntax and the Ctrl-C flag.
+
+pub mod compare;
+pub mod diff;
+pub mod raster;
+pub mod render;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Result, bail};
+
+use rendeq::scene::Scene;
+
+/// Parses `WxH` (e.g. `256x256`).
+pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WxH, e.g. 256x256, got \"{s}\""))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad width in \"{s}\""))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("bad height in \"{s}\""))?;
+    if w == 0 || h == 0 {
+        return Err(format!("resolution must be at least 1x1, got \"{s}\""));
+    }
+    Ok((w, h))
+}
+
+/// `--spp`, `--seed` and `--resolution`, shared by `render` and `compare`.
+pub fn apply_common_overrides(
+    scene: &mut Scene,
+    spp: Option<u32>,
+    seed: Option<u64>,
+    resolution: Option<(u32, u32)>,
+) -> Result<()> {
+    if let Some(spp) = spp {
+        if spp == 0 {
+            bail!("--spp must be >= 1");
+        }
+        scene.render.spp = spp;
+    }
+    if let Some(s) = seed {
+        scene.render.seed = s;
+    }
+    if let Some((w, h)) = resolution {
+        scene.set_resolution(w, h)?;
+    }
+    Ok(())
+}
+
+/// A flag that Ctrl-C sets: renders stop early and write what was computed.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // a second Ctrl-C while stopping is ignored; the partial image is written first
+    let _ = ctrlc::set_handler(move || {
+        if !f.swap(true, Ordering::Relaxed) {
+            eprintln!(
+                "\ninterrupted: finishing the rows in flight, then writing what was computed"
+            );
+        }
+    });
+    flag
+}
