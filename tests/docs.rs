@@ -18,11 +18,6 @@ use std::path::{Component, Path, PathBuf};
 
 const README_MAX_LINES: usize = 250;
 
-/// Files the docs may link to before they exist, because they are written in
-/// parallel (paths relative to the repository root). A listed file that
-/// exists is checked like any other, fragments included.
-const PENDING: &[&str] = &["docs/architecture.md"];
-
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -238,7 +233,7 @@ fn anchors(text: &str) -> BTreeSet<String> {
 }
 
 /// `path` with `.` and `..` resolved lexically (so a missing file still has a
-/// name to report and to compare with `PENDING`).
+/// name to report).
 fn normalize(path: &Path) -> PathBuf {
     let mut out = PathBuf::new();
     for c in path.components() {
@@ -296,13 +291,10 @@ fn relative_links_resolve() {
                 };
                 let rel_dest = dest.strip_prefix(&root).unwrap_or(&dest);
                 if !dest.exists() {
-                    let pending = PENDING.iter().any(|p| Path::new(p) == rel_dest);
-                    if !pending {
-                        broken.push(format!(
-                            "{rel_file}:{n}: ({target}): {} does not exist",
-                            rel_dest.display()
-                        ));
-                    }
+                    broken.push(format!(
+                        "{rel_file}:{n}: ({target}): {} does not exist",
+                        rel_dest.display()
+                    ));
                     continue;
                 }
                 if let Some(fragment) = fragment.filter(|f| !f.is_empty()) {
