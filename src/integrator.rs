@@ -12,6 +12,10 @@
 //! one shadow ray, whatever the strategy (BSDF sampling cannot find them, so
 //! they get no MIS weight).
 //!
+//! The estimator is derived in `docs/theory/rendering-equation.md`
+//! (sections `#next-event-estimation`, `#multiple-importance-sampling`,
+//! `#russian-roulette`).
+//!
 //! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
 //! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
 

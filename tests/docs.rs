@@ -527,3 +527,65 @@ fn slugs_follow_github() {
     let a = anchors("# A\n\n```\n# not a heading\n```\n## A\n");
     assert!(a.contains("a") && a.contains("a-1") && !a.contains("not-a-heading"));
 }
+
+/// Every Markdown page under docs (with an optional `#fragment`) that a comment in
+/// `src/`, `tests/` or `benches/` names: the code's links into the theory.
+#[test]
+fn code_comments_link_to_existing_sections() {
+    let root = root();
+    let mut files = Vec::new();
+    let mut stack = vec![root.join("src"), root.join("tests"), root.join("benches")];
+    while let Some(dir) = stack.pop() {
+        for e in fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                files.push(p);
+            }
+        }
+    }
+    let mut broken = Vec::new();
+    let mut checked = 0;
+    for file in &files {
+        let text = fs::read_to_string(file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let mut rest = line;
+            while let Some(k) = rest.find("docs/") {
+                let tail = &rest[k..];
+                let end = tail
+                    .find(|c: char| !(c.is_ascii_alphanumeric() || "/._-#".contains(c)))
+                    .unwrap_or(tail.len());
+                let target = tail[..end].trim_end_matches('.');
+                rest = &tail[end..];
+                let (path, fragment) = match target.split_once('#') {
+                    Some((p, f)) => (p, Some(f)),
+                    None => (target, None),
+                };
+                if !path.ends_with(".md") {
+                    continue;
+                }
+                checked += 1;
+                let dest = root.join(path);
+                let at = format!(
+                    "{}:{}: {target}",
+                    file.strip_prefix(&root).unwrap().display(),
+                    n + 1
+                );
+                if !dest.exists() {
+                    broken.push(format!("{at}: no such file"));
+                } else if let Some(f) = fragment
+                    && !anchors(&fs::read_to_string(&dest).unwrap()).contains(f)
+                {
+                    broken.push(format!("{at}: no heading #{f}"));
+                }
+            }
+        }
+    }
+    assert!(checked > 3, "found only {checked} links in the code");
+    assert!(
+        broken.is_empty(),
+        "broken links in code comments:\n{}",
+        broken.join("\n")
+    );
+}

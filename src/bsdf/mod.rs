@@ -12,7 +12,7 @@
 //! are reflection-only BRDFs: [`Bsdf`] returns f = 0, pdf = 0 and no sample
 //! when wo or wi is below the shading surface, so a model only ever sees both
 //! directions above it. How the integrator orients the shading frame is
-//! described in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-normals).
+//! described in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-frames-and-sidedness).
 //!
 //! Models: [`lambert`] (f = albedo / pi) and [`phong`] (the Phong family:
 //! normalized Phong and Blinn-Phong, and the lecture's classic models).

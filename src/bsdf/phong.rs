@@ -1,4 +1,5 @@
-//! The Phong family of glossy BRDFs: a Lambertian lobe `kd/pi` plus one glossy
+//! The Phong family of glossy BRDFs (derivations in
+//! [docs/theory/phong.md](../../docs/theory/phong.md)): a Lambertian lobe `kd/pi` plus one glossy
 //! lobe, in the local shading frame (z = normal), with `wo` towards the viewer.
 //!
 //! | model | glossy lobe f_s (without cosine) | physical? |

@@ -5,7 +5,8 @@
 //! delta-light direct renders -> radiometric raster images -> [`analysis`]
 //! (fits, errors, shares, probes) -> [`report`] (PNG, EXR, HTML, markdown, JSON).
 //!
-//! The conventions that make the two renderers comparable:
+//! The conventions that make the two renderers comparable (derived in
+//! `docs/theory/compare-radiometry.md`):
 //! - the raster runs in its radiometric mode
 //!   ([`crate::raster::RasterSettings::radiometric`]), without the headlight,
 //!   with `supersampling` x `supersampling` samples per pixel (a box filter

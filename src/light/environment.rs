@@ -4,7 +4,8 @@
 //! environment mapping, so both see the same sky.
 //!
 //! Conventions (world space is right-handed, +Y up; see
-//! `docs/guide/environments.md` for the tables):
+//! `docs/guide/environments.md` for the tables, and
+//! `docs/theory/environment-sampling.md` for the sampling densities):
 //! - **Lat-long** (same direction mapping as Mitsuba 3's `envmap`): for a unit
 //!   direction d, u = atan2(d.x, -d.z) / (2 pi) wrapped into [0, 1),
 //!   v = acos(d.y) / pi, u to the right and v down the image. Texel (i, j)

@@ -1,7 +1,7 @@
 //! Spherical area lights, sampled uniformly in the cone they subtend from
 //! the reference point (pbrt-v4 `Sphere::Sample(ctx, u)`), or uniformly by
 //! area from inside. The cone pdf 1 / (2 pi (1 - cos theta_max)) is derived
-//! in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#sphere-lights).
+//! in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#sphere-lights-the-cone-pdf).
 
 use std::f32::consts::PI;
 

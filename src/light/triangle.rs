@@ -1,6 +1,6 @@
 //! Triangle area lights, sampled uniformly by area (Heitz's low-distortion
 //! square-to-triangle map); the area density converts to solid angle at the
-//! reference point ([docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#light-sampling)).
+//! reference point ([docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#area-to-solid-angle-conversion)).
 
 use glam::{Vec2, Vec3A};
 

@@ -1,5 +1,6 @@
 //! The lecture's local lighting equation (slide "Mehrere Lichtquellen", the
-//! OpenGL fixed-function form):
+//! OpenGL fixed-function form; `docs/theory/local-lighting.md` cites the
+//! lecture and sets out its conventions):
 //!
 //!   I_ges = m_em + a_glob (x) m_amb + sum_k d^k c_spot^k (I_amb^k + I_diff^k + I_spec^k)
 //!
