@@ -352,6 +352,30 @@ impl Accel {
         }
     }
 
+    /// What the tree is: its width and the instructions that test a node.
+    pub fn kind_name(&self) -> &'static str {
+        match &self.bvh {
+            Some(Tree::Oct(_)) if wide_bvh::avx_available() => "BVH8 (AVX)",
+            Some(Tree::Oct(_)) => "BVH8 (2x SSE)",
+            Some(Tree::Quad(_)) => "BVH4 (SSE)",
+            None => "empty",
+        }
+    }
+
+    /// Bytes the built structure holds (nodes, leaves, triangle packs,
+    /// spheres, hit records and vertex data), for reports.
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let tree = match &self.bvh {
+            Some(Tree::Oct(b)) => b.memory_bytes(),
+            Some(Tree::Quad(b)) => b.memory_bytes(),
+            None => 0,
+        };
+        tree + size_of_val(&self.prims[..])
+            + size_of_val(&self.info[..])
+            + size_of_val(&self.vertex_data[..])
+    }
+
     /// Number of primitives (triangles + spheres).
     pub fn len(&self) -> usize {
         self.prims.len()

@@ -29,6 +29,8 @@ enum Command {
     Diff(cli::diff::DiffArgs),
     /// Path tracer vs rasterizer: what the ambient term fakes (HTML report, images, numbers).
     Compare(cli::compare::CompareArgs),
+    /// The benchmark suite: speed, noise and efficiency on bundled scenes.
+    Bench(cli::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +40,7 @@ fn main() -> ExitCode {
         Command::Raster(a) => cli::raster::run(a),
         Command::Diff(a) => cli::diff::run(a),
         Command::Compare(a) => cli::compare::run(a),
+        Command::Bench(a) => cli::bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

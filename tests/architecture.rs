@@ -172,7 +172,7 @@ const LAYERS: &[&[&str]] = &[
     &["accel", "prepared", "film"],
     &["integrator", "render"],
     &["raster"],
-    &["compare"],
+    &["compare", "bench"],
 ];
 
 #[test]

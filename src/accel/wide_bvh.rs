@@ -544,6 +544,14 @@ impl<const H: usize> Bvh<H> {
     /// box weighted by its half area over the root's, a pack test counted as
     /// [`PACK_COST`] node tests and a sphere test as one. NaN for a root box
     /// of infinite area (no comparison then prefers this tree).
+    pub fn memory_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.nodes[..])
+            + size_of_val(&self.leaves[..])
+            + size_of_val(&self.packs[..])
+            + size_of_val(&self.spheres[..])
+    }
+
     pub fn expected_cost(&self) -> f32 {
         let slot = |n: &Node<H>, i: usize| {
             let b = |k: usize| n.bounds[k][i / 4][i % 4];

@@ -1,6 +1,7 @@
 //! The subcommands, one module each, and what they share: scene overrides,
 //! the resolution syntax and the Ctrl-C flag.
 
+pub mod bench;
 pub mod compare;
 pub mod diff;
 pub mod raster;

@@ -377,6 +377,11 @@ pub enum ShapeDesc {
         material: Option<String>,
         #[serde(default)]
         transform: Option<TransformDesc>,
+        /// Replace the file's vertex normals (or their absence) with smooth
+        /// ones, the angle-weighted mean of the faces' normals at each vertex
+        /// (what Mitsuba 3 computes for an OBJ without `vn`).
+        #[serde(default)]
+        smooth_normals: bool,
     },
     /// An analytic sphere.
     Sphere {

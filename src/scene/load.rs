@@ -13,7 +13,10 @@ use super::file::{
     EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
 };
 use super::lights::{light_label, punctual_light, raster_settings};
-use super::{Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc};
+use super::{
+    Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc,
+    angle_weighted_normals,
+};
 use crate::bsdf::Bsdf;
 use crate::bsdf::{PhongBrdf, PhongModel};
 use crate::camera::Camera;
@@ -95,6 +98,7 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     };
 
     let mut textures = TextureCache::default();
+    let mut objs = ObjCache::default();
     let mut materials = Vec::new();
     let mut raster_materials = Vec::new();
     let mut by_name = HashMap::new();
@@ -143,8 +147,15 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
             .map(Arc::new),
     };
     for (i, shape) in file.shapes.iter().enumerate() {
-        add_shape(&mut scene, &mut by_name, shape, base, &mut textures)
-            .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
+        add_shape(
+            &mut scene,
+            &mut by_name,
+            shape,
+            base,
+            &mut textures,
+            &mut objs,
+        )
+        .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
     }
     check_emitters(&scene)?;
     Ok(scene)
@@ -155,6 +166,34 @@ fn shape_label(s: &ShapeDesc) -> String {
         ShapeDesc::Obj { file, .. } => format!("obj \"{file}\""),
         ShapeDesc::Sphere { .. } => "sphere".into(),
         ShapeDesc::Quad { .. } => "quad".into(),
+    }
+}
+
+/// A parsed OBJ file: its models, and its MTL materials or why they could
+/// not be read.
+type ParsedObj = (Vec<tobj::Model>, Result<Vec<tobj::Material>, String>);
+
+/// OBJ files by resolved path, so a mesh placed several times (instances in
+/// all but name) is parsed once.
+#[derive(Default)]
+struct ObjCache(HashMap<PathBuf, Arc<ParsedObj>>);
+
+impl ObjCache {
+    fn get(&mut self, path: &Path) -> Result<Arc<ParsedObj>> {
+        if let Some(p) = self.0.get(path) {
+            return Ok(p.clone());
+        }
+        ensure!(path.is_file(), "OBJ file {} not found", path.display());
+        let opts = tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..Default::default()
+        };
+        let (models, mtl) = tobj::load_obj(path, &opts)
+            .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+        let parsed = Arc::new((models, mtl.map_err(|e| e.to_string())));
+        self.0.insert(path.to_path_buf(), parsed.clone());
+        Ok(parsed)
     }
 }
 
@@ -532,6 +571,7 @@ fn add_shape(
     shape: &ShapeDesc,
     base: &Path,
     textures: &mut TextureCache,
+    objs: &mut ObjCache,
 ) -> Result<()> {
     match shape {
         ShapeDesc::Sphere {
@@ -583,11 +623,23 @@ fn add_shape(
             file,
             material,
             transform: t,
+            smooth_normals,
         } => {
             let path = base.join(file);
             let to_world = transform(t)?;
             let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
-            load_obj(scene, by_name, &path, file, forced, to_world, textures)?;
+            let parsed = objs.get(&path)?;
+            let obj = ObjFile {
+                parsed: &parsed,
+                path: &path,
+                label: file,
+            };
+            let opts = ObjOptions {
+                forced,
+                to_world,
+                smooth_normals: *smooth_normals,
+            };
+            load_obj(scene, by_name, obj, opts, textures)?;
         }
     }
     Ok(())
@@ -611,34 +663,50 @@ fn check_vertices<T: std::fmt::Display>(
     }
 }
 
+/// An OBJ file as a shape names it.
+struct ObjFile<'a> {
+    parsed: &'a ParsedObj,
+    path: &'a Path,
+    /// The `file` as written in the scene (for material and mesh names).
+    label: &'a str,
+}
+
+/// How a shape places an OBJ file.
+struct ObjOptions {
+    /// The scene material that replaces the MTL's.
+    forced: Option<u32>,
+    to_world: Affine3A,
+    smooth_normals: bool,
+}
+
 fn load_obj(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
-    path: &PathBuf,
-    label: &str,
-    forced: Option<u32>,
-    to_world: Affine3A,
+    obj: ObjFile,
+    opts: ObjOptions,
     textures: &mut TextureCache,
 ) -> Result<()> {
-    ensure!(path.is_file(), "OBJ file {} not found", path.display());
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    let (models, mtl) = tobj::load_obj(path, &opts)
-        .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+    let ObjFile {
+        parsed: (models, mtl),
+        path,
+        label,
+    } = obj;
+    let ObjOptions {
+        forced,
+        to_world,
+        smooth_normals,
+    } = opts;
     // Materials from the MTL are registered under "<obj file>:<mtl name>".
     let mut mtl_ids = Vec::new();
     if forced.is_none() {
-        let mtls = mtl.map_err(|e| {
+        let mtls = mtl.as_ref().map_err(|e| {
             anyhow!(
                 "{}: no `material` given and its MTL could not be loaded: {e}",
                 path.display()
             )
         })?;
         let mtl_dirs = mtllib_dirs(path);
-        for m in &mtls {
+        for m in mtls {
             let key = format!("{label}:{}", m.name);
             let id = scene.materials.len() as u32;
             let mut mat = mtl_material(m, &mtl_dirs, textures)
@@ -702,7 +770,7 @@ fn load_obj(
             &model.name,
         )?;
         // without `vn` (or `vt`) on every face, the geometric normal shades (and no uv exists)
-        let normals: Vec<Vec3> = if normals.len() == positions.len() {
+        let mut normals: Vec<Vec3> = if normals.len() == positions.len() {
             normals.iter().map(|n| n.normalize()).collect()
         } else {
             Vec::new()
@@ -740,6 +808,9 @@ fn load_obj(
             } else {
                 degenerate += 1;
             }
+        }
+        if smooth_normals {
+            normals = angle_weighted_normals(&positions, &indices);
         }
         scene.meshes.push(Mesh {
             name: format!("{label}:{}", model.name),

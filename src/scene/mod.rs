@@ -62,6 +62,33 @@ impl Mesh {
     }
 }
 
+/// Smooth vertex normals of a triangle mesh: at each vertex, the sum of the
+/// unit normals of the faces around it weighted by the face's angle at the
+/// vertex (Thürmer and Wüthrich 1998, "Computing Vertex Normals from
+/// Polygonal Facets"; Mitsuba 3's `Mesh::recompute_vertex_normals`),
+/// normalized. Faces are wound as the mesh's, so the normals point to the
+/// side the winding normals do; a vertex no face uses gets +Y.
+pub fn angle_weighted_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut sum = vec![glam::DVec3::ZERO; positions.len()];
+    for tri in indices {
+        let p = tri.map(|i| positions[i as usize].as_dvec3());
+        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+        for k in 0..3 {
+            let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            let angle = e1.angle_between(e2);
+            if angle.is_finite() {
+                sum[tri[k] as usize] += n * angle;
+            }
+        }
+    }
+    sum.iter()
+        .map(|s| {
+            let n = s.normalize_or_zero().as_vec3();
+            if n == Vec3::ZERO { Vec3::Y } else { n }
+        })
+        .collect()
+}
+
 /// An analytic sphere in world space.
 #[derive(Debug, Clone, Copy)]
 pub struct SphereDesc {

@@ -1,0 +1,63 @@
+//! `rendeq bench`: the benchmark suite of bundled scenes (see `rendeq::bench`).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+
+use rendeq::bench::{SUITE, bundled_scenes};
+use rendeq::image_io::write_atomically;
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Fewer samples per pixel (a smoke run: the noise figures are rough).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the report as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// The `scenes/` directory of a rendeq checkout (default: the one it was built from).
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// Only these suite scenes, comma-separated (default: all).
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    let suite: Vec<_> = if a.only.is_empty() {
+        SUITE.to_vec()
+    } else {
+        a.only
+            .iter()
+            .map(|n| {
+                SUITE
+                    .iter()
+                    .find(|s| s.name == n)
+                    .copied()
+                    .with_context(|| {
+                        let names: Vec<_> = SUITE.iter().map(|s| s.name).collect();
+                        format!(
+                            "--only: no suite scene \"{n}\" (the suite: {})",
+                            names.join(", ")
+                        )
+                    })
+            })
+            .collect::<Result<_>>()?
+    };
+    let dir = a.scenes.unwrap_or_else(bundled_scenes);
+    let report = rendeq::bench::run(&dir, &suite, a.quick, a.threads, |m| {
+        eprintln!("bench: {m}")
+    })?;
+    print!("{}", report.table());
+    if let Some(path) = &a.json {
+        let text = serde_json::to_string_pretty(&report)?;
+        write_atomically(path, |tmp| Ok(std::fs::write(tmp, text + "\n")?))?;
+    }
+    Ok(())
+}

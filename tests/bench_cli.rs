@@ -1,0 +1,80 @@
+//! `rendeq bench`: the suite runs from the command line, its table and JSON
+//! carry every documented field, and the figures are consistent with each
+//! other (efficiency = spp / (variance per sample x render time)).
+
+use std::process::Command;
+
+#[test]
+fn bench_quick_writes_the_documented_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("bench.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(["bench", "--quick", "--only", "cornell,spot_sky", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        table.contains("commit") && table.contains("efficiency"),
+        "{table}"
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in ["cpu", "threads", "simd", "commit", "version"] {
+        assert!(r["machine"].get(key).is_some(), "machine.{key}");
+    }
+    let scenes = r["scenes"].as_array().unwrap();
+    assert_eq!(scenes.len(), 2);
+    for s in scenes {
+        for key in [
+            "name",
+            "file",
+            "width",
+            "height",
+            "spp",
+            "triangles",
+            "load_seconds",
+            "build_seconds",
+            "render_seconds",
+            "samples_per_second",
+            "rays_per_second",
+            "ns_per_sample",
+            "variance_per_sample",
+            "efficiency",
+            "bvh_bytes_per_triangle",
+            "image_mean",
+        ] {
+            assert!(s.get(key).is_some(), "{}: no {key}", s["name"]);
+        }
+        let f = |k: &str| s[k].as_f64().unwrap();
+        let samples = f("width") * f("height") * f("spp");
+        assert!((f("samples_per_second") * f("render_seconds") / samples - 1.0).abs() < 1e-6);
+        let efficiency = f("spp") / (f("variance_per_sample") * f("render_seconds"));
+        assert!((f("efficiency") / efficiency - 1.0).abs() < 1e-9);
+        assert!(f("variance_per_sample") > 0.0 && f("rays_per_second") >= f("samples_per_second"));
+    }
+    assert_eq!(
+        scenes[1]["triangles"].as_u64(),
+        Some(5858),
+        "spot and its ground quad"
+    );
+}
+
+#[test]
+fn bench_rejects_an_unknown_scene_by_name() {
+    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(["bench", "--only", "kitchen"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("kitchen") && err.contains("bunny_sky"),
+        "{err}"
+    );
+}
