@@ -202,7 +202,8 @@ fn ray(origin: Vec3A, dir: Vec3A, tmax: f32) -> Ray {
 /// binary trees, obvhs's (PLOC) and a binned SAH one, are collapsed, and the
 /// one a ray expects to traverse more cheaply is kept: PLOC's on the Cornell
 /// box (BVH8 expected cost 4.40), the SAH one by far on large planar grids
-/// (where PLOC merges across walls).
+/// (where PLOC merges across walls). The two are built at the same time.
+/// Above [`PLOC_LIMIT`] primitives only the SAH tree is built.
 fn build_wide<const H: usize>(
     prims: &[Prim],
     params: BvhBuildParams,
@@ -226,8 +227,9 @@ fn build_wide<const H: usize>(
     let built = match source {
         Source::Ploc => ploc(),
         Source::Sah => sah(),
+        Source::Cheaper if prims.len() > PLOC_LIMIT => sah(),
         Source::Cheaper => {
-            let (a, b) = (ploc(), sah());
+            let (a, b) = rayon::join(ploc, sah);
             if b.0.expected_cost() < a.0.expected_cost() {
                 b
             } else {
@@ -238,6 +240,15 @@ fn build_wide<const H: usize>(
     *build_time += start.elapsed();
     built
 }
+
+/// The most primitives for which the PLOC tree is built as a candidate. On
+/// every larger scene measured the SAH tree was the cheaper one, while PLOC
+/// took 1.6x its build time (expected BVH8 costs, SAH against PLOC:
+/// 6.38 / 6.54 on 138,902 triangles of scanned bunnies in the Cornell box,
+/// 2.537 / 2.556 on 1,111,216; 30 against 182 on the 122,882-triangle
+/// Cornell box): building it there is time without a better tree. Below it
+/// PLOC still wins some scenes (the Cornell box: 4.40 against 4.48).
+const PLOC_LIMIT: usize = 1 << 17;
 
 /// obvhs's build preset for its PLOC tree.
 fn build_params() -> BvhBuildParams {

@@ -23,43 +23,126 @@ const BINS: usize = 32;
 /// parents before children, each pair of children adjacent with the left one
 /// at an odd index (obvhs's layout). Primitives whose centroids coincide
 /// cannot be split by position; up to `max_leaf` of them share a leaf, more
-/// are halved by index.
+/// are halved by index. Subtrees of more than [`PARALLEL_ABOVE`] primitives
+/// are built in parallel: the splits, and so the tree, are the same whatever
+/// the thread count.
 pub fn build(aabbs: &[Aabb], max_leaf: usize) -> Bvh2 {
     debug_assert!(!aabbs.is_empty(), "no primitives");
     let centroids: Vec<Vec3A> = aabbs.iter().map(Aabb::center).collect();
     let mut indices: Vec<u32> = (0..aabbs.len() as u32).collect();
-    let mut nodes = vec![Bvh2Node::default(); 1];
-    nodes.reserve(2 * aabbs.len());
-    // (node, range of `indices`, depth)
-    let mut work = vec![(0usize, 0usize, aabbs.len(), 1usize)];
-    let mut max_depth = 1;
-    while let Some((node, start, end, depth)) = work.pop() {
-        max_depth = max_depth.max(depth);
-        let range = &mut indices[start..end];
-        let bounds = range
-            .iter()
-            .fold(Aabb::empty(), |b, &i| b.union(&aabbs[i as usize]));
-        let mid = match split(range, aabbs, &centroids) {
-            Some(k) => start + k,
-            None if range.len() > max_leaf.max(1) => start + range.len() / 2,
-            None => {
-                nodes[node] = Bvh2Node::new(bounds, range.len() as u32, start as u32);
-                continue;
-            }
-        };
-        let first = nodes.len();
-        nodes.push(Bvh2Node::default());
-        nodes.push(Bvh2Node::default());
-        nodes[node] = Bvh2Node::new(bounds, 0, first as u32);
-        work.push((first, start, mid, depth + 1));
-        work.push((first + 1, mid, end, depth + 1));
-    }
+    let input = Input {
+        aabbs,
+        centroids: &centroids,
+        max_leaf: max_leaf.max(1),
+    };
+    let tree = input.subtree(&mut indices, 0);
     Bvh2 {
-        nodes,
+        nodes: tree.nodes,
         primitive_indices: indices,
         children_are_ordered_after_parents: true,
-        max_depth: max_depth.max(obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH),
+        max_depth: tree.depth.max(obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH),
         ..Bvh2::default()
+    }
+}
+
+/// Subtrees at least this large are split in parallel (rayon); smaller ones
+/// are built by one thread, which keeps the tasks coarse.
+const PARALLEL_ABOVE: usize = 1 << 15;
+
+/// What every node of the build reads.
+struct Input<'a> {
+    aabbs: &'a [Aabb],
+    centroids: &'a [Vec3A],
+    max_leaf: usize,
+}
+
+/// A subtree in obvhs's layout with its root at 0; leaves index the whole
+/// build's `primitive_indices`.
+struct Subtree {
+    nodes: Vec<Bvh2Node>,
+    depth: usize,
+}
+
+impl Input<'_> {
+    /// The bounds of `range`, and where it splits (`None`: a leaf).
+    fn node(&self, range: &mut [u32]) -> (Aabb, Option<usize>) {
+        let bounds = range
+            .iter()
+            .fold(Aabb::empty(), |b, &i| b.union(&self.aabbs[i as usize]));
+        let mid = match split(range, self.aabbs, self.centroids) {
+            Some(k) => Some(k),
+            None if range.len() > self.max_leaf => Some(range.len() / 2),
+            None => None,
+        };
+        (bounds, mid)
+    }
+
+    /// The subtree over `range`, which starts at `offset` in the build's indices.
+    fn subtree(&self, range: &mut [u32], offset: usize) -> Subtree {
+        if range.len() < PARALLEL_ABOVE {
+            return self.serial(range, offset);
+        }
+        let (bounds, mid) = self.node(range);
+        let Some(mid) = mid else {
+            let leaf = Bvh2Node::new(bounds, range.len() as u32, offset as u32);
+            return Subtree {
+                nodes: vec![leaf],
+                depth: 1,
+            };
+        };
+        let (left, right) = range.split_at_mut(mid);
+        let (a, b) = rayon::join(
+            || self.subtree(left, offset),
+            || self.subtree(right, offset + mid),
+        );
+        // root, the two child roots, then each child's other nodes, so that
+        // every pair of children stays adjacent at an odd index
+        let mut nodes = Vec::with_capacity(1 + a.nodes.len() + b.nodes.len());
+        nodes.push(Bvh2Node::new(bounds, 0, 1));
+        let b_base = a.nodes.len() + 1;
+        let moved = |n: &Bvh2Node, to: &dyn Fn(u32) -> u32| {
+            let mut n = *n;
+            if !n.is_leaf() {
+                n.first_index = to(n.first_index);
+            }
+            n
+        };
+        let in_a = |k: u32| if k == 0 { 1 } else { k + 2 };
+        let in_b = |k: u32| if k == 0 { 2 } else { k + b_base as u32 };
+        nodes.push(moved(&a.nodes[0], &in_a));
+        nodes.push(moved(&b.nodes[0], &in_b));
+        nodes.extend(a.nodes[1..].iter().map(|n| moved(n, &in_a)));
+        nodes.extend(b.nodes[1..].iter().map(|n| moved(n, &in_b)));
+        Subtree {
+            nodes,
+            depth: 1 + a.depth.max(b.depth),
+        }
+    }
+
+    /// The subtree over `range` by one thread: nodes are numbered in the
+    /// order a work stack meets them.
+    fn serial(&self, range: &mut [u32], offset: usize) -> Subtree {
+        let mut nodes = vec![Bvh2Node::default(); 1];
+        nodes.reserve(2 * range.len());
+        // (node, range within `range`, depth)
+        let mut work = vec![(0usize, 0usize, range.len(), 1usize)];
+        let mut depth = 1;
+        while let Some((node, start, end, d)) = work.pop() {
+            depth = depth.max(d);
+            let (bounds, mid) = self.node(&mut range[start..end]);
+            let Some(mid) = mid.map(|k| start + k) else {
+                let first = (offset + start) as u32;
+                nodes[node] = Bvh2Node::new(bounds, (end - start) as u32, first);
+                continue;
+            };
+            let first = nodes.len();
+            nodes.push(Bvh2Node::default());
+            nodes.push(Bvh2Node::default());
+            nodes[node] = Bvh2Node::new(bounds, 0, first as u32);
+            work.push((first, start, mid, d + 1));
+            work.push((first + 1, mid, end, d + 1));
+        }
+        Subtree { nodes, depth }
     }
 }
 
@@ -169,6 +252,48 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&n| n == 1), "every primitive once");
+    }
+
+    /// The parallel build (above `PARALLEL_ABOVE` primitives) makes the tree
+    /// the one-thread build makes: the same leaves in the same order, each
+    /// under the same chain of boxes.
+    #[test]
+    fn parallel_and_serial_builds_make_the_same_tree() {
+        let aabbs = grid(140); // 39,200 triangles
+        assert!(aabbs.len() > PARALLEL_ABOVE);
+        let parallel = build(&aabbs, 8);
+        check(&parallel, &aabbs);
+        let centroids: Vec<Vec3A> = aabbs.iter().map(Aabb::center).collect();
+        let mut indices: Vec<u32> = (0..aabbs.len() as u32).collect();
+        let input = Input {
+            aabbs: &aabbs,
+            centroids: &centroids,
+            max_leaf: 8,
+        };
+        let serial = input.serial(&mut indices, 0);
+        assert_eq!(parallel.primitive_indices, indices);
+        // the leaves, depth first, left before right, with their boxes
+        fn leaves(nodes: &[Bvh2Node]) -> Vec<(u32, u32, [f32; 6])> {
+            let mut out = Vec::new();
+            let mut stack = vec![0usize];
+            while let Some(i) = stack.pop() {
+                let n = &nodes[i];
+                if n.is_leaf() {
+                    let b = n.aabb();
+                    out.push((
+                        n.first_index,
+                        n.prim_count,
+                        [b.min.x, b.min.y, b.min.z, b.max.x, b.max.y, b.max.z],
+                    ));
+                } else {
+                    stack.push(n.first_index as usize + 1);
+                    stack.push(n.first_index as usize);
+                }
+            }
+            out
+        }
+        assert_eq!(leaves(&parallel.nodes), leaves(&serial.nodes));
+        assert_eq!(parallel.nodes.len(), serial.nodes.len());
     }
 
     #[test]
