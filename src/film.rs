@@ -1,12 +1,19 @@
-//! The film: per-pixel running statistics of the samples, in f64.
+//! The film: per-pixel sums of the samples, and the estimates made of them.
 //!
-//! Each pixel is the plain mean of its samples (a box filter over the pixel),
-//! and carries Welford's running variance (Welford 1962; Knuth TAOCP vol. 2,
-//! 4.2.2), so every pixel has a standard error: sqrt(variance / n).
+//! Each pixel is the plain mean of its samples (a box filter over the pixel)
+//! with its sum of squared deviations, so every pixel has a standard error:
+//! sqrt(variance / n). The [`Accumulator`] keeps exact (reproducible) sums
+//! of the samples and of their squares rather than Welford's running mean
+//! (Welford 1962): a running f64 mean depends on the order of the samples,
+//! exact sums do not, so a render split into sample ranges and merged, or
+//! interrupted and resumed, gives the same bits as one render
+//! ([why](../docs/guide/render-state.md#why-exact-sums)). [`Film`] holds the
+//! estimates in f64, computed once from the sums.
 
 use glam::{DVec3, Vec3A};
 
 use crate::image_io::{Channel, Plane, rgb_channels};
+use crate::repro_sum::{ReproMoments3, ReproSum3};
 
 /// One camera path's estimate, split by the number of path vertices between
 /// the camera and the emitter (the light decomposition). `emitted + direct +
@@ -46,22 +53,21 @@ impl PathSample {
     }
 }
 
-/// Running mean and sum of squared deviations of an RGB quantity.
+/// A pixel's estimate of an RGB quantity: the mean of its samples and the sum
+/// of their squared deviations from it (Welford's M2), in f64.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Welford {
+pub struct Moments {
     pub mean: DVec3,
     pub m2: DVec3,
 }
 
-impl Welford {
-    /// Adds the `n`-th sample, given `inv_n = 1/n` (n counts this one; the
-    /// caller computes the reciprocal once for all of a pixel's accumulators).
-    #[inline]
-    pub fn push(&mut self, inv_n: f64, x: Vec3A) {
-        let x = DVec3::new(x.x as f64, x.y as f64, x.z as f64);
-        let delta = x - self.mean;
-        self.mean += delta * inv_n;
-        self.m2 += delta * (x - self.mean);
+impl Moments {
+    /// The moments of `n` samples from their exact sums.
+    pub fn of(sums: &ReproMoments3, n: u32) -> Self {
+        Self {
+            mean: sums.mean(n),
+            m2: sums.m2(n),
+        }
     }
 
     /// Unbiased sample variance of one sample; NaN (unknown) for fewer than
@@ -80,39 +86,164 @@ impl Welford {
     }
 }
 
-/// Everything one pixel accumulates.
+/// Everything one pixel estimates.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Pixel {
     pub n: u32,
-    pub beauty: Welford,
-    pub emitted: Welford,
-    pub direct: Welford,
-    pub indirect: Welford,
+    pub beauty: Moments,
+    pub emitted: Moments,
+    pub direct: Moments,
+    pub indirect: Moments,
     pub albedo: DVec3,
     pub normal: DVec3,
 }
 
-impl Pixel {
-    /// Adds one sample; the light decomposition only if `layers` is set.
+/// What one pixel accumulates: its sample count and the exact sums of its
+/// samples (the film's state; see [`crate::repro_sum`] for why exact).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PixelSums {
+    pub n: u32,
+    pub beauty: ReproMoments3,
+    /// First-hit AOVs: plain means, so sums without squares.
+    pub albedo: ReproSum3,
+    pub normal: ReproSum3,
+}
+
+/// The light decomposition of a pixel (`--layers`), kept apart from
+/// [`PixelSums`] so that a film without layers does not carry them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LayerSums {
+    pub emitted: ReproMoments3,
+    pub direct: ReproMoments3,
+    pub indirect: ReproMoments3,
+}
+
+impl PixelSums {
+    /// Adds one sample, and its light decomposition to `layers` if given.
     #[inline]
-    pub fn add(&mut self, s: &PathSample, layers: bool) {
+    pub fn add(&mut self, s: &PathSample, layers: Option<&mut LayerSums>) {
         self.n += 1;
-        let k = 1.0 / self.n as f64;
-        self.beauty.push(k, s.radiance());
-        if layers {
-            self.emitted.push(k, s.emitted);
-            self.direct.push(k, s.direct);
-            self.indirect.push(k, s.indirect);
+        self.beauty.add(s.radiance());
+        if let Some(l) = layers {
+            l.emitted.add(s.emitted);
+            l.direct.add(s.direct);
+            l.indirect.add(s.indirect);
         }
-        // AOVs are plain means
-        self.albedo +=
-            (DVec3::new(s.albedo.x as f64, s.albedo.y as f64, s.albedo.z as f64) - self.albedo) * k;
-        self.normal +=
-            (DVec3::new(s.normal.x as f64, s.normal.y as f64, s.normal.z as f64) - self.normal) * k;
+        self.albedo.add_f32(s.albedo, None);
+        self.normal.add_f32(s.normal, None);
     }
 }
 
-/// A width x height grid of pixels, rows top to bottom.
+/// The path tracer's film: a width x height grid of [`PixelSums`], rows top to
+/// bottom. The sums are exact, so any split of the samples into parts
+/// accumulated apart and merged ([`Accumulator::merge`]) gives the same bits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Accumulator {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<PixelSums>,
+    /// One entry per pixel when the light decomposition is kept.
+    pub layers: Option<Vec<LayerSums>>,
+    /// Samples whose path was cut at [`crate::integrator::MAX_VERTICES`].
+    pub truncated: u64,
+    /// Samples whose radiance is not finite.
+    pub nonfinite: u64,
+}
+
+/// `n` default values, or an error if their memory cannot be had (a
+/// resolution far too large for the machine must not abort the process).
+fn grid<T: Clone + Default>(width: u32, height: u32) -> anyhow::Result<Vec<T>> {
+    let n = width as usize * height as usize;
+    let mut v = Vec::new();
+    v.try_reserve_exact(n).map_err(|_| {
+        anyhow::anyhow!(
+            "cannot allocate the film for resolution {width}x{height} ({:.1} GB at {} bytes per pixel)",
+            (n * std::mem::size_of::<T>()) as f64 / 1e9,
+            std::mem::size_of::<T>()
+        )
+    })?;
+    v.resize(n, T::default());
+    Ok(v)
+}
+
+impl Accumulator {
+    /// An empty film; with `layers`, it keeps the light decomposition too.
+    pub fn new(width: u32, height: u32, layers: bool) -> anyhow::Result<Self> {
+        Ok(Self {
+            width,
+            height,
+            pixels: grid(width, height)?,
+            layers: layers.then(|| grid(width, height)).transpose()?,
+            truncated: 0,
+            nonfinite: 0,
+        })
+    }
+
+    /// Adds the samples of `other`, a film of the same size and layers.
+    pub fn merge(&mut self, other: &Self) {
+        assert_eq!(
+            (self.width, self.height, self.layers.is_some()),
+            (other.width, other.height, other.layers.is_some()),
+            "merging films of different layouts"
+        );
+        for (a, b) in self.pixels.iter_mut().zip(&other.pixels) {
+            a.n += b.n;
+            a.beauty.merge(&b.beauty);
+            a.albedo.merge(&b.albedo);
+            a.normal.merge(&b.normal);
+        }
+        if let (Some(a), Some(b)) = (&mut self.layers, &other.layers) {
+            for (a, b) in a.iter_mut().zip(b) {
+                a.emitted.merge(&b.emitted);
+                a.direct.merge(&b.direct);
+                a.indirect.merge(&b.indirect);
+            }
+        }
+        self.truncated += other.truncated;
+        self.nonfinite += other.nonfinite;
+    }
+
+    /// Fewest and most samples any pixel has (they differ after an interruption).
+    pub fn sample_range(&self) -> (u32, u32) {
+        let min = self.pixels.iter().map(|p| p.n).min().unwrap_or(0);
+        let max = self.pixels.iter().map(|p| p.n).max().unwrap_or(0);
+        (min, max)
+    }
+
+    /// The per-pixel estimates (means, M2, AOV means) in f64.
+    pub fn film(&self) -> anyhow::Result<Film> {
+        let mut pixels = grid::<Pixel>(self.width, self.height)?;
+        for (i, (out, p)) in pixels.iter_mut().zip(&self.pixels).enumerate() {
+            let n = p.n;
+            let mean = |s: &ReproSum3| {
+                if n == 0 {
+                    DVec3::ZERO
+                } else {
+                    s.value() / n as f64
+                }
+            };
+            *out = Pixel {
+                n,
+                beauty: Moments::of(&p.beauty, n),
+                albedo: mean(&p.albedo),
+                normal: mean(&p.normal),
+                ..Pixel::default()
+            };
+            if let Some(l) = &self.layers {
+                out.emitted = Moments::of(&l[i].emitted, n);
+                out.direct = Moments::of(&l[i].direct, n);
+                out.indirect = Moments::of(&l[i].indirect, n);
+            }
+        }
+        Ok(Film {
+            width: self.width,
+            height: self.height,
+            pixels,
+        })
+    }
+}
+
+/// A width x height grid of pixel estimates, rows top to bottom.
 #[derive(Debug, Clone)]
 pub struct Film {
     pub width: u32,
@@ -121,26 +252,6 @@ pub struct Film {
 }
 
 impl Film {
-    /// An empty film, or an error if its memory cannot be had (a resolution
-    /// far too large for the machine must not abort the process).
-    pub fn new(width: u32, height: u32) -> anyhow::Result<Self> {
-        let n = width as usize * height as usize;
-        let mut pixels = Vec::new();
-        pixels.try_reserve_exact(n).map_err(|_| {
-            anyhow::anyhow!(
-                "cannot allocate the film for resolution {width}x{height} ({:.1} GB at {} bytes per pixel)",
-                (n * std::mem::size_of::<Pixel>()) as f64 / 1e9,
-                std::mem::size_of::<Pixel>()
-            )
-        })?;
-        pixels.resize(n, Pixel::default());
-        Ok(Self {
-            width,
-            height,
-            pixels,
-        })
-    }
-
     pub fn plane(&self, f: impl Fn(&Pixel) -> DVec3) -> Plane {
         self.pixels
             .iter()
@@ -204,7 +315,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
         film.pixels.iter().map(|p| p.n as f32).collect(),
     ));
     if layers {
-        type Get = fn(&Pixel) -> &Welford;
+        type Get = fn(&Pixel) -> &Moments;
         let parts: [(&str, Get); 3] = [
             ("emitted", |p| &p.emitted),
             ("direct", |p| &p.direct),
@@ -229,25 +340,45 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    #[test]
-    fn welford_matches_two_pass_statistics() {
-        let xs = [1.0f32, 4.0, 2.5, 8.0, -3.0];
-        let mut w = Welford::default();
-        for (i, &x) in xs.iter().enumerate() {
-            w.push(1.0 / (i + 1) as f64, Vec3A::splat(x));
+
+    fn sample(r: f32) -> PathSample {
+        PathSample {
+            direct: Vec3A::splat(r),
+            albedo: Vec3A::ONE,
+            normal: Vec3A::Y,
+            ..Default::default()
         }
-        let mean = xs.iter().map(|&x| x as f64).sum::<f64>() / 5.0;
-        let var = xs.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / 4.0;
-        assert!((w.mean.x - mean).abs() < 1e-12);
-        assert!((w.sample_variance(5).y - var).abs() < 1e-12);
-        assert!((w.variance_of_mean(5).z - var / 5.0).abs() < 1e-12);
     }
 
     #[test]
     fn one_sample_has_unknown_variance() {
-        let mut w = Welford::default();
-        w.push(1.0, Vec3A::ONE);
-        assert!(w.sample_variance(1).is_nan() && w.variance_of_mean(1).is_nan());
-        assert!(w.variance_of_mean(0).is_nan());
+        let mut a = Accumulator::new(1, 1, true).unwrap();
+        let l = a.layers.as_mut().map(|l| &mut l[0]);
+        a.pixels[0].add(&sample(1.0), l);
+        let f = a.film().unwrap();
+        let p = &f.pixels[0];
+        assert_eq!((p.beauty.mean, p.direct.mean), (DVec3::ONE, DVec3::ONE));
+        assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance_of_mean(1).is_nan());
+        assert!(p.beauty.variance_of_mean(0).is_nan());
+    }
+
+    #[test]
+    fn merged_films_equal_one_film() {
+        let xs = [0.3f32, 7.0, 1e-3, 2.5, 0.0, 11.0];
+        let mut whole = Accumulator::new(1, 1, true).unwrap();
+        let (mut a, mut b) = (whole.clone(), whole.clone());
+        for (i, &x) in xs.iter().enumerate() {
+            let part = if i < 2 { &mut a } else { &mut b };
+            for f in [&mut whole, part] {
+                let l = f.layers.as_mut().map(|l| &mut l[0]);
+                f.pixels[0].add(&sample(x), l);
+            }
+        }
+        b.merge(&a);
+        assert_eq!(b, whole);
+        let p = whole.film().unwrap().pixels[0];
+        let mean = xs.iter().map(|&x| x as f64).sum::<f64>() / 6.0;
+        assert!((p.beauty.mean.x - mean).abs() < 1e-15);
+        assert_eq!(p.normal, DVec3::Y);
     }
 }

@@ -27,6 +27,8 @@ pub mod parallel;
 pub mod prepared;
 pub mod raster;
 pub mod render;
+pub mod render_state;
+pub mod repro_sum;
 pub mod sampler;
 pub mod scene;
 pub mod shape;

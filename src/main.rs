@@ -23,6 +23,8 @@ struct Cli {
 enum Command {
     /// Path-trace a scene to a float EXR and an sRGB PNG.
     Render(cli::render::RenderArgs),
+    /// Merge render states of sample ranges (`render --samples A..B`) into one image.
+    Merge(cli::merge::MergeArgs),
     /// Rasterize a scene with the lecture's local lighting model to a PNG and a float EXR.
     Raster(cli::raster::RasterArgs),
     /// Error of an EXR image against a reference EXR (RMSE, relative MSE, MAE).
@@ -35,6 +37,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cli::render::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Raster(a) => cli::raster::run(a),
         Command::Diff(a) => cli::diff::run(a),
         Command::Compare(a) => cli::compare::run(a),

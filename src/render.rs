@@ -2,9 +2,11 @@
 //! parallel over rayon, a progress bar with ETA, and a stop flag (Ctrl-C) that
 //! ends the render early while keeping every sample already taken.
 //!
-//! Determinism: pixel (x, y)'s samples are taken in index order, each from a
-//! sampler that depends only on (seed, pixel, sample index), and accumulate
-//! into that pixel alone, so the image bits do not depend on the thread count.
+//! Determinism: each of pixel (x, y)'s samples comes from a sampler that
+//! depends only on (seed, pixel, sample index), and accumulates into that
+//! pixel's exact sums alone, so the image bits depend neither on the thread
+//! count nor on how the samples were split into ranges, passes, checkpoints
+//! and resumptions.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -14,11 +16,11 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::film::Film;
+use crate::film::{Accumulator, Film, LayerSums};
 use crate::integrator::{PathIntegrator, Strategy};
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
-use crate::sampler::PixelSampler;
+use crate::sampler::{PixelSampler, SampleRange};
 use crate::scene::Scene;
 
 #[derive(Debug, Clone, Default)]
@@ -42,12 +44,17 @@ pub struct RenderStats {
     pub bvh_build: Duration,
     pub samples: u64,
     pub rays: u64,
-    /// Paths cut at [`crate::integrator::MAX_VERTICES`] vertices.
+    /// Paths cut at [`crate::integrator::MAX_VERTICES`] vertices (in the
+    /// whole film, a resumed one's earlier samples included).
     pub truncated: u64,
     /// Samples whose radiance is not finite (an overflowing throughput, e.g.
-    /// from a BRDF that gains energy).
+    /// from a BRDF that gains energy), in the whole film.
     pub nonfinite: u64,
     pub interrupted: bool,
+    /// The time budget ended the render (every pixel holds the same count).
+    pub budget_spent: bool,
+    /// Checkpoints written during the render (the final state not counted).
+    pub checkpoints: u32,
 }
 
 impl RenderStats {
@@ -59,18 +66,55 @@ impl RenderStats {
     }
 }
 
-/// Sample-count boundaries of the passes: 1, 2, 4, ... up to 64 spp per pass,
-/// so a stop request is honoured quickly and early passes show progress soon.
-fn passes(spp: u32) -> Vec<(u32, u32)> {
-    let mut out = Vec::new();
-    let (mut start, mut size) = (0, 1);
-    while start < spp {
-        let end = (start + size).min(spp);
-        out.push((start, end));
-        start = end;
-        size = (size * 2).min(64);
+/// What part of a render to do: which samples, continuing from which film,
+/// for how long, and where its checkpoints go.
+pub struct RenderJob<'a> {
+    /// Sample indices of every pixel to render.
+    pub range: SampleRange,
+    /// A film that holds the first samples of `range` in each pixel (a
+    /// resumed render): pixel p continues at `range.start` + its sample count.
+    pub resume: Option<Accumulator>,
+    /// Wall time after which no pass is started: every pixel then holds the
+    /// same number of samples (passes are shortened to fit, from the rate so far).
+    pub time_budget: Option<Duration>,
+    pub checkpoint: Option<Checkpoint<'a>>,
+}
+
+/// Hands the film to `write` at most every `every` (mid-pass too: the
+/// workers pause at the next pixel), so a killed render loses at most one
+/// interval of work.
+pub struct Checkpoint<'a> {
+    pub every: Duration,
+    pub write: &'a mut (dyn FnMut(&Accumulator) -> Result<()> + Send),
+}
+
+impl RenderJob<'_> {
+    /// Samples `0..spp`, from scratch, without a budget or checkpoints.
+    pub fn whole(spp: u32) -> Self {
+        Self {
+            range: SampleRange { start: 0, end: spp },
+            resume: None,
+            time_budget: None,
+            checkpoint: None,
+        }
     }
-    out
+}
+
+/// Ends of the passes, as sample counts from the range start: passes of 1,
+/// 2, 4, ... up to 64 samples, so that a stop request is honoured quickly and
+/// early passes show progress soon. (The film's sums are exact, so the pass
+/// structure does not change a bit of the image.)
+fn pass_ends(from: u32, len: u32) -> impl Iterator<Item = u32> {
+    let mut end = from;
+    let mut size = 1u32;
+    std::iter::from_fn(move || {
+        if end >= len {
+            return None;
+        }
+        end = end.saturating_add(size).min(len);
+        size = (size * 2).min(64);
+        Some(end)
+    })
 }
 
 /// Prepares `scene` and path-traces it with its
@@ -91,19 +135,74 @@ fn path_trace_in_pool(
     prepared: &PreparedScene,
     opts: &RenderOptions,
 ) -> Result<(Film, RenderStats)> {
+    let job = RenderJob::whole(prepared.scene.render.spp);
+    let (film, stats) = render_job_in_pool(prepared, opts, job)?;
+    Ok((film.film()?, stats))
+}
+
+/// Renders one part of a scene's samples ([`RenderJob`]) on `opts.threads`
+/// worker threads, into a film of exact sums; `spp` of the scene is ignored.
+pub fn render_job(
+    scene: &Scene,
+    opts: &RenderOptions,
+    job: RenderJob<'_>,
+) -> Result<(Accumulator, RenderStats)> {
+    with_threads(opts.threads, || {
+        render_job_in_pool(&PreparedScene::new(scene), opts, job)
+    })?
+}
+
+fn render_job_in_pool(
+    prepared: &PreparedScene,
+    opts: &RenderOptions,
+    job: RenderJob<'_>,
+) -> Result<(Accumulator, RenderStats)> {
     let scene = prepared.scene;
     let integrator = PathIntegrator::new(prepared, opts.strategy);
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let settings = scene.render;
-    let mut film = Film::new(w, h)?;
+    let RenderJob {
+        range,
+        resume,
+        time_budget,
+        mut checkpoint,
+    } = job;
+    let mut film = match resume {
+        Some(f) => {
+            anyhow::ensure!(
+                (f.width, f.height, f.layers.is_some()) == (w, h, opts.layers),
+                "the film to resume is {}x{}{}, this render {w}x{h}{}",
+                f.width,
+                f.height,
+                if f.layers.is_some() {
+                    " with layers"
+                } else {
+                    ""
+                },
+                if opts.layers { " with layers" } else { "" }
+            );
+            f
+        }
+        None => Accumulator::new(w, h, opts.layers)?,
+    };
+    let (done, most) = film.sample_range();
+    anyhow::ensure!(
+        most <= range.len(),
+        "the film to resume holds {most} samples in a pixel, more than the {} of samples {range}",
+        range.len()
+    );
 
-    let total = w as u64 * h as u64 * settings.spp as u64;
     let bar = if opts.progress {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr())
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
     } else {
         ProgressBar::hidden()
     };
+    // a budget's bar fills with time, a fixed range's with samples
+    bar.set_length(match time_budget {
+        Some(b) => b.as_millis() as u64,
+        None => film.pixels.iter().map(|p| (range.len() - p.n) as u64).sum(),
+    });
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg} ETA {eta}",
@@ -121,56 +220,113 @@ fn path_trace_in_pool(
             .is_some_and(|s| s.load(Ordering::Relaxed))
     };
     let start = Instant::now();
+    let mut next_checkpoint = checkpoint.as_ref().map(|c| start + c.every);
+    let mut checkpoints = 0u32;
+    let mut budget_spent = false;
+    let pixels = w as u64 * h as u64;
 
-    for (s0, s1) in passes(settings.spp) {
-        bar.set_message(format!("spp {s1}/{}", settings.spp));
-        film.pixels
-            .par_chunks_mut(w as usize)
-            .enumerate()
-            .for_each(|(y, row)| {
-                if stopped() {
-                    return;
-                }
-                let (mut row_rays, mut row_samples) = (0u64, 0u64);
-                let (mut row_truncated, mut row_nonfinite) = (0u64, 0u64);
-                // A pixel's samplers and camera rays are made first, all of them:
-                // independent of each other, they pipeline, where made one per path
-                // their dependent chain (scrambling, a normalization) would stall
-                // every path's start.
-                let mut starts = Vec::with_capacity((s1 - s0) as usize);
-                for (x, px) in row.iter_mut().enumerate() {
-                    // per pixel, so a stop request is honoured even when paths are long
+    let mut pass_start = done;
+    for planned_end in pass_ends(done, range.len()) {
+        let mut pass_end = planned_end;
+        if let Some(budget) = time_budget {
+            let elapsed = start.elapsed();
+            let taken = samples.load(Ordering::Relaxed) as f64 / pixels as f64;
+            // samples per pixel that still fit, at the rate so far
+            let fit = if taken > 0.0 {
+                ((budget.saturating_sub(elapsed)).as_secs_f64() * taken
+                    / elapsed.as_secs_f64().max(1e-9)) as u64
+            } else {
+                u64::MAX
+            };
+            if elapsed >= budget || fit == 0 {
+                budget_spent = true;
+                break;
+            }
+            pass_end = pass_end.min((pass_start as u64 + fit).min(u32::MAX as u64) as u32);
+        }
+        bar.set_message(format!("spp {pass_end}/{}", range.len()));
+        // one wave, or several when checkpoints pause it
+        loop {
+            let pause_at = next_checkpoint;
+            let paused = AtomicBool::new(false);
+            let layer_rows: Vec<Option<&mut [LayerSums]>> = match &mut film.layers {
+                Some(l) => l.chunks_mut(w as usize).map(Some).collect(),
+                None => (0..h).map(|_| None).collect(),
+            };
+            film.pixels
+                .par_chunks_mut(w as usize)
+                .zip(layer_rows)
+                .enumerate()
+                .for_each(|(y, (row, mut layer_row))| {
                     if stopped() {
-                        break;
+                        return;
                     }
-                    let pixel_index = y as u64 * w as u64 + x as u64;
-                    let pixel_sampler =
-                        PixelSampler::new(settings.sampler, settings.seed, pixel_index);
-                    starts.clear();
-                    starts.extend((s0..s1).map(|s| {
-                        let mut sampler = pixel_sampler.sample(s as u64);
-                        let jitter = sampler.next_2d();
-                        let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
-                        (sampler, dir)
-                    }));
-                    for (sampler, dir) in &mut starts {
-                        let ps = integrator.sample(cam.position, *dir, sampler);
-                        row_rays += ps.rays as u64;
-                        row_truncated += ps.truncated as u64;
-                        row_nonfinite += !ps.radiance().is_finite() as u64;
-                        px.add(&ps, opts.layers);
+                    let (mut row_rays, mut row_samples) = (0u64, 0u64);
+                    let (mut row_truncated, mut row_nonfinite) = (0u64, 0u64);
+                    // A pixel's samplers and camera rays are made first, all of them:
+                    // independent of each other, they pipeline, where made one per path
+                    // their dependent chain (scrambling, a normalization) would stall
+                    // every path's start.
+                    let mut starts = Vec::new();
+                    for (x, px) in row.iter_mut().enumerate() {
+                        // per pixel, so a stop request is honoured even when paths are long
+                        if stopped() || pause_at.is_some_and(|t| Instant::now() >= t) {
+                            paused.store(true, Ordering::Relaxed);
+                            break;
+                        }
+                        if px.n >= pass_end {
+                            continue;
+                        }
+                        let pixel_index = y as u64 * w as u64 + x as u64;
+                        let pixel_sampler =
+                            PixelSampler::new(settings.sampler, settings.seed, pixel_index);
+                        let first = range.start + px.n;
+                        starts.clear();
+                        starts.extend((first..range.start + pass_end).map(|s| {
+                            let mut sampler = pixel_sampler.sample(s as u64);
+                            let jitter = sampler.next_2d();
+                            let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
+                            (sampler, dir)
+                        }));
+                        let mut layers = layer_row.as_mut().map(|l| &mut l[x]);
+                        for (sampler, dir) in &mut starts {
+                            let ps = integrator.sample(cam.position, *dir, sampler);
+                            row_rays += ps.rays as u64;
+                            row_truncated += ps.truncated as u64;
+                            row_nonfinite += !ps.radiance().is_finite() as u64;
+                            px.add(&ps, layers.as_deref_mut());
+                        }
+                        row_samples += starts.len() as u64;
                     }
-                    row_samples += starts.len() as u64;
-                }
-                rays.fetch_add(row_rays, Ordering::Relaxed);
-                samples.fetch_add(row_samples, Ordering::Relaxed);
-                truncated.fetch_add(row_truncated, Ordering::Relaxed);
-                nonfinite.fetch_add(row_nonfinite, Ordering::Relaxed);
-                bar.inc(row_samples);
-            });
+                    rays.fetch_add(row_rays, Ordering::Relaxed);
+                    samples.fetch_add(row_samples, Ordering::Relaxed);
+                    truncated.fetch_add(row_truncated, Ordering::Relaxed);
+                    nonfinite.fetch_add(row_nonfinite, Ordering::Relaxed);
+                    match time_budget {
+                        Some(b) => bar.set_position(start.elapsed().min(b).as_millis() as u64),
+                        None => bar.inc(row_samples),
+                    }
+                });
+            film.truncated += truncated.swap(0, Ordering::Relaxed);
+            film.nonfinite += nonfinite.swap(0, Ordering::Relaxed);
+            if stopped() {
+                break;
+            }
+            if let (Some(c), Some(t)) = (&mut checkpoint, next_checkpoint)
+                && Instant::now() >= t
+            {
+                (c.write)(&film)?;
+                checkpoints += 1;
+                next_checkpoint = Some(Instant::now() + c.every);
+            }
+            if !paused.load(Ordering::Relaxed) {
+                break;
+            }
+        }
         if stopped() {
             break;
         }
+        pass_start = pass_end;
     }
     bar.finish_and_clear();
     let stats = RenderStats {
@@ -178,26 +334,36 @@ fn path_trace_in_pool(
         bvh_build: prepared.accel.build_time,
         samples: samples.into_inner(),
         rays: rays.into_inner(),
-        truncated: truncated.into_inner(),
-        nonfinite: nonfinite.into_inner(),
+        truncated: film.truncated,
+        nonfinite: film.nonfinite,
         interrupted: stopped(),
+        budget_spent,
+        checkpoints,
     };
     Ok((film, stats))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::passes;
+    use super::pass_ends;
     #[test]
     fn passes_cover_every_sample_once() {
-        for spp in [1, 2, 7, 64, 300] {
-            let p = passes(spp);
-            assert_eq!(p[0].0, 0);
-            assert_eq!(p.last().unwrap().1, spp);
-            assert!(
-                p.windows(2)
-                    .all(|w| w[0].1 == w[1].0 && w[1].1 - w[1].0 <= 64)
-            );
+        for (from, len) in [
+            (0, 1),
+            (0, 2),
+            (0, 7),
+            (0, 64),
+            (0, 300),
+            (5, 300),
+            (300, 300),
+        ] {
+            let ends: Vec<u32> = pass_ends(from, len).collect();
+            let mut prev = from;
+            for &e in &ends {
+                assert!(e > prev && e - prev <= 64, "{from}..{len}: {ends:?}");
+                prev = e;
+            }
+            assert_eq!(prev, len.max(from));
         }
     }
 }

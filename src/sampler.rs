@@ -136,6 +136,69 @@ impl SobolPoint {
     }
 }
 
+/// Sample indices `[start, end)` of every pixel: a part of a render
+/// (`--samples A..B`). Sample `i` draws the same random numbers in every
+/// part, so ranges that together cover `[0, N)` are one render of N spp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SampleRange {
+    pub start: u32,
+    pub end: u32,
+}
+
+impl SampleRange {
+    /// The largest sample index + 1 a range may reach (the film's sums hold
+    /// at most [`crate::repro_sum::MAX_TERMS`] samples per pixel).
+    pub const LIMIT: u32 = (1 << 31) - 1;
+
+    /// `[start, end)`, or why it is not a range of samples.
+    pub fn new(start: u32, end: u32) -> Result<Self, String> {
+        if start >= end {
+            return Err(format!(
+                "{start}..{end} is empty (the end must exceed the start)"
+            ));
+        }
+        if end > Self::LIMIT {
+            return Err(format!(
+                "{start}..{end} ends past the limit of {} samples",
+                Self::LIMIT
+            ));
+        }
+        Ok(Self { start, end })
+    }
+
+    /// Samples per pixel in the range.
+    pub fn len(&self) -> u32 {
+        self.end - self.start
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.start == self.end
+    }
+}
+
+impl std::str::FromStr for SampleRange {
+    type Err = String;
+
+    /// `A..B`, e.g. `0..1024` (B exclusive, as in Rust).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (a, b) = s.split_once("..").ok_or_else(|| {
+            format!("expected A..B (sample indices A to B-1), e.g. 0..256, got \"{s}\"")
+        })?;
+        let num = |t: &str, what: &str| {
+            t.trim()
+                .parse::<u32>()
+                .map_err(|_| format!("bad {what} in \"{s}\" (expected a whole number)"))
+        };
+        Self::new(num(a, "start")?, num(b, "end")?)
+    }
+}
+
+impl std::fmt::Display for SampleRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}..{}", self.start, self.end)
+    }
+}
+
 /// The part of a sampler that all samples of one pixel share, computed once
 /// per pixel; [`PixelSampler::sample`] starts one sample (as pbrt-v4's
 /// `Sampler::StartPixelSample`).

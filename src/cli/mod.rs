@@ -3,15 +3,48 @@
 
 pub mod compare;
 pub mod diff;
+pub mod job;
+pub mod merge;
 pub mod raster;
 pub mod render;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Result, bail};
+use std::path::{Path, PathBuf};
 
+use anyhow::{Context, Result, bail};
+
+use rendeq::film::{Film, film_channels};
+use rendeq::image_io::{write_exr, write_png};
 use rendeq::scene::Scene;
+
+/// The PNG path: `--png`, or the EXR's path with .png; never the EXR itself.
+pub fn png_path(exr: &Path, png: Option<&Path>) -> Result<PathBuf> {
+    let png = png
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| exr.with_extension("png"));
+    if png == exr {
+        bail!(
+            "the EXR and the PNG would both be written to {} (give -o a .exr path, or --png another one)",
+            exr.display()
+        );
+    }
+    Ok(png)
+}
+
+/// A path-traced film as the EXR (every channel of `film_channels`) and the PNG.
+pub fn write_images(
+    exr: &Path,
+    png: &Path,
+    film: &Film,
+    layers: bool,
+    exposure: f32,
+) -> Result<()> {
+    write_exr(exr, film.width, film.height, film_channels(film, layers))?;
+    write_png(png, film.width, film.height, &film.beauty(), exposure)
+        .with_context(|| "writing the PNG")
+}
 
 /// Parses `WxH` (e.g. `256x256`).
 pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {

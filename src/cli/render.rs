@@ -3,16 +3,15 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::ValueEnum;
 
-use rendeq::film::film_channels;
-use rendeq::image_io::{write_exr, write_png};
 use rendeq::integrator::Strategy;
-use rendeq::render::{RenderOptions, path_trace_scene};
+use rendeq::render::RenderOptions;
 use rendeq::scene::{Scene, load_scene};
 
-use super::{apply_common_overrides, parse_resolution, stop_flag};
+use super::job::JobArgs;
+use super::{apply_common_overrides, parse_resolution, png_path, stop_flag, write_images};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum StrategyArg {
@@ -66,6 +65,9 @@ pub struct RenderArgs {
     /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
     #[arg(long, value_enum)]
     sampler: Option<SamplerArg>,
+    /// Sample ranges, checkpoints, resumption and time budgets.
+    #[command(flatten)]
+    job: JobArgs,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -115,16 +117,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
     let exr_path = a.output.clone().unwrap_or_else(|| default_output(&a.scene));
-    let png_path = a
-        .png
-        .clone()
-        .unwrap_or_else(|| exr_path.with_extension("png"));
-    if png_path == exr_path {
-        bail!(
-            "the EXR and the PNG would both be written to {} (give -o a .exr path, or --png another one)",
-            exr_path.display()
-        );
-    }
+    let png_path = png_path(&exr_path, a.png.as_deref())?;
     let strategy = match a.strategy {
         StrategyArg::Mis => Strategy::Mis,
         StrategyArg::Nee => Strategy::Nee,
@@ -137,10 +130,23 @@ pub fn run(a: RenderArgs) -> Result<()> {
         progress: true,
         stop: Some(stop_flag()),
     };
-    let (film, stats) = path_trace_scene(&scene, &opts)?;
+    let plan = a
+        .job
+        .plan(&scene, a.spp, strategy, a.layers, [&exr_path, &png_path])?;
+    let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
+    scene.render.spp = range.len();
+    let film = sums.film()?;
     let (w, h) = scene.resolution();
-    write_exr(&exr_path, w, h, film_channels(&film, a.layers))?;
-    write_png(&png_path, w, h, &film.beauty(), a.exposure).with_context(|| "writing the PNG")?;
+    write_images(&exr_path, &png_path, &film, a.layers, a.exposure)?;
+    if let Some(p) = &state_path {
+        eprintln!("wrote render state {} (samples {range})", p.display());
+    }
+    if stats.budget_spent {
+        eprintln!(
+            "time budget spent: {} spp reached in every pixel",
+            film.sample_range().0
+        );
+    }
     let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
     let (lo, hi) = film.sample_range();
     if stats.interrupted {

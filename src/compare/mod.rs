@@ -38,7 +38,7 @@ use std::time::Instant;
 use anyhow::Result;
 use glam::{DVec3, Vec3A};
 
-use crate::film::{Film, Pixel, Welford};
+use crate::film::{Film, Moments, Pixel};
 use crate::integrator::Strategy;
 use crate::light::punctual::PunctualLight;
 use crate::parallel::with_threads;
@@ -125,7 +125,7 @@ impl Comparison {
 }
 
 /// The mean and the variance of the mean of one film layer.
-fn layer(film: &Film, get: fn(&Pixel) -> &Welford) -> (Vec<DVec3>, Vec<DVec3>) {
+fn layer(film: &Film, get: fn(&Pixel) -> &Moments) -> (Vec<DVec3>, Vec<DVec3>) {
     film.pixels
         .iter()
         .map(|p| (get(p).mean, get(p).variance_of_mean(p.n)))

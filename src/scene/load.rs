@@ -28,7 +28,9 @@ pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read scene file {}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    parse_scene(&text, path, &base)
+    let mut scene = parse_scene(&text, path, &base)?;
+    scene.files.insert(0, path.to_path_buf());
+    Ok(scene)
 }
 
 /// Parses scene text; `source` is only used in messages, `base` resolves relative files.
@@ -126,8 +128,16 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         light_ambient,
     };
 
+    let mut env_files = Vec::new();
+    let environment = file
+        .environment
+        .as_ref()
+        .map(|e| environment(e, base, &mut env_files).context("[environment]"))
+        .transpose()?
+        .map(Arc::new);
     let mut scene = Scene {
         source: source.to_path_buf(),
+        files: env_files,
         camera,
         render,
         materials,
@@ -135,18 +145,16 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         spheres: Vec::new(),
         lights,
         raster,
-        environment: file
-            .environment
-            .as_ref()
-            .map(|e| environment(e, base).context("[environment]"))
-            .transpose()?
-            .map(Arc::new),
+        environment,
     };
     for (i, shape) in file.shapes.iter().enumerate() {
         add_shape(&mut scene, &mut by_name, shape, base, &mut textures)
             .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
     }
     check_emitters(&scene)?;
+    scene
+        .files
+        .extend(textures.0.into_keys().map(|(path, _)| path));
     Ok(scene)
 }
 
@@ -395,7 +403,11 @@ fn material(
 }
 
 /// The environment light of `[environment]`; files are relative to `base`.
-fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
+fn environment(
+    desc: &EnvironmentDesc,
+    base: &Path,
+    loaded: &mut Vec<PathBuf>,
+) -> Result<Environment> {
     let (scale, rotate_y) = match desc {
         EnvironmentDesc::Constant {
             scale, rotate_y, ..
@@ -420,6 +432,7 @@ fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
             EnvMap::Constant(nonneg_rgb(*radiance, "radiance")?)
         }
         EnvironmentDesc::Latlong { file, .. } => {
+            loaded.push(base.join(file));
             EnvMap::LatLong(Texture::load(&base.join(file)).context("file")?)
         }
         EnvironmentDesc::Cubemap { files, .. } => {
@@ -431,6 +444,7 @@ fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
             const FACES: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
             let mut faces = Vec::with_capacity(6);
             for (f, name) in files.iter().zip(FACES) {
+                loaded.push(base.join(f));
                 let t =
                     Texture::load(&base.join(f)).with_context(|| format!("files: face {name}"))?;
                 ensure!(
@@ -628,6 +642,10 @@ fn load_obj(
     };
     let (models, mtl) = tobj::load_obj(path, &opts)
         .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+    scene.files.push(path.clone());
+    scene
+        .files
+        .extend(mtllib_files(path).into_iter().filter(|f| f.is_file()));
     // Materials from the MTL are registered under "<obj file>:<mtl name>".
     let mut mtl_ids = Vec::new();
     if forced.is_none() {
@@ -764,18 +782,27 @@ fn load_obj(
 /// MTL are relative to the MTL's own directory).
 fn mtllib_dirs(obj: &Path) -> Vec<PathBuf> {
     let dir = obj.parent().unwrap_or(Path::new("."));
-    let mut dirs: Vec<PathBuf> = std::fs::read_to_string(obj)
-        .unwrap_or_default()
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("mtllib "))
-        .flat_map(|rest| rest.split_whitespace())
-        .map(|f| dir.join(f).parent().unwrap_or(dir).to_path_buf())
+    let mut dirs: Vec<PathBuf> = mtllib_files(obj)
+        .iter()
+        .map(|f| f.parent().unwrap_or(dir).to_path_buf())
         .collect();
     dirs.dedup();
     if dirs.is_empty() {
         dirs.push(dir.to_path_buf());
     }
     dirs
+}
+
+/// The MTL files an OBJ names with `mtllib`, relative to the OBJ's directory.
+fn mtllib_files(obj: &Path) -> Vec<PathBuf> {
+    let dir = obj.parent().unwrap_or(Path::new("."));
+    std::fs::read_to_string(obj)
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mtllib "))
+        .flat_map(|rest| rest.split_whitespace())
+        .map(|f| dir.join(f))
+        .collect()
 }
 
 /// The file name of an MTL texture statement such as `map_Kd -s 1 1 1 tex/a.png`

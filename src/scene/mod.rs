@@ -75,6 +75,9 @@ pub struct SphereDesc {
 pub struct Scene {
     /// The scene file it was read from (for messages).
     pub source: PathBuf,
+    /// Every file the scene was read from: the scene file, its OBJ and MTL
+    /// files, textures and environment images (the render state hashes them).
+    pub files: Vec<PathBuf>,
     pub camera: Camera,
     pub render: RenderSettings,
     pub materials: Vec<Material>,

@@ -1,0 +1,631 @@
+//! The render state file: a film's exact sums, with what the render that made
+//! them was (the scene's files, the settings, the sample ranges), so that
+//! ranges of one render rendered apart can be merged and an interrupted render
+//! resumed, both to the same bits as one uninterrupted render.
+//!
+//! The format (little-endian, versioned, CRC-32 at the end) is documented in
+//! [the render state page](../docs/guide/render-state.md#the-file-format);
+//! keep the two in step, and bump [`FORMAT_VERSION`] on any change.
+
+use std::fmt;
+use std::io::{BufReader, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail, ensure};
+
+use crate::film::{Accumulator, LayerSums, PixelSums};
+use crate::image_io::write_atomically;
+use crate::integrator::Strategy;
+use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
+use crate::sampler::{SampleRange, SamplerKind};
+
+/// The version this build writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"RDQSTATE";
+/// Bytes of one serialized [`ReproSum3`].
+const SUM_BYTES: usize = 4 + 4 + 8 * 3 * BINS;
+
+/// What must be equal for two parts to be one render: the scene (by the hash
+/// of its files), every setting that changes a sample, and the film's layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// FNV-1a 64 of the scene file and every file it loads ([`scene_hash`]).
+    pub scene_hash: u64,
+    pub seed: u64,
+    pub sampler: SamplerKind,
+    pub strategy: Strategy,
+    pub max_depth: i32,
+    pub rr_depth: u32,
+    pub width: u32,
+    pub height: u32,
+    /// The film keeps the emitted / direct / indirect layers (`--layers`).
+    pub layers: bool,
+}
+
+impl RenderSettings {
+    /// The settings of rendering `scene` (after CLI overrides).
+    pub fn of(scene: &crate::scene::Scene, strategy: Strategy, layers: bool) -> Result<Self> {
+        let r = &scene.render;
+        Ok(Self {
+            scene_hash: scene_hash(&scene.files)?,
+            seed: r.seed,
+            sampler: r.sampler,
+            strategy,
+            max_depth: r.max_depth,
+            rr_depth: r.rr_depth,
+            width: scene.camera.width,
+            height: scene.camera.height,
+            layers,
+        })
+    }
+
+    /// What differs between two settings, as "field a vs b" phrases.
+    pub fn differences(&self, other: &Self) -> Vec<String> {
+        let mut d = Vec::new();
+        let mut field = |name: &str, a: String, b: String| {
+            if a != b {
+                d.push(format!("{name} {a} vs {b}"));
+            }
+        };
+        field(
+            "scene (hash of the scene file and the files it loads)",
+            format!("{:016x}", self.scene_hash),
+            format!("{:016x}", other.scene_hash),
+        );
+        field("seed", self.seed.to_string(), other.seed.to_string());
+        field(
+            "sampler",
+            format!("{:?}", self.sampler),
+            format!("{:?}", other.sampler),
+        );
+        field(
+            "strategy",
+            format!("{:?}", self.strategy),
+            format!("{:?}", other.strategy),
+        );
+        field(
+            "max_depth",
+            self.max_depth.to_string(),
+            other.max_depth.to_string(),
+        );
+        field(
+            "rr_depth",
+            self.rr_depth.to_string(),
+            other.rr_depth.to_string(),
+        );
+        field(
+            "resolution",
+            format!("{}x{}", self.width, self.height),
+            format!("{}x{}", other.width, other.height),
+        );
+        field(
+            "layers",
+            if self.layers { "on" } else { "off" }.into(),
+            if other.layers { "on" } else { "off" }.into(),
+        );
+        d
+    }
+}
+
+/// FNV-1a 64 (Fowler, Noll, Vo) of the files' contents, in path order, each
+/// framed by its length: it detects a changed scene, OBJ, MTL or image file,
+/// not a deliberate collision. Paths themselves are not hashed, so the same
+/// scene checked out at different places on different machines agrees.
+pub fn scene_hash(files: &[PathBuf]) -> Result<u64> {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let mut files: Vec<&PathBuf> = files.iter().collect();
+    files.sort();
+    files.dedup();
+    let mut h = OFFSET;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h = (h ^ b as u64).wrapping_mul(PRIME);
+        }
+    };
+    for f in files {
+        let bytes =
+            std::fs::read(f).with_context(|| format!("cannot read {} to hash it", f.display()))?;
+        eat(&(bytes.len() as u64).to_le_bytes());
+        eat(&bytes);
+    }
+    Ok(h)
+}
+
+/// A render's exact sums and what they are the sums of.
+#[derive(Debug, Clone)]
+pub struct RenderState {
+    pub settings: RenderSettings,
+    /// The sample ranges this state was asked to hold, sorted and disjoint:
+    /// one for a render, several for a merge of parts with gaps between.
+    pub ranges: Vec<SampleRange>,
+    pub film: Accumulator,
+}
+
+impl RenderState {
+    /// Samples per pixel the ranges ask for.
+    pub fn requested(&self) -> u64 {
+        self.ranges.iter().map(|r| r.len() as u64).sum()
+    }
+
+    /// Whether every pixel holds every requested sample.
+    pub fn is_complete(&self) -> bool {
+        let (lo, _) = self.film.sample_range();
+        lo as u64 == self.requested()
+    }
+
+    /// Writes the state to `path`, whole or not at all (temporary file,
+    /// flushed to disk, renamed over `path`).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        write_state(path, &self.settings, &self.ranges, &self.film)
+    }
+
+    pub fn read(path: &Path) -> Result<Self> {
+        Self::read_unnamed(path).map_err(|e| anyhow!("render state {}: {e:#}", path.display()))
+    }
+
+    fn read_unnamed(path: &Path) -> Result<Self> {
+        let file = std::fs::File::open(path).context("cannot open it")?;
+        let len = file.metadata().context("cannot read its size")?.len();
+        let mut r = Checksummed::new(BufReader::with_capacity(1 << 20, file));
+        let mut magic = [0u8; 8];
+        if r.read_exact(&mut magic).is_err() || &magic != MAGIC {
+            bail!("not a rendeq render state file (it does not start with {MAGIC:?})",);
+        }
+        let version = r.u32()?;
+        ensure!(
+            version == FORMAT_VERSION,
+            "format version {version}, but this rendeq reads version {FORMAT_VERSION}"
+        );
+        let scene_hash = r.u64()?;
+        let seed = r.u64()?;
+        let mut codes = [0u8; 4];
+        r.read_exact(&mut codes)?;
+        let max_depth = r.u32()? as i32;
+        let rr_depth = r.u32()?;
+        let width = r.u32()?;
+        let height = r.u32()?;
+        let truncated = r.u64()?;
+        let nonfinite = r.u64()?;
+        let range_count = r.u32()?;
+        let header = 8 + 4 + 8 + 8 + 4 + 4 * 4 + 8 + 8 + 4 + 8 * range_count as u64;
+        let layers = codes[2] == 1;
+        let record = 4 + SUM_BYTES as u64 * if layers { 10 } else { 4 };
+        let expected = header + width as u64 * height as u64 * record + 4;
+        ensure!(
+            len == expected,
+            "truncated or corrupt: it has {len} bytes, its header announces {expected} \
+             ({width}x{height} pixels, {range_count} range(s){})",
+            if layers { ", with layers" } else { "" }
+        );
+        let mut ranges = Vec::with_capacity(range_count as usize);
+        for _ in 0..range_count {
+            let (start, end) = (r.u32()?, r.u32()?);
+            ranges.push((start, end));
+        }
+        let n_pixels = width as usize * height as usize;
+        let mut pixels = Vec::with_capacity(n_pixels);
+        let mut layer_sums = layers.then(|| Vec::with_capacity(n_pixels));
+        let mut bad_sum: Option<String> = None;
+        let mut sum = |r: &mut Checksummed<_>| -> Result<ReproSum3> {
+            let (top, special, bins) = read_sum(r)?;
+            Ok(
+                ReproSum3::from_parts(top, special, bins).unwrap_or_else(|e| {
+                    bad_sum.get_or_insert(e);
+                    ReproSum3::default()
+                }),
+            )
+        };
+        for _ in 0..n_pixels {
+            let n = r.u32()?;
+            let beauty = ReproMoments3 {
+                sum: sum(&mut r)?,
+                squares: sum(&mut r)?,
+            };
+            let (albedo, normal) = (sum(&mut r)?, sum(&mut r)?);
+            pixels.push(PixelSums {
+                n,
+                beauty,
+                albedo,
+                normal,
+            });
+            if let Some(l) = &mut layer_sums {
+                let mut m = || -> Result<ReproMoments3> {
+                    Ok(ReproMoments3 {
+                        sum: sum(&mut r)?,
+                        squares: sum(&mut r)?,
+                    })
+                };
+                l.push(LayerSums {
+                    emitted: m()?,
+                    direct: m()?,
+                    indirect: m()?,
+                });
+            }
+        }
+        let crc = r.crc.clone().finalize();
+        let mut stored = [0u8; 4];
+        r.inner.read_exact(&mut stored)?;
+        ensure!(
+            u32::from_le_bytes(stored) == crc,
+            "corrupt: its CRC-32 does not match its contents"
+        );
+        // the checksum holds: what is still wrong was written so
+        if let Some(e) = bad_sum {
+            bail!("invalid contents: {e}");
+        }
+        let sampler =
+            sampler_from(codes[0]).ok_or_else(|| anyhow!("unknown sampler code {}", codes[0]))?;
+        let strategy =
+            strategy_from(codes[1]).ok_or_else(|| anyhow!("unknown strategy code {}", codes[1]))?;
+        ensure!(codes[2] <= 1, "invalid layers flag {}", codes[2]);
+        let ranges = ranges
+            .into_iter()
+            .map(|(s, e)| SampleRange::new(s, e).map_err(|e| anyhow!("invalid range: {e}")))
+            .collect::<Result<Vec<_>>>()?;
+        ensure!(
+            ranges.windows(2).all(|w| w[0].end <= w[1].start),
+            "its ranges are not sorted and disjoint"
+        );
+        let requested: u64 = ranges.iter().map(|r| r.len() as u64).sum();
+        if let Some((i, p)) = pixels
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.n as u64 > requested)
+        {
+            bail!(
+                "pixel ({}, {}) holds {} samples, more than its ranges' {requested}",
+                i % width as usize,
+                i / width as usize,
+                p.n
+            );
+        }
+        Ok(Self {
+            settings: RenderSettings {
+                scene_hash,
+                seed,
+                sampler,
+                strategy,
+                max_depth,
+                rr_depth,
+                width,
+                height,
+                layers,
+            },
+            ranges,
+            film: Accumulator {
+                width,
+                height,
+                pixels,
+                layers: layer_sums,
+                truncated,
+                nonfinite,
+            },
+        })
+    }
+}
+
+/// Writes a state from its parts (a checkpoint does not copy the film).
+pub fn write_state(
+    path: &Path,
+    settings: &RenderSettings,
+    ranges: &[SampleRange],
+    film: &Accumulator,
+) -> Result<()> {
+    write_atomically(path, |tmp| {
+        let file = std::fs::File::create(tmp)?;
+        let mut w = Checksummed::new(BufWriter::with_capacity(1 << 20, file));
+        encode(&mut w, settings, ranges, film)?;
+        let crc = w.crc.clone().finalize();
+        let mut inner = w.inner;
+        inner.write_all(&crc.to_le_bytes())?;
+        let file = inner.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        Ok(())
+    })
+    .with_context(|| format!("writing render state {}", path.display()))
+}
+
+fn encode(
+    w: &mut impl Write,
+    s: &RenderSettings,
+    ranges: &[SampleRange],
+    film: &Accumulator,
+) -> std::io::Result<()> {
+    w.write_all(MAGIC)?;
+    w.write_all(&FORMAT_VERSION.to_le_bytes())?;
+    w.write_all(&s.scene_hash.to_le_bytes())?;
+    w.write_all(&s.seed.to_le_bytes())?;
+    w.write_all(&[
+        sampler_code(s.sampler),
+        strategy_code(s.strategy),
+        s.layers as u8,
+        0,
+    ])?;
+    w.write_all(&s.max_depth.to_le_bytes())?;
+    w.write_all(&s.rr_depth.to_le_bytes())?;
+    w.write_all(&s.width.to_le_bytes())?;
+    w.write_all(&s.height.to_le_bytes())?;
+    w.write_all(&film.truncated.to_le_bytes())?;
+    w.write_all(&film.nonfinite.to_le_bytes())?;
+    w.write_all(&(ranges.len() as u32).to_le_bytes())?;
+    for r in ranges {
+        w.write_all(&r.start.to_le_bytes())?;
+        w.write_all(&r.end.to_le_bytes())?;
+    }
+    for (i, p) in film.pixels.iter().enumerate() {
+        w.write_all(&p.n.to_le_bytes())?;
+        for sum in [&p.beauty.sum, &p.beauty.squares, &p.albedo, &p.normal] {
+            write_sum(w, sum)?;
+        }
+        if let Some(layers) = &film.layers {
+            let l = &layers[i];
+            for m in [&l.emitted, &l.direct, &l.indirect] {
+                write_sum(w, &m.sum)?;
+                write_sum(w, &m.squares)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_sum(w: &mut impl Write, s: &ReproSum3) -> std::io::Result<()> {
+    let (top, special, bins) = s.to_parts();
+    w.write_all(&top.to_le_bytes())?;
+    w.write_all(&[special[0], special[1], special[2], 0])?;
+    for b in bins.iter().flatten() {
+        w.write_all(&b.to_le_bytes())?;
+    }
+    Ok(())
+}
+
+type SumParts = (i32, [u8; 3], [[i64; BINS]; 3]);
+
+fn read_sum(r: &mut impl Read) -> Result<SumParts> {
+    let mut buf = [0u8; SUM_BYTES];
+    r.read_exact(&mut buf)?;
+    let word = |i: usize| i64::from_le_bytes(buf[8 + 8 * i..16 + 8 * i].try_into().unwrap());
+    let top = i32::from_le_bytes(buf[0..4].try_into().unwrap());
+    let special = [buf[4], buf[5], buf[6]];
+    let bins = std::array::from_fn(|c| std::array::from_fn(|b| word(c * BINS + b)));
+    Ok((top, special, bins))
+}
+
+fn sampler_code(s: SamplerKind) -> u8 {
+    match s {
+        SamplerKind::Independent => 0,
+        SamplerKind::Sobol => 1,
+    }
+}
+
+fn sampler_from(c: u8) -> Option<SamplerKind> {
+    [SamplerKind::Independent, SamplerKind::Sobol]
+        .into_iter()
+        .find(|s| sampler_code(*s) == c)
+}
+
+fn strategy_code(s: Strategy) -> u8 {
+    match s {
+        Strategy::Mis => 0,
+        Strategy::Nee => 1,
+        Strategy::Bsdf => 2,
+    }
+}
+
+fn strategy_from(c: u8) -> Option<Strategy> {
+    [Strategy::Mis, Strategy::Nee, Strategy::Bsdf]
+        .into_iter()
+        .find(|s| strategy_code(*s) == c)
+}
+
+/// A reader or writer that keeps the CRC-32 of the bytes passing through.
+struct Checksummed<T> {
+    inner: T,
+    crc: crc32fast::Hasher,
+}
+
+impl<T> Checksummed<T> {
+    fn new(inner: T) -> Self {
+        Self {
+            inner,
+            crc: crc32fast::Hasher::new(),
+        }
+    }
+}
+
+impl<R: Read> Checksummed<R> {
+    fn u32(&mut self) -> Result<u32> {
+        let mut b = [0u8; 4];
+        self.read_exact(&mut b)?;
+        Ok(u32::from_le_bytes(b))
+    }
+    fn u64(&mut self) -> Result<u64> {
+        let mut b = [0u8; 8];
+        self.read_exact(&mut b)?;
+        Ok(u64::from_le_bytes(b))
+    }
+}
+
+impl<R: Read> Read for Checksummed<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.crc.update(&buf[..n]);
+        Ok(n)
+    }
+}
+
+impl<W: Write> Write for Checksummed<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.crc.update(&buf[..n]);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// One state among several, with the file it came from (for messages).
+pub struct Part {
+    pub path: PathBuf,
+    pub state: RenderState,
+}
+
+impl fmt::Display for Part {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.path.display())
+    }
+}
+
+/// Why some parts do not make one complete render.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Problem {
+    /// Parts of different renders (scene, seed, settings): never mergeable.
+    Mismatch(String),
+    /// Two parts hold the same samples: never mergeable.
+    Overlap(String),
+    /// Samples between the first and the last range that no part holds.
+    Gap(String),
+    /// A part that holds fewer samples than its range asks for.
+    Incomplete(String),
+}
+
+impl Problem {
+    /// Whether `--allow-gaps` lets a merge go on despite it.
+    pub fn is_gap(&self) -> bool {
+        matches!(self, Problem::Gap(_) | Problem::Incomplete(_))
+    }
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (Problem::Mismatch(s) | Problem::Overlap(s) | Problem::Gap(s) | Problem::Incomplete(s)) =
+            self;
+        f.write_str(s)
+    }
+}
+
+/// Everything that keeps `parts` from being one complete render.
+pub fn problems(parts: &[Part]) -> Vec<Problem> {
+    let mut out = Vec::new();
+    let Some(first) = parts.first() else {
+        return out;
+    };
+    for p in &parts[1..] {
+        let d = first.state.settings.differences(&p.state.settings);
+        if !d.is_empty() {
+            out.push(Problem::Mismatch(format!(
+                "{first} and {p} are parts of different renders: {}",
+                d.join(", ")
+            )));
+        }
+    }
+    for p in parts {
+        if !p.state.is_complete() {
+            let (lo, hi) = p.state.film.sample_range();
+            out.push(Problem::Incomplete(format!(
+                "{p} is incomplete: its pixels hold {lo} to {hi} of the {} samples of {} \
+                 (finish it with `rendeq render ... --resume {p}`)",
+                p.state.requested(),
+                range_list(&p.state.ranges),
+            )));
+        }
+    }
+    let mut ranges: Vec<(SampleRange, &Part)> = parts
+        .iter()
+        .flat_map(|p| p.state.ranges.iter().map(move |r| (*r, p)))
+        .collect();
+    ranges.sort_by_key(|(r, _)| (r.start, r.end));
+    for w in ranges.windows(2) {
+        let ((a, pa), (b, pb)) = (w[0], w[1]);
+        if b.start < a.end {
+            out.push(Problem::Overlap(format!(
+                "{pb} (samples {b}) overlaps {pa} (samples {a}): samples {} are in both",
+                SampleRange {
+                    start: b.start,
+                    end: a.end.min(b.end)
+                }
+            )));
+        } else if b.start > a.end {
+            let gap = SampleRange {
+                start: a.end,
+                end: b.start,
+            };
+            out.push(Problem::Gap(format!(
+                "samples {gap} are in no part (between {pa} and {pb}): render them with \
+                 `--samples {gap}`, or merge with --allow-gaps"
+            )));
+        }
+    }
+    out
+}
+
+fn range_list(ranges: &[SampleRange]) -> String {
+    let v: Vec<String> = ranges.iter().map(|r| r.to_string()).collect();
+    v.join(", ")
+}
+
+/// Merges the parts of one render into one state (its sums are exact, so the
+/// order of the parts does not change a bit). Mismatched settings and
+/// overlapping ranges are errors; gaps and incomplete parts too, unless
+/// `allow_gaps`.
+pub fn merge(parts: Vec<Part>, allow_gaps: bool) -> Result<RenderState> {
+    ensure!(!parts.is_empty(), "no render states to merge");
+    let fatal: Vec<String> = problems(&parts)
+        .into_iter()
+        .filter(|p| !(allow_gaps && p.is_gap()))
+        .map(|p| p.to_string())
+        .collect();
+    ensure!(fatal.is_empty(), "{}", fatal.join("\n"));
+    let total: u64 = parts.iter().map(|p| p.state.requested()).sum();
+    ensure!(
+        total <= MAX_TERMS,
+        "the parts hold {total} samples per pixel, more than the {MAX_TERMS} one state can hold"
+    );
+    let mut parts = parts.into_iter();
+    let mut merged = parts.next().expect("one part").state;
+    for p in parts {
+        merged.film.merge(&p.state.film);
+        merged.ranges.extend(p.state.ranges);
+    }
+    merged.ranges = coalesce(merged.ranges);
+    Ok(merged)
+}
+
+/// Sorted disjoint ranges with touching ones joined.
+fn coalesce(mut ranges: Vec<SampleRange>) -> Vec<SampleRange> {
+    ranges.sort_by_key(|r| r.start);
+    let mut out: Vec<SampleRange> = Vec::with_capacity(ranges.len());
+    for r in ranges {
+        match out.last_mut() {
+            Some(last) if last.end == r.start => last.end = r.end,
+            _ => out.push(r),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn touching_ranges_coalesce() {
+        let r = |s, e| SampleRange { start: s, end: e };
+        assert_eq!(
+            coalesce(vec![r(4, 8), r(0, 4), r(10, 12)]),
+            vec![r(0, 8), r(10, 12)]
+        );
+    }
+
+    #[test]
+    fn codes_round_trip() {
+        for s in [SamplerKind::Independent, SamplerKind::Sobol] {
+            assert_eq!(sampler_from(sampler_code(s)), Some(s));
+        }
+        for s in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {
+            assert_eq!(strategy_from(strategy_code(s)), Some(s));
+        }
+        assert_eq!(sampler_from(7), None);
+    }
+}
