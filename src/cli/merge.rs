@@ -55,12 +55,12 @@ fn status(parts: &[Part]) {
         let want = p.state.requested();
         let ranges: Vec<String> = p.state.ranges.iter().map(|r| r.to_string()).collect();
         let held = if lo == hi {
-            format!("{lo} spp in every pixel")
+            format!("{lo} of {want} spp in every pixel")
         } else {
-            format!("{lo} to {hi} spp")
+            format!("{lo} to {hi} of {want} spp")
         };
         println!(
-            "{}: samples {}: {held} of {want} ({:.1}%){}",
+            "{}: samples {}: {held} ({:.1}%){}",
             p.path.display(),
             ranges.join(", "),
             100.0 * lo as f64 / want.max(1) as f64,
