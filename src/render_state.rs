@@ -23,7 +23,7 @@ use crate::sampler::{SampleRange, SamplerKind};
 pub const FORMAT_VERSION: u32 = 1;
 const MAGIC: &[u8; 8] = b"RDQSTATE";
 /// Bytes of one serialized [`ReproSum3`].
-const SUM_BYTES: usize = 4 + 4 + 8 * 3 * BINS;
+const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
 
 /// What must be equal for two parts to be one render: the scene (by the hash
 /// of its files), every setting that changes a sample, and the film's layout.
@@ -371,7 +371,9 @@ fn encode(
 
 fn write_sum(w: &mut impl Write, s: &ReproSum3) -> std::io::Result<()> {
     let (top, special, bins) = s.to_parts();
-    w.write_all(&top.to_le_bytes())?;
+    for t in top {
+        w.write_all(&t.to_le_bytes())?;
+    }
     w.write_all(&[special[0], special[1], special[2], 0])?;
     for b in bins.iter().flatten() {
         w.write_all(&b.to_le_bytes())?;
@@ -379,14 +381,15 @@ fn write_sum(w: &mut impl Write, s: &ReproSum3) -> std::io::Result<()> {
     Ok(())
 }
 
-type SumParts = (i32, [u8; 3], [[i64; BINS]; 3]);
+type SumParts = ([i32; 3], [u8; 3], [[i64; BINS]; 3]);
 
 fn read_sum(r: &mut impl Read) -> Result<SumParts> {
     let mut buf = [0u8; SUM_BYTES];
     r.read_exact(&mut buf)?;
-    let word = |i: usize| i64::from_le_bytes(buf[8 + 8 * i..16 + 8 * i].try_into().unwrap());
-    let top = i32::from_le_bytes(buf[0..4].try_into().unwrap());
-    let special = [buf[4], buf[5], buf[6]];
+    let word = |i: usize| i64::from_le_bytes(buf[16 + 8 * i..24 + 8 * i].try_into().unwrap());
+    let top =
+        std::array::from_fn(|c| i32::from_le_bytes(buf[4 * c..4 * c + 4].try_into().unwrap()));
+    let special = [buf[12], buf[13], buf[14]];
     let bins = std::array::from_fn(|c| std::array::from_fn(|b| word(c * BINS + b)));
     Ok((top, special, bins))
 }

@@ -38,22 +38,23 @@ const NAN: u8 = 1;
 const POS_INF: u8 = 2;
 const NEG_INF: u8 = 4;
 
-/// A reproducible sum of RGB triples of f64 (one window shared by the
-/// three channels, so a triple is added with one comparison).
+/// A reproducible sum of RGB triples of f64, each channel with its own
+/// window (a channel far dimmer than another keeps its own precision).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ReproSum3 {
-    /// Index of the highest kept bin (bin j holds bits [32 j, 32 j + 32) above 2^-1074).
-    top: i32,
+    /// Per channel, the index of the highest kept bin (bin j holds bits
+    /// [32 j, 32 j + 32) above 2^-1074).
+    top: [i32; 3],
     /// NaN / +inf / -inf terms seen, per channel.
     special: [u8; 3],
-    /// Per channel, bins `top - BINS + 1 ..= top`, lowest first.
+    /// Per channel c, bins `top[c] - BINS + 1 ..= top[c]`, lowest first.
     bins: [[i64; BINS]; 3],
 }
 
 impl Default for ReproSum3 {
     fn default() -> Self {
         Self {
-            top: EMPTY,
+            top: [EMPTY; 3],
             special: [0; 3],
             bins: [[0; BINS]; 3],
         }
@@ -138,28 +139,21 @@ impl ReproSum3 {
     /// `S` slices (`S` = 2 holds a 24-bit mantissa, 3 a 53-bit one).
     #[inline(always)]
     fn add_parts<const S: usize>(&mut self, parts: &Parts, negative: [bool; 3]) {
-        let mut slices = [[0u32; S]; 3];
-        let mut first = [0i32; 3];
-        let mut top = EMPTY;
         for c in 0..3 {
             let (pos, m) = parts[c];
             let wide = (m as u128) << (pos % BIN_BITS);
-            slices[c] = std::array::from_fn(|k| (wide >> (BIN_BITS as usize * k)) as u32);
-            first[c] = (pos / BIN_BITS) as i32;
-            if let Some(k) = slices[c].iter().rposition(|s| *s != 0) {
-                top = top.max(first[c] + k as i32);
-            }
-        }
-        if top == EMPTY {
-            return;
-        }
-        self.raise(top);
-        let lo = self.top - (BINS as i32 - 1);
-        for c in 0..3 {
+            let slices: [u32; S] =
+                std::array::from_fn(|k| (wide >> (BIN_BITS as usize * k)) as u32);
+            let first = (pos / BIN_BITS) as i32;
+            let Some(k) = slices.iter().rposition(|s| *s != 0) else {
+                continue;
+            };
+            self.raise(c, first + k as i32);
+            let lo = self.top[c] - (BINS as i32 - 1);
             // two's complement negation as a mask: no branch on the sign
             let flip = -(negative[c] as i64);
-            for (k, &slice) in slices[c].iter().enumerate() {
-                let idx = (first[c] - lo + k as i32) as u32;
+            for (k, &slice) in slices.iter().enumerate() {
+                let idx = (first - lo + k as i32) as u32;
                 if idx < BINS as u32 {
                     self.bins[c][idx as usize] += (slice as i64 ^ flip) - flip;
                 }
@@ -171,32 +165,24 @@ impl ReproSum3 {
     /// hot path): two slices, in u64.
     #[inline(always)]
     fn add_narrow(&mut self, parts: &Parts, negative: [bool; 3]) {
-        let (mut low, mut high, mut first) = ([0u64; 3], [0u64; 3], [0i32; 3]);
-        let mut top = EMPTY;
         for c in 0..3 {
             let (pos, m) = parts[c];
             let wide = m << (pos % BIN_BITS);
-            low[c] = wide & 0xffff_ffff;
-            high[c] = wide >> BIN_BITS;
-            first[c] = (pos / BIN_BITS) as i32;
-            if wide != 0 {
-                top = top.max(first[c] + (high[c] != 0) as i32);
+            if wide == 0 {
+                continue;
             }
-        }
-        if top == EMPTY {
-            return;
-        }
-        self.raise(top);
-        let lo = self.top - (BINS as i32 - 1);
-        for c in 0..3 {
+            let (low, high) = (wide & 0xffff_ffff, wide >> BIN_BITS);
+            let first = (pos / BIN_BITS) as i32;
+            self.raise(c, first + (high != 0) as i32);
+            let lo = self.top[c] - (BINS as i32 - 1);
             let flip = -(negative[c] as i64);
-            let i = (first[c] - lo) as u32;
+            let i = (first - lo) as u32;
             if i < BINS as u32 {
-                self.bins[c][i as usize] += (low[c] as i64 ^ flip) - flip;
+                self.bins[c][i as usize] += (low as i64 ^ flip) - flip;
             }
             let i = i.wrapping_add(1);
             if i < BINS as u32 {
-                self.bins[c][i as usize] += (high[c] as i64 ^ flip) - flip;
+                self.bins[c][i as usize] += (high as i64 ^ flip) - flip;
             }
         }
     }
@@ -232,35 +218,33 @@ impl ReproSum3 {
         }
     }
 
-    /// Moves the window up so that its highest bin is `top` (no-op if it is
-    /// already there or higher): the bins that fall out are dropped.
-    fn raise(&mut self, top: i32) {
-        if top <= self.top {
+    /// Moves channel `c`'s window up so that its highest bin is `top` (no-op
+    /// if it is already there or higher): the bins that fall out are dropped.
+    #[inline]
+    fn raise(&mut self, c: usize, top: i32) {
+        if top <= self.top[c] {
             return;
         }
-        let d = if self.top == EMPTY {
+        let d = if self.top[c] == EMPTY {
             BINS
         } else {
-            ((top - self.top) as usize).min(BINS)
+            ((top - self.top[c]) as usize).min(BINS)
         };
-        for ch in &mut self.bins {
-            ch.copy_within(d.., 0);
-            ch[BINS - d..].fill(0);
-        }
-        self.top = top;
+        let ch = &mut self.bins[c];
+        ch.copy_within(d.., 0);
+        ch[BINS - d..].fill(0);
+        self.top[c] = top;
     }
 
     /// Adds another sum's terms (the merge of two partial sums).
     pub fn merge(&mut self, other: &Self) {
         for c in 0..3 {
             self.special[c] |= other.special[c];
-        }
-        if other.top == EMPTY {
-            return;
-        }
-        self.raise(other.top);
-        let shift = self.top - other.top;
-        for c in 0..3 {
+            if other.top[c] == EMPTY {
+                continue;
+            }
+            self.raise(c, other.top[c]);
+            let shift = self.top[c] - other.top[c];
             for i in 0..BINS {
                 let idx = i as i32 - shift;
                 if idx >= 0 {
@@ -284,7 +268,7 @@ impl ReproSum3 {
             };
             return (v, 0.0);
         }
-        if self.top == EMPTY {
+        if self.top[c] == EMPTY {
             return (0.0, 0.0);
         }
         // |bin| < 2^63 - 2^32, so the total stays below 2^127 - 2^95
@@ -292,7 +276,7 @@ impl ReproSum3 {
         let v = b[0] as i128 + ((b[1] as i128) << 32) + ((b[2] as i128) << 64);
         let hi = v as f64;
         let lo = (v - hi as i128) as f64;
-        let k = (self.top - (BINS as i32 - 1)) * BIN_BITS as i32 - 1074;
+        let k = (self.top[c] - (BINS as i32 - 1)) * BIN_BITS as i32 - 1074;
         (scale(hi, k), scale(lo, k))
     }
 
@@ -305,27 +289,31 @@ impl ReproSum3 {
     }
 
     /// The raw state, for serialization: (top, special, bins).
-    pub fn to_parts(&self) -> (i32, [u8; 3], [[i64; BINS]; 3]) {
+    pub fn to_parts(&self) -> ([i32; 3], [u8; 3], [[i64; BINS]; 3]) {
         (self.top, self.special, self.bins)
     }
 
     /// A sum from [`Self::to_parts`], or why the parts cannot be one.
-    pub fn from_parts(top: i32, special: [u8; 3], bins: [[i64; BINS]; 3]) -> Result<Self, String> {
-        // the f64 range has bins 0 ..= 2097 / 32
-        if top != EMPTY && !(0..=(2098 / BIN_BITS as i32)).contains(&top) {
-            return Err(format!("bin index {top} is out of range"));
-        }
-        if special.iter().any(|s| *s & !(NAN | POS_INF | NEG_INF) != 0) {
-            return Err("unknown non-finite flags".into());
-        }
+    pub fn from_parts(
+        top: [i32; 3],
+        special: [u8; 3],
+        bins: [[i64; BINS]; 3],
+    ) -> Result<Self, String> {
         let bound = (MAX_TERMS as i64) << 32;
-        if bins
-            .iter()
-            .flatten()
-            .any(|b| b.unsigned_abs() > bound as u64)
-            || (top == EMPTY && bins.iter().flatten().any(|b| *b != 0))
-        {
-            return Err("a bin is out of range".into());
+        for c in 0..3 {
+            // the f64 range has bins 0 ..= 2097 / 32
+            let t = top[c];
+            if t != EMPTY && !(0..=(2098 / BIN_BITS as i32)).contains(&t) {
+                return Err(format!("bin index {t} is out of range"));
+            }
+            if special[c] & !(NAN | POS_INF | NEG_INF) != 0 {
+                return Err("unknown non-finite flags".into());
+            }
+            if bins[c].iter().any(|b| b.unsigned_abs() > bound as u64)
+                || (t == EMPTY && bins[c].iter().any(|b| *b != 0))
+            {
+                return Err("a bin is out of range".into());
+            }
         }
         Ok(Self { top, special, bins })
     }
@@ -530,7 +518,7 @@ mod tests {
         terms().iter().for_each(|v| s.add(*v));
         let (top, special, bins) = s.to_parts();
         assert_eq!(ReproSum3::from_parts(top, special, bins), Ok(s));
-        assert!(ReproSum3::from_parts(9999, special, bins).is_err());
+        assert!(ReproSum3::from_parts([9999, 0, 0], special, bins).is_err());
         assert!(ReproSum3::from_parts(top, [8, 0, 0], bins).is_err());
         assert!(ReproSum3::from_parts(top, special, [[i64::MAX; BINS]; 3]).is_err());
     }
