@@ -101,6 +101,8 @@ done
 if cmp "$work/single.exr" "$work/out/merged.exr"; then
     echo "PASS: the merge of the 4-task Slurm array equals a single render bit for bit" \
         "($(stat -c %s "$work/single.exr") bytes)"
+    stop
+    trap - EXIT
     rm -rf "$work"
 else
     echo "FAIL: merged.exr differs from the single render (files kept in $work)" >&2
