@@ -40,6 +40,7 @@ fn bench(name: &str, scene: &Scene) {
             layers: false,
             progress: false,
             stop: None,
+            ..Default::default()
         };
         let mut runs: Vec<_> = (0..5)
             .map(|_| path_trace_scene(scene, &opts).expect("render").1)

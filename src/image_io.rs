@@ -84,15 +84,30 @@ pub fn read_exr(path: &Path) -> Result<(u32, u32, BTreeMap<String, Vec<f32>>)> {
 /// 8-bit sRGB PNG of linear RGB, scaled by 2^exposure and clamped to [0, 1]
 /// (the clamp is for display only; the EXR keeps the full range).
 pub fn write_png(path: &Path, width: u32, height: u32, rgb: &Plane, exposure: f32) -> Result<()> {
+    let bytes = to_srgb8(rgb, exposure);
+    write_rgb8_png(path, width, height, &bytes)
+}
+
+/// The 8-bit sRGB bytes (R, G, B per pixel) [`write_png`] writes: linear RGB
+/// times 2^exposure, clamped to [0, 1], sRGB-encoded, rounded. NaN becomes 0.
+pub fn to_srgb8(rgb: &Plane, exposure: f32) -> Vec<u8> {
     let scale = 2f32.powf(exposure);
-    let bytes: Vec<u8> = rgb
-        .iter()
+    rgb.iter()
         .flat_map(|p| p.map(|c| (linear_to_srgb(c * scale) * 255.0 + 0.5) as u8))
-        .collect();
+        .collect()
+}
+
+/// Writes 8-bit RGB bytes (rows top to bottom) as a PNG, atomically.
+pub fn write_rgb8_png(path: &Path, width: u32, height: u32, bytes: &[u8]) -> Result<()> {
+    ensure!(
+        bytes.len() == width as usize * height as usize * 3,
+        "internal: {} bytes for a {width}x{height} RGB image",
+        bytes.len()
+    );
     write_atomically(path, |tmp| {
         image::save_buffer_with_format(
             tmp,
-            &bytes,
+            bytes,
             width,
             height,
             image::ExtendedColorType::Rgb8,

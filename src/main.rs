@@ -25,10 +25,20 @@ enum Command {
     Render(cli::render::RenderArgs),
     /// Rasterize a scene with the lecture's local lighting model to a PNG and a float EXR.
     Raster(cli::raster::RasterArgs),
-    /// Error of an EXR image against a reference EXR (RMSE, relative MSE, MAE).
+    /// Error of an EXR image against a reference (RMSE, relative MSE, MAE,
+    /// FLIP) and, where their noise is known, a verdict: agree or differ.
     Diff(cli::diff::DiffArgs),
     /// Path tracer vs rasterizer: what the ambient term fakes (HTML report, images, numbers).
     Compare(cli::compare::CompareArgs),
+    /// The physics suite (furnaces, analytic lights, estimator agreement,
+    /// chi-square, convergence, determinism), or strategy agreement on SCENE.
+    Validate(cli::validate::ValidateArgs),
+    /// Error against a reference as a function of spp and wall time, with the fitted slope.
+    Converge(cli::converge::ConvergeArgs),
+    /// A material's properties: albedo by angle, reciprocity, energy, sampler chi-square.
+    Material(cli::material::MaterialArgs),
+    /// Write the scene for another renderer (Mitsuba 3).
+    Export(cli::export::ExportArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,9 +48,17 @@ fn main() -> ExitCode {
         Command::Raster(a) => cli::raster::run(a),
         Command::Diff(a) => cli::diff::run(a),
         Command::Compare(a) => cli::compare::run(a),
+        Command::Validate(a) => cli::validate::run(a),
+        Command::Converge(a) => cli::converge::run(a),
+        Command::Material(a) => cli::material::run(a),
+        Command::Export(a) => cli::export::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<cli::CheckFailed>() => {
+            eprintln!("{e}");
+            ExitCode::FAILURE
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -1,6 +1,8 @@
 //! Image error metrics between an estimate and a reference (both linear RGB):
 //! RMSE, relative MSE (mean of (x - r)^2 / (r^2 + eps), as in pbrt's `imgtool
-//! diff --metric MRSE`) and mean absolute error, over all pixels and channels.
+//! diff --metric MRSE`) and mean absolute error, over the pixels that are
+//! finite in both images (a NaN or infinite pixel is counted and located by
+//! [`nonfinite_pixels`], never averaged into a NaN).
 
 use anyhow::{Result, ensure};
 
@@ -15,9 +17,21 @@ pub struct ImageError {
     /// Mean of the estimate and of the reference, over all pixels and channels.
     pub mean: f64,
     pub reference_mean: f64,
+    /// Pixels compared: those finite in both images.
+    pub pixels: usize,
 }
 
-/// Compares two RGB planes of the same size.
+/// Indices of the pixels with a NaN or infinite channel.
+pub fn nonfinite_pixels(plane: &[[f32; 3]]) -> Vec<usize> {
+    plane
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !p.iter().all(|c| c.is_finite()))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Compares two RGB planes of the same size, over the pixels finite in both.
 pub fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<ImageError> {
     ensure!(
         estimate.len() == reference.len() && !estimate.is_empty(),
@@ -26,7 +40,13 @@ pub fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<Imag
         reference.len()
     );
     let (mut se, mut rel, mut ae, mut m, mut rm) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut pixels = 0usize;
+    let finite = |p: &[f32; 3]| p.iter().all(|c| c.is_finite());
     for (e, r) in estimate.iter().zip(reference) {
+        if !(finite(e) && finite(r)) {
+            continue;
+        }
+        pixels += 1;
         for c in 0..3 {
             let (x, y) = (e[c] as f64, r[c] as f64);
             let d = x - y;
@@ -37,13 +57,15 @@ pub fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<Imag
             rm += y;
         }
     }
-    let n = (estimate.len() * 3) as f64;
+    ensure!(pixels > 0, "no pixel is finite in both images");
+    let n = (pixels * 3) as f64;
     Ok(ImageError {
         rmse: (se / n).sqrt(),
         rel_mse: rel / n,
         mae: ae / n,
         mean: m / n,
         reference_mean: rm / n,
+        pixels,
     })
 }
 
@@ -81,5 +103,17 @@ mod tests {
         assert!((m.rel_mse - 4.0 / (1.0 + REL_MSE_EPS) / 12.0).abs() < 1e-12);
         assert_eq!(image_error(&r, &r).unwrap().rmse, 0.0);
         assert!(image_error(&r, &r[..3]).is_err());
+    }
+
+    #[test]
+    fn nonfinite_pixels_are_located_and_left_out() {
+        let r = vec![[1.0f32, 1.0, 1.0]; 4];
+        let mut e = r.clone();
+        e[1] = [f32::NAN, 1.0, 1.0];
+        e[3] = [1.0, f32::INFINITY, 1.0];
+        assert_eq!(nonfinite_pixels(&e), vec![1, 3]);
+        let m = image_error(&e, &r).unwrap();
+        assert_eq!((m.pixels, m.rmse, m.mean), (2, 0.0, 1.0));
+        assert!(image_error(&[[f32::NAN; 3]], &[[1.0; 3]]).is_err());
     }
 }

@@ -14,11 +14,12 @@ use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::film::Film;
+use crate::film::{Film, PathSample};
+use crate::integrator::simple::SimplePathIntegrator;
 use crate::integrator::{PathIntegrator, Strategy};
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
-use crate::sampler::PixelSampler;
+use crate::sampler::{PixelSampler, Sampler};
 use crate::scene::Scene;
 
 #[derive(Debug, Clone, Default)]
@@ -26,6 +27,8 @@ pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     pub strategy: Strategy,
+    /// The tuned path tracer (default) or the textbook one (`--integrator simple`).
+    pub integrator: IntegratorKind,
     /// Also accumulate the emitted / direct / indirect light decomposition
     /// (`--layers`); off, those film layers stay zero and cost nothing.
     pub layers: bool,
@@ -33,6 +36,34 @@ pub struct RenderOptions {
     pub progress: bool,
     /// Set to stop early; the film keeps what was computed.
     pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// Which implementation of the path tracing estimator renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IntegratorKind {
+    /// [`PathIntegrator`], reordered to hide latency.
+    #[default]
+    Path,
+    /// [`SimplePathIntegrator`], in the order of the equations.
+    Simple,
+}
+
+/// One camera path's estimate, whichever integrator computes it.
+trait CameraPaths: Sync {
+    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample;
+}
+
+impl CameraPaths for PathIntegrator<'_> {
+    #[inline]
+    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample {
+        PathIntegrator::sample(self, origin, dir, sampler)
+    }
+}
+
+impl CameraPaths for SimplePathIntegrator<'_> {
+    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample {
+        SimplePathIntegrator::sample(self, origin, dir, sampler)
+    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -91,8 +122,26 @@ fn path_trace_in_pool(
     prepared: &PreparedScene,
     opts: &RenderOptions,
 ) -> Result<(Film, RenderStats)> {
+    match opts.integrator {
+        IntegratorKind::Path => trace(
+            prepared,
+            opts,
+            &PathIntegrator::new(prepared, opts.strategy),
+        ),
+        IntegratorKind::Simple => trace(
+            prepared,
+            opts,
+            &SimplePathIntegrator::new(prepared, opts.strategy),
+        ),
+    }
+}
+
+fn trace(
+    prepared: &PreparedScene,
+    opts: &RenderOptions,
+    integrator: &impl CameraPaths,
+) -> Result<(Film, RenderStats)> {
     let scene = prepared.scene;
-    let integrator = PathIntegrator::new(prepared, opts.strategy);
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let settings = scene.render;

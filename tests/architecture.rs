@@ -166,13 +166,22 @@ const LAYERS: &[&[&str]] = &[
         "sampler",
         "parallel",
     ],
-    &["image_io", "texture", "normal_map", "metrics"],
+    &[
+        "image_io",
+        "texture",
+        "normal_map",
+        "metrics",
+        "flip",
+        "plot",
+        "falsecolor",
+    ],
     &["camera", "shape", "bsdf", "material", "light"],
-    &["scene"],
+    &["scene", "export"],
     &["accel", "prepared", "film"],
     &["integrator", "render"],
     &["raster"],
     &["compare"],
+    &["validate"],
 ];
 
 #[test]

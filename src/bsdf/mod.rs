@@ -17,6 +17,7 @@
 //! Models: [`lambert`] (f = albedo / pi) and [`phong`] (the Phong family:
 //! normalized Phong and Blinn-Phong, and the lecture's classic models).
 
+pub mod albedo;
 pub mod lambert;
 pub mod phong;
 

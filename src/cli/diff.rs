@@ -1,36 +1,94 @@
-//! `rendeq diff`: the error of an image against a reference.
+//! `rendeq diff`: the error of an image against a reference and, where the
+//! noise of either side is known, whether they agree
+//! ([`rendeq::validate::image_diff`]).
 
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 
+use rendeq::image_io::write_rgb8_png;
+use rendeq::validate::image_diff::{DiffOptions, Side, diff};
+
+use super::{CheckFailed, write_json};
+
 #[derive(clap::Args)]
 pub struct DiffArgs {
-    /// The image to judge (its R, G, B channels).
-    image: PathBuf,
-    /// The reference image.
-    reference: PathBuf,
+    /// The image to judge, then the reference (EXR; R, G, B and, if present,
+    /// rendeq's variance.R/G/B). With --image-runs the first is the reference.
+    #[arg(num_args = 0..=2)]
+    images: Vec<PathBuf>,
+    /// Block side in pixels for the per-block z-tests.
+    #[arg(long, default_value_t = 16)]
+    block: u32,
+    /// Family-wise false-alarm rate of the verdict (Sidak over blocks and channels).
+    #[arg(long, default_value_t = 0.01)]
+    alpha: f64,
+    /// Write the per-block z map (false colour, saturated at the threshold) as a PNG.
+    #[arg(long)]
+    z_map: Option<PathBuf>,
+    /// Write the FLIP error map (magma scale) as a PNG.
+    #[arg(long)]
+    flip_map: Option<PathBuf>,
+    /// Write the report as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Independent renders of the image side (>= 2): their mean is the image,
+    /// their spread its noise. For renderers without variance layers.
+    #[arg(long, num_args = 2..)]
+    image_runs: Vec<PathBuf>,
+    /// Independent renders of the reference side (>= 2), as --image-runs.
+    #[arg(long, num_args = 2..)]
+    reference_runs: Vec<PathBuf>,
+    /// Exposure in stops of the tone mapping FLIP compares (as `render --exposure`).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    exposure: f32,
 }
 
 pub fn run(a: DiffArgs) -> Result<()> {
-    let (w, h, img) = rendeq::metrics::read_rgb(&a.image)?;
-    let (rw, rh, reference) = rendeq::metrics::read_rgb(&a.reference)?;
-    if (w, h) != (rw, rh) {
+    let mut positional = a.images.iter();
+    let image = if !a.image_runs.is_empty() {
+        Side::from_runs(&a.image_runs)?
+    } else {
+        match positional.next() {
+            Some(p) => Side::from_exr(p)?,
+            None => bail!("give the image: IMAGE or --image-runs a.exr b.exr ..."),
+        }
+    };
+    let reference = if !a.reference_runs.is_empty() {
+        Side::from_runs(&a.reference_runs)?
+    } else {
+        match positional.next() {
+            Some(p) => Side::from_exr(p)?,
+            None => bail!("give the reference: REFERENCE or --reference-runs a.exr b.exr ..."),
+        }
+    };
+    if let Some(extra) = positional.next() {
         bail!(
-            "{} is {w}x{h} but {} is {rw}x{rh}",
-            a.image.display(),
-            a.reference.display()
+            "{} is one image too many: with --image-runs or --reference-runs, give the other side only",
+            extra.display()
         );
     }
-    let e = rendeq::metrics::image_error(&img, &reference)?;
-    println!(
-        "rmse {:.6e}  rel_mse {:.6e}  mae {:.6e}  mean {:.6} (reference {:.6}, ratio {:.5})",
-        e.rmse,
-        e.rel_mse,
-        e.mae,
-        e.mean,
-        e.reference_mean,
-        e.mean / e.reference_mean
-    );
+    let opts = DiffOptions {
+        block: a.block,
+        alpha: a.alpha,
+        exposure: a.exposure,
+    };
+    let report = diff(&image, &reference, &opts)?;
+    print!("{}", report.table());
+    if let Some(path) = &a.json {
+        write_json(path, &report)?;
+    }
+    if let Some(path) = &a.z_map {
+        match report.z_map_rgb8() {
+            Some((w, h, bytes)) => write_rgb8_png(path, w, h, &bytes)?,
+            None => bail!("--z-map: no z-test was possible (neither side has a known noise)"),
+        }
+    }
+    if let (Some(path), Some(f)) = (&a.flip_map, &report.flip_map) {
+        write_rgb8_png(path, f.width, f.height, &f.magma_rgb8())?;
+    }
+    if !report.pass() {
+        return Err(CheckFailed("the images differ".into()).into());
+    }
     Ok(())
 }

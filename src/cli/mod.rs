@@ -2,16 +2,81 @@
 //! the resolution syntax and the Ctrl-C flag.
 
 pub mod compare;
+pub mod converge;
 pub mod diff;
+pub mod export;
+pub mod material;
 pub mod raster;
 pub mod render;
+pub mod validate;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Result, bail};
+use clap::ValueEnum;
 
+use rendeq::integrator::Strategy;
+use rendeq::render::IntegratorKind;
 use rendeq::scene::Scene;
+
+/// `--strategy`: the estimator of the light transport.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum StrategyArg {
+    /// Light sampling and BSDF sampling combined by MIS.
+    Mis,
+    /// Light sampling (next-event estimation) only.
+    Nee,
+    /// BSDF sampling only.
+    Bsdf,
+}
+
+impl From<StrategyArg> for Strategy {
+    fn from(s: StrategyArg) -> Strategy {
+        match s {
+            StrategyArg::Mis => Strategy::Mis,
+            StrategyArg::Nee => Strategy::Nee,
+            StrategyArg::Bsdf => Strategy::Bsdf,
+        }
+    }
+}
+
+/// `--integrator`: which implementation of the path tracer.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum IntegratorArg {
+    /// The tuned path tracer.
+    Path,
+    /// The textbook path tracer, in the order of the equations.
+    Simple,
+}
+
+impl From<IntegratorArg> for IntegratorKind {
+    fn from(s: IntegratorArg) -> IntegratorKind {
+        match s {
+            IntegratorArg::Path => IntegratorKind::Path,
+            IntegratorArg::Simple => IntegratorKind::Simple,
+        }
+    }
+}
+
+/// A check that ran and failed: the command has printed its report, and
+/// exits with 1 (`main` prints this message without the `error:` prefix).
+#[derive(Debug)]
+pub struct CheckFailed(pub String);
+
+impl std::fmt::Display for CheckFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "FAIL: {}", self.0)
+    }
+}
+
+impl std::error::Error for CheckFailed {}
+
+/// Writes `value` as pretty JSON to `path`, atomically.
+pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    rendeq::image_io::write_atomically(path, |tmp| Ok(std::fs::write(tmp, text + "\n")?))
+}
 
 /// Parses `WxH` (e.g. `256x256`).
 pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {

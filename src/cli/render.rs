@@ -8,21 +8,10 @@ use clap::ValueEnum;
 
 use rendeq::film::film_channels;
 use rendeq::image_io::{write_exr, write_png};
-use rendeq::integrator::Strategy;
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 
-use super::{apply_common_overrides, parse_resolution, stop_flag};
-
-#[derive(Clone, Copy, ValueEnum)]
-enum StrategyArg {
-    /// Light sampling and BSDF sampling combined by MIS.
-    Mis,
-    /// Light sampling (next-event estimation) only.
-    Nee,
-    /// BSDF sampling only.
-    Bsdf,
-}
+use super::{IntegratorArg, StrategyArg, apply_common_overrides, parse_resolution, stop_flag};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -59,6 +48,10 @@ pub struct RenderArgs {
     /// Estimator: MIS (default), light sampling only, or BSDF sampling only.
     #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
     strategy: StrategyArg,
+    /// Path tracer: the tuned one (default) or the textbook one, written in
+    /// the order of the equations (same expectation, another noise).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
+    integrator: IntegratorArg,
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
@@ -69,9 +62,18 @@ pub struct RenderArgs {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-enum SamplerArg {
+pub enum SamplerArg {
     Independent,
     Sobol,
+}
+
+impl From<SamplerArg> for rendeq::sampler::SamplerKind {
+    fn from(s: SamplerArg) -> Self {
+        match s {
+            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
+            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
+        }
+    }
 }
 
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
@@ -92,10 +94,7 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         scene.render.rr_depth = d as u32;
     }
     if let Some(s) = a.sampler {
-        scene.render.sampler = match s {
-            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
-            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
-        };
+        scene.render.sampler = s.into();
     }
     Ok(())
 }
@@ -125,14 +124,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
             exr_path.display()
         );
     }
-    let strategy = match a.strategy {
-        StrategyArg::Mis => Strategy::Mis,
-        StrategyArg::Nee => Strategy::Nee,
-        StrategyArg::Bsdf => Strategy::Bsdf,
-    };
     let opts = RenderOptions {
         threads: a.threads,
-        strategy,
+        strategy: a.strategy.into(),
+        integrator: a.integrator.into(),
         layers: a.layers,
         progress: true,
         stop: Some(stop_flag()),

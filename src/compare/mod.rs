@@ -26,9 +26,7 @@
 pub mod ambient;
 pub mod analysis;
 pub mod emitters;
-pub mod falsecolor;
 pub mod pixels;
-pub mod plot;
 pub mod probes;
 pub mod report;
 
@@ -200,6 +198,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         layers: true,
         progress: opts.progress,
         stop: None,
+        ..Default::default()
     };
     let has_env = scene.environment.is_some();
 

@@ -11,11 +11,11 @@ use glam::DVec3;
 use plotters::style::RGBColor;
 
 use super::analysis::{ErrorRow, FitInfo, Metrics, lum, to_plane};
-use super::falsecolor::{robust_range, signed_map_with_bar};
-use super::plot::{Series, bar_chart_svg, line_plot_svg};
 use super::{Comparison, Image, ImageKind};
+use crate::falsecolor::{robust_range, signed_map_with_bar};
 use crate::film::film_channels;
-use crate::image_io::{Channel, write_atomically, write_exr, write_png};
+use crate::image_io::{Channel, write_atomically, write_exr, write_png, write_rgb8_png};
+use crate::plot::{Series, bar_chart_svg, line_plot_svg};
 
 type Layer = (Vec<DVec3>, Vec<DVec3>);
 
@@ -309,20 +309,6 @@ fn rgb_channels(prefix: &str, v: &[DVec3]) -> [Channel; 3] {
             format!("{prefix}{c}"),
             v.iter().map(|p| p[k] as f32).collect(),
         )
-    })
-}
-
-fn write_rgb8_png(path: &Path, w: u32, h: u32, bytes: &[u8]) -> Result<()> {
-    write_atomically(path, |tmp| {
-        image::save_buffer_with_format(
-            tmp,
-            bytes,
-            w,
-            h,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| anyhow!("{e}"))
     })
 }
 

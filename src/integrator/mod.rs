@@ -19,6 +19,8 @@
 //! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
 //! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
 
+pub mod simple;
+
 use glam::Vec3A;
 
 use crate::accel::{Accel, TraceRay};

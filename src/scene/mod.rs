@@ -17,6 +17,7 @@ use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 
+pub(crate) use load::transform;
 pub use load::{load_scene, parse_scene};
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
 

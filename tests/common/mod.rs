@@ -41,6 +41,7 @@ pub fn render_with(scene: &Scene, strategy: Strategy, threads: Option<usize>) ->
         layers: true,
         progress: false,
         stop: None,
+        ..Default::default()
     };
     path_trace_scene(scene, &opts).expect("render").0
 }
@@ -49,75 +50,42 @@ pub fn render_mis(scene: &Scene) -> Film {
     render_with(scene, Strategy::Mis, None)
 }
 
-/// Two-sided normal quantile for a family-wise false-alarm rate `alpha` over
-/// `m` independent z-tests (Sidak), by bisection on the complementary error function.
-pub fn z_threshold(alpha: f64, m: usize) -> f64 {
-    let per_test = 1.0 - (1.0 - alpha).powf(1.0 / m as f64);
-    let (mut lo, mut hi) = (0.0f64, 40.0f64);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        // P(|Z| > mid) = erfc(mid / sqrt 2)
-        if statrs::function::erf::erfc(mid / std::f64::consts::SQRT_2) > per_test {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    hi
-}
+#[allow(unused_imports)]
+pub use rendeq::validate::stats::{image_mean_and_se, z_threshold};
 
 /// Family-wise false-alarm rate of every statistical assertion below.
 pub const ALPHA: f64 = 1e-3;
 
-/// Mean over all pixels with its standard error (pixels are independent).
-pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
-    let n = film.pixels.len() as f64;
-    let mean = film.image_mean();
-    let var: DVec3 = film
-        .pixels
-        .iter()
-        .map(|p| p.beauty.variance_of_mean(p.n))
-        .sum::<DVec3>()
-        / (n * n);
-    (mean, var.map(f64::sqrt))
-}
-
 /// Asserts that every pixel, and the image mean, equal `expected` within the
-/// z-threshold of their standard errors. The false-alarm rate `ALPHA` is split
-/// in halves: one for the pixels (Sidak over all pixels and channels), one for
-/// the image mean's three channels, so the mean, whose standard error is the
-/// smallest, is tested with its own, tighter threshold (a small bias, such as
-/// a leak, shows there first). `rel_floor` allows for an exactly known,
+/// z-threshold of their standard errors ([`rendeq::validate::stats::film_equals`]:
+/// half of `ALPHA` for the pixels, Sidak over all pixels and channels, half for
+/// the image mean's three channels). `rel_floor` allows for an exactly known,
 /// documented deterministic bias (e.g. the finite size of an analytic patch);
 /// pass 0 when there is none.
 pub fn assert_film_equals(film: &Film, expected: Vec3A, rel_floor: f64, what: &str) {
-    let z = z_threshold(ALPHA / 2.0, film.pixels.len() * 3);
-    let z_mean = z_threshold(ALPHA / 2.0, 3);
     let exp = DVec3::new(expected.x as f64, expected.y as f64, expected.z as f64);
-    for (i, p) in film.pixels.iter().enumerate() {
-        let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
-        for c in 0..3 {
-            let tol = z * se[c] + rel_floor * exp[c] + 1e-6;
-            let d = (p.beauty.mean[c] - exp[c]).abs();
-            assert!(
-                d <= tol,
-                "{what}: pixel {i} channel {c}: {} vs expected {} (|diff| {d:.3e} > {tol:.3e} = {z:.2} se + floor; se {:.3e})",
-                p.beauty.mean[c],
-                exp[c],
-                se[c]
-            );
-        }
-    }
-    let (mean, se) = image_mean_and_se(film);
-    for c in 0..3 {
-        let tol = z_mean * se[c] + rel_floor * exp[c] + 1e-7;
-        let d = (mean[c] - exp[c]).abs();
-        assert!(
-            d <= tol,
-            "{what}: image mean channel {c}: {} vs {} (|diff| {d:.3e} > {tol:.3e} = {z_mean:.2} se + floor, se {:.3e})",
-            mean[c],
-            exp[c],
-            se[c]
-        );
-    }
+    let check = rendeq::validate::stats::film_equals(film, exp, rel_floor, ALPHA);
+    let w = check.worst_pixel;
+    assert!(
+        w.test.passes(check.z_pixels),
+        "{what}: pixel {} channel {}: {} vs expected {} (z = {:.2} beyond {:.2} after the floor; se {:.3e})",
+        w.index,
+        w.channel,
+        w.test.measured,
+        w.test.expected,
+        w.test.z,
+        check.z_pixels,
+        w.test.stderr
+    );
+    let m = check.mean;
+    assert!(
+        m.test.passes(check.z_mean),
+        "{what}: image mean channel {}: {} vs {} (z = {:.2} beyond {:.2} after the floor, se {:.3e})",
+        m.channel,
+        m.test.measured,
+        m.test.expected,
+        m.test.z,
+        check.z_mean,
+        m.test.stderr
+    );
 }

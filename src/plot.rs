@@ -1,5 +1,5 @@
-//! SVG line plots for the comparison report (plotters' SVG backend, so the
-//! figure is text and needs no font files).
+//! SVG plots for the reports (`compare`, `validate`, `converge`): plotters'
+//! SVG backend, so a figure is text and needs no font files.
 
 use anyhow::{Result, anyhow};
 use plotters::coord::types::RangedCoordf64;
@@ -89,6 +89,74 @@ pub fn line_plot_svg(
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
                 });
+        }
+        finish(&mut chart, &root)?;
+    }
+    Ok(svg)
+}
+
+/// One line of an x-y plot, optionally with a marker at each point.
+pub struct XySeries<'a> {
+    pub label: &'a str,
+    pub points: &'a [(f64, f64)],
+    pub color: RGBColor,
+    pub markers: bool,
+}
+
+/// A line plot of series of (x, y) points (take logarithms first for a log-log plot).
+pub fn xy_plot_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[XySeries],
+) -> Result<String> {
+    let pts = || {
+        series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+    };
+    let range = |get: fn(&(f64, f64)) -> f64| {
+        let (lo, hi) = pts()
+            .map(get)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        (lo - pad)..(hi + pad)
+    };
+    let (xr, yr) = (range(|p| p.0), range(|p| p.1));
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
+        let mut chart = canvas(&root, title, 40, (xr, yr))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        for s in series {
+            let color = s.color;
+            let finite: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect();
+            chart
+                .draw_series(LineSeries::new(finite.clone(), color.stroke_width(2)))
+                .map_err(|e| anyhow!("{e}"))?
+                .label(s.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+            if s.markers {
+                chart
+                    .draw_series(finite.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .map_err(|e| anyhow!("{e}"))?;
+            }
         }
         finish(&mut chart, &root)?;
     }

@@ -1,0 +1,119 @@
+//! `rendeq converge`: error against a reference as a function of spp and of
+//! wall time ([`rendeq::validate::convergence`]).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+
+use rendeq::image_io::write_atomically;
+use rendeq::metrics::read_rgb;
+use rendeq::render::RenderOptions;
+use rendeq::scene::load_scene;
+use rendeq::validate::convergence::{Reference, measure};
+
+use super::{CheckFailed, IntegratorArg, StrategyArg, parse_resolution, write_json};
+
+#[derive(clap::Args)]
+pub struct ConvergeArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// A converged render of the scene (EXR, same size).
+    #[arg(long)]
+    reference: PathBuf,
+    /// Sample counts, comma-separated.
+    #[arg(
+        long,
+        default_value = "1,2,4,8,16,32,64,128,256,512,1024",
+        value_delimiter = ','
+    )]
+    spp: Vec<u32>,
+    /// Independent renders per sample count (their mean squared errors are averaged).
+    #[arg(long, default_value_t = 1)]
+    seeds: u32,
+    /// Write convergence.csv, convergence.svg (against spp) and convergence_time.svg.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the points and fits as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Estimator: mis (default), nee or bsdf.
+    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
+    strategy: StrategyArg,
+    /// Path tracer: the tuned one (default) or the textbook one.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
+    integrator: IntegratorArg,
+    /// Random numbers: independent (default) or sobol.
+    #[arg(long, value_enum)]
+    sampler: Option<super::render::SamplerArg>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Image size as WxH (overrides [camera] resolution; must match the reference).
+    #[arg(long, value_parser = parse_resolution)]
+    resolution: Option<(u32, u32)>,
+}
+
+pub fn run(a: ConvergeArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    let mut scene = load_scene(&a.scene)?;
+    if let Some((w, h)) = a.resolution {
+        scene.set_resolution(w, h)?;
+    }
+    if let Some(s) = a.sampler {
+        scene.render.sampler = s.into();
+    }
+    let (rw, rh, reference) = read_rgb(&a.reference)?;
+    let (w, h) = scene.resolution();
+    if (rw, rh) != (w, h) {
+        bail!(
+            "{} is {rw}x{rh} but {} renders at {w}x{h} (give --resolution {rw}x{rh})",
+            a.reference.display(),
+            a.scene.display()
+        );
+    }
+    let nonfinite = rendeq::metrics::nonfinite_pixels(&reference);
+    if !nonfinite.is_empty() {
+        bail!(
+            "{}: {} pixels are NaN or infinite",
+            a.reference.display(),
+            nonfinite.len()
+        );
+    }
+    let opts = RenderOptions {
+        threads: a.threads,
+        strategy: a.strategy.into(),
+        integrator: a.integrator.into(),
+        ..Default::default()
+    };
+    let c = measure(&scene, &Reference::Image(reference), &a.spp, a.seeds, &opts)?;
+    print!("{}", c.table());
+    if let Some(dir) = &a.out {
+        let (csv, spp_svg, time_svg) = (c.csv(), c.svg(false)?, c.svg(true)?);
+        write_atomically(&dir.join("convergence.csv"), |t| {
+            Ok(std::fs::write(t, csv)?)
+        })?;
+        write_atomically(&dir.join("convergence.svg"), |t| {
+            Ok(std::fs::write(t, spp_svg)?)
+        })?;
+        write_atomically(&dir.join("convergence_time.svg"), |t| {
+            Ok(std::fs::write(t, time_svg)?)
+        })?;
+    }
+    if let Some(p) = &a.json {
+        write_json(p, &c)?;
+    }
+    // the error must fall: a biased render against a correct reference levels off
+    let f = c
+        .slope_spp
+        .context("a slope needs three sample counts or more")?;
+    if !(f.ci95[1] < 0.0) {
+        return Err(CheckFailed(format!(
+            "the error does not fall with spp: slope {:+.3}, 95 % CI [{:+.3}, {:+.3}] (a bias, or a wrong reference?)",
+            f.slope, f.ci95[0], f.ci95[1]
+        ))
+        .into());
+    }
+    Ok(())
+}

@@ -1,0 +1,156 @@
+//! `rendeq validate`: the physics suite ([`rendeq::validate::run_suite`]),
+//! or, given a scene, the three strategies z-tested against each other on it
+//! ([`rendeq::validate::scene`]).
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+
+use rendeq::image_io::{write_exr, write_rgb8_png};
+use rendeq::scene::load_scene;
+use rendeq::validate::image_diff::block_z_map;
+use rendeq::validate::scene::{SceneOptions, validate_scene};
+use rendeq::validate::{Level, SuiteOptions, default_scenes, report, run_suite};
+
+use super::{CheckFailed, IntegratorArg, write_json};
+
+#[derive(clap::Args)]
+pub struct ValidateArgs {
+    /// Validate this scene (strategy agreement) instead of running the suite.
+    scene: Option<PathBuf>,
+    /// The quick suite (the default): at most a minute on 2 cores.
+    #[arg(long, conflicts_with = "full")]
+    quick: bool,
+    /// The full suite: the test suite's sample counts, at most 15 minutes on 2 cores.
+    #[arg(long)]
+    full: bool,
+    /// Mixed into every seed, to rerun the checks on other samples.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write report.html and report.json (suite), or the z maps and report.json (scene).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Write the report as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// The bundled scenes the suite renders (default: the source tree's scenes/).
+    #[arg(long)]
+    scenes: Option<PathBuf>,
+    /// SCENE only: samples per pixel of each strategy's render.
+    #[arg(long, default_value_t = 64)]
+    spp: u32,
+    /// SCENE only: image size as WxH (overrides [camera] resolution).
+    #[arg(long, value_parser = super::parse_resolution)]
+    resolution: Option<(u32, u32)>,
+    /// SCENE only: block side in pixels of the z-tests.
+    #[arg(long, default_value_t = 16)]
+    block: u32,
+    /// SCENE only: the path tracer that renders.
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
+    integrator: IntegratorArg,
+}
+
+fn progress(name: &str) {
+    eprintln!("validate: {name} ...");
+}
+
+pub fn run(a: ValidateArgs) -> Result<()> {
+    if a.threads == Some(0) {
+        bail!("--threads must be >= 1");
+    }
+    match &a.scene {
+        Some(path) => run_scene(path, &a),
+        None => run_suite_cmd(&a),
+    }
+}
+
+fn run_suite_cmd(a: &ValidateArgs) -> Result<()> {
+    let opts = SuiteOptions {
+        level: if a.full { Level::Full } else { Level::Quick },
+        seed: a.seed,
+        threads: a.threads,
+        scenes: a.scenes.clone().unwrap_or_else(default_scenes),
+        progress: Some(progress),
+    };
+    let r = run_suite(&opts)?;
+    print!("{}", report::table(&r.checks));
+    print!("{}", report::summary(&r));
+    if let Some(dir) = &a.out {
+        report::write(dir, &r)?;
+        eprintln!(
+            "wrote {} and {}",
+            dir.join("report.html").display(),
+            dir.join("report.json").display()
+        );
+    }
+    if let Some(p) = &a.json {
+        rendeq::image_io::write_atomically(p, |t| {
+            Ok(std::fs::write(t, report::json(&r)? + "\n")?)
+        })?;
+    }
+    if r.failed() > 0 {
+        return Err(CheckFailed(format!(
+            "{} of {} checks failed",
+            r.failed(),
+            r.checks.len()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
+    if a.spp < 2 {
+        bail!("--spp must be >= 2 (a pixel's variance needs two samples)");
+    }
+    let mut scene = load_scene(path)?;
+    let seed = scene.render.seed.wrapping_add(a.seed);
+    super::apply_common_overrides(&mut scene, None, Some(seed), a.resolution)?;
+    let opts = SceneOptions {
+        spp: a.spp,
+        block: a.block.max(1),
+        threads: a.threads,
+        integrator: a.integrator.into(),
+        progress: true,
+    };
+    let r = validate_scene(&scene, &opts)?;
+    print!("{}", r.table());
+    let (w, h) = scene.resolution();
+    if let Some(dir) = &a.out {
+        for p in &r.pairs {
+            let zb = p.stats.block_z();
+            let range = rendeq::validate::stats::z_threshold(r.alpha_row, 3 * p.stats.count() + 3);
+            let (mw, mh, bytes) = block_z_map(&p.stats, &zb, w, h, range);
+            write_rgb8_png(&dir.join(format!("z_{}_{}.png", p.a, p.b)), mw, mh, &bytes)?;
+        }
+        for (name, film, _) in &r.films {
+            write_exr(
+                &dir.join(format!("{name}.exr")),
+                w,
+                h,
+                rendeq::film::film_channels(film, false),
+            )?;
+        }
+        write_json(&dir.join("report.json"), &r.checks)?;
+        eprintln!(
+            "wrote the z maps z_*.png, the renders and report.json into {}",
+            dir.display()
+        );
+    }
+    if let Some(p) = &a.json {
+        write_json(p, &r.checks)?;
+    }
+    if r.failed() > 0 {
+        return Err(CheckFailed(format!(
+            "{} of {} checks failed on {}",
+            r.failed(),
+            r.checks.len(),
+            path.display()
+        ))
+        .into());
+    }
+    Ok(())
+}

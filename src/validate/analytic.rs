@@ -1,0 +1,98 @@
+//! Direct light with closed-form answers, for each strategy (the scenes of
+//! `tests/analytic.rs`):
+//!
+//! - a Lambert patch below an emitting sphere: L_o = rho L R^2 / d^2, near
+//!   (d = 4R, the cone sampled with 1 - cos theta exactly) and far (d = 50R,
+//!   sin^2 theta_max = 4e-4, the small-cone branch with its series);
+//! - a Lambert patch below a parallel emitting rectangle: L_o = rho L F with
+//!   the point-to-rectangle form factor (Howell's catalogue, C-11).
+//!
+//! The camera sees a spot of radius < 0.003 d about the foot point, where the
+//! formula holds to 3e-5 relative (derived in the scene files): that bias
+//! bound is the rows' floor.
+
+use std::path::Path;
+
+use anyhow::Result;
+use glam::{DVec3, Vec3A};
+
+use super::Level;
+use super::check::Check;
+use super::furnace::mean_row;
+use crate::bsdf::Bsdf;
+use crate::film::Film;
+use crate::integrator::Strategy;
+use crate::scene::{Scene, load_scene};
+
+/// Differential area to a parallel rectangle with one corner on its normal.
+pub fn form_factor_corner(x: f64, y: f64, h: f64) -> f64 {
+    let (a, b) = (x / h, y / h);
+    let (sa, sb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
+    (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * std::f64::consts::PI)
+}
+
+pub const STRATEGIES: [(Strategy, &str); 3] = [
+    (Strategy::Mis, "mis"),
+    (Strategy::Nee, "nee"),
+    (Strategy::Bsdf, "bsdf"),
+];
+
+/// Sphere and rectangle lights, each for mis, nee and bsdf.
+pub fn lights(
+    scenes: &Path,
+    level: Level,
+    render: &dyn Fn(&Scene, Strategy) -> Result<Film>,
+) -> Result<Vec<Check>> {
+    let scale = match level {
+        Level::Quick => 1,
+        Level::Full => 16,
+    };
+    let mut rows = Vec::new();
+    // (label, rho, L, R, d, pixels, spp): BSDF sampling finds the light with
+    // probability about R^2 / d^2 per sample, so the sample counts keep
+    // n R^2 / d^2 well above 10 per pixel, where the central limit theorem holds
+    for (label, rho, l, r, d, res, spp) in [
+        ("near", 0.8f32, 10.0f32, 0.5f32, 2.0f32, 4u32, 8192u32),
+        ("far", 0.8, 2000.0, 0.5, 25.0, 2, 131072),
+    ] {
+        let mut scene = load_scene(scenes.join("sphere_light.toml"))?;
+        scene.materials[0].bsdf = Bsdf::lambert(Vec3A::splat(rho));
+        scene.materials[1].emission = Vec3A::splat(l);
+        scene.spheres[0].radius = r;
+        scene.spheres[0].center = Vec3A::new(0.0, d, 0.0);
+        scene.set_resolution(res, res)?;
+        scene.render.spp = spp * scale;
+        let expected = (rho * l) as f64 * (r as f64 / d as f64).powi(2);
+        for (strategy, sname) in STRATEGIES {
+            let film = render(&scene, strategy)?;
+            rows.push(mean_row(
+                "analytic",
+                &format!("sphere light {label} (d = {}R) {sname}", d / r),
+                "closed form rho L R^2/d^2",
+                &film,
+                DVec3::splat(expected),
+                3e-5,
+            ));
+        }
+    }
+    let mut scene = load_scene(scenes.join("rect_light.toml"))?;
+    let (rho, l) = (0.8f32, 5.0f32);
+    scene.materials[0].bsdf = Bsdf::lambert(Vec3A::splat(rho));
+    scene.materials[1].emission = Vec3A::splat(l);
+    scene.set_resolution(4, 4)?;
+    scene.render.spp = 4096 * scale;
+    // the 2 x 1 rectangle at height 1, centred above the patch
+    let expected = rho as f64 * l as f64 * 4.0 * form_factor_corner(1.0, 0.5, 1.0);
+    for (strategy, sname) in STRATEGIES {
+        let film = render(&scene, strategy)?;
+        rows.push(mean_row(
+            "analytic",
+            &format!("rectangle light {sname}"),
+            "closed form rho L F (form factor)",
+            &film,
+            DVec3::splat(expected),
+            3e-5,
+        ));
+    }
+    Ok(rows)
+}

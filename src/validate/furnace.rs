@@ -1,0 +1,297 @@
+//! Furnace checks: scenes whose solution of the rendering equation is known
+//! in closed form or by quadrature.
+//!
+//! - Inside a closed sphere and a closed box of albedo rho emitting L_e,
+//!   every pixel is L_e / (1 - rho) (`tests/furnace.rs` tests the same scenes).
+//! - A convex object (a large quad) under a constant sky of radiance 1 seen
+//!   at one angle (a 0.5 degree field of view): every pixel is the material's
+//!   directional albedo at that angle, by quadrature
+//!   ([`crate::bsdf::albedo`]), for each material model. With vertex normals
+//!   tilted away from the geometric normal, the expected value is the same
+//!   integral in the shading frame, clipped to the geometric hemisphere (the
+//!   integrator's convention: `docs/theory/rendering-equation.md#shading-frames-and-sidedness`).
+
+use std::path::Path;
+
+use anyhow::Result;
+use glam::{DVec3, Vec3A};
+
+use super::Level;
+use super::check::Check;
+use super::stats::film_equals;
+use crate::bsdf::albedo::{directional_albedo, reflectance_clipped};
+use crate::bsdf::{Bsdf, PhongBrdf, PhongModel};
+use crate::film::Film;
+use crate::frame::Frame;
+use crate::scene::{Scene, load_scene, parse_scene};
+
+/// The rows of a film that must equal `expected` everywhere: its image mean
+/// (3 channel tests) and its worst pixel (3 per pixel).
+pub fn film_rows(
+    family: &'static str,
+    name: &str,
+    expected_from: &str,
+    film: &Film,
+    expected: DVec3,
+    rel_floor: f64,
+) -> [Check; 2] {
+    let f = film_equals(film, expected, rel_floor, 0.01);
+    let (m, p) = (f.mean, f.worst_pixel);
+    let ch = ["R", "G", "B"];
+    [
+        Check::z(
+            family,
+            format!("{name}: image mean"),
+            expected_from,
+            m.test.expected,
+            m.test.measured,
+            m.test.stderr,
+            m.test.z,
+            3,
+            format!("channel {}", ch[m.channel]),
+        ),
+        Check::z(
+            family,
+            format!("{name}: every pixel"),
+            expected_from,
+            p.test.expected,
+            p.test.measured,
+            p.test.stderr,
+            p.test.z,
+            p.tests,
+            format!(
+                "worst: pixel {} channel {} of {} tests",
+                p.index, ch[p.channel], p.tests
+            ),
+        ),
+    ]
+}
+
+/// The image mean row alone (all pixels share one expected value).
+pub fn mean_row(
+    family: &'static str,
+    name: &str,
+    expected_from: &str,
+    film: &Film,
+    expected: DVec3,
+    rel_floor: f64,
+) -> Check {
+    let [mean, _] = film_rows(family, name, expected_from, film, expected, rel_floor);
+    Check {
+        name: name.to_string(),
+        ..mean
+    }
+}
+
+/// Closed sphere and box furnaces.
+pub fn closed(
+    scenes: &Path,
+    level: Level,
+    render: &dyn Fn(&Scene) -> Result<Film>,
+) -> Result<Vec<Check>> {
+    let mut rows = Vec::new();
+    let cases: &[(f32, f32)] = match level {
+        Level::Quick => &[(0.5, 0.5), (0.9, 0.3)],
+        Level::Full => &[(0.5, 0.5), (0.9, 0.3), (0.99, 0.01)],
+    };
+    for file in ["furnace_sphere.toml", "furnace_box.toml"] {
+        for &(rho, le) in cases {
+            let mut scene = load_scene(scenes.join(file))?;
+            for m in &mut scene.materials {
+                m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
+                m.emission = Vec3A::splat(le);
+            }
+            scene.set_resolution(8, 8)?;
+            // Russian roulette skews the per-sample distribution: a few
+            // hundred spp per pixel before a per-pixel z-test is fair
+            scene.render.spp = match level {
+                Level::Quick => 1024,
+                Level::Full => 4096,
+            };
+            scene.render.max_depth = -1;
+            let film = render(&scene)?;
+            let l = (le / (1.0 - rho)) as f64;
+            rows.extend(film_rows(
+                "furnace",
+                &format!("{file} rho {rho} Le {le}"),
+                "closed form Le/(1-rho)",
+                &film,
+                DVec3::splat(l),
+                0.0,
+            ));
+        }
+    }
+    Ok(rows)
+}
+
+/// A material to put in the sky furnace: its scene-file table and its BSDF.
+pub struct FurnaceMaterial {
+    pub label: String,
+    pub toml: String,
+    pub bsdf: Bsdf,
+}
+
+fn phong_material(model: PhongModel, kd: f32, ks: f32, n: f32) -> FurnaceMaterial {
+    FurnaceMaterial {
+        label: format!("{} kd {kd} ks {ks} n {n}", model.type_name()),
+        toml: format!(
+            "type = \"{}\"\nkd = [{kd}, {kd}, {kd}]\nks = [{ks}, {ks}, {ks}]\nshininess = {n}\n",
+            model.type_name()
+        ),
+        bsdf: Bsdf::Phong(PhongBrdf::new(Vec3A::splat(kd), Vec3A::splat(ks), n, model)),
+    }
+}
+
+/// Every material type at several exponents and kd/ks splits.
+pub fn materials(level: Level) -> Vec<FurnaceMaterial> {
+    let mut v = vec![FurnaceMaterial {
+        label: "lambert 0.8".into(),
+        toml: "type = \"lambert\"\nalbedo = [0.8, 0.8, 0.8]\n".into(),
+        bsdf: Bsdf::lambert(Vec3A::splat(0.8)),
+    }];
+    let phong: &[(f32, f32, f32)] = match level {
+        Level::Quick => &[
+            (0.0, 1.0, 1.0),
+            (0.0, 1.0, 10.0),
+            (0.5, 0.5, 100.0),
+            (0.2, 0.7, 1000.0),
+        ],
+        Level::Full => &[
+            (0.0, 1.0, 1.0),
+            (0.0, 1.0, 10.0),
+            (0.0, 1.0, 100.0),
+            (0.5, 0.5, 10.0),
+            (0.5, 0.5, 100.0),
+            (0.2, 0.7, 1000.0),
+        ],
+    };
+    for &(kd, ks, n) in phong {
+        v.push(phong_material(PhongModel::Phong, kd, ks, n));
+    }
+    let blinn: &[(f32, f32, f32)] = match level {
+        Level::Quick => &[(0.0, 1.0, 10.0), (0.4, 0.6, 100.0)],
+        Level::Full => &[
+            (0.0, 1.0, 10.0),
+            (0.0, 1.0, 100.0),
+            (0.4, 0.6, 100.0),
+            (0.3, 0.6, 1000.0),
+        ],
+    };
+    for &(kd, ks, n) in blinn {
+        v.push(phong_material(PhongModel::BlinnPhong, kd, ks, n));
+    }
+    v.push(phong_material(PhongModel::PhongClassic, 0.3, 0.5, 10.0));
+    v.push(phong_material(
+        PhongModel::BlinnPhongClassic,
+        0.3,
+        0.5,
+        10.0,
+    ));
+    v
+}
+
+/// The quad under a constant sky, seen from `view_deg` off its normal (+Y),
+/// as a scene file; with `tilt_deg` the quad is an OBJ whose vertex normals
+/// lean by that angle towards the camera's side (+X), written into `dir`.
+fn sky_furnace_scene(
+    m: &FurnaceMaterial,
+    view_deg: f64,
+    tilt_deg: Option<f64>,
+    spp: u32,
+    dir: &Path,
+) -> Result<Scene> {
+    let t = view_deg.to_radians();
+    let cam = DVec3::new(t.sin(), t.cos(), 0.0) * 10.0;
+    let shape = match tilt_deg {
+        None => "[[shape]]\ntype = \"quad\"\ncorner = [-50, 0, -50]\nedge_u = [0, 0, 100]\nedge_v = [100, 0, 0]\nmaterial = \"m\"\n".to_string(),
+        Some(tilt) => {
+            let n = tilted_normal(tilt);
+            let obj = format!(
+                "v -50 0 -50\nv 50 0 -50\nv 50 0 50\nv -50 0 50\nvn {} {} {}\nf 1//1 4//1 3//1\nf 1//1 3//1 2//1\n",
+                n.x, n.y, n.z
+            );
+            std::fs::write(dir.join("tilted.obj"), obj)?;
+            "[[shape]]\ntype = \"obj\"\nfile = \"tilted.obj\"\nmaterial = \"m\"\n".to_string()
+        }
+    };
+    let text = format!(
+        "[camera]\nposition = [{}, {}, {}]\nlook_at = [0, 0, 0]\nfov = 0.5\nresolution = [4, 4]\n\n[render]\nspp = {spp}\nmax_depth = -1\n\n[[material]]\nname = \"m\"\n{}\n{shape}\n[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\n",
+        cam.x, cam.y, cam.z, m.toml
+    );
+    parse_scene(&text, &dir.join("sky_furnace.toml"), dir)
+}
+
+/// The vertex normal tilted by `deg` from +Y towards +X.
+fn tilted_normal(deg: f64) -> DVec3 {
+    let t = deg.to_radians();
+    DVec3::new(t.sin(), t.cos(), 0.0)
+}
+
+/// The expected radiance of [`sky_furnace_scene`]: the directional albedo,
+/// or with tilted normals the reflectance clipped to the geometric
+/// hemisphere, in the shading frame the integrator builds.
+fn sky_furnace_expected(bsdf: &Bsdf, view_deg: f64, tilt_deg: Option<f64>) -> DVec3 {
+    let t = view_deg.to_radians();
+    let wo = DVec3::new(t.sin(), t.cos(), 0.0);
+    let a = match tilt_deg {
+        None => directional_albedo(bsdf, wo.y),
+        Some(tilt) => {
+            let frame = Frame::from_normal(tilted_normal(tilt).as_vec3a());
+            let local = |v: DVec3| frame.to_local(v.as_vec3a()).as_dvec3();
+            reflectance_clipped(bsdf, local(wo), local(DVec3::Y))
+        }
+    };
+    DVec3::from_array(a)
+}
+
+/// Sky furnaces: every material at two view angles, and a few with vertex normals.
+pub fn sky(
+    level: Level,
+    render: &dyn Fn(&Scene) -> Result<Film>,
+) -> Result<(Vec<Check>, Vec<(String, f64, f64)>)> {
+    let dir = tempfile::tempdir()?;
+    let spp = match level {
+        Level::Quick => 1024,
+        Level::Full => 8192,
+    };
+    let mut rows = Vec::new();
+    let mut bars = Vec::new();
+    for m in materials(level) {
+        let physical = match m.bsdf {
+            Bsdf::Phong(p) => p.model.is_physical(),
+            Bsdf::Lambert(_) => true,
+        };
+        let mut cases = vec![(30.0, None), (70.0, None)];
+        // vertex normals leaning 20 degrees from the geometric normal
+        if physical
+            && (level == Level::Full || m.label.starts_with("lambert") || m.label.contains("n 10"))
+        {
+            cases.push((50.0, Some(20.0)));
+        }
+        for (view, tilt) in cases {
+            let scene = sky_furnace_scene(&m, view, tilt, spp, dir.path())?;
+            let film = render(&scene)?;
+            let expected = sky_furnace_expected(&m.bsdf, view, tilt);
+            let name = match tilt {
+                None => format!("sky furnace {} at {view} deg", m.label),
+                Some(t) => format!(
+                    "sky furnace {} at {view} deg, vertex normals tilted {t} deg",
+                    m.label
+                ),
+            };
+            let row = mean_row(
+                "furnace",
+                &name,
+                "directional albedo by quadrature",
+                &film,
+                expected,
+                2e-4,
+            );
+            if tilt.is_none() && view == 30.0 {
+                bars.push((m.label.clone(), row.measured, row.expected));
+            }
+            rows.push(row);
+        }
+    }
+    Ok((rows, bars))
+}

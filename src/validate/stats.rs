@@ -1,0 +1,500 @@
+//! The statistics behind every verdict rendeq prints (`validate`, `diff`,
+//! `converge`) and behind the test suite's assertions (`tests/common/`
+//! re-exports these): z thresholds with a Šidák correction, the standard
+//! error of an image mean, block z-tests between two films, and a
+//! least-squares line with the confidence interval of its slope. The
+//! reasoning is in `docs/testing.md#how-the-statistical-tests-decide`.
+
+use glam::DVec3;
+use statrs::distribution::{ContinuousCDF, StudentsT};
+
+use crate::film::Film;
+
+/// Per-test false-alarm rate that gives a family-wise rate `alpha` over `m`
+/// independent tests (Šidák 1967): 1 - (1 - alpha)^(1/m).
+pub fn sidak(alpha: f64, m: usize) -> f64 {
+    // -expm1(ln(1 - alpha) / m) keeps precision when alpha / m is tiny
+    -((-alpha).ln_1p() / m.max(1) as f64).exp_m1()
+}
+
+/// Two-sided normal p-value of `z`: P(|Z| > |z|).
+pub fn normal_p_value(z: f64) -> f64 {
+    statrs::function::erf::erfc(z.abs() / std::f64::consts::SQRT_2)
+}
+
+/// Two-sided normal quantile for a family-wise false-alarm rate `alpha` over
+/// `m` independent z-tests (Šidák), by bisection on the complementary error function.
+pub fn z_threshold(alpha: f64, m: usize) -> f64 {
+    let per_test = sidak(alpha, m);
+    let (mut lo, mut hi) = (0.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if normal_p_value(mid) > per_test {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    hi
+}
+
+/// Two-sided Student-t quantile with `dof` degrees of freedom for a
+/// family-wise rate `alpha` over `m` tests (Šidák). With few samples (a
+/// variance estimated from a handful of independent renders) the statistic
+/// is t- not normally distributed, and the normal threshold would be too small.
+pub fn t_threshold(alpha: f64, m: usize, dof: f64) -> f64 {
+    if !(dof.is_finite()) || dof > 1e6 {
+        return z_threshold(alpha, m);
+    }
+    let per_test = sidak(alpha, m);
+    let t = StudentsT::new(0.0, 1.0, dof.max(1e-3)).expect("positive degrees of freedom");
+    t.inverse_cdf(1.0 - per_test / 2.0)
+}
+
+/// Upper-tail p-value of a chi-square statistic: Q(dof/2, x^2/2), the
+/// regularized upper incomplete gamma function.
+pub fn chi2_p_value(statistic: f64, dof: usize) -> f64 {
+    statrs::function::gamma::gamma_ur(dof.max(1) as f64 / 2.0, statistic.max(0.0) / 2.0)
+}
+
+/// The z (one-sided normal quantile) of an upper-tail p-value, so chi-square
+/// rows can be read on the same scale as the others.
+pub fn z_of_upper_p(p: f64) -> f64 {
+    if !(p < 1.0) {
+        return f64::NEG_INFINITY;
+    }
+    if !(p > 0.0) {
+        return f64::INFINITY;
+    }
+    // P(Z > z) = erfc(z / sqrt 2) / 2, decreasing in z
+    let (mut lo, mut hi) = (-40.0f64, 40.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if 0.5 * statrs::function::erf::erfc(mid / std::f64::consts::SQRT_2) > p {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Mean over all pixels with its standard error (pixels are independent):
+/// se^2 = sum of the pixels' variances of the mean / N^2.
+pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
+    let n = film.pixels.len() as f64;
+    let mean = film.image_mean();
+    let var: DVec3 = film
+        .pixels
+        .iter()
+        .map(|p| p.beauty.variance_of_mean(p.n))
+        .sum::<DVec3>()
+        / (n * n);
+    (mean, var.map(f64::sqrt))
+}
+
+/// One z-test of an estimate against an expected value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZTest {
+    pub measured: f64,
+    pub expected: f64,
+    pub stderr: f64,
+    /// (measured - expected) / stderr, after a known deterministic bias
+    /// `floor` is allowed for (see [`ZTest::new`]).
+    pub z: f64,
+}
+
+impl ZTest {
+    /// `floor` is a documented deterministic bias bound: differences within it
+    /// count as zero (pass 0 when there is none).
+    pub fn new(measured: f64, expected: f64, stderr: f64, floor: f64) -> Self {
+        let d = measured - expected;
+        let d = d.signum() * (d.abs() - floor).max(0.0);
+        let z = if d == 0.0 {
+            0.0
+        } else if stderr > 0.0 {
+            d / stderr
+        } else {
+            d.signum() * f64::INFINITY
+        };
+        Self {
+            measured,
+            expected,
+            stderr,
+            z: if measured.is_finite() { z } else { f64::NAN },
+        }
+    }
+
+    /// Within `threshold` standard errors (NaN fails).
+    pub fn passes(&self, threshold: f64) -> bool {
+        self.z.abs() <= threshold
+    }
+}
+
+/// The worst of a family of z-tests and how many there were.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Worst {
+    pub test: ZTest,
+    /// Where it is, e.g. a pixel or block index and a channel.
+    pub index: usize,
+    pub channel: usize,
+    pub tests: usize,
+}
+
+impl Worst {
+    /// The largest |z| of `tests` (NaN counts as the worst).
+    pub fn of(tests: impl IntoIterator<Item = (usize, usize, ZTest)>) -> Option<Worst> {
+        let mut worst: Option<Worst> = None;
+        let mut count = 0;
+        for (index, channel, t) in tests {
+            count += 1;
+            let key = |t: &ZTest| {
+                if t.z.is_nan() {
+                    f64::INFINITY
+                } else {
+                    t.z.abs()
+                }
+            };
+            if worst.as_ref().is_none_or(|w| key(&t) > key(&w.test)) {
+                worst = Some(Worst {
+                    test: t,
+                    index,
+                    channel,
+                    tests: 0,
+                });
+            }
+        }
+        worst.map(|w| Worst { tests: count, ..w })
+    }
+}
+
+/// Every pixel of `film`, and its image mean, against `expected`: the tests
+/// of [`film_equals`].
+#[derive(Debug, Clone, Copy)]
+pub struct FilmEquals {
+    pub worst_pixel: Worst,
+    /// The image mean's worst channel.
+    pub mean: Worst,
+    /// Thresholds for the pixels and for the mean.
+    pub z_pixels: f64,
+    pub z_mean: f64,
+}
+
+impl FilmEquals {
+    pub fn pass(&self) -> bool {
+        self.worst_pixel.test.passes(self.z_pixels) && self.mean.test.passes(self.z_mean)
+    }
+}
+
+/// Every pixel, and the image mean, of `film` against `expected`. The
+/// false-alarm rate `alpha` is split in halves: one for the pixels (Šidák over
+/// all pixels and channels), one for the image mean's three channels, so the
+/// mean, whose standard error is the smallest, is tested with its own,
+/// tighter threshold (a small bias, such as a leak, shows there first).
+/// `rel_floor` allows for an exactly known, documented deterministic bias
+/// (relative to `expected`).
+pub fn film_equals(film: &Film, expected: DVec3, rel_floor: f64, alpha: f64) -> FilmEquals {
+    let z_pixels = z_threshold(alpha / 2.0, film.pixels.len() * 3);
+    let z_mean = z_threshold(alpha / 2.0, 3);
+    let pixels = film.pixels.iter().enumerate().flat_map(|(i, p)| {
+        let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
+        (0..3).map(move |c| {
+            // 1e-6: f32 rounding of the samples
+            let floor = rel_floor * expected[c] + 1e-6;
+            (
+                i,
+                c,
+                ZTest::new(p.beauty.mean[c], expected[c], se[c], floor),
+            )
+        })
+    });
+    let (mean, se) = image_mean_and_se(film);
+    let means = (0..3).map(|c| {
+        let floor = rel_floor * expected[c] + 1e-7;
+        (0, c, ZTest::new(mean[c], expected[c], se[c], floor))
+    });
+    FilmEquals {
+        worst_pixel: Worst::of(pixels).expect("a film has pixels"),
+        mean: Worst::of(means).expect("three channels"),
+        z_pixels,
+        z_mean,
+    }
+}
+
+/// Per-pixel inputs of a block z-test: the difference of two estimates, the
+/// variance of that difference, and the degrees of freedom of the variance
+/// estimate (n - 1 for a pixel's own Welford variance over n samples, K - 1
+/// for a spread over K independent renders; infinite if the variance is known).
+#[derive(Debug, Clone, Copy)]
+pub struct PixelDiff {
+    pub diff: DVec3,
+    pub var: DVec3,
+    pub dof: f64,
+}
+
+/// Block means of the difference of two images and their variances, for
+/// z-tests. Pixels are independent, so a block's variance is the sum of its
+/// pixels' variances over n^2; its degrees of freedom follow Welch and
+/// Satterthwaite: (sum v)^2 / sum (v^2 / dof).
+#[derive(Debug, Clone)]
+pub struct BlockStats {
+    pub block: u32,
+    pub blocks_x: u32,
+    pub blocks_y: u32,
+    /// Per block: mean difference, its variance and degrees of freedom, per channel.
+    pub diff: Vec<DVec3>,
+    pub var: Vec<DVec3>,
+    pub dof: Vec<DVec3>,
+}
+
+/// One block and channel beyond its threshold (or the worst one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BlockTest {
+    pub block: usize,
+    pub channel: usize,
+    pub z: f64,
+    /// The Šidák threshold for this block's degrees of freedom.
+    pub threshold: f64,
+}
+
+impl BlockTest {
+    pub fn over(&self) -> bool {
+        !(self.z.abs() <= self.threshold)
+    }
+}
+
+/// Splits a `width` x `height` image into `block` x `block` blocks and
+/// accumulates the difference of every pixel the closure gives (`None`:
+/// leave the pixel out, e.g. not finite). The last row and column of blocks
+/// take the remainder (they are `block` to 2 `block` - 1 pixels wide), so no
+/// block is a sliver with too few samples for the central limit theorem.
+pub fn block_stats(
+    width: u32,
+    height: u32,
+    block: u32,
+    pixel: impl Fn(usize) -> Option<PixelDiff>,
+) -> BlockStats {
+    let block = block.max(1);
+    let (bx, by) = ((width / block).max(1), (height / block).max(1));
+    let nb = (bx * by) as usize;
+    let (mut sum, mut var, mut var2) = (
+        vec![DVec3::ZERO; nb],
+        vec![DVec3::ZERO; nb],
+        vec![DVec3::ZERO; nb],
+    );
+    let mut count = vec![0u32; nb];
+    for y in 0..height {
+        for x in 0..width {
+            let b = ((y / block).min(by - 1) * bx + (x / block).min(bx - 1)) as usize;
+            let Some(p) = pixel((y * width + x) as usize) else {
+                continue;
+            };
+            sum[b] += p.diff;
+            var[b] += p.var;
+            var2[b] += p.var * p.var / p.dof;
+            count[b] += 1;
+        }
+    }
+    let mut dof = vec![DVec3::ZERO; nb];
+    for b in 0..nb {
+        let n = count[b] as f64;
+        dof[b] = var[b] * var[b] / var2[b];
+        sum[b] /= n;
+        var[b] /= n * n;
+    }
+    BlockStats {
+        block,
+        blocks_x: bx,
+        blocks_y: by,
+        diff: sum,
+        var,
+        dof,
+    }
+}
+
+/// Block z-tests of two films of one scene rendered independently (e.g. two
+/// estimators): per block and channel, z = (mean_a - mean_b) / sqrt(var_a + var_b).
+pub fn film_block_stats(a: &Film, b: &Film, block: u32) -> BlockStats {
+    block_stats(a.width, a.height, block, |i| {
+        let (p, q) = (&a.pixels[i], &b.pixels[i]);
+        Some(PixelDiff {
+            diff: p.beauty.mean - q.beauty.mean,
+            var: p.beauty.variance_of_mean(p.n) + q.beauty.variance_of_mean(q.n),
+            dof: (p.n.min(q.n) as f64 - 1.0).max(1.0),
+        })
+    })
+}
+
+impl BlockStats {
+    pub fn count(&self) -> usize {
+        self.diff.len()
+    }
+
+    /// Blocks with a known variance in every channel (the tested ones).
+    pub fn tested(&self) -> usize {
+        self.var.iter().filter(|v| v.is_finite()).count()
+    }
+
+    /// z of block `b`, channel `c`: NaN when the block has no pixel or an
+    /// unknown variance, infinite when the variance is zero and the means differ.
+    pub fn z(&self, b: usize, c: usize) -> f64 {
+        ZTest::new(self.diff[b][c], 0.0, self.var[b][c].max(0.0).sqrt(), 0.0).z
+    }
+
+    /// Every block and channel tested at a family-wise rate `alpha` over
+    /// `tests` tests in all (at least this image's blocks x 3): the blocks
+    /// beyond their thresholds, and the worst block (largest |z| / threshold).
+    /// Blocks without a pixel with a known variance are left out.
+    pub fn judge(&self, alpha: f64, tests: usize) -> (Vec<BlockTest>, Option<BlockTest>) {
+        let mut over = Vec::new();
+        let mut worst: Option<BlockTest> = None;
+        for b in 0..self.count() {
+            for c in 0..3 {
+                // a block without a tested pixel has no variance: not a test
+                if !self.var[b][c].is_finite() {
+                    continue;
+                }
+                let t = BlockTest {
+                    block: b,
+                    channel: c,
+                    z: self.z(b, c),
+                    threshold: t_threshold(alpha, tests, self.dof[b][c]),
+                };
+                let ratio = |t: &BlockTest| {
+                    if t.z.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        t.z.abs() / t.threshold
+                    }
+                };
+                if worst.as_ref().is_none_or(|w| ratio(&t) > ratio(w)) {
+                    worst = Some(t);
+                }
+                if t.over() {
+                    over.push(t);
+                }
+            }
+        }
+        (over, worst)
+    }
+
+    /// The signed z of largest magnitude over the block's channels, per block
+    /// (for a z map); NaN blocks stay NaN.
+    pub fn block_z(&self) -> Vec<f64> {
+        (0..self.count())
+            .map(|b| {
+                let zs = [self.z(b, 0), self.z(b, 1), self.z(b, 2)];
+                if zs.iter().any(|z| z.is_nan()) {
+                    return f64::NAN;
+                }
+                zs.into_iter()
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap_or(0.0)
+            })
+            .collect()
+    }
+
+    /// The top-left pixel of block `b`.
+    pub fn block_origin(&self, b: usize) -> (u32, u32) {
+        let (bx, by) = (b as u32 % self.blocks_x, b as u32 / self.blocks_x);
+        (bx * self.block, by * self.block)
+    }
+
+    /// The block pixel (x, y) falls into.
+    pub fn block_of(&self, x: u32, y: u32) -> usize {
+        ((y / self.block).min(self.blocks_y - 1) * self.blocks_x
+            + (x / self.block).min(self.blocks_x - 1)) as usize
+    }
+}
+
+/// A least-squares line y = intercept + slope x with the standard error of
+/// the slope from the residuals (n - 2 degrees of freedom).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineFit {
+    pub slope: f64,
+    pub intercept: f64,
+    pub slope_se: f64,
+    pub dof: usize,
+}
+
+impl LineFit {
+    /// Fits the points; `None` for fewer than three points or equal x.
+    pub fn fit(x: &[f64], y: &[f64]) -> Option<LineFit> {
+        let n = x.len().min(y.len());
+        if n < 3 {
+            return None;
+        }
+        let mx = x[..n].iter().sum::<f64>() / n as f64;
+        let my = y[..n].iter().sum::<f64>() / n as f64;
+        let sxx: f64 = x[..n].iter().map(|v| (v - mx).powi(2)).sum();
+        if !(sxx > 0.0) {
+            return None;
+        }
+        let sxy: f64 = (0..n).map(|i| (x[i] - mx) * (y[i] - my)).sum();
+        let slope = sxy / sxx;
+        let intercept = my - slope * mx;
+        let rss: f64 = (0..n)
+            .map(|i| (y[i] - intercept - slope * x[i]).powi(2))
+            .sum();
+        let dof = n - 2;
+        Some(LineFit {
+            slope,
+            intercept,
+            slope_se: (rss / dof as f64 / sxx).sqrt(),
+            dof,
+        })
+    }
+
+    /// Half-width of the two-sided confidence interval of the slope at level
+    /// 1 - alpha (Student t with n - 2 degrees of freedom).
+    pub fn slope_half_width(&self, alpha: f64) -> f64 {
+        t_threshold(alpha, 1, self.dof as f64) * self.slope_se
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thresholds_match_tables() {
+        // two-sided 1 %: 2.5758; Šidák over 3 tests at 1e-3 / 2: 3.76 (docs/testing.md)
+        assert!((z_threshold(0.01, 1) - 2.575_829).abs() < 1e-5);
+        assert!((z_threshold(5e-4, 3) - 3.76).abs() < 5e-3);
+        // t with 9 dof, two-sided 5 %: 2.2622
+        assert!((t_threshold(0.05, 1, 9.0) - 2.262_157).abs() < 1e-5);
+        assert!((sidak(0.01, 39) - 2.5767e-4).abs() < 1e-7);
+        assert!((z_of_upper_p(0.5)).abs() < 1e-9 && (z_of_upper_p(0.025) - 1.959_964).abs() < 1e-5);
+        assert!((chi2_p_value(23.2093, 10) - 0.01).abs() < 1e-5);
+    }
+
+    #[test]
+    fn line_fit_recovers_a_line_and_its_slope_error() {
+        let x: Vec<f64> = (0..11).map(|i| i as f64).collect();
+        let y: Vec<f64> = x.iter().map(|v| 2.0 - 0.5 * v).collect();
+        let f = LineFit::fit(&x, &y).unwrap();
+        assert!((f.slope + 0.5).abs() < 1e-12 && (f.intercept - 2.0).abs() < 1e-12);
+        assert!(f.slope_se < 1e-12);
+        // residuals +-1 alternating: rss = 11, sxx = 110, se = sqrt(11/9/110)
+        let y2: Vec<f64> = y
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let f2 = LineFit::fit(&x, &y2).unwrap();
+        let sxy_shift: f64 = (0..11)
+            .map(|i| (i as f64 - 5.0) * if i % 2 == 0 { 1.0 } else { -1.0 })
+            .sum::<f64>()
+            / 110.0;
+        assert!((f2.slope - (-0.5 + sxy_shift)).abs() < 1e-12);
+        assert!(f2.slope_se > 0.0);
+    }
+
+    #[test]
+    fn ztest_floor_and_nan() {
+        assert_eq!(ZTest::new(1.01, 1.0, 0.01, 0.01).z, 0.0);
+        assert!((ZTest::new(1.03, 1.0, 0.01, 0.01).z - 2.0).abs() < 1e-9);
+        assert!(!ZTest::new(f64::NAN, 1.0, 0.01, 0.0).passes(5.0));
+        assert!(!ZTest::new(1.1, 1.0, 0.0, 0.0).passes(1e9));
+    }
+}
