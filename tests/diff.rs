@@ -5,18 +5,10 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use common::*;
 use rendeq::film::{Film, film_channels};
 use rendeq::image_io::{Channel, write_exr};
-
-fn rendeq(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

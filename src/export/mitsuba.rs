@@ -7,7 +7,9 @@
 //!   the plain mean of its samples, as rendeq's film), RGB float32;
 //! - integrator: `path` with the same `max_depth` (both count path vertices,
 //!   -1 unlimited) and `rr_depth`; sampler `independent` with the scene's spp
-//!   and seed, as `$spp` and `$seed` defaults (`mitsuba -Dseed=3 scene.xml`);
+//!   and seed, as `$spp` and `$seed` defaults (`mitsuba -Dseed=3 scene.xml`;
+//!   `$width` and `$height` too, and Mitsuba keeps the horizontal field of
+//!   view when they change, as `rendeq render --resolution` does);
 //! - shapes: `obj` by file (face normals unless the OBJ has `vn`, as rendeq
 //!   shades), `sphere`, and each quad as a `rectangle` ([-1, 1]^2 in z = 0,
 //!   normal +z) moved onto corner + s edge_u + t edge_v by its `to_world`;
@@ -16,13 +18,15 @@
 //!   surfaces are two-sided, Mitsuba's `diffuse` is not); an emitting
 //!   material adds a one-sided `area` emitter (as rendeq's one-sided emitters,
 //!   on the side of the geometric normal);
-//! - environment: `constant`, or an `envmap` of the lat-long (or cubemap)
-//!   map resampled into Mitsuba's addressing: Mitsuba's columns are
-//!   texel-centred like rendeq's, but its rows sit on the poles (row r at
-//!   theta = pi r / (H - 1)) where rendeq's are texel-centred, so the map is
-//!   written by looking rendeq's sky up at Mitsuba's texel directions (at
-//!   twice the resolution, so the two bilinear interpolations differ by less;
-//!   `rotate_y` and `scale` are baked in).
+//! - environment: `constant`, or an `envmap` of the lat-long map resampled
+//!   into Mitsuba's addressing: Mitsuba's columns are texel-centred like
+//!   rendeq's, but its rows sit on the poles (row r at theta = pi r / (H - 1))
+//!   where rendeq's are texel-centred, so the map is written with 2H + 1 rows
+//!   on which both bilinear interpolations agree exactly
+//!   ([`latlong_for_mitsuba`]); `scale` and `rotate_y` stay parameters
+//!   (`scale`, a `to_world` rotation about +Y, right-handed in both). A
+//!   cubemap is resampled from the lookup at 8W x (4W + 1), which is close
+//!   but not exact.
 //!
 //! What Mitsuba 3 has no counterpart for is an error that names it: the Phong
 //! family, two-sided emitters, diffuse textures, OBJs without a `material`
@@ -37,8 +41,9 @@ use glam::{Affine3A, Vec2, Vec3, Vec3A};
 use crate::bsdf::Bsdf;
 use crate::image_io::{rgb_channels, write_exr};
 use crate::light::environment::{EnvMap, latlong_direction};
-use crate::scene::file::{SceneFile, ShapeDesc};
+use crate::scene::file::{EnvironmentDesc, SceneFile, ShapeDesc};
 use crate::scene::{load_scene, transform};
+use crate::texture::{Texture, Wrap};
 
 /// The files of an export: the XML and, for a lat-long sky, its map.
 pub struct Export {
@@ -115,6 +120,8 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     writeln!(x, "<scene version=\"3.0.0\">")?;
     writeln!(x, "    <default name=\"spp\" value=\"{}\"/>", r.spp)?;
     writeln!(x, "    <default name=\"seed\" value=\"{}\"/>", r.seed)?;
+    writeln!(x, "    <default name=\"width\" value=\"{}\"/>", cam.width)?;
+    writeln!(x, "    <default name=\"height\" value=\"{}\"/>", cam.height)?;
     writeln!(x, "    <integrator type=\"path\">")?;
     writeln!(
         x,
@@ -147,15 +154,10 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     writeln!(x, "            <integer name=\"seed\" value=\"$seed\"/>")?;
     writeln!(x, "        </sampler>")?;
     writeln!(x, "        <film type=\"hdrfilm\">")?;
+    writeln!(x, "            <integer name=\"width\" value=\"$width\"/>")?;
     writeln!(
         x,
-        "            <integer name=\"width\" value=\"{}\"/>",
-        cam.width
-    )?;
-    writeln!(
-        x,
-        "            <integer name=\"height\" value=\"{}\"/>",
-        cam.height
+        "            <integer name=\"height\" value=\"$height\"/>"
     )?;
     writeln!(
         x,
@@ -297,38 +299,80 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     }
 
     let mut envmap = None;
-    if let Some(env) = &scene.environment {
-        match env.map() {
+    if let (Some(env), Some(desc)) = (&scene.environment, &file.environment) {
+        let (scale, rotate_y) = match desc {
+            EnvironmentDesc::Constant {
+                scale, rotate_y, ..
+            }
+            | EnvironmentDesc::Latlong {
+                scale, rotate_y, ..
+            }
+            | EnvironmentDesc::Cubemap {
+                scale, rotate_y, ..
+            } => (*scale, *rotate_y),
+        };
+        let map = match env.map() {
             EnvMap::Constant(_) => {
                 // lookup includes the scale (and a rotation changes nothing)
+                let l = env.lookup(Vec3A::Y);
                 writeln!(
                     x,
                     "    <emitter type=\"constant\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
-                    v3(env.lookup(Vec3A::Y))
+                    v3(l)
                 )?;
+                None
             }
-            EnvMap::LatLong(t) => envmap = Some(resample(env, 2 * t.width, 2 * t.height)),
-            EnvMap::Cubemap(f) => envmap = Some(resample(env, 8 * f[0].width, 4 * f[0].width)),
-        }
-        if envmap.is_some() {
+            // exact: rotation and scale stay parameters
+            EnvMap::LatLong(t) => Some((latlong_for_mitsuba(t), scale, rotate_y)),
+            // resampled from the lookup, rotation and scale baked in
+            EnvMap::Cubemap(f) => {
+                Some((resample(env, 8 * f[0].width, 4 * f[0].width + 1), 1.0, 0.0))
+            }
+        };
+        if let Some(((w, h, p), scale, rotate_y)) = map {
             writeln!(x, "    <emitter type=\"envmap\">")?;
             writeln!(
                 x,
                 "        <string name=\"filename\" value=\"{}\"/>",
                 esc(envmap_name)
             )?;
+            writeln!(x, "        <float name=\"scale\" value=\"{scale}\"/>")?;
+            writeln!(
+                x,
+                "        <transform name=\"to_world\"><rotate y=\"1\" angle=\"{rotate_y}\"/></transform>"
+            )?;
             writeln!(x, "    </emitter>")?;
+            envmap = Some((envmap_name.to_string(), w, h, p));
         }
     }
     writeln!(x, "</scene>")?;
-    Ok(Export {
-        xml: x,
-        envmap: envmap.map(|(w, h, p)| (envmap_name.to_string(), w, h, p)),
-    })
+    Ok(Export { xml: x, envmap })
+}
+
+/// A rendeq lat-long map in Mitsuba's addressing, exactly: W columns (the
+/// same texel-centred columns) and 2H + 1 rows at theta = pi r / 2H. Every
+/// row of texel centres of rendeq's map (r odd) and every texel edge (r
+/// even, the poles included) is a row of Mitsuba's, so between two of its
+/// rows rendeq's bilinear lookup is linear, and Mitsuba's bilinear
+/// interpolation of these values gives the same function.
+pub fn latlong_for_mitsuba(t: &Texture) -> (u32, u32, Vec<[f32; 3]>) {
+    let (w, h) = (t.width, 2 * t.height + 1);
+    let mut p = Vec::with_capacity((w * h) as usize);
+    for r in 0..h {
+        // texel coordinates of rendeq's map: column centres, v = r / 2H
+        let y = r as f32 * t.height as f32 / (h - 1) as f32;
+        for i in 0..w {
+            p.push(
+                t.bilinear(i as f32 + 0.5, y, Wrap::Repeat, Wrap::Clamp)
+                    .to_array(),
+            );
+        }
+    }
+    (w, h, p)
 }
 
 /// rendeq's sky (rotation and scale included) at the directions of
-/// Mitsuba's `w` x `h` lat-long texels.
+/// Mitsuba's `w` x `h` lat-long texels (for a cubemap, which Mitsuba lacks).
 fn resample(
     env: &crate::light::environment::Environment,
     w: u32,

@@ -121,7 +121,41 @@ pub fn closed(
             ));
         }
     }
+    // a point light 5e-5 outside the box's x = 1 wall: a closed room stays
+    // dark, however close to its wall the light outside is
+    let mut scene = load_scene(scenes.join("furnace_box.toml"))?;
+    for m in &mut scene.materials {
+        m.bsdf = Bsdf::lambert(Vec3A::splat(0.5));
+        m.emission = Vec3A::ZERO;
+    }
+    scene
+        .lights
+        .push(point_light(Vec3A::new(1.0 + 5e-5, 0.1, -0.2), 10.0));
+    scene.set_resolution(8, 8)?;
+    scene.render.spp = 64;
+    scene.render.max_depth = -1;
+    let film = render(&scene)?;
+    rows.extend(film_rows(
+        "furnace",
+        "furnace_box.toml, no emission, a point light 5e-5 outside a wall",
+        "closed form: 0 (no light gets in)",
+        &film,
+        DVec3::ZERO,
+        0.0,
+    ));
     Ok(rows)
+}
+
+/// An isotropic white point light of intensity `i` (inverse-square falloff).
+fn point_light(position: Vec3A, i: f32) -> crate::light::punctual::PunctualLight {
+    use crate::light::punctual::{PunctualKind, PunctualLight};
+    PunctualLight {
+        kind: PunctualKind::Point {
+            position,
+            attenuation: [0.0, 0.0, 1.0],
+        },
+        intensity: Vec3A::splat(i),
+    }
 }
 
 /// A material to put in the sky furnace: its scene-file table and its BSDF.

@@ -41,6 +41,7 @@ pub struct SceneReport {
     pub checks: Vec<Check>,
     pub pairs: Vec<Pair>,
     pub films: Vec<(&'static str, Film, RenderStats)>,
+    pub alpha: f64,
     pub alpha_row: f64,
 }
 
@@ -63,12 +64,16 @@ pub fn validate_scene(scene: &Scene, opts: &SceneOptions) -> Result<SceneReport>
         let (film, stats) = path_trace_scene(&s, &ro)?;
         films.push((*name, film, stats));
     }
-    Ok(compare_films(films, opts.block))
+    Ok(compare_films(films, opts.block, ALPHA))
 }
 
-/// The statistics of [`validate_scene`] on films already rendered (the
-/// tests feed it deliberately biased ones).
-pub fn compare_films(films: Vec<(&'static str, Film, RenderStats)>, block: u32) -> SceneReport {
+/// The statistics of [`validate_scene`] on films already rendered, at a
+/// family-wise rate `alpha` (the tests feed it deliberately biased ones).
+pub fn compare_films(
+    films: Vec<(&'static str, Film, RenderStats)>,
+    block: u32,
+    alpha: f64,
+) -> SceneReport {
     let mut checks = Vec::new();
     let mut pairs = Vec::new();
     for i in 0..films.len() {
@@ -105,7 +110,7 @@ pub fn compare_films(films: Vec<(&'static str, Film, RenderStats)>, block: u32) 
             ),
         ));
     }
-    let alpha_row = judge_all(&mut checks, ALPHA);
+    let alpha_row = judge_all(&mut checks, alpha);
     for p in &mut pairs {
         let tests = 3 * p.stats.count() + 3;
         p.over = p.stats.judge(alpha_row, tests).0;
@@ -114,6 +119,7 @@ pub fn compare_films(films: Vec<(&'static str, Film, RenderStats)>, block: u32) 
         checks,
         pairs,
         films,
+        alpha,
         alpha_row,
     }
 }
@@ -143,11 +149,15 @@ impl SceneReport {
             s += "\n";
         }
         s += &format!(
-            "{} checks, {} failed; family-wise alpha {ALPHA}, {:.2e} per row (Sidak)\n",
+            "{} checks, {} failed; family-wise alpha {}, {:.2e} per row (Sidak)\n",
             self.checks.len(),
             self.failed(),
+            self.alpha,
             self.alpha_row
         );
+        if self.pairs.iter().any(|p| !p.over.is_empty()) {
+            s += "a disagreement is a bug, or a heavy-tailed strategy at this spp: raise --spp; a bias keeps its size (z grows), an under-sampled tail fills in (docs/guide/validation.md)\n";
+        }
         s
     }
 }

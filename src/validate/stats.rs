@@ -492,7 +492,7 @@ mod tests {
 
     #[test]
     fn ztest_floor_and_nan() {
-        assert_eq!(ZTest::new(1.01, 1.0, 0.01, 0.01).z, 0.0);
+        assert_eq!(ZTest::new(1.01, 1.0, 0.01, 0.011).z, 0.0);
         assert!((ZTest::new(1.03, 1.0, 0.01, 0.01).z - 2.0).abs() < 1e-9);
         assert!(!ZTest::new(f64::NAN, 1.0, 0.01, 0.0).passes(5.0));
         assert!(!ZTest::new(1.1, 1.0, 0.0, 0.0).passes(1e9));

@@ -14,6 +14,14 @@ use rendeq::integrator::Strategy;
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 
+/// Runs the `rendeq` binary with `args`.
+pub fn rendeq(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 pub fn scene_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")

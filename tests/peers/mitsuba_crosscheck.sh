@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Opt-in cross-check against Mitsuba 3 (not part of `cargo test`): renders a
+# scene with rendeq (its EXR carries per-pixel variance) and K independent
+# times with Mitsuba 3 from `rendeq export mitsuba`, then asks
+# `rendeq diff --reference-runs` whether they agree within their noise.
+#
+#   bash tests/peers/mitsuba_crosscheck.sh            # Cornell box and a sky scene
+#   SPP=512 RUNS=8 bash tests/peers/mitsuba_crosscheck.sh
+#
+# Needs `pip install mitsuba==3.9.1 numpy`; the llvm_ad_rgb variant needs
+# libLLVM 19 (`apt-get install -y libllvm19`), see docs/guide/validation.md.
+# Exits 1 if a scene's verdict is `differ`. Mitsuba runs with its CLI,
+# without -t (its -t flag hangs in 3.9.1; without it, it uses every core).
+set -euo pipefail
+here="$(cd "$(dirname "$0")/../.." && pwd)"
+rendeq="${RENDEQ:-$here/target/release/rendeq}"
+spp="${SPP:-256}"
+runs="${RUNS:-4}"
+variant="${VARIANT:-llvm_ad_rgb}"
+out="${OUT:-$(mktemp -d)}"
+command -v mitsuba >/dev/null || { echo "mitsuba not found (pip install mitsuba==3.9.1 numpy)"; exit 2; }
+[ -x "$rendeq" ] || { echo "build rendeq first: cargo build --release"; exit 2; }
+
+# A lat-long sky scene with Lambert materials only (the bundled
+# environment.toml has Phong materials, which Mitsuba 3 does not have).
+cat > "$out/sky.toml" <<TOML
+[camera]
+position = [0, 1.2, 6]
+look_at = [0, 0.8, 0]
+fov = 45
+resolution = [180, 100]
+
+[render]
+spp = $spp
+max_depth = -1
+
+[[material]]
+name = "ground"
+type = "lambert"
+albedo = [0.4, 0.4, 0.4]
+
+[[material]]
+name = "matte"
+type = "lambert"
+albedo = [0.8, 0.3, 0.2]
+
+[[material]]
+name = "white"
+type = "lambert"
+albedo = [0.9, 0.9, 0.9]
+
+[[shape]]
+type = "quad"
+corner = [-8, 0, 8]
+edge_u = [16, 0, 0]
+edge_v = [0, 0, -16]
+material = "ground"
+
+[[shape]]
+type = "sphere"
+center = [-1.0, 0.8, 0]
+radius = 0.8
+material = "matte"
+
+[[shape]]
+type = "sphere"
+center = [1.0, 0.8, 0]
+radius = 0.8
+material = "white"
+
+[environment]
+type = "latlong"
+file = "$here/scenes/env/sky.exr"
+rotate_y = 30
+TOML
+
+status=0
+check() { # name scene.toml WxH
+    local name="$1" scene="$2" res="$3" w h
+    w="${res%x*}"; h="${res#*x}"
+    echo "== $name ($res, $spp spp, $runs Mitsuba runs, $variant)"
+    "$rendeq" export mitsuba "$scene" -o "$out/$name.xml"
+    "$rendeq" render "$scene" --spp "$spp" --resolution "$res" -o "$out/$name.rendeq.exr" >/dev/null 2>&1
+    local refs=()
+    for k in $(seq 1 "$runs"); do
+        mitsuba -m "$variant" -Dspp="$spp" -Dseed="$k" -Dwidth="$w" -Dheight="$h" \
+            -o "$out/$name.mitsuba$k.exr" "$out/$name.xml" >/dev/null
+        refs+=("$out/$name.mitsuba$k.exr")
+    done
+    if "$rendeq" diff "$out/$name.rendeq.exr" --reference-runs "${refs[@]}" \
+        --json "$out/$name.diff.json" --z-map "$out/$name.z.png"; then
+        echo "== $name: agree"
+    else
+        echo "== $name: DIFFER (see $out/$name.z.png)"
+        status=1
+    fi
+}
+check cornell "$here/scenes/cornell.toml" "${CORNELL_RES:-128x128}"
+check sky "$out/sky.toml" "${SKY_RES:-180x100}"
+echo "outputs in $out"
+exit $status
