@@ -9,6 +9,7 @@ use common::*;
 use glam::Vec3A;
 use rendeq::bsdf::Bsdf;
 use rendeq::integrator::Strategy;
+use rendeq::validate::analytic::form_factor_corner;
 
 /// Lo = rho L R^2 / d^2 at the foot point below a sphere light.
 #[test]
@@ -36,13 +37,6 @@ fn patch_under_emitting_sphere() {
             );
         }
     }
-}
-
-/// Differential area to a parallel rectangle with one corner on its normal.
-fn form_factor_corner(x: f64, y: f64, h: f64) -> f64 {
-    let (a, b) = (x / h, y / h);
-    let (sa, sb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
-    (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * PI)
 }
 
 #[test]
