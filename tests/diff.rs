@@ -14,12 +14,13 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
-/// The sphere furnace (L = 1 everywhere) at 32 x 32, 256 spp, seed `seed`:
-/// its image mean has a relative standard error of about 4e-4, so a 0.5 %
-/// bias is some 9 standard errors of the difference of two renders.
+/// The sphere furnace (L = 1 everywhere) at 64 x 64, 256 spp, seed `seed`:
+/// its image mean has a relative standard error of about 3e-4 (measured:
+/// a 0.5 % bias gave z = 5.65 at 32 x 32, a quarter of the samples), so a
+/// 0.5 % bias is some 11 standard errors of the difference of two renders.
 fn furnace_film(seed: u64) -> Film {
     let mut scene = load("furnace_sphere.toml");
-    scene.set_resolution(32, 32).unwrap();
+    scene.set_resolution(64, 64).unwrap();
     scene.render.spp = 256;
     scene.render.seed = scene.render.seed.wrapping_add(seed);
     render_with(&scene, rendeq::integrator::Strategy::Mis, Some(2))
@@ -99,7 +100,7 @@ fn variance_layers_give_a_verdict_and_a_biased_image_differs() {
         assert!(v.get(key).is_some(), "JSON lacks {key}: {v}");
     }
     assert_eq!(v["agree"], true);
-    assert_eq!(v["blocks"], 4);
+    assert_eq!(v["blocks"], 16);
     assert_eq!(v["image_z"].as_array().unwrap().len(), 3);
     assert!(z.is_file() && f.is_file());
 
@@ -117,7 +118,8 @@ fn variance_layers_give_a_verdict_and_a_biased_image_differs() {
     assert!(text.contains("verdict: differ"), "{text}");
     let v = json(&j);
     assert_eq!(v["agree"], false);
-    // the image mean sees the bias first (0.005 / (sqrt 2 * 4e-4), about 9 se)
+    // the image mean sees the bias first (about 11 se; beyond 5 but by
+    // chance with a probability below 1e-9)
     let zr = v["image_z"][0].as_f64().unwrap();
     assert!(zr > 5.0, "image z {zr}");
     // the metrics are still printed
@@ -271,7 +273,7 @@ fn images_without_noise_get_metrics_but_no_verdict() {
     .unwrap();
     let out = rendeq(&["diff", s(&pa), s(&small)]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("32x32"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("64x64"));
     let out = rendeq(&[
         "diff",
         s(&pa),
