@@ -167,13 +167,22 @@ const LAYERS: &[&[&str]] = &[
         "parallel",
         "repro_sum",
     ],
-    &["image_io", "texture", "normal_map", "metrics"],
+    &[
+        "image_io",
+        "texture",
+        "normal_map",
+        "metrics",
+        "flip",
+        "plot",
+        "falsecolor",
+    ],
     &["camera", "shape", "bsdf", "material", "light"],
-    &["scene"],
+    &["scene", "export"],
     &["accel", "prepared", "film"],
     &["integrator", "render", "render_state"],
     &["raster"],
     &["compare"],
+    &["validate"],
 ];
 
 #[test]
