@@ -71,6 +71,7 @@ fn scene() -> Scene {
     scene.meshes.push(mesh(corners, cube));
     for i in 0..40 {
         scene.spheres.push(SphereDesc {
+            name: format!("sphere {i}"),
             center: Vec3A::from(point(&mut s, 1.2)),
             radius: [0.05, 0.3, 0.8, 1.5][i % 4],
             material: 0,

@@ -176,7 +176,7 @@ fn impossible_parameters() {
     expect(
         &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [1.5, 0.5, 0.5]"),
         &[("tri.obj", TRI)],
-        &["material \"white\"", "albedo"],
+        &["line 8: material #1 \"white\"", "albedo"],
     );
     expect(
         &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [-0.1, 0.5, 0.5]"),
@@ -233,7 +233,7 @@ fn impossible_parameters() {
     expect(
         &format!("{GOOD}\n[[material]]\nname = \"white\"\ntype = \"lambert\"\n"),
         &[("tri.obj", TRI)],
-        &["defined twice"],
+        &["material #3 \"white\": the name \"white\" is already used by material #1 \"white\""],
     );
 }
 

@@ -527,7 +527,7 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
 fn load_error(dir: &Path, body: &str, needles: &[&str]) {
     let path = quad_scene(dir, "bad.toml", body);
     let e = format!("{:#}", load_scene(&path).unwrap_err());
-    for n in [path.to_str().unwrap(), "material \"m\""]
+    for n in [path.to_str().unwrap(), "material #1 \"m\""]
         .iter()
         .chain(needles)
     {

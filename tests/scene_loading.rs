@@ -1,4 +1,5 @@
-//! Scene loading: MTL materials, transforms, vertex normals, CLI overrides.
+//! Scene loading: MTL materials, transforms, vertex normals, CLI overrides,
+//! object names.
 
 use glam::Vec3A;
 use rendeq::accel::Accel;
@@ -171,4 +172,50 @@ fn render_section_sets_the_roulette_start_depth() {
     assert_eq!(parse("").rr_depth, 3, "the default");
     let r = parse("[render]\nrr_depth = 5\nmax_depth = 9\n");
     assert_eq!((r.rr_depth, r.max_depth), (5, 9));
+}
+
+/// Meshes and spheres are named by their shape's `name`, else by its label
+/// `shape #N (type)` (the numbering of the load errors); an OBJ with several
+/// objects gives `<shape>:<object>`, with ` #k` when objects share a name.
+#[test]
+fn objects_are_named_after_their_shape_and_obj_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no lid\nf 1 2 3\no box\nf 1 3 4\n";
+    write(dir.path(), "pot.obj", two);
+    write(
+        dir.path(),
+        "tri.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let m = "[[material]]\nname = \"m\"\ntype = \"lambert\"\n";
+    let shapes = "[[shape]]\nname = \"pot\"\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n\
+                  [[shape]]\nname = \"ball\"\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"quad\"\ncorner = [0, 0, 0]\nedge_u = [1, 0, 0]\nedge_v = [0, 1, 0]\nmaterial = \"m\"\n";
+    let scene = load_scene(write(dir.path(), "s.toml", &format!("{CAMERA}{m}{shapes}"))).unwrap();
+    let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        meshes,
+        [
+            "pot:lid",
+            "pot:box",
+            "shape #2 (obj \"pot.obj\"):lid",
+            "shape #2 (obj \"pot.obj\"):box",
+            "shape #3 (obj \"tri.obj\")",
+            "shape #6 (quad)"
+        ]
+    );
+    let spheres: Vec<&str> = scene.spheres.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(spheres, ["shape #4 (sphere)", "ball"]);
+    // objects of one name (an OBJ split by its materials) get their position
+    let mtl = "newmtl a\nKd 0.5 0.5 0.5\nnewmtl b\nKd 0.2 0.2 0.2\n";
+    write(dir.path(), "split.mtl", mtl);
+    let split = "mtllib split.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no can\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n";
+    write(dir.path(), "split.obj", split);
+    let shape = "[[shape]]\nname = \"can\"\ntype = \"obj\"\nfile = \"split.obj\"\n";
+    let scene = load_scene(write(dir.path(), "t.toml", &format!("{CAMERA}{shape}"))).unwrap();
+    let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(meshes, ["can:can #1", "can:can #2"]);
 }

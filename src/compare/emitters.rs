@@ -43,7 +43,7 @@ enum Geometry {
 /// An emissive shape of the scene (a mesh or a sphere).
 #[derive(Debug, Clone)]
 pub struct Emitter {
-    /// The shape, as the scene names it (e.g. `cornell/light.obj`, `sphere #0`).
+    /// The shape, as the scene names it ([`crate::scene::Mesh::name`]).
     pub name: String,
     pub radiance: Vec3A,
     pub two_sided: bool,
@@ -105,11 +105,11 @@ pub fn emitters(scene: &Scene) -> Vec<Emitter> {
             geometry: Geometry::Triangles(tris),
         });
     }
-    for (i, s) in scene.spheres.iter().enumerate() {
+    for s in &scene.spheres {
         let mat = &scene.materials[s.material as usize];
         if mat.is_emissive() {
             out.push(Emitter {
-                name: format!("sphere #{i}"),
+                name: s.name.clone(),
                 radiance: mat.emission,
                 two_sided: mat.two_sided,
                 area: 4.0 * PI * s.radius * s.radius,
@@ -317,6 +317,7 @@ mod tests {
         let mut scene = square_light(1.0, 2.0);
         scene.meshes.clear();
         scene.spheres.push(crate::scene::SphereDesc {
+            name: "ball".into(),
             center: Vec3A::ZERO,
             radius: 0.5,
             material: 0,

@@ -31,7 +31,7 @@ pub fn object_names(scene: &Scene) -> Vec<String> {
         .meshes
         .iter()
         .map(|m| m.name.clone())
-        .chain((0..scene.spheres.len()).map(|i| format!("sphere #{i}")))
+        .chain(scene.spheres.iter().map(|s| s.name.clone()))
         .collect()
 }
 

@@ -396,13 +396,7 @@ fn plots(m: &Metrics) -> Result<Vec<(&'static str, String, String)>> {
         &series,
     )?;
     let objs = &m.energy_by_object;
-    let names: Vec<String> = objs
-        .iter()
-        .map(|o| {
-            let n = o.name.rsplit('/').next().unwrap_or(&o.name);
-            n.trim_end_matches(".obj").to_string()
-        })
-        .collect();
+    let names: Vec<String> = objs.iter().map(|o| bar_label(&o.name)).collect();
     let t: Vec<f64> = objs.iter().map(|o| o.mean_target).collect();
     let f: Vec<f64> = objs.iter().map(|o| o.mean_ambient_fitted).collect();
     let r: Vec<f64> = objs.iter().map(|o| o.mean_ambient_region).collect();
@@ -443,6 +437,24 @@ fn plots(m: &Metrics) -> Result<Vec<(&'static str, String, String)>> {
             bars,
         ),
     ])
+}
+
+/// A short bar label: a shape's own name as it is; an unnamed shape's label
+/// `shape #3 (obj "cornell/floor.obj")`, with an optional `:object` suffix,
+/// as `#3 floor` (`#3 floor:object`).
+fn bar_label(name: &str) -> String {
+    let short = name.strip_prefix("shape #").and_then(|rest| {
+        let (n, rest) = rest.split_once(" (")?;
+        let (kind, object) = rest.rsplit_once(')')?;
+        let kind = match kind.strip_prefix("obj \"") {
+            Some(file) => Path::new(file.trim_end_matches('"'))
+                .file_stem()?
+                .to_str()?,
+            None => kind,
+        };
+        Some(format!("#{n} {kind}{object}"))
+    });
+    short.unwrap_or_else(|| name.to_string())
 }
 
 /// Writes every file of `c` into `dir` (created if needed); returns their paths.
@@ -829,4 +841,20 @@ fn markdown(c: &Comparison, plots: &[(&str, String, String)]) -> String {
         let _ = write!(s, "## {heading}\n\n{text}\n\n{}\n", table.markdown());
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bar_label;
+
+    #[test]
+    fn bar_labels_shorten_unnamed_shapes_and_keep_given_names() {
+        assert_eq!(bar_label("shape #7 (sphere)"), "#7 sphere");
+        assert_eq!(
+            bar_label("shape #3 (obj \"cornell/floor.obj\")"),
+            "#3 floor"
+        );
+        assert_eq!(bar_label("shape #2 (obj \"m.obj\"):lid"), "#2 m:lid");
+        assert_eq!(bar_label("short block"), "short block");
+    }
 }

@@ -1,5 +1,12 @@
 //! The scene file: TOML, read with serde. Every struct denies unknown fields so a
-//! typo (`albdo = ...`) is an error with its line and column, never silently ignored.
+//! typo (`albdo = ...`) is an error, never silently ignored.
+//!
+//! The entries chosen by `type` (`[[material]]`, `[[shape]]`, `[[light]]`,
+//! `[environment]`) are externally tagged enums here: [`super::document`]
+//! moves each entry's `type = "x"` into a one-key table `{ x = { ... } }`
+//! first, so serde reads the entry straight from the spanned document and
+//! every error keeps the position of its key (an internally tagged enum
+//! buffers the entry and loses them).
 //!
 //! This module only describes the file; [`super::load`] turns it into a [`super::Scene`].
 
@@ -75,9 +82,9 @@ impl Default for RenderDesc {
     }
 }
 
-/// `[[material]]`, tagged by `type`.
+/// `[[material]]`, chosen by `type`.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum MaterialDesc {
     /// Lambertian reflector, f = albedo / pi.
     Lambert {
@@ -170,12 +177,15 @@ impl MaterialDesc {
     }
 }
 
-/// `[[light]]`: a punctual light, tagged by `type`. `direction` is the way the
-/// light travels (X3D), angles are in degrees.
+/// `[[light]]`: a punctual light, chosen by `type`. `direction` is the way the
+/// light travels (X3D), angles are in degrees. `name` (optional) names the
+/// light in messages.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum LightDesc {
     Directional {
+        #[serde(default)]
+        name: Option<String>,
         direction: [f32; 3],
         #[serde(default = "default_light_color")]
         color: [f32; 3],
@@ -185,6 +195,8 @@ pub enum LightDesc {
         ambient: Option<AmbientDesc>,
     },
     Point {
+        #[serde(default)]
+        name: Option<String>,
         position: [f32; 3],
         #[serde(default = "default_light_color")]
         color: [f32; 3],
@@ -197,6 +209,8 @@ pub enum LightDesc {
         ambient: Option<AmbientDesc>,
     },
     Spot {
+        #[serde(default)]
+        name: Option<String>,
         position: [f32; 3],
         direction: [f32; 3],
         #[serde(default = "default_light_color")]
@@ -217,7 +231,7 @@ pub enum LightDesc {
 /// A light's ambient intensity I_amb: a number (X3D `ambientIntensity`,
 /// multiplied by the light's `color`) or an RGB triple used as is.
 #[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "expected a number or an [r, g, b] array")]
 pub enum AmbientDesc {
     Scalar(f32),
     Rgb([f32; 3]),
@@ -306,9 +320,9 @@ fn default_scale() -> f32 {
     1.0
 }
 
-/// `[environment]`: radiance from infinitely far away, tagged by `type`.
+/// `[environment]`: radiance from infinitely far away, chosen by `type`.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum EnvironmentDesc {
     /// The same radiance from every direction.
     Constant {
@@ -351,7 +365,7 @@ pub struct TransformDesc {
 
 /// Uniform (`scale = 2`) or per-axis (`scale = [1, 2, 1]`) scale.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "expected a number or an [x, y, z] array")]
 pub enum Scale {
     Uniform(f32),
     PerAxis([f32; 3]),
@@ -365,13 +379,16 @@ pub struct RotateDesc {
     pub angle: f32,
 }
 
-/// `[[shape]]`, tagged by `type`.
+/// `[[shape]]`, chosen by `type`. `name` (optional) names the shape in
+/// messages and in compare's report.
 #[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ShapeDesc {
     /// A Wavefront OBJ mesh; `file` is relative to the scene file. Without
     /// `material`, the OBJ's MTL materials are used.
     Obj {
+        #[serde(default)]
+        name: Option<String>,
         file: String,
         #[serde(default)]
         material: Option<String>,
@@ -380,6 +397,8 @@ pub enum ShapeDesc {
     },
     /// An analytic sphere.
     Sphere {
+        #[serde(default)]
+        name: Option<String>,
         center: [f32; 3],
         radius: f32,
         material: String,
@@ -387,6 +406,8 @@ pub enum ShapeDesc {
     /// A parallelogram `corner + s*edge_u + t*edge_v`, s,t in [0,1]; its
     /// geometric normal is `edge_u x edge_v`.
     Quad {
+        #[serde(default)]
+        name: Option<String>,
         corner: [f32; 3],
         edge_u: [f32; 3],
         edge_v: [f32; 3],
@@ -396,7 +417,27 @@ pub enum ShapeDesc {
     },
 }
 
-/// The whole file.
+impl ShapeDesc {
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            ShapeDesc::Obj { name, .. }
+            | ShapeDesc::Sphere { name, .. }
+            | ShapeDesc::Quad { name, .. } => name.as_deref(),
+        }
+    }
+}
+
+impl LightDesc {
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            LightDesc::Directional { name, .. }
+            | LightDesc::Point { name, .. }
+            | LightDesc::Spot { name, .. } => name.as_deref(),
+        }
+    }
+}
+
+/// The whole file (after [`super::document`] has moved each entry's `type`).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {

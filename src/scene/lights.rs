@@ -63,16 +63,6 @@ fn intensity(color: [f32; 3], intensity: f32) -> Result<(Vec3A, Vec3A)> {
     Ok((color, color * intensity))
 }
 
-/// A human-readable label for messages: `light #2 (spot)`.
-pub(super) fn light_label(i: usize, d: &LightDesc) -> String {
-    let kind = match d {
-        LightDesc::Directional { .. } => "directional",
-        LightDesc::Point { .. } => "point",
-        LightDesc::Spot { .. } => "spot",
-    };
-    format!("light #{} ({kind})", i + 1)
-}
-
 /// Validates one `[[light]]`: the light and its ambient intensity I_amb
 /// (the rasterizer's).
 pub(super) fn punctual_light(d: &LightDesc) -> Result<(PunctualLight, Vec3A)> {
@@ -82,6 +72,7 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<(PunctualLight, Vec3A)> {
             color,
             intensity: i,
             ambient: a,
+            ..
         } => {
             let (color, intensity) = intensity(*color, *i)?;
             Ok((
@@ -100,6 +91,7 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<(PunctualLight, Vec3A)> {
             intensity: i,
             attenuation: att,
             ambient: a,
+            ..
         } => {
             let (color, intensity) = intensity(*color, *i)?;
             Ok((
@@ -122,6 +114,7 @@ pub(super) fn punctual_light(d: &LightDesc) -> Result<(PunctualLight, Vec3A)> {
             beam_width,
             cut_off_angle,
             ambient: a,
+            ..
         } => {
             let (color, intensity) = intensity(*color, *i)?;
             ensure!(

@@ -1,6 +1,7 @@
-//! Reading and checking a scene file. Every error names the scene file and the
-//! offending entry (`shape #3 (obj "floor.obj")`, `material "white"`), and, for
-//! TOML syntax or type errors, the line and column.
+//! Reading and checking a scene file. Every error names the scene file, the
+//! line and the offending entry (`shape #3 (obj "floor.obj")`,
+//! `material #1 "white"`, labelled by [`super::document`]), and, for TOML
+//! syntax or type errors, the column.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -9,10 +10,11 @@ use std::sync::Arc;
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 
+use super::document::{self, Entries};
 use super::file::{
     EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
 };
-use super::lights::{light_label, punctual_light, raster_settings};
+use super::lights::{punctual_light, raster_settings};
 use super::{Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
 use crate::bsdf::{PhongBrdf, PhongModel};
@@ -33,9 +35,9 @@ pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
 
 /// Parses scene text; `source` is only used in messages, `base` resolves relative files.
 pub fn parse_scene(text: &str, source: &Path, base: &Path) -> Result<Scene> {
-    let file: SceneFile = toml::from_str(text)
-        .map_err(|e| anyhow!("{}: {}", source.display(), e.to_string().trim_end()))?;
-    build(file, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
+    let (file, entries) =
+        document::read(text).map_err(|e| anyhow!("{}: {e:#}", source.display()))?;
+    build(file, &entries, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
 }
 
 fn v3(a: [f32; 3]) -> Vec3 {
@@ -58,7 +60,27 @@ fn nonneg_rgb(a: [f32; 3], what: &str) -> Result<Vec3A> {
     Ok(Vec3A::from_array(a))
 }
 
-fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
+/// Fails if two entries of `labels` (of one section) have the same `name`.
+fn unique_names<'a>(
+    names: impl Iterator<Item = Option<&'a str>>,
+    labels: &[document::Entry],
+) -> Result<()> {
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (i, name) in names.enumerate() {
+        if let Some(name) = name
+            && let Some(first) = seen.insert(name, i)
+        {
+            bail!(
+                "{}: the name \"{name}\" is already used by {}",
+                labels[i],
+                labels[first].label
+            );
+        }
+    }
+    Ok(())
+}
+
+fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Result<Scene> {
     let c = &file.camera;
     let camera = Camera::look_at(
         finite3(c.position, "camera.position")?,
@@ -98,16 +120,15 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let mut materials = Vec::new();
     let mut raster_materials = Vec::new();
     let mut by_name = HashMap::new();
-    for desc in &file.materials {
-        let name = desc.name().to_string();
-        let (m, r) =
-            material(desc, base, &mut textures).with_context(|| format!("material \"{name}\""))?;
-        ensure!(
-            by_name
-                .insert(name.clone(), materials.len() as u32)
-                .is_none(),
-            "material \"{name}\" is defined twice"
-        );
+    unique_names(
+        file.materials.iter().map(|d| Some(d.name())),
+        &entries.materials,
+    )?;
+    unique_names(file.lights.iter().map(|d| d.name()), &entries.lights)?;
+    unique_names(file.shapes.iter().map(|d| d.name()), &entries.shapes)?;
+    for (desc, entry) in file.materials.iter().zip(&entries.materials) {
+        let (m, r) = material(desc, base, &mut textures).with_context(|| entry.to_string())?;
+        by_name.insert(desc.name().to_string(), materials.len() as u32);
         materials.push(m);
         raster_materials.push(r);
     }
@@ -115,8 +136,8 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let (lights, light_ambient): (Vec<_>, Vec<_>) = file
         .lights
         .iter()
-        .enumerate()
-        .map(|(i, d)| punctual_light(d).with_context(|| light_label(i, d)))
+        .zip(&entries.lights)
+        .map(|(d, entry)| punctual_light(d).with_context(|| entry.to_string()))
         .collect::<Result<Vec<_>>>()?
         .into_iter()
         .unzip();
@@ -138,24 +159,25 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         environment: file
             .environment
             .as_ref()
-            .map(|e| environment(e, base).context("[environment]"))
+            .map(|e| {
+                environment(e, base).with_context(|| {
+                    entries
+                        .environment
+                        .as_ref()
+                        .map_or("[environment]".into(), |e| e.to_string())
+                })
+            })
             .transpose()?
             .map(Arc::new),
     };
-    for (i, shape) in file.shapes.iter().enumerate() {
-        add_shape(&mut scene, &mut by_name, shape, base, &mut textures)
-            .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
+    for (shape, entry) in file.shapes.iter().zip(&entries.shapes) {
+        // the object's name in reports: its own, else the entry's label
+        let name = shape.name().unwrap_or(&entry.label);
+        add_shape(&mut scene, &mut by_name, shape, name, base, &mut textures)
+            .with_context(|| entry.to_string())?;
     }
     check_emitters(&scene)?;
     Ok(scene)
-}
-
-fn shape_label(s: &ShapeDesc) -> String {
-    match s {
-        ShapeDesc::Obj { file, .. } => format!("obj \"{file}\""),
-        ShapeDesc::Sphere { .. } => "sphere".into(),
-        ShapeDesc::Quad { .. } => "quad".into(),
-    }
 }
 
 /// Textures by resolved path and encoding, so a file used by several
@@ -420,7 +442,9 @@ fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
             EnvMap::Constant(nonneg_rgb(*radiance, "radiance")?)
         }
         EnvironmentDesc::Latlong { file, .. } => {
-            EnvMap::LatLong(Texture::load(&base.join(file)).context("file")?)
+            let path = base.join(file);
+            ensure!(path.is_file(), "file {} not found", path.display());
+            EnvMap::LatLong(Texture::load(&path).context("file")?)
         }
         EnvironmentDesc::Cubemap { files, .. } => {
             ensure!(
@@ -526,10 +550,12 @@ pub(crate) fn transform(t: &Option<TransformDesc>) -> Result<Affine3A> {
     Ok(m)
 }
 
+/// Adds the meshes or sphere of one `[[shape]]`, named `name`.
 fn add_shape(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
     shape: &ShapeDesc,
+    name: &str,
     base: &Path,
     textures: &mut TextureCache,
 ) -> Result<()> {
@@ -538,12 +564,14 @@ fn add_shape(
             center,
             radius,
             material,
+            ..
         } => {
             ensure!(
                 radius.is_finite() && *radius > 0.0,
                 "radius must be > 0, got {radius}"
             );
             scene.spheres.push(SphereDesc {
+                name: name.to_string(),
                 center: finite3(*center, "center")?.into(),
                 radius: *radius,
                 material: lookup(by_name, material)?,
@@ -555,6 +583,7 @@ fn add_shape(
             edge_v,
             material,
             transform: t,
+            ..
         } => {
             let c = finite3(*corner, "corner")?;
             let u = finite3(*edge_u, "edge_u")?;
@@ -565,7 +594,7 @@ fn add_shape(
             );
             let n = u.cross(v).normalize();
             scene.meshes.push(Mesh {
-                name: format!("quad #{}", scene.meshes.len() + 1),
+                name: name.to_string(),
                 positions: vec![c, c + u, c + u + v, c + v],
                 normals: vec![n; 4],
                 uvs: vec![
@@ -583,11 +612,17 @@ fn add_shape(
             file,
             material,
             transform: t,
+            ..
         } => {
             let path = base.join(file);
             let to_world = transform(t)?;
             let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
-            load_obj(scene, by_name, &path, file, forced, to_world, textures)?;
+            let obj = ObjShape {
+                path: &path,
+                file,
+                name,
+            };
+            load_obj(scene, by_name, &obj, forced, to_world, textures)?;
         }
     }
     Ok(())
@@ -611,15 +646,23 @@ fn check_vertices<T: std::fmt::Display>(
     }
 }
 
+/// An OBJ `[[shape]]`: the file, as resolved and as written (its MTL
+/// materials are registered as "<file>:<mtl name>"), and the shape's name.
+struct ObjShape<'a> {
+    path: &'a Path,
+    file: &'a str,
+    name: &'a str,
+}
+
 fn load_obj(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
-    path: &PathBuf,
-    label: &str,
+    obj: &ObjShape,
     forced: Option<u32>,
     to_world: Affine3A,
     textures: &mut TextureCache,
 ) -> Result<()> {
+    let path = obj.path;
     ensure!(path.is_file(), "OBJ file {} not found", path.display());
     let opts = tobj::LoadOptions {
         triangulate: true,
@@ -639,7 +682,7 @@ fn load_obj(
         })?;
         let mtl_dirs = mtllib_dirs(path);
         for m in &mtls {
-            let key = format!("{label}:{}", m.name);
+            let key = format!("{}:{}", obj.file, m.name);
             let id = scene.materials.len() as u32;
             let mut mat = mtl_material(m, &mtl_dirs, textures)
                 .with_context(|| format!("{}: MTL material \"{}\"", path.display(), m.name))?;
@@ -651,7 +694,8 @@ fn load_obj(
         }
     }
     let mut degenerate = 0usize;
-    for model in models {
+    let mesh_names = obj_mesh_names(obj.name, &models);
+    for (model, mesh_name) in models.into_iter().zip(mesh_names) {
         let m = &model.mesh;
         let material = match forced {
             Some(id) => id,
@@ -742,7 +786,7 @@ fn load_obj(
             }
         }
         scene.meshes.push(Mesh {
-            name: format!("{label}:{}", model.name),
+            name: mesh_name,
             positions,
             normals,
             uvs,
@@ -758,6 +802,27 @@ fn load_obj(
         );
     }
     Ok(())
+}
+
+/// The names of an OBJ shape's meshes (one per object and material): the
+/// shape's own name when it has one mesh, else "<shape>:<object>", with
+/// " #k" (the k-th mesh of the file) when objects share a name.
+fn obj_mesh_names(shape: &str, models: &[tobj::Model]) -> Vec<String> {
+    if models.len() == 1 {
+        return vec![shape.to_string()];
+    }
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for m in models {
+        *count.entry(m.name.as_str()).or_default() += 1;
+    }
+    models
+        .iter()
+        .enumerate()
+        .map(|(k, m)| match count[m.name.as_str()] {
+            1 => format!("{shape}:{}", m.name),
+            _ => format!("{shape}:{} #{}", m.name, k + 1),
+        })
+        .collect()
 }
 
 /// The directories of the MTL files an OBJ names with `mtllib` (textures in an

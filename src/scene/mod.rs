@@ -2,6 +2,7 @@
 //! checked. Data flows one way: [`file::SceneFile`] (serde) -> [`Scene`] (this
 //! module, validated, in world units) -> acceleration structure and lights.
 
+mod document;
 pub mod file;
 mod lights;
 mod load;
@@ -35,7 +36,8 @@ pub struct RenderSettings {
 /// A triangle mesh in object space with its object-to-world transform.
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    /// Where it came from (for messages), e.g. `cornell/floor.obj` or `quad #2`.
+    /// The shape's `name`, else its entry's label (`shape #2 (quad)`), for
+    /// messages and reports; `<shape>:<object>` for each object of an OBJ with several.
     pub name: String,
     pub positions: Vec<Vec3>,
     /// Per-vertex normals in object space; empty if the mesh has none.
@@ -63,8 +65,10 @@ impl Mesh {
 }
 
 /// An analytic sphere in world space.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct SphereDesc {
+    /// As [`Mesh::name`].
+    pub name: String,
     pub center: Vec3A,
     pub radius: f32,
     pub material: u32,
