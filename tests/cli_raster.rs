@@ -136,3 +136,85 @@ fn bad_output_extension_and_missing_scene_are_clear_errors() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("gouraud"));
 }
+
+/// A white floor under a small square lamp facing down, seen from above: the
+/// camera's centre ray hits the floor right below the lamp.
+const LAMP_OVER_FLOOR: &str = r#"
+[camera]
+position = [0, 1, 3]
+look_at = [0, 0, 0]
+fov = 40
+resolution = [33, 33]
+
+[[material]]
+name = "floor"
+type = "lambert"
+albedo = [0.5, 0.5, 0.5]
+
+[[material]]
+name = "lamp"
+type = "lambert"
+albedo = [0, 0, 0]
+emission = [10, 10, 10]
+
+[[shape]]
+type = "quad"
+corner = [-2, 0, 2]
+edge_u = [4, 0, 0]
+edge_v = [0, 0, -4]
+material = "floor"
+
+[[shape]]
+type = "quad"
+corner = [-0.1, 2, -0.1]
+edge_u = [0.2, 0, 0]
+edge_v = [0, 0, 0.2]
+material = "lamp"
+"#;
+
+/// Area lights do not light the rasterizer: the floor stays black, and a
+/// warning names `--area-lights point`. With that option each area light is a
+/// point light at its centroid with intensity L A and a cosine falloff (the
+/// stand-in `compare` uses), so in radiometric mode the floor right below the
+/// lamp has the radiance kd/pi L A / d^2.
+#[test]
+fn area_lights_light_the_raster_only_as_point_stand_ins() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("lamp.toml");
+    std::fs::write(&scene, LAMP_OVER_FLOOR).unwrap();
+    let exr = dir.path().join("out.exr");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "raster",
+            scene.to_str().unwrap(),
+            "--radiometric",
+            "-o",
+            exr.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = rendeq(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        let (w, h, ch) = read_exr(&exr).unwrap();
+        let centre = ((h / 2) * w + w / 2) as usize;
+        (
+            err,
+            [0, 1, 2].map(|c| ch[["raw.R", "raw.G", "raw.B"][c]][centre]),
+        )
+    };
+    let (err, floor) = run(&[]);
+    assert!(
+        err.contains("warning")
+            && err.contains("has no light")
+            && err.contains("--area-lights point"),
+        "{err}"
+    );
+    assert_eq!(floor, [0.0; 3], "nothing lights the floor");
+
+    let (err, floor) = run(&["--area-lights", "point"]);
+    assert!(!err.contains("warning"), "{err}");
+    let want = 0.5 / std::f32::consts::PI * (10.0 * 0.2 * 0.2) / (2.0 * 2.0);
+    for c in floor {
+        assert!((c / want - 1.0).abs() < 1e-4, "{c} vs {want}");
+    }
+}

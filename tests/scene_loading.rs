@@ -1,5 +1,7 @@
 //! Scene loading: MTL materials, transforms, vertex normals, CLI overrides,
-//! object names.
+//! object names, and the README's example scene.
+
+mod common;
 
 use glam::Vec3A;
 use rendeq::accel::Accel;
@@ -218,4 +220,46 @@ fn objects_are_named_after_their_shape_and_obj_object() {
     let scene = load_scene(write(dir.path(), "t.toml", &format!("{CAMERA}{shape}"))).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(meshes, ["can:can #1", "can:can #2"]);
+}
+
+/// The README's "A minimal scene" is lit, and renders with the image mean the
+/// README states (to its three decimals, within z standard errors). The mean
+/// over the image plane does not depend on the resolution, so a smaller
+/// image of the same view estimates it.
+#[test]
+fn the_readme_scene_renders_the_lit_image_it_describes() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = &readme[readme.find("## A minimal scene").expect("the section")..];
+    let start = section.find("```toml\n").unwrap() + "```toml\n".len();
+    let toml = &section[start..start + section[start..].find("```").unwrap()];
+    let mut scene = rendeq::scene::parse_scene(
+        toml,
+        std::path::Path::new("README.md"),
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    assert!(scene.has_light(), "the README's scene has no light");
+    let after = &section[start..];
+    let stated = after
+        .split_once("image mean about (")
+        .and_then(|(_, r)| r.split_once(')'))
+        .expect("the README states the image mean")
+        .0;
+    let stated: Vec<f64> = stated.split(", ").map(|v| v.parse().unwrap()).collect();
+    scene.set_resolution(80, 60).unwrap();
+    scene.render.spp = 64;
+    let film = common::render_mis(&common::reseed(scene));
+    let (mean, se) = common::image_mean_and_se(&film);
+    let z = common::z_threshold(common::ALPHA, 3);
+    for c in 0..3 {
+        assert!(mean[c] > 0.01, "channel {c} is black: {mean}");
+        assert!(
+            (mean[c] - stated[c]).abs() <= z * se[c] + 0.0005,
+            "channel {c}: rendered {} ± {}, the README says {}",
+            mean[c],
+            se[c],
+            stated[c]
+        );
+    }
 }

@@ -63,7 +63,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
     let c = compare(&scene, &opts)?;
     let files = report::write(&a.out, &c)?;
     let m = &c.metrics;
-    eprintln!(
+    println!(
         "wrote {} files into {} (open report.html)",
         files.len(),
         a.out.display()

@@ -8,8 +8,10 @@ use clap::ValueEnum;
 
 use rendeq::image_io::{Channel, rgb_channels, write_exr, write_png};
 use rendeq::parallel::with_threads;
+use rendeq::raster::area_lights::{emitters, proxy_lights};
 use rendeq::raster::{
-    DrawOptions, LightingModel, OutputMode, RasterScene, ShadingMethod, no_environment, rasterize,
+    DrawOptions, LightingModel, OutputMode, RasterLight, RasterScene, ShadingMethod,
+    no_environment, rasterize,
 };
 use rendeq::scene::load_scene;
 
@@ -29,6 +31,15 @@ pub enum ModelArg {
     Phong,
     /// Specular max(n.h, 0)^shi.
     BlinnPhong,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AreaLightsArg {
+    /// Area lights light nothing; only their own emission shows.
+    None,
+    /// Each area light lights the scene as a point light at its centroid
+    /// (intensity L x A, cosine falloff), as `rendeq compare` does.
+    Point,
 }
 
 #[derive(clap::Args)]
@@ -62,6 +73,10 @@ pub struct RasterArgs {
     /// light (diffuse and ambient / pi, normalized specular times n.l, no clamp).
     #[arg(long)]
     radiometric: bool,
+    /// How emissive shapes light the frame: not at all (the local lighting
+    /// model knows only punctual lights) or as point-light stand-ins.
+    #[arg(long, value_enum, default_value_t = AreaLightsArg::None)]
+    area_lights: AreaLightsArg,
 }
 
 /// The PNG and EXR paths: the extension of `-o` picks the primary file.
@@ -123,8 +138,24 @@ pub fn run(a: RasterArgs) -> Result<()> {
     s.radiometric |= a.radiometric;
 
     let t0 = Instant::now();
-    let rs = RasterScene::from_scene(&scene)?;
+    let mut rs = RasterScene::from_scene(&scene)?;
+    if a.area_lights == AreaLightsArg::Point {
+        let stand_ins = proxy_lights(&emitters(&scene), None);
+        rs.lights
+            .extend(stand_ins.into_iter().map(RasterLight::from));
+    }
     let t_build = t0.elapsed();
+    if !rs.has_light() {
+        let hint = if scene.has_emitters() {
+            "area lights do not light the rasterizer; `--area-lights point` stands each in as a point light"
+        } else {
+            "add a [[light]], or `headlight = true` or an `ambient` under [raster]"
+        };
+        eprintln!(
+            "warning: {}: the rasterizer has no light (no [[light]], headlight or ambient), only emission will show: {hint}",
+            a.scene.display()
+        );
+    }
     let t1 = Instant::now();
     let opts = DrawOptions::default();
     // environment mapping looks up the path tracer's [environment], if any
@@ -140,7 +171,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     write_exr(&exr_path, w, h, channels)?;
     write_png(&png_path, w, h, &img.color, 0.0).context("writing the PNG")?;
     let s = &scene.raster.settings;
-    eprintln!("wrote {} and {}", png_path.display(), exr_path.display());
+    println!("wrote {} and {}", png_path.display(), exr_path.display());
     println!(
         "rasterized {w}x{h} ({:?} shading, {:?}, {}x{} supersampling): {} triangles ({} after clipping and culling), {:.2} ms per frame (+{:.2} ms scene setup)",
         s.shading,

@@ -114,6 +114,12 @@ pub fn run(a: RenderArgs) -> Result<()> {
     }
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
+    if !scene.has_light() {
+        eprintln!(
+            "warning: {}: nothing emits light (no emissive shape, no [[light]], no [environment]): the image will be black",
+            a.scene.display()
+        );
+    }
     let exr_path = a.output.clone().unwrap_or_else(|| default_output(&a.scene));
     let png_path = a
         .png
@@ -161,9 +167,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
             stats.nonfinite
         );
     }
+    // the summary on stdout; progress and warnings on stderr
     let mean = film.image_mean();
-    eprintln!("wrote {} and {}", exr_path.display(), png_path.display());
-    eprintln!(
+    println!("wrote {} and {}", exr_path.display(), png_path.display());
+    println!(
         "image mean RGB ({:.6}, {:.6}, {:.6}){}",
         mean.x,
         mean.y,

@@ -11,8 +11,8 @@
 //!   ([`crate::raster::RasterSettings::radiometric`]), without the headlight,
 //!   with `supersampling` x `supersampling` samples per pixel (a box filter
 //!   like the film's);
-//! - area lights become punctual stand-ins ([`emitters`]): centroid lights, or
-//!   VPLs with `--vpls N`;
+//! - area lights become punctual stand-ins ([`crate::raster::area_lights`]):
+//!   centroid lights, or VPLs with `--vpls N`;
 //! - the **ambient target**, the light the ambient term has to fake, is what
 //!   local lighting cannot compute: the path tracer's indirect light plus, in a
 //!   scene with an `[environment]`, the sky's direct light (the direct layer
@@ -25,7 +25,6 @@
 
 pub mod ambient;
 pub mod analysis;
-pub mod emitters;
 pub mod falsecolor;
 pub mod pixels;
 pub mod plot;
@@ -43,6 +42,7 @@ use crate::integrator::Strategy;
 use crate::light::punctual::PunctualLight;
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
+use crate::raster::area_lights::{self, proxy_lights};
 use crate::raster::{DrawOptions, RasterLight, RasterScene, no_environment};
 use crate::render::{RenderOptions, path_trace};
 use crate::scene::Scene;
@@ -237,9 +237,9 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
 
     // 2. the area lights' punctual stand-ins, path traced (hard shadows)
     let t = Instant::now();
-    let ems = emitters::emitters(scene);
-    let centroid = emitters::proxy_lights(&ems, None);
-    let vpl_lights = opts.vpls.map(|n| emitters::proxy_lights(&ems, Some(n)));
+    let ems = area_lights::emitters(scene);
+    let centroid = proxy_lights(&ems, None);
+    let vpl_lights = opts.vpls.map(|n| proxy_lights(&ems, Some(n)));
     let delta_spp = scene.render.spp.min(64);
     let mut delta_accel = None;
     let mut delta_direct =

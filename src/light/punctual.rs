@@ -45,8 +45,8 @@ pub enum PunctualKind {
     /// theta_e from `normal` (|cos| when `two_sided`), inverse-square
     /// attenuation. This is the lecture's approximation of an area light of
     /// radiance L and area A ("als punktförmig angenommen") with I = L A.
-    /// Not a scene-file light: `rendeq compare` builds it from emitters
-    /// ([`crate::compare::emitters`]).
+    /// Not a scene-file light: `rendeq compare` and `rendeq raster
+    /// --area-lights point` build it from emitters ([`crate::raster::area_lights`]).
     Cosine {
         position: Vec3A,
         normal: Vec3A,

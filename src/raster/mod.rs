@@ -7,6 +7,7 @@
 //! Data flows one way: [`crate::scene::Scene`] -> [`RasterScene`] (meshes,
 //! spheres tessellated, [`RasterMaterial`]s) -> [`rasterize`] -> [`RasterImage`].
 
+pub mod area_lights;
 pub mod clip;
 pub mod geometry;
 pub mod lighting;

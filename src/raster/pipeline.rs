@@ -111,6 +111,14 @@ impl RasterScene {
         })
     }
 
+    /// Whether anything lights the frame: a punctual light, the headlight or
+    /// the global ambient. Area lights do not light the rasterizer (their
+    /// emission only shows on themselves) unless their stand-ins
+    /// ([`super::area_lights`]) are added to `lights`.
+    pub fn has_light(&self) -> bool {
+        !self.lights.is_empty() || self.settings.headlight || self.settings.ambient != Vec3A::ZERO
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.indices.len()).sum()
     }

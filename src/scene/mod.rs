@@ -131,6 +131,19 @@ impl Scene {
         (c, (hi - c).length())
     }
 
+    /// Whether any mesh or sphere has an emissive material (an area light).
+    pub fn has_emitters(&self) -> bool {
+        let emissive = |m: u32| self.materials[m as usize].is_emissive();
+        self.meshes.iter().any(|m| emissive(m.material))
+            || self.spheres.iter().any(|s| emissive(s.material))
+    }
+
+    /// Whether anything lights the path tracer's image: an emissive shape, a
+    /// `[[light]]` or an `[environment]`. Without any the image is black.
+    pub fn has_light(&self) -> bool {
+        self.has_emitters() || !self.lights.is_empty() || self.environment.is_some()
+    }
+
     /// Total triangle count, for reports.
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.indices.len()).sum()

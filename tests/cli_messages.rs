@@ -1,0 +1,131 @@
+//! What the command line prints where, its warnings and its exit codes: the
+//! summary on stdout; progress, warnings and errors on stderr; 0 for success,
+//! 1 for bad input, 2 for a malformed command line.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rendeq(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(args)
+        .output()
+        .expect("run rendeq")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A white quad in front of the camera, lit by `light` (TOML, may be empty).
+fn quad_scene(dir: &Path, light: &str) -> String {
+    let scene = format!(
+        "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
+         [[material]]\nname = \"white\"\ntype = \"lambert\"\n\
+         [[shape]]\ntype = \"quad\"\ncorner = [-1, -1, 0]\nedge_u = [2, 0, 0]\nedge_v = [0, 2, 0]\nmaterial = \"white\"\n{light}"
+    );
+    let path = dir.join(if light.is_empty() {
+        "dark.toml"
+    } else {
+        "lit.toml"
+    });
+    std::fs::write(&path, scene).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+const POINT_LIGHT: &str = "[[light]]\ntype = \"point\"\nposition = [0, 0, 2]\n";
+
+#[test]
+fn render_prints_its_summary_on_stdout_and_warns_of_a_scene_without_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.exr");
+    let out = out.to_str().unwrap();
+    let dark = quad_scene(dir.path(), "");
+    let r = rendeq(&["render", &dark, "--spp", "2", "-o", out]);
+    let (stdout, stderr) = (text(&r.stdout), text(&r.stderr));
+    assert!(r.status.success(), "{stderr}");
+    for line in [
+        "wrote ",
+        "image mean RGB (0.000000, 0.000000, 0.000000)",
+        "rendered 8x8",
+    ] {
+        assert!(stdout.contains(line), "stdout lacks `{line}`: {stdout}");
+        assert!(!stderr.contains(line), "stderr has `{line}`: {stderr}");
+    }
+    assert!(
+        stderr.contains("warning")
+            && stderr.contains("dark.toml")
+            && stderr.contains("nothing emits light"),
+        "{stderr}"
+    );
+
+    let lit = quad_scene(dir.path(), POINT_LIGHT);
+    let r = rendeq(&["render", &lit, "--spp", "2", "-o", out]);
+    assert!(r.status.success());
+    assert!(!text(&r.stderr).contains("warning"), "{}", text(&r.stderr));
+}
+
+#[test]
+fn raster_prints_its_summary_on_stdout_and_warns_when_nothing_lights_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.png");
+    let out = out.to_str().unwrap();
+    let dark = quad_scene(dir.path(), "");
+    let r = rendeq(&["raster", &dark, "-o", out]);
+    let (stdout, stderr) = (text(&r.stdout), text(&r.stderr));
+    assert!(r.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("wrote ") && stdout.contains("rasterized 8x8"),
+        "{stdout}"
+    );
+    assert!(!stderr.contains("wrote "), "{stderr}");
+    // no emitter either: the warning suggests a light, not the stand-ins
+    assert!(
+        stderr.contains("warning")
+            && stderr.contains("has no light")
+            && stderr.contains("[[light]]")
+            && !stderr.contains("--area-lights"),
+        "{stderr}"
+    );
+    let lit = quad_scene(dir.path(), POINT_LIGHT);
+    let r = rendeq(&["raster", &lit, "-o", out]);
+    assert!(r.status.success() && !text(&r.stderr).contains("warning"));
+}
+
+/// The exit codes documented in docs/guide/command-line.md#exit-status.
+#[test]
+fn exit_codes_are_0_success_1_bad_input_2_malformed_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = quad_scene(dir.path(), POINT_LIGHT);
+    let broken = dir.path().join("broken.toml");
+    std::fs::write(&broken, "[camera]\nfov = 40\n").unwrap();
+    let broken = broken.to_str().unwrap();
+    let report = dir.path().join("report");
+    let report = report.to_str().unwrap();
+    let cases: &[(&[&str], i32)] = &[
+        (&["--help"], 0),
+        (&["--version"], 0),
+        (&["help", "raster"], 0),
+        (&[], 2),
+        (&["frobnicate"], 2),
+        (&["render"], 2),
+        (&["render", &scene, "--spp", "ten"], 2),
+        (&["render", &scene, "--bogus"], 2),
+        (&["raster", &scene, "--area-lights", "vpl"], 2),
+        (&["diff", "a.exr"], 2),
+        (&["compare", &scene], 2),
+        (&["render", "no/such.toml"], 1),
+        (&["render", broken], 1),
+        (&["render", &scene, "--spp", "0"], 1),
+        (&["raster", broken], 1),
+        (&["diff", "no/a.exr", "no/b.exr"], 1),
+        (&["compare", broken, "--out", report], 1),
+    ];
+    for (args, code) in cases {
+        let r = rendeq(args);
+        let stderr = text(&r.stderr);
+        assert_eq!(r.status.code(), Some(*code), "rendeq {args:?}: {stderr}");
+        if *code == 1 {
+            assert!(stderr.starts_with("error: "), "rendeq {args:?}: {stderr}");
+        }
+    }
+}
