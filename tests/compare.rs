@@ -6,6 +6,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Command;
 
+use common::scenes::ROOM;
 use common::{ALPHA, load, render_mis, z_threshold};
 use glam::{DVec3, Vec3A};
 use rendeq::accel::Accel;
@@ -237,6 +238,113 @@ fn the_fitted_ambient_of_a_convex_object_under_a_uniform_sky_is_pi_l_sky() {
             );
         }
     }
+}
+
+/// "Ambient per object" at a pixel that several objects cover is the mean of
+/// its samples' ambients, k_amb(s)/pi (x) I_amb(object of s), so it lies
+/// between the values of the objects its samples see (0 for a sample of the
+/// background or the black lamp). The samples are read from the same raster
+/// at n x n times the resolution without supersampling (the same sample
+/// grid), each assigned to the object whose k_amb it has. The report and
+/// `metrics.json` name the objects by their `name`, else `shape #N (type)`.
+#[test]
+fn ambient_per_object_lies_between_the_objects_a_pixel_covers() {
+    let scene = parse_scene(ROOM, Path::new("room.toml"), Path::new(".")).unwrap();
+    let opts = CompareOptions::default();
+    let n = opts.supersampling;
+    let c = compare(&scene, &opts).unwrap();
+    let m = &c.metrics;
+    let names: BTreeSet<&str> = m.fitted_by_object.iter().map(|r| r.name.as_str()).collect();
+    let want: BTreeSet<&str> = [
+        "floor",
+        "ceiling",
+        "back",
+        "left",
+        "right",
+        "lamp",
+        "shape #7 (sphere)",
+    ]
+    .into();
+    assert_eq!(names, want, "object names");
+    assert_eq!(m.emitters[0].name, "lamp");
+
+    // each object's k_amb (its albedo or kd) and fitted intensity
+    let k_of = [
+        ("floor", 0.75, 0.75, 0.75),
+        ("ceiling", 0.6, 0.6, 0.6),
+        ("back", 0.7, 0.7, 0.5),
+        ("left", 0.7, 0.15, 0.1),
+        ("right", 0.15, 0.6, 0.15),
+        ("shape #7 (sphere)", 0.2, 0.2, 0.5),
+    ];
+    let intensity = |name: &str| {
+        let f = m.fitted_by_object.iter().find(|r| r.name == name);
+        DVec3::from(f.map_or(m.fitted_ambient.intensity, |r| r.fit.intensity))
+    };
+    let pi = std::f64::consts::PI;
+    let (w, h) = scene.resolution();
+    let mut fine = scene.clone();
+    fine.set_resolution(w * n, h * n).unwrap();
+    let mut rs = RasterScene::from_scene(&fine).unwrap();
+    rs.settings.radiometric = true;
+    rs.settings.supersampling = 1;
+    rs.settings.ambient = Vec3A::splat(pi as f32);
+    rs.lights.clear();
+    rs.materials.iter_mut().for_each(|m| m.m_em = Vec3A::ZERO);
+    let k_fine = raster(&rs, &fine.camera, &no_environment, &DrawOptions::default()).raw;
+    // a sample's ambient under the per-object intensities
+    let sample_ambient = |k: [f32; 3]| -> DVec3 {
+        let k = DVec3::new(k[0] as f64, k[1] as f64, k[2] as f64);
+        if k.max_element() < 1e-6 {
+            return DVec3::ZERO; // background or the lamp
+        }
+        let (name, ..) = k_of
+            .iter()
+            .find(|(_, r, g, b)| (k - DVec3::new(*r, *g, *b)).abs().max_element() < 1e-4)
+            .unwrap_or_else(|| panic!("no object has k_amb {k}"));
+        k / pi * intensity(name)
+    };
+
+    let k_amb = &c.image("k_amb").unwrap().rgb;
+    let regions = &c.image("ambient_regions").unwrap().rgb;
+    let (mut mixed, mut outside) = (0, Vec::new());
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let samples: Vec<usize> = (0..n * n)
+                .map(|s| ((y * n + s / n) * w * n + x * n + s % n) as usize)
+                .collect();
+            // the fine raster samples the pixel where the supersampled one does
+            let mean: DVec3 = samples
+                .iter()
+                .map(|&s| DVec3::from(k_fine[s].map(|v| v as f64)))
+                .sum::<DVec3>()
+                / (n * n) as f64;
+            assert!(
+                (mean - k_amb[i]).abs().max_element() < 1e-5,
+                "pixel ({x}, {y}): k_amb {} vs the mean of its samples {mean}",
+                k_amb[i]
+            );
+            let values: Vec<DVec3> = samples.iter().map(|&s| sample_ambient(k_fine[s])).collect();
+            let lo = values.iter().fold(DVec3::INFINITY, |a, v| a.min(*v));
+            let hi = values.iter().fold(DVec3::NEG_INFINITY, |a, v| a.max(*v));
+            if lo != hi {
+                mixed += 1;
+            }
+            let tol = 1e-5 * hi.max_element() + 1e-9;
+            let v = regions[i];
+            if (v - lo).min_element() < -tol || (hi - v).min_element() < -tol {
+                outside.push(format!("({x}, {y}): {v} not in [{lo}, {hi}]"));
+            }
+        }
+    }
+    assert!(mixed > 100, "only {mixed} pixels mix objects");
+    assert!(
+        outside.is_empty(),
+        "{} of {mixed} mixed pixels lie outside their objects' values, e.g. {}",
+        outside.len(),
+        outside[..outside.len().min(5)].join("; ")
+    );
 }
 
 fn referenced_files(html: &str) -> Vec<String> {

@@ -25,6 +25,7 @@
 
 pub mod ambient;
 pub mod analysis;
+pub mod coverage;
 pub mod falsecolor;
 pub mod pixels;
 pub mod plot;
@@ -272,19 +273,26 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     base.settings.supersampling = opts.supersampling;
     let lights_plain = plain(&scene.lights);
     let with_plain = |extra: &[PunctualLight]| [lights_plain.clone(), plain(extra)].concat();
-    let raster = |lights: Vec<RasterLight>, ambient: Vec3A, emission: bool, env: bool| {
+    let draw = |rs: &RasterScene, env: bool| {
+        let fo = DrawOptions::default();
+        let img = match (&scene.environment, env) {
+            (Some(e), true) => crate::raster::rasterize(rs, &scene.camera, e.as_ref(), &fo),
+            _ => crate::raster::rasterize(rs, &scene.camera, &no_environment, &fo),
+        };
+        from_plane(&img.raw)
+    };
+    // `base` with `lights`, the global ambient `ambient`, with or without emission
+    let with = |lights: Vec<RasterLight>, ambient: Vec3A, emission: bool| {
         let mut rs = base.clone();
         rs.lights = lights;
         rs.settings.ambient = ambient;
         if !emission {
             rs.materials.iter_mut().for_each(|m| m.m_em = Vec3A::ZERO);
         }
-        let fo = DrawOptions::default();
-        let img = match (&scene.environment, env) {
-            (Some(e), true) => crate::raster::rasterize(&rs, &scene.camera, e.as_ref(), &fo),
-            _ => crate::raster::rasterize(&rs, &scene.camera, &no_environment, &fo),
-        };
-        from_plane(&img.raw)
+        rs
+    };
+    let raster = |lights: Vec<RasterLight>, ambient: Vec3A, emission: bool, env: bool| {
+        draw(&with(lights, ambient, emission), env)
     };
     let r_none = raster(with_plain(&centroid), Vec3A::ZERO, true, true);
     let r_scene = raster(
@@ -295,7 +303,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     );
     let r_direct = raster(with_plain(&centroid), Vec3A::ZERO, false, false);
     // radiometric ambient = k_amb a_glob / pi, so a_glob = pi shows k_amb
-    let k_amb = raster(Vec::new(), Vec3A::splat(PI as f32), false, false);
+    let reflectance = with(Vec::new(), Vec3A::splat(PI as f32), false);
+    let k_amb = draw(&reflectance, false);
     let k_over_pi: Vec<DVec3> = k_amb.iter().map(|k| *k / PI).collect();
 
     // 4. what each pixel shows, and the fits
@@ -314,19 +323,20 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     );
     let by_object = region_fits(&object_names, &target, &k_over_pi, |i| objects[i]);
     let by_material = region_fits(&material_names, &target, &k_over_pi, |i| materials[i]);
-    // pixels whose centre misses every object may still be partly covered:
-    // they get the global fit
-    let region_intensity = |i: usize| {
-        objects[i]
-            .and_then(|o| by_object.iter().find(|(r, _)| *r == o))
+    // an object that no pixel centre sees has no fit of its own: it gets the global one
+    let object_intensity = |o: usize| {
+        by_object
+            .iter()
+            .find(|(r, _)| *r as usize == o)
             .map_or(fitted.intensity, |(_, f)| {
                 DVec3::from_array(f.fit.intensity)
             })
     };
     let ambient_fitted: Vec<DVec3> = k_over_pi.iter().map(|k| *k * fitted.intensity).collect();
-    let ambient_region: Vec<DVec3> = (0..k_over_pi.len())
-        .map(|i| k_over_pi[i] * region_intensity(i))
-        .collect();
+    let ambient_region =
+        coverage::ambient_by_object(&reflectance, k_amb.len(), object_intensity, |rs| {
+            draw(rs, false).iter().map(|k| *k / PI).collect()
+        });
     let ambient_scene = sub(&r_scene, &r_none);
     let r_regions = add(&r_none, &ambient_region);
     let vpl_images = vpl_lights.as_ref().map(|l| {
