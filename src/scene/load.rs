@@ -159,14 +159,8 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         environment: file
             .environment
             .as_ref()
-            .map(|e| {
-                environment(e, base).with_context(|| {
-                    entries
-                        .environment
-                        .as_ref()
-                        .map_or("[environment]".into(), |e| e.to_string())
-                })
-            })
+            .zip(entries.environment.as_ref())
+            .map(|(e, entry)| environment(e, base).with_context(|| entry.to_string()))
             .transpose()?
             .map(Arc::new),
     };
@@ -441,11 +435,8 @@ fn environment(desc: &EnvironmentDesc, base: &Path) -> Result<Environment> {
         EnvironmentDesc::Constant { radiance, .. } => {
             EnvMap::Constant(nonneg_rgb(*radiance, "radiance")?)
         }
-        EnvironmentDesc::Latlong { file, .. } => {
-            let path = base.join(file);
-            ensure!(path.is_file(), "file {} not found", path.display());
-            EnvMap::LatLong(Texture::load(&path).context("file")?)
-        }
+        // the texture's errors name the file (and `file` is the only one)
+        EnvironmentDesc::Latlong { file, .. } => EnvMap::LatLong(Texture::load(&base.join(file))?),
         EnvironmentDesc::Cubemap { files, .. } => {
             ensure!(
                 files.len() == 6,
