@@ -45,6 +45,16 @@ pub struct DiffArgs {
 }
 
 pub fn run(a: DiffArgs) -> Result<()> {
+    // which sides come as positional files, checked before any file is read
+    let wanted = a.image_runs.is_empty() as usize + a.reference_runs.is_empty() as usize;
+    if a.images.len() < wanted {
+        let missing = if a.images.is_empty() && a.image_runs.is_empty() {
+            "the image: IMAGE or --image-runs a.exr b.exr ..."
+        } else {
+            "the reference: REFERENCE or --reference-runs a.exr b.exr ..."
+        };
+        bail!("give {missing}");
+    }
     let mut positional = a.images.iter();
     let image = if !a.image_runs.is_empty() {
         Side::from_runs(&a.image_runs)?

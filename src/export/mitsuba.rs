@@ -101,7 +101,8 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     let scene = load_scene(path)?;
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let file: SceneFile = toml::from_str(&text).with_context(|| format!("{}", path.display()))?;
+    let file: SceneFile =
+        crate::scene::read_file(&text).with_context(|| format!("{}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let what = |s: String| format!("{}: {s}", path.display());
     if !scene.lights.is_empty() {
@@ -230,6 +231,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 file: f,
                 material: m,
                 transform: t,
+                ..
             } => {
                 let Some(m) = m else {
                     bail!(what(format!(
@@ -268,6 +270,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 center,
                 radius,
                 material: m,
+                ..
             } => {
                 writeln!(x, "    <shape type=\"sphere\">")?;
                 writeln!(
@@ -284,6 +287,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 edge_v,
                 material: m,
                 transform: t,
+                ..
             } => {
                 let rect = rectangle_to_world((*corner).into(), (*edge_u).into(), (*edge_v).into());
                 let t = transform(t).with_context(|| label.clone())? * rect;
