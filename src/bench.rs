@@ -178,6 +178,7 @@ pub fn run(
         let opts = RenderOptions {
             threads,
             strategy: Strategy::Mis,
+            integrator: Default::default(),
             layers: false,
             progress: false,
             stop: None,

@@ -16,6 +16,7 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 use crate::film::{Accumulator, LayerSums, PixelSums};
 use crate::image_io::write_atomically;
 use crate::integrator::Strategy;
+use crate::render::IntegratorKind;
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
 use crate::sampler::{SampleRange, SamplerKind};
 
@@ -34,6 +35,9 @@ pub struct RenderSettings {
     pub seed: u64,
     pub sampler: SamplerKind,
     pub strategy: Strategy,
+    /// The tuned or the textbook path tracer: the same expectation, other
+    /// samples, so parts of the two do not merge.
+    pub integrator: IntegratorKind,
     pub max_depth: i32,
     pub rr_depth: u32,
     pub width: u32,
@@ -44,13 +48,19 @@ pub struct RenderSettings {
 
 impl RenderSettings {
     /// The settings of rendering `scene` (after CLI overrides).
-    pub fn of(scene: &crate::scene::Scene, strategy: Strategy, layers: bool) -> Result<Self> {
+    pub fn of(
+        scene: &crate::scene::Scene,
+        strategy: Strategy,
+        integrator: IntegratorKind,
+        layers: bool,
+    ) -> Result<Self> {
         let r = &scene.render;
         Ok(Self {
             scene_hash: scene_hash(&scene.files)?,
             seed: r.seed,
             sampler: r.sampler,
             strategy,
+            integrator,
             max_depth: r.max_depth,
             rr_depth: r.rr_depth,
             width: scene.camera.width,
@@ -82,6 +92,11 @@ impl RenderSettings {
             "strategy",
             format!("{:?}", self.strategy),
             format!("{:?}", other.strategy),
+        );
+        field(
+            "integrator",
+            format!("{:?}", self.integrator),
+            format!("{:?}", other.integrator),
         );
         field(
             "max_depth",
@@ -259,6 +274,8 @@ impl RenderState {
         let strategy =
             strategy_from(codes[1]).ok_or_else(|| anyhow!("unknown strategy code {}", codes[1]))?;
         ensure!(codes[2] <= 1, "invalid layers flag {}", codes[2]);
+        let integrator = integrator_from(codes[3])
+            .ok_or_else(|| anyhow!("unknown integrator code {}", codes[3]))?;
         let ranges = ranges
             .into_iter()
             .map(|(s, e)| SampleRange::new(s, e).map_err(|e| anyhow!("invalid range: {e}")))
@@ -286,6 +303,7 @@ impl RenderState {
                 seed,
                 sampler,
                 strategy,
+                integrator,
                 max_depth,
                 rr_depth,
                 width,
@@ -340,7 +358,7 @@ fn encode(
         sampler_code(s.sampler),
         strategy_code(s.strategy),
         s.layers as u8,
-        0,
+        integrator_code(s.integrator),
     ])?;
     w.write_all(&s.max_depth.to_le_bytes())?;
     w.write_all(&s.rr_depth.to_le_bytes())?;
@@ -413,6 +431,19 @@ fn strategy_code(s: Strategy) -> u8 {
         Strategy::Nee => 1,
         Strategy::Bsdf => 2,
     }
+}
+
+fn integrator_code(i: IntegratorKind) -> u8 {
+    match i {
+        IntegratorKind::Path => 0,
+        IntegratorKind::Simple => 1,
+    }
+}
+
+fn integrator_from(c: u8) -> Option<IntegratorKind> {
+    [IntegratorKind::Path, IntegratorKind::Simple]
+        .into_iter()
+        .find(|i| integrator_code(*i) == c)
 }
 
 fn strategy_from(c: u8) -> Option<Strategy> {

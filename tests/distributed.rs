@@ -332,7 +332,8 @@ fn incomplete_parts_and_status() {
         ..RenderJob::whole(1)
     };
     let (film, _) = render_job(&scene, &opts, job).unwrap();
-    let settings = RenderSettings::of(&scene, Default::default(), true).unwrap();
+    let settings =
+        RenderSettings::of(&scene, Default::default(), Default::default(), true).unwrap();
     let unfinished = d.join("unfinished.state");
     RenderState {
         settings,

@@ -1,4 +1,7 @@
-//! Scene loading: MTL materials, transforms, vertex normals, CLI overrides.
+//! Scene loading: MTL materials, transforms, vertex normals, CLI overrides,
+//! object names, and the README's example scene.
+
+mod common;
 
 use glam::Vec3A;
 use rendeq::accel::Accel;
@@ -171,4 +174,92 @@ fn render_section_sets_the_roulette_start_depth() {
     assert_eq!(parse("").rr_depth, 3, "the default");
     let r = parse("[render]\nrr_depth = 5\nmax_depth = 9\n");
     assert_eq!((r.rr_depth, r.max_depth), (5, 9));
+}
+
+/// Meshes and spheres are named by their shape's `name`, else by its label
+/// `shape #N (type)` (the numbering of the load errors); an OBJ with several
+/// objects gives `<shape>:<object>`, with ` #k` when objects share a name.
+#[test]
+fn objects_are_named_after_their_shape_and_obj_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no lid\nf 1 2 3\no box\nf 1 3 4\n";
+    write(dir.path(), "pot.obj", two);
+    write(
+        dir.path(),
+        "tri.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    let m = "[[material]]\nname = \"m\"\ntype = \"lambert\"\n";
+    let shapes = "[[shape]]\nname = \"pot\"\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n\
+                  [[shape]]\nname = \"ball\"\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\nmaterial = \"m\"\n\
+                  [[shape]]\ntype = \"quad\"\ncorner = [0, 0, 0]\nedge_u = [1, 0, 0]\nedge_v = [0, 1, 0]\nmaterial = \"m\"\n";
+    let scene = load_scene(write(dir.path(), "s.toml", &format!("{CAMERA}{m}{shapes}"))).unwrap();
+    let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        meshes,
+        [
+            "pot:lid",
+            "pot:box",
+            "shape #2 (obj \"pot.obj\"):lid",
+            "shape #2 (obj \"pot.obj\"):box",
+            "shape #3 (obj \"tri.obj\")",
+            "shape #6 (quad)"
+        ]
+    );
+    let spheres: Vec<&str> = scene.spheres.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(spheres, ["shape #4 (sphere)", "ball"]);
+    // objects of one name (an OBJ split by its materials) get their position
+    let mtl = "newmtl a\nKd 0.5 0.5 0.5\nnewmtl b\nKd 0.2 0.2 0.2\n";
+    write(dir.path(), "split.mtl", mtl);
+    let split = "mtllib split.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no can\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n";
+    write(dir.path(), "split.obj", split);
+    let shape = "[[shape]]\nname = \"can\"\ntype = \"obj\"\nfile = \"split.obj\"\n";
+    let scene = load_scene(write(dir.path(), "t.toml", &format!("{CAMERA}{shape}"))).unwrap();
+    let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(meshes, ["can:can #1", "can:can #2"]);
+}
+
+/// The README's "A minimal scene" is lit, and renders with the image mean the
+/// README states (to its three decimals, within z standard errors). The mean
+/// over the image plane does not depend on the resolution, so a smaller
+/// image of the same view estimates it.
+#[test]
+fn the_readme_scene_renders_the_lit_image_it_describes() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = &readme[readme.find("## A minimal scene").expect("the section")..];
+    let start = section.find("```toml\n").unwrap() + "```toml\n".len();
+    let toml = &section[start..start + section[start..].find("```").unwrap()];
+    let mut scene = rendeq::scene::parse_scene(
+        toml,
+        std::path::Path::new("README.md"),
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    assert!(scene.has_light(), "the README's scene has no light");
+    let after = &section[start..];
+    let stated = after
+        .split_once("image mean about (")
+        .and_then(|(_, r)| r.split_once(')'))
+        .expect("the README states the image mean")
+        .0;
+    let stated: Vec<f64> = stated.split(", ").map(|v| v.parse().unwrap()).collect();
+    scene.set_resolution(80, 60).unwrap();
+    scene.render.spp = 64;
+    let film = common::render_mis(&common::reseed(scene));
+    let (mean, se) = common::image_mean_and_se(&film);
+    let z = common::z_threshold(common::ALPHA, 3);
+    for c in 0..3 {
+        assert!(mean[c] > 0.01, "channel {c} is black: {mean}");
+        assert!(
+            (mean[c] - stated[c]).abs() <= z * se[c] + 0.0005,
+            "channel {c}: rendered {} ± {}, the README says {}",
+            mean[c],
+            se[c],
+            stated[c]
+        );
+    }
 }

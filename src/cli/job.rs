@@ -9,7 +9,6 @@ use std::time::Duration;
 use anyhow::{Result, bail, ensure};
 
 use rendeq::film::Accumulator;
-use rendeq::integrator::Strategy;
 use rendeq::render::{Checkpoint, RenderJob, RenderOptions, RenderStats, render_job};
 use rendeq::render_state::{RenderSettings, RenderState, write_state};
 use rendeq::sampler::SampleRange;
@@ -94,11 +93,10 @@ impl JobArgs {
         &self,
         scene: &Scene,
         spp: Option<u32>,
-        strategy: Strategy,
-        layers: bool,
+        opts: &RenderOptions,
         outputs: [&Path; 2],
     ) -> Result<Plan> {
-        let settings = RenderSettings::of(scene, strategy, layers)?;
+        let settings = RenderSettings::of(scene, opts.strategy, opts.integrator, opts.layers)?;
         let resumed = self
             .resume
             .as_ref()

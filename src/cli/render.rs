@@ -6,22 +6,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::ValueEnum;
 
-use rendeq::integrator::Strategy;
 use rendeq::render::RenderOptions;
 use rendeq::scene::{Scene, load_scene};
 
 use super::job::JobArgs;
-use super::{apply_common_overrides, parse_resolution, png_path, stop_flag, write_images};
-
-#[derive(Clone, Copy, ValueEnum)]
-enum StrategyArg {
-    /// Light sampling and BSDF sampling combined by MIS.
-    Mis,
-    /// Light sampling (next-event estimation) only.
-    Nee,
-    /// BSDF sampling only.
-    Bsdf,
-}
+use super::{
+    IntegratorArg, StrategyArg, apply_common_overrides, parse_resolution, png_path, stop_flag,
+    write_images,
+};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -58,6 +50,10 @@ pub struct RenderArgs {
     /// Estimator: MIS (default), light sampling only, or BSDF sampling only.
     #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
     strategy: StrategyArg,
+    /// Path tracer: the tuned one (default) or the textbook one, written in
+    /// the order of the equations (same expectation, another noise).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
+    integrator: IntegratorArg,
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
@@ -71,9 +67,18 @@ pub struct RenderArgs {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-enum SamplerArg {
+pub enum SamplerArg {
     Independent,
     Sobol,
+}
+
+impl From<SamplerArg> for rendeq::sampler::SamplerKind {
+    fn from(s: SamplerArg) -> Self {
+        match s {
+            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
+            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
+        }
+    }
 }
 
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
@@ -94,10 +99,7 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         scene.render.rr_depth = d as u32;
     }
     if let Some(s) = a.sampler {
-        scene.render.sampler = match s {
-            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
-            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
-        };
+        scene.render.sampler = s.into();
     }
     Ok(())
 }
@@ -116,23 +118,23 @@ pub fn run(a: RenderArgs) -> Result<()> {
     }
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
+    if !scene.has_light() {
+        eprintln!(
+            "warning: {}: nothing emits light (no emissive shape, no [[light]], no [environment]): the image will be black",
+            a.scene.display()
+        );
+    }
     let exr_path = a.output.clone().unwrap_or_else(|| default_output(&a.scene));
     let png_path = png_path(&exr_path, a.png.as_deref())?;
-    let strategy = match a.strategy {
-        StrategyArg::Mis => Strategy::Mis,
-        StrategyArg::Nee => Strategy::Nee,
-        StrategyArg::Bsdf => Strategy::Bsdf,
-    };
     let opts = RenderOptions {
         threads: a.threads,
-        strategy,
+        strategy: a.strategy.into(),
+        integrator: a.integrator.into(),
         layers: a.layers,
         progress: true,
         stop: Some(stop_flag()),
     };
-    let plan = a
-        .job
-        .plan(&scene, a.spp, strategy, a.layers, [&exr_path, &png_path])?;
+    let plan = a.job.plan(&scene, a.spp, &opts, [&exr_path, &png_path])?;
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
     scene.render.spp = range.len();
     let film = sums.film()?;
@@ -167,9 +169,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
             stats.nonfinite
         );
     }
+    // the summary on stdout; progress and warnings on stderr
     let mean = film.image_mean();
-    eprintln!("wrote {} and {}", exr_path.display(), png_path.display());
-    eprintln!(
+    println!("wrote {} and {}", exr_path.display(), png_path.display());
+    println!(
         "image mean RGB ({:.6}, {:.6}, {:.6}){}",
         mean.x,
         mean.y,

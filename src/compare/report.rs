@@ -11,11 +11,11 @@ use glam::DVec3;
 use plotters::style::RGBColor;
 
 use super::analysis::{ErrorRow, FitInfo, Metrics, lum, to_plane};
-use super::falsecolor::{robust_range, signed_map_with_bar};
-use super::plot::{Series, bar_chart_svg, line_plot_svg};
 use super::{Comparison, Image, ImageKind};
+use crate::falsecolor::{robust_range, signed_map_with_bar};
 use crate::film::film_channels;
-use crate::image_io::{Channel, write_atomically, write_exr, write_png};
+use crate::image_io::{Channel, write_atomically, write_exr, write_png, write_rgb8_png};
+use crate::plot::{Series, bar_chart_svg, line_plot_svg};
 
 type Layer = (Vec<DVec3>, Vec<DVec3>);
 
@@ -312,20 +312,6 @@ fn rgb_channels(prefix: &str, v: &[DVec3]) -> [Channel; 3] {
     })
 }
 
-fn write_rgb8_png(path: &Path, w: u32, h: u32, bytes: &[u8]) -> Result<()> {
-    write_atomically(path, |tmp| {
-        image::save_buffer_with_format(
-            tmp,
-            bytes,
-            w,
-            h,
-            image::ExtendedColorType::Rgb8,
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| anyhow!("{e}"))
-    })
-}
-
 fn write_text(path: &Path, text: &str) -> Result<()> {
     write_atomically(path, |tmp| Ok(std::fs::write(tmp, text)?))
 }
@@ -396,13 +382,7 @@ fn plots(m: &Metrics) -> Result<Vec<(&'static str, String, String)>> {
         &series,
     )?;
     let objs = &m.energy_by_object;
-    let names: Vec<String> = objs
-        .iter()
-        .map(|o| {
-            let n = o.name.rsplit('/').next().unwrap_or(&o.name);
-            n.trim_end_matches(".obj").to_string()
-        })
-        .collect();
+    let names: Vec<String> = objs.iter().map(|o| bar_label(&o.name)).collect();
     let t: Vec<f64> = objs.iter().map(|o| o.mean_target).collect();
     let f: Vec<f64> = objs.iter().map(|o| o.mean_ambient_fitted).collect();
     let r: Vec<f64> = objs.iter().map(|o| o.mean_ambient_region).collect();
@@ -443,6 +423,24 @@ fn plots(m: &Metrics) -> Result<Vec<(&'static str, String, String)>> {
             bars,
         ),
     ])
+}
+
+/// A short bar label: a shape's own name as it is; an unnamed shape's label
+/// `shape #3 (obj "cornell/floor.obj")`, with an optional `:object` suffix,
+/// as `#3 floor` (`#3 floor:object`).
+fn bar_label(name: &str) -> String {
+    let short = name.strip_prefix("shape #").and_then(|rest| {
+        let (n, rest) = rest.split_once(" (")?;
+        let (kind, object) = rest.rsplit_once(')')?;
+        let kind = match kind.strip_prefix("obj \"") {
+            Some(file) => Path::new(file.trim_end_matches('"'))
+                .file_stem()?
+                .to_str()?,
+            None => kind,
+        };
+        Some(format!("#{n} {kind}{object}"))
+    });
+    short.unwrap_or_else(|| name.to_string())
 }
 
 /// Writes every file of `c` into `dir` (created if needed); returns their paths.
@@ -829,4 +827,20 @@ fn markdown(c: &Comparison, plots: &[(&str, String, String)]) -> String {
         let _ = write!(s, "## {heading}\n\n{text}\n\n{}\n", table.markdown());
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bar_label;
+
+    #[test]
+    fn bar_labels_shorten_unnamed_shapes_and_keep_given_names() {
+        assert_eq!(bar_label("shape #7 (sphere)"), "#7 sphere");
+        assert_eq!(
+            bar_label("shape #3 (obj \"cornell/floor.obj\")"),
+            "#3 floor"
+        );
+        assert_eq!(bar_label("shape #2 (obj \"m.obj\"):lid"), "#2 m:lid");
+        assert_eq!(bar_label("short block"), "short block");
+    }
 }

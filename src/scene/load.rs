@@ -1,6 +1,7 @@
-//! Reading and checking a scene file. Every error names the scene file and the
-//! offending entry (`shape #3 (obj "floor.obj")`, `material "white"`), and, for
-//! TOML syntax or type errors, the line and column.
+//! Reading and checking a scene file. Every error names the scene file, the
+//! line and the offending entry (`shape #3 (obj "floor.obj")`,
+//! `material #1 "white"`, labelled by [`super::document`]), and, for TOML
+//! syntax or type errors, the column.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -9,10 +10,11 @@ use std::sync::Arc;
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
 
+use super::document::{self, Entries};
 use super::file::{
     EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
 };
-use super::lights::{light_label, punctual_light, raster_settings};
+use super::lights::{punctual_light, raster_settings};
 use super::{
     Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc,
     angle_weighted_normals,
@@ -38,9 +40,9 @@ pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
 
 /// Parses scene text; `source` is only used in messages, `base` resolves relative files.
 pub fn parse_scene(text: &str, source: &Path, base: &Path) -> Result<Scene> {
-    let file: SceneFile = toml::from_str(text)
-        .map_err(|e| anyhow!("{}: {}", source.display(), e.to_string().trim_end()))?;
-    build(file, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
+    let (file, entries) =
+        document::read(text).map_err(|e| anyhow!("{}: {e:#}", source.display()))?;
+    build(file, &entries, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
 }
 
 fn v3(a: [f32; 3]) -> Vec3 {
@@ -63,7 +65,27 @@ fn nonneg_rgb(a: [f32; 3], what: &str) -> Result<Vec3A> {
     Ok(Vec3A::from_array(a))
 }
 
-fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
+/// Fails if two entries of `labels` (of one section) have the same `name`.
+fn unique_names<'a>(
+    names: impl Iterator<Item = Option<&'a str>>,
+    labels: &[document::Entry],
+) -> Result<()> {
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    for (i, name) in names.enumerate() {
+        if let Some(name) = name
+            && let Some(first) = seen.insert(name, i)
+        {
+            bail!(
+                "{}: the name \"{name}\" is already used by {}",
+                labels[i],
+                labels[first].label
+            );
+        }
+    }
+    Ok(())
+}
+
+fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Result<Scene> {
     let c = &file.camera;
     let camera = Camera::look_at(
         finite3(c.position, "camera.position")?,
@@ -104,16 +126,15 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let mut materials = Vec::new();
     let mut raster_materials = Vec::new();
     let mut by_name = HashMap::new();
-    for desc in &file.materials {
-        let name = desc.name().to_string();
-        let (m, r) =
-            material(desc, base, &mut textures).with_context(|| format!("material \"{name}\""))?;
-        ensure!(
-            by_name
-                .insert(name.clone(), materials.len() as u32)
-                .is_none(),
-            "material \"{name}\" is defined twice"
-        );
+    unique_names(
+        file.materials.iter().map(|d| Some(d.name())),
+        &entries.materials,
+    )?;
+    unique_names(file.lights.iter().map(|d| d.name()), &entries.lights)?;
+    unique_names(file.shapes.iter().map(|d| d.name()), &entries.shapes)?;
+    for (desc, entry) in file.materials.iter().zip(&entries.materials) {
+        let (m, r) = material(desc, base, &mut textures).with_context(|| entry.to_string())?;
+        by_name.insert(desc.name().to_string(), materials.len() as u32);
         materials.push(m);
         raster_materials.push(r);
     }
@@ -121,8 +142,8 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let (lights, light_ambient): (Vec<_>, Vec<_>) = file
         .lights
         .iter()
-        .enumerate()
-        .map(|(i, d)| punctual_light(d).with_context(|| light_label(i, d)))
+        .zip(&entries.lights)
+        .map(|(d, entry)| punctual_light(d).with_context(|| entry.to_string()))
         .collect::<Result<Vec<_>>>()?
         .into_iter()
         .unzip();
@@ -136,7 +157,8 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let environment = file
         .environment
         .as_ref()
-        .map(|e| environment(e, base, &mut env_files).context("[environment]"))
+        .zip(entries.environment.as_ref())
+        .map(|(e, entry)| environment(e, base, &mut env_files).with_context(|| entry.to_string()))
         .transpose()?
         .map(Arc::new);
     let mut scene = Scene {
@@ -151,30 +173,25 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
         raster,
         environment,
     };
-    for (i, shape) in file.shapes.iter().enumerate() {
+    for (shape, entry) in file.shapes.iter().zip(&entries.shapes) {
+        // the object's name in reports: its own, else the entry's label
+        let name = shape.name().unwrap_or(&entry.label);
         add_shape(
             &mut scene,
             &mut by_name,
             shape,
+            name,
             base,
             &mut textures,
             &mut objs,
         )
-        .with_context(|| format!("shape #{} ({})", i + 1, shape_label(shape)))?;
+        .with_context(|| entry.to_string())?;
     }
     check_emitters(&scene)?;
     scene
         .files
         .extend(textures.0.into_keys().map(|(path, _)| path));
     Ok(scene)
-}
-
-fn shape_label(s: &ShapeDesc) -> String {
-    match s {
-        ShapeDesc::Obj { file, .. } => format!("obj \"{file}\""),
-        ShapeDesc::Sphere { .. } => "sphere".into(),
-        ShapeDesc::Quad { .. } => "quad".into(),
-    }
 }
 
 /// A parsed OBJ file: its models, and its MTL materials or why they could
@@ -187,9 +204,10 @@ type ParsedObj = (Vec<tobj::Model>, Result<Vec<tobj::Material>, String>);
 struct ObjCache(HashMap<PathBuf, Arc<ParsedObj>>);
 
 impl ObjCache {
-    fn get(&mut self, path: &Path) -> Result<Arc<ParsedObj>> {
+    /// The parsed file, and whether this is its first use.
+    fn get(&mut self, path: &Path) -> Result<(Arc<ParsedObj>, bool)> {
         if let Some(p) = self.0.get(path) {
-            return Ok(p.clone());
+            return Ok((p.clone(), false));
         }
         ensure!(path.is_file(), "OBJ file {} not found", path.display());
         let opts = tobj::LoadOptions {
@@ -201,7 +219,7 @@ impl ObjCache {
             .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
         let parsed = Arc::new((models, mtl.map_err(|e| e.to_string())));
         self.0.insert(path.to_path_buf(), parsed.clone());
-        Ok(parsed)
+        Ok((parsed, true))
     }
 }
 
@@ -470,9 +488,10 @@ fn environment(
         EnvironmentDesc::Constant { radiance, .. } => {
             EnvMap::Constant(nonneg_rgb(*radiance, "radiance")?)
         }
+        // the texture's errors name the file (and `file` is the only one)
         EnvironmentDesc::Latlong { file, .. } => {
             loaded.push(base.join(file));
-            EnvMap::LatLong(Texture::load(&base.join(file)).context("file")?)
+            EnvMap::LatLong(Texture::load(&base.join(file))?)
         }
         EnvironmentDesc::Cubemap { files, .. } => {
             ensure!(
@@ -579,10 +598,12 @@ pub(crate) fn transform(t: &Option<TransformDesc>) -> Result<Affine3A> {
     Ok(m)
 }
 
+/// Adds the meshes or sphere of one `[[shape]]`, named `name`.
 fn add_shape(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
     shape: &ShapeDesc,
+    name: &str,
     base: &Path,
     textures: &mut TextureCache,
     objs: &mut ObjCache,
@@ -592,12 +613,14 @@ fn add_shape(
             center,
             radius,
             material,
+            ..
         } => {
             ensure!(
                 radius.is_finite() && *radius > 0.0,
                 "radius must be > 0, got {radius}"
             );
             scene.spheres.push(SphereDesc {
+                name: name.to_string(),
                 center: finite3(*center, "center")?.into(),
                 radius: *radius,
                 material: lookup(by_name, material)?,
@@ -609,6 +632,7 @@ fn add_shape(
             edge_v,
             material,
             transform: t,
+            ..
         } => {
             let c = finite3(*corner, "corner")?;
             let u = finite3(*edge_u, "edge_u")?;
@@ -619,7 +643,7 @@ fn add_shape(
             );
             let n = u.cross(v).normalize();
             scene.meshes.push(Mesh {
-                name: format!("quad #{}", scene.meshes.len() + 1),
+                name: name.to_string(),
                 positions: vec![c, c + u, c + u + v, c + v],
                 normals: vec![n; 4],
                 uvs: vec![
@@ -638,22 +662,27 @@ fn add_shape(
             material,
             transform: t,
             smooth_normals,
+            ..
         } => {
             let path = base.join(file);
             let to_world = transform(t)?;
             let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
-            let parsed = objs.get(&path)?;
-            let obj = ObjFile {
-                parsed: &parsed,
+            let (parsed, first_use) = objs.get(&path)?;
+            if first_use {
+                // the files the render state's scene hash covers, each once
+                scene.files.push(path.clone());
+                scene
+                    .files
+                    .extend(mtllib_files(&path).into_iter().filter(|f| f.is_file()));
+            }
+            let obj = ObjShape {
                 path: &path,
-                label: file,
-            };
-            let opts = ObjOptions {
-                forced,
-                to_world,
+                file,
+                name,
+                parsed: &parsed,
                 smooth_normals: *smooth_normals,
             };
-            load_obj(scene, by_name, obj, opts, textures)?;
+            load_obj(scene, by_name, &obj, forced, to_world, textures)?;
         }
     }
     Ok(())
@@ -677,47 +706,27 @@ fn check_vertices<T: std::fmt::Display>(
     }
 }
 
-/// An OBJ file as a shape names it.
-struct ObjFile<'a> {
-    parsed: &'a ParsedObj,
+/// An OBJ `[[shape]]`: the file, as resolved and as written (its MTL
+/// materials are registered as "<file>:<mtl name>"), and the shape's name.
+struct ObjShape<'a> {
     path: &'a Path,
-    /// The `file` as written in the scene (for material and mesh names).
-    label: &'a str,
-}
-
-/// How a shape places an OBJ file.
-struct ObjOptions {
-    /// The scene material that replaces the MTL's.
-    forced: Option<u32>,
-    to_world: Affine3A,
+    file: &'a str,
+    name: &'a str,
+    parsed: &'a ParsedObj,
+    /// `smooth_normals`: angle-weighted vertex normals replace the file's.
     smooth_normals: bool,
 }
 
 fn load_obj(
     scene: &mut Scene,
     by_name: &mut HashMap<String, u32>,
-    obj: ObjFile,
-    opts: ObjOptions,
+    obj: &ObjShape,
+    forced: Option<u32>,
+    to_world: Affine3A,
     textures: &mut TextureCache,
 ) -> Result<()> {
-    let ObjFile {
-        parsed: (models, mtl),
-        path,
-        label,
-    } = obj;
-    let ObjOptions {
-        forced,
-        to_world,
-        smooth_normals,
-    } = opts;
-    // the files the render state's scene hash covers, each once however
-    // many shapes place it
-    if !scene.files.iter().any(|f| f == path) {
-        scene.files.push(path.to_path_buf());
-        scene
-            .files
-            .extend(mtllib_files(path).into_iter().filter(|f| f.is_file()));
-    }
+    let path = obj.path;
+    let (models, mtl) = obj.parsed;
     // Materials from the MTL are registered under "<obj file>:<mtl name>".
     let mut mtl_ids = Vec::new();
     if forced.is_none() {
@@ -729,7 +738,7 @@ fn load_obj(
         })?;
         let mtl_dirs = mtllib_dirs(path);
         for m in mtls {
-            let key = format!("{label}:{}", m.name);
+            let key = format!("{}:{}", obj.file, m.name);
             let id = scene.materials.len() as u32;
             let mut mat = mtl_material(m, &mtl_dirs, textures)
                 .with_context(|| format!("{}: MTL material \"{}\"", path.display(), m.name))?;
@@ -741,7 +750,8 @@ fn load_obj(
         }
     }
     let mut degenerate = 0usize;
-    for model in models {
+    let mesh_names = obj_mesh_names(obj.name, &models);
+    for (model, mesh_name) in models.into_iter().zip(mesh_names) {
         let m = &model.mesh;
         let material = match forced {
             Some(id) => id,
@@ -831,11 +841,11 @@ fn load_obj(
                 degenerate += 1;
             }
         }
-        if smooth_normals {
+        if obj.smooth_normals {
             normals = angle_weighted_normals(&positions, &indices);
         }
         scene.meshes.push(Mesh {
-            name: format!("{label}:{}", model.name),
+            name: mesh_name,
             positions,
             normals,
             uvs,
@@ -851,6 +861,27 @@ fn load_obj(
         );
     }
     Ok(())
+}
+
+/// The names of an OBJ shape's meshes (one per object and material): the
+/// shape's own name when it has one mesh, else "<shape>:<object>", with
+/// " #k" (the k-th mesh of the file) when objects share a name.
+fn obj_mesh_names(shape: &str, models: &[tobj::Model]) -> Vec<String> {
+    if models.len() == 1 {
+        return vec![shape.to_string()];
+    }
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for m in models {
+        *count.entry(m.name.as_str()).or_default() += 1;
+    }
+    models
+        .iter()
+        .enumerate()
+        .map(|(k, m)| match count[m.name.as_str()] {
+            1 => format!("{shape}:{}", m.name),
+            _ => format!("{shape}:{} #{}", m.name, k + 1),
+        })
+        .collect()
 }
 
 /// The directories of the MTL files an OBJ names with `mtllib` (textures in an

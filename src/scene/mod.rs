@@ -2,6 +2,7 @@
 //! checked. Data flows one way: [`file::SceneFile`] (serde) -> [`Scene`] (this
 //! module, validated, in world units) -> acceleration structure and lights.
 
+mod document;
 pub mod file;
 mod lights;
 mod load;
@@ -17,7 +18,14 @@ use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 
+pub(crate) use load::transform;
 pub use load::{load_scene, parse_scene};
+
+/// The scene file's schema as written, before validation (for tools that
+/// translate the file itself, such as the Mitsuba export).
+pub fn read_file(text: &str) -> anyhow::Result<file::SceneFile> {
+    Ok(document::read(text)?.0)
+}
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
 
 /// Path tracer settings after CLI overrides.
@@ -35,7 +43,8 @@ pub struct RenderSettings {
 /// A triangle mesh in object space with its object-to-world transform.
 #[derive(Debug, Clone)]
 pub struct Mesh {
-    /// Where it came from (for messages), e.g. `cornell/floor.obj` or `quad #2`.
+    /// The shape's `name`, else its entry's label (`shape #2 (quad)`), for
+    /// messages and reports; `<shape>:<object>` for each object of an OBJ with several.
     pub name: String,
     pub positions: Vec<Vec3>,
     /// Per-vertex normals in object space; empty if the mesh has none.
@@ -90,8 +99,10 @@ pub fn angle_weighted_normals(positions: &[Vec3], indices: &[[u32; 3]]) -> Vec<V
 }
 
 /// An analytic sphere in world space.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct SphereDesc {
+    /// As [`Mesh::name`].
+    pub name: String,
     pub center: Vec3A,
     pub radius: f32,
     pub material: u32,
@@ -155,6 +166,19 @@ impl Scene {
         }
         let c = 0.5 * (lo + hi);
         (c, (hi - c).length())
+    }
+
+    /// Whether any mesh or sphere has an emissive material (an area light).
+    pub fn has_emitters(&self) -> bool {
+        let emissive = |m: u32| self.materials[m as usize].is_emissive();
+        self.meshes.iter().any(|m| emissive(m.material))
+            || self.spheres.iter().any(|s| emissive(s.material))
+    }
+
+    /// Whether anything lights the path tracer's image: an emissive shape, a
+    /// `[[light]]` or an `[environment]`. Without any the image is black.
+    pub fn has_light(&self) -> bool {
+        self.has_emitters() || !self.lights.is_empty() || self.environment.is_some()
     }
 
     /// Total triangle count, for reports.
