@@ -46,6 +46,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // A closed stdout (`rendeq render ... | head -1`) ends the process as it
+    // ends other Unix tools, instead of a panic in println!: Rust ignores
+    // SIGPIPE by default, so every write would fail with EPIPE.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cli::render::run(a),

@@ -130,3 +130,28 @@ fn exit_codes_are_0_success_1_bad_input_2_malformed_command_line() {
         }
     }
 }
+
+/// A reader that stops early (`rendeq ... | head -1`) ends rendeq quietly, by
+/// SIGPIPE as other Unix tools end, not with a panic message.
+#[test]
+fn a_closed_stdout_is_no_panic() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let scene = quad_scene(dir.path(), POINT_LIGHT);
+    // the pipe's reader is gone before rendeq starts: its first write fails
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(["render", &scene, "--spp", "1", "-o"])
+        .arg(dir.path().join("x.exr"))
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        dir.path().join("x.exr").is_file(),
+        "the image is written first"
+    );
+}
