@@ -198,3 +198,43 @@ fn the_latlong_map_in_mitsubas_addressing_is_the_same_sky() {
         "the copied map differs by only {worst_raw}"
     );
 }
+
+/// An OBJ's shading normals carry over: its own `vn`, or rendeq's smooth
+/// ones (`smooth_normals`, angle-weighted as Mitsuba computes them when
+/// `face_normals` is false), or flat facets; a file's `vn` replaced by smooth
+/// ones has no Mitsuba counterpart.
+#[test]
+fn obj_normals_carry_over_as_face_normals_or_not() {
+    let e = export(&scene_path("bench/bunny_sky.toml"), "unused.exr").unwrap();
+    assert!(
+        e.xml
+            .contains("<boolean name=\"face_normals\" value=\"false\"/>")
+    );
+    let e = export(&scene_path("cornell.toml"), "unused.exr").unwrap();
+    assert!(
+        !e.xml
+            .contains("<boolean name=\"face_normals\" value=\"false\"/>")
+    );
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("tri.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
+    )
+    .unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
+         [[material]]\nname = \"m\"\ntype = \"lambert\"\n\
+         [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\nsmooth_normals = true\n",
+    )
+    .unwrap();
+    let Err(err) = export(&scene, "unused.exr") else {
+        panic!("exported smooth_normals over a file's vn")
+    };
+    let err = format!("{err:#}");
+    assert!(
+        err.contains("smooth_normals") && err.contains("vn"),
+        "{err}"
+    );
+}

@@ -231,6 +231,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 file: f,
                 material: m,
                 transform: t,
+                smooth_normals,
                 ..
             } => {
                 let Some(m) = m else {
@@ -245,6 +246,14 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 let has_normals = std::fs::read_to_string(&abs)?
                     .lines()
                     .any(|l| l.trim_start().starts_with("vn "));
+                // Mitsuba shades with the file's normals, else (face_normals
+                // false) with the angle-weighted ones rendeq's smooth_normals
+                // computes; it cannot replace a file's normals
+                if *smooth_normals && has_normals {
+                    bail!(what(format!(
+                        "{label} (obj \"{f}\"): smooth_normals on an OBJ with its own `vn` is not translated (Mitsuba 3 would shade with the file's normals)"
+                    )));
+                }
                 writeln!(x, "    <shape type=\"obj\">")?;
                 writeln!(
                     x,
@@ -254,7 +263,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 writeln!(
                     x,
                     "        <boolean name=\"face_normals\" value=\"{}\"/>",
-                    !has_normals
+                    !(has_normals || *smooth_normals)
                 )?;
                 let t = transform(t).with_context(|| label.clone())?;
                 if t != Affine3A::IDENTITY {
