@@ -78,3 +78,23 @@ fn bench_rejects_an_unknown_scene_by_name() {
         "{err}"
     );
 }
+
+#[test]
+fn bench_list_prints_the_suite_and_renders_nothing() {
+    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(["bench", "--list", "--quick"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<Vec<&str>> = text.lines().map(|l| l.split(' ').collect()).collect();
+    assert_eq!(lines.len(), rendeq::bench::SUITE.len(), "{text}");
+    for (l, s) in lines.iter().zip(rendeq::bench::SUITE.iter()) {
+        assert_eq!(l, &[s.name, s.file, &s.quick_spp.to_string()]);
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(s.file);
+        assert!(path.exists(), "{}", path.display());
+    }
+    assert!(out.stderr.is_empty(), "nothing rendered, nothing reported");
+}

@@ -24,6 +24,9 @@ pub struct BenchArgs {
     /// Only these suite scenes, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Print the suite (name, scene file under scenes/, spp) and render nothing.
+    #[arg(long)]
+    list: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -50,6 +53,17 @@ pub fn run(a: BenchArgs) -> Result<()> {
             })
             .collect::<Result<_>>()?
     };
+    if a.list {
+        for s in &suite {
+            println!(
+                "{} {} {}",
+                s.name,
+                s.file,
+                if a.quick { s.quick_spp } else { s.spp }
+            );
+        }
+        return Ok(());
+    }
     let dir = a.scenes.unwrap_or_else(bundled_scenes);
     let report = rendeq::bench::run(&dir, &suite, a.quick, a.threads, |m| {
         eprintln!("bench: {m}")
