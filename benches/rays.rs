@@ -50,7 +50,7 @@ fn main() {
     let prepared = PreparedScene::new(&scene);
     let (accel, lights) = (&prepared.accel, &prepared.lights);
     let rays = make_rays(&scene, &accel, |o, s| {
-        let (sel, u) = (s.next_u32(), s.next_2d());
+        let (sel, u) = (s.next_u32(), s.next_2d_u32());
         lights.sample(o, sel, u).map(|ls| ls.p)
     });
     std::fs::create_dir_all(&out).expect("output directory");

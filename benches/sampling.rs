@@ -132,10 +132,11 @@ fn cubemap() -> Environment {
 }
 
 fn bench_sample(bencher: divan::Bencher, env: &Environment) {
-    let u = uniforms();
+    let mut s = Sampler::new(1, 2, 3);
+    let u: Vec<[u32; 2]> = (0..BATCH).map(|_| s.next_2d_u32()).collect();
     bencher.bench(|| {
         let mut acc = 0.0f32;
-        for &(_, u2) in &u {
+        for &u2 in &u {
             if let Some(s) = env.sample(black_box(u2)) {
                 acc += s.pdf + s.li.x;
             }

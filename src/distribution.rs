@@ -1,59 +1,91 @@
 //! Discrete distributions for importance sampling: a piecewise-constant 1D
 //! distribution, Walker's alias table, and the 2D distribution of
 //! environment maps (pbrt-v4 `PiecewiseConstant1D`/`2D`, `AliasTable`).
+//!
+//! All three choose from uniform 32-bit integers, not from floats: a float in
+//! [0, 1) is a multiple of 2^-24, so a bin narrower than 2^-24 would be chosen
+//! never or a whole float step too often, and the estimator would divide by a
+//! probability that is not the frequency of the choice. Each distribution
+//! reports as a bin's probability the share of the 2^32 integers that choose
+//! it, so choice and pmf agree to f32 rounding
+//! ([docs/theory/environment-sampling.md](../docs/theory/environment-sampling.md#choosing-a-texel-from-32-bits)).
 
 use glam::Vec2;
 
 use crate::warp::ONE_MINUS_EPSILON;
 
-/// A piecewise-constant distribution over n bins of [0, 1), for the
-/// rows and columns of environment maps and for picking emitters by area.
+/// 2^32: the number of values of a 32-bit sample.
+const U32_VALUES: f64 = 4_294_967_296.0;
+
+/// A piecewise-constant distribution over n bins, for the rows and columns of
+/// environment maps and for placing points on emitters by area. Bin i is
+/// chosen by the u in [bounds_i, bounds_i+1) of the 2^32 values of a 32-bit
+/// sample: bounds_i = (positive bins before i) + round((2^32 - positive bins)
+/// cdf_i), so a bin of positive weight keeps at least one value, however
+/// small its weight, and a bin of weight zero none.
 #[derive(Debug, Clone)]
 pub struct Distribution1D {
-    /// Non-negative bin weights.
-    func: Vec<f32>,
-    /// func[i] / total, precomputed: sampling reads it at every draw.
+    /// n + 1 entries from 0 to 2^32.
+    bounds: Vec<u64>,
+    /// The share of the 2^32 values that choose each bin (the frequency of the
+    /// choice), as an f32: sampling reads it at every draw.
     pmf: Vec<f32>,
-    /// Normalized CDF with n + 1 entries, cdf[0] = 0, cdf[n] = 1.
-    cdf: Vec<f64>,
-    /// Sum of the weights (the unnormalized integral times n).
+    /// Sum of the weights.
     total: f64,
+}
+
+/// A bin drawn by [`Distribution1D::sample`]: which one, its probability,
+/// and where the sample fell among the values that choose it.
+#[derive(Debug, Clone, Copy)]
+pub struct BinSample {
+    pub index: usize,
+    pub pmf: f32,
+    /// The sample's rank among the `count` values of u that choose the bin.
+    pub rank: u64,
+    pub count: u64,
+}
+
+impl BinSample {
+    /// A position in [0, 1) inside the bin: the centre of the sample's
+    /// 1/count stratum.
+    #[inline]
+    pub fn offset(&self) -> f32 {
+        (((self.rank as f64 + 0.5) / self.count as f64) as f32).min(ONE_MINUS_EPSILON)
+    }
 }
 
 impl Distribution1D {
     /// `None` when there are no bins or all weights are zero.
     pub fn new(weights: &[f32]) -> Option<Self> {
-        let mut cdf = Vec::with_capacity(weights.len() + 1);
-        cdf.push(0.0f64);
-        let mut total = 0.0f64;
-        for &w in weights {
-            debug_assert!(w >= 0.0 && w.is_finite());
-            total += w.max(0.0) as f64;
-            cdf.push(total);
-        }
+        let total: f64 = weights.iter().map(|&w| w.max(0.0) as f64).sum();
         if !(total > 0.0) {
             return None;
         }
-        for c in &mut cdf {
-            *c /= total;
+        let positive = weights.iter().filter(|&&w| w > 0.0).count() as u64;
+        let spread = U32_VALUES - positive as f64;
+        let mut bounds = Vec::with_capacity(weights.len() + 1);
+        let (mut cum, mut before) = (0.0f64, 0u64);
+        bounds.push(0);
+        for &w in weights {
+            debug_assert!(w >= 0.0 && w.is_finite());
+            cum += w.max(0.0) as f64;
+            before += (w > 0.0) as u64;
+            // cum == total after the last bin: the last bound is 2^32 exactly
+            bounds.push(before + (spread * (cum / total)).round() as u64);
         }
-        Some(Self {
-            func: weights.to_vec(),
-            pmf: weights
-                .iter()
-                .map(|&w| (w.max(0.0) as f64 / total) as f32)
-                .collect(),
-            cdf,
-            total,
-        })
+        let pmf = bounds
+            .windows(2)
+            .map(|b| ((b[1] - b[0]) as f64 / U32_VALUES) as f32)
+            .collect();
+        Some(Self { bounds, pmf, total })
     }
 
     pub fn len(&self) -> usize {
-        self.func.len()
+        self.pmf.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.func.is_empty()
+        self.pmf.is_empty()
     }
 
     /// Sum of all weights.
@@ -61,55 +93,26 @@ impl Distribution1D {
         self.total
     }
 
-    /// Probability of choosing bin `i` (discrete).
+    /// Probability of choosing bin `i`: the share of the 32-bit samples that
+    /// choose it.
     #[inline]
     pub fn pmf(&self, i: usize) -> f32 {
         self.pmf[i]
     }
 
-    /// Chooses a bin with probability proportional to its weight: the bin and
-    /// its probability.
+    /// Chooses a bin with probability proportional to its weight, from a
+    /// uniform 32-bit sample `u`.
     #[inline]
-    fn pick(&self, u: f32) -> (usize, f32) {
-        let u = u as f64;
-        // first index whose cdf exceeds u, minus one
-        let i = self
-            .cdf
-            .partition_point(|&c| c <= u)
-            .saturating_sub(1)
-            .min(self.func.len() - 1);
-        (i, self.pmf[i])
-    }
-
-    /// [`Distribution1D::pick`], plus `u` remapped to [0, 1) within the bin (for reuse).
-    #[inline]
-    pub fn sample_discrete(&self, u: f32) -> (usize, f32, f32) {
-        let (i, pmf) = self.pick(u);
-        let u = u as f64;
-        let lo = self.cdf[i];
-        let width = self.cdf[i + 1] - lo;
-        let remapped = if width > 0.0 {
-            ((u - lo) / width).max(0.0) as f32
-        } else {
-            0.0
-        };
-        // clamped after rounding to f32: 1 - 2^-52 would round to 1.0
-        (i, pmf, remapped.min(ONE_MINUS_EPSILON))
-    }
-
-    /// Continuous sample on [0, 1): returns x and its density func(x)/integral.
-    #[inline]
-    pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
-        let (i, pmf, du) = self.sample_discrete(u);
-        let n = self.func.len() as f32;
-        let x = ((i as f32 + du) / n).min(1.0 - f32::EPSILON);
-        (x, pmf * n, i)
-    }
-
-    /// Density of the continuous distribution at bin `i`.
-    #[inline]
-    pub fn pdf_continuous(&self, i: usize) -> f32 {
-        self.pmf(i) * self.func.len() as f32
+    pub fn sample(&self, u: u32) -> BinSample {
+        let u = u as u64;
+        // the last bin whose lower bound is <= u (bounds[n] = 2^32 > u)
+        let index = self.bounds.partition_point(|&b| b <= u) - 1;
+        BinSample {
+            index,
+            pmf: self.pmf[index],
+            rank: u - self.bounds[index],
+            count: self.bounds[index + 1] - self.bounds[index],
+        }
     }
 }
 
@@ -237,7 +240,6 @@ pub struct Distribution2D {
     rows: Distribution1D,
     /// Per row; `None` for rows whose weights are all zero (never chosen).
     columns: Vec<Option<Distribution1D>>,
-    total: f64,
 }
 
 /// A cell drawn by [`Distribution2D::sample`].
@@ -247,7 +249,7 @@ pub struct CellSample {
     pub row: usize,
     /// Probability of this cell.
     pub pmf: f32,
-    /// Uniform position inside the cell, in [0, 1)^2 (x along the row).
+    /// Position inside the cell, in [0, 1)^2 (x along the row).
     pub offset: Vec2,
 }
 
@@ -266,12 +268,10 @@ impl Distribution2D {
             .map(|c| c.as_ref().map_or(0.0, |d| d.total() as f32))
             .collect();
         let rows = Distribution1D::new(&row_sums)?;
-        let total = rows.total();
         Some(Self {
             width,
             rows,
             columns,
-            total,
         })
     }
 
@@ -283,29 +283,42 @@ impl Distribution2D {
         self.columns.len()
     }
 
-    /// Draws a cell with probability proportional to its weight.
+    /// Draws a cell with probability proportional to its weight: the row from
+    /// the 32 bits of `u[1]`, then the column from those of `u[0]`. The
+    /// position inside the cell is the canonical multi-jittered arrangement
+    /// (Chiu, Shirley and Wang 1994) of the cell's n_c x n_r pairs of samples
+    /// (n_c, n_r: the counts of values that choose the column and the row):
+    /// x = (r_c + (r_r + 1/2) / n_r) / n_c, and y likewise with the roles
+    /// swapped, so each coordinate alone takes n_c n_r evenly spaced values,
+    /// one per pair, and a cell that few samples choose still gets positions
+    /// spread over all of it.
     #[inline]
-    pub fn sample(&self, u: Vec2) -> CellSample {
-        let (row, p_row, dv) = self.rows.sample_discrete(u.y);
+    pub fn sample(&self, u: [u32; 2]) -> CellSample {
+        let row = self.rows.sample(u[1]);
         // a row with positive probability always has a column distribution
-        let cols = self.columns[row]
+        let column = self.columns[row.index]
             .as_ref()
-            .expect("rows with zero weight are never chosen");
-        let (column, p_col, du) = cols.sample_discrete(u.x);
+            .expect("rows with zero weight are never chosen")
+            .sample(u[0]);
+        let jitter = |a: &BinSample, b: &BinSample| {
+            let x = (a.rank as f64 + (b.rank as f64 + 0.5) / b.count as f64) / a.count as f64;
+            (x as f32).min(ONE_MINUS_EPSILON)
+        };
         CellSample {
-            column,
-            row,
-            pmf: p_row * p_col,
-            offset: Vec2::new(du, dv),
+            column: column.index,
+            row: row.index,
+            pmf: row.pmf * column.pmf,
+            offset: Vec2::new(jitter(&column, &row), jitter(&row, &column)),
         }
     }
 
-    /// Probability of the cell (column, row).
+    /// Probability of the cell (column, row): the frequency with which
+    /// [`Distribution2D::sample`] chooses it, to f32 rounding.
     #[inline]
     pub fn pmf(&self, column: usize, row: usize) -> f32 {
         match &self.columns[row] {
             None => 0.0,
-            Some(c) => (c.total() / self.total) as f32 * c.pmf(column),
+            Some(c) => self.rows.pmf(row) * c.pmf(column),
         }
     }
 }
@@ -314,22 +327,69 @@ impl Distribution2D {
 mod tests {
     use super::*;
 
-    /// The remapped offset stays below 1 even for the u just below a bin's
-    /// upper cdf edge (an f64 clamp to 1 - 2^-52 would round to 1.0 in f32).
-    #[test]
-    fn remapped_offset_stays_below_one() {
-        let mut sampler = crate::sampler::Sampler::new(9, 0, 0);
-        for _ in 0..2000 {
-            let w: Vec<f32> = (0..7).map(|_| 0.01 + sampler.next_1d()).collect();
-            let d = Distribution1D::new(&w).unwrap();
-            for &edge in &d.cdf[1..d.cdf.len() - 1] {
-                let mut u = edge as f32;
-                while u as f64 >= edge {
-                    u = f32::from_bits(u.to_bits() - 1);
-                }
-                let (i, _, r) = d.sample_discrete(u);
-                assert!(r < 1.0, "bin {i} offset {r} for u {u} below edge {edge}");
+    /// The lowest u whose bin is >= `bin` (2^32 if there is none), by
+    /// bisection on `sample`, which is monotone in u: the values that choose
+    /// bin i are exactly [lowest(i), lowest(i + 1)), counted without
+    /// trusting the table's bounds.
+    fn lowest_u(d: &Distribution1D, bin: usize) -> u64 {
+        let (mut lo, mut hi) = (0u64, 1u64 << 32);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            if d.sample(mid as u32).index >= bin {
+                hi = mid
+            } else {
+                lo = mid + 1
             }
+        }
+        lo
+    }
+
+    /// The share of the 2^32 values of u that choose each bin, counted.
+    fn realised_counts(d: &Distribution1D) -> Vec<u64> {
+        let lows: Vec<u64> = (0..=d.len()).map(|i| lowest_u(d, i)).collect();
+        lows.windows(2).map(|w| w[1] - w[0]).collect()
+    }
+
+    /// The issue #15 row: 4096 texels, four of weight 1e6 and the rest 0.01,
+    /// each dim one with probability 2.5e-9, 0.04 of a 24-bit float step (a
+    /// float u drew 171 of them 24 times too often and the other 3,921
+    /// never). From 32 bits every bin is chosen by the share of u its pmf
+    /// reports, counted exactly, and that share is its weight's to within one
+    /// of the 2^32 values (the rounding of its bounds) and the one value each
+    /// positive bin is guaranteed.
+    #[test]
+    fn distribution_1d_frequencies_are_its_pmf_for_tiny_bins() {
+        let mut w = vec![0.01f32; 4096];
+        for k in [100, 1500, 2900, 4000] {
+            w[k] = 1e6;
+        }
+        w[7] = 0.0;
+        let d = Distribution1D::new(&w).unwrap();
+        let total: f64 = w.iter().map(|&x| x as f64).sum();
+        let counts = realised_counts(&d);
+        assert_eq!(counts.iter().sum::<u64>(), 1 << 32);
+        let mut pmf_sum = 0.0f64;
+        for (i, &c) in counts.iter().enumerate() {
+            let freq = c as f64 / U32_VALUES;
+            assert!(
+                (d.pmf(i) as f64 - freq).abs() <= 6e-8 * freq,
+                "bin {i}: chosen by {c} values of u, pmf {:e}",
+                d.pmf(i)
+            );
+            let ideal = w[i] as f64 / total * U32_VALUES;
+            assert!(
+                (c as f64 - ideal).abs() <= 2.0 + 4095.0 * w[i] as f64 / total,
+                "bin {i}: {c} values, weight share {ideal:.2}"
+            );
+            assert_eq!(c == 0, w[i] == 0.0, "bin {i}: {c} values");
+            pmf_sum += d.pmf(i) as f64;
+        }
+        assert!((pmf_sum - 1.0).abs() < 1e-6, "pmfs sum to {pmf_sum}");
+        // and the sampled bin reports the same pmf
+        for u in [0u32, 1, 12345, 1 << 31, u32::MAX] {
+            let b = d.sample(u);
+            assert_eq!(b.pmf, d.pmf(b.index));
+            assert!(b.rank < b.count);
         }
     }
 
@@ -339,13 +399,25 @@ mod tests {
         assert!(
             (d.pmf(0) - 0.25).abs() < 1e-6 && d.pmf(1) == 0.0 && (d.pmf(2) - 0.75).abs() < 1e-6
         );
-        assert_eq!(d.sample_discrete(0.1).0, 0);
-        assert_eq!(d.sample_discrete(0.26).0, 2);
-        assert_eq!(d.sample_discrete(0.999_999).0, 2);
-        let (_, _, du) = d.sample_discrete(0.625);
-        assert!((du - 0.5).abs() < 1e-5);
+        let at = |x: f64| d.sample((x * U32_VALUES) as u32);
+        assert_eq!(at(0.1).index, 0);
+        assert_eq!(at(0.26).index, 2);
+        assert_eq!(d.sample(u32::MAX).index, 2);
+        assert!((at(0.625).offset() - 0.5).abs() < 1e-6);
         assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
         assert!(Distribution1D::new(&[]).is_none());
+    }
+
+    /// Offsets stay below 1 in f32, even for the last value of a bin of 2^32.
+    #[test]
+    fn offsets_stay_below_one() {
+        let d = Distribution1D::new(&[1.0]).unwrap();
+        assert!(d.sample(u32::MAX).offset() < 1.0);
+        let d2 = Distribution2D::new(&[1.0], 1).unwrap();
+        let c = d2.sample([u32::MAX, u32::MAX]);
+        assert!(c.offset.x < 1.0 && c.offset.y < 1.0, "{}", c.offset);
+        let c = d2.sample([0, 0]);
+        assert!(c.offset.x >= 0.0 && c.offset.y >= 0.0);
     }
 
     #[test]
@@ -445,30 +517,76 @@ mod tests {
         assert!((0..1u64 << 12).all(|i| t.pick(((i << 20) | 0xfffff) as u32).0 != 2));
     }
 
+    /// Each cell's pmf is the product of the counted frequencies of its row and
+    /// of its column within the row, and the sampled cell reports it.
     #[test]
-    fn distribution_2d_pmf_matches_sampling() {
-        let w = [0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 3.0, 0.0, 2.0];
+    fn distribution_2d_pmf_is_the_counted_frequency() {
+        let w = [0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 3.0, 1e-7, 2.0];
         let d = Distribution2D::new(&w, 3).unwrap();
-        let total: f32 = w.iter().sum();
-        let mut counts = [0u32; 9];
-        let n = 64;
-        for i in 0..n {
-            for j in 0..n {
-                let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
-                let c = d.sample(u);
-                assert!((c.pmf - w[c.row * 3 + c.column] / total).abs() < 1e-6);
-                assert!(
-                    c.offset.x >= 0.0 && c.offset.x < 1.0 && c.offset.y >= 0.0 && c.offset.y < 1.0
-                );
-                counts[c.row * 3 + c.column] += 1;
+        let rows = realised_counts(&d.rows);
+        assert_eq!(rows[1], 0, "an empty row is never chosen");
+        for row in 0..3 {
+            let Some(cols) = &d.columns[row] else {
+                continue;
+            };
+            let counts = realised_counts(cols);
+            for col in 0..3 {
+                let freq = rows[row] as f64 * counts[col] as f64 / (U32_VALUES * U32_VALUES);
+                let pmf = d.pmf(col, row) as f64;
+                assert!((pmf - freq).abs() <= 2e-7 * freq, "cell ({col}, {row})");
+                assert_eq!(freq == 0.0, w[row * 3 + col] == 0.0, "cell ({col}, {row})");
             }
         }
-        for k in 0..9 {
-            let (col, row) = (k % 3, k / 3);
-            assert!((d.pmf(col, row) - w[k] / total).abs() < 1e-6);
-            let frac = counts[k] as f32 / (n * n) as f32;
-            assert!((frac - w[k] / total).abs() < 0.02, "cell {k}: {frac}");
+        for u in [
+            [0u32, 0],
+            [123, 1 << 31],
+            [u32::MAX, 7],
+            [1 << 30, u32::MAX],
+        ] {
+            let c = d.sample(u);
+            assert_eq!(c.pmf, d.pmf(c.column, c.row));
+            assert!(w[c.row * 3 + c.column] > 0.0);
         }
         assert!(Distribution2D::new(&[0.0; 4], 2).is_none());
+    }
+
+    /// A cell chosen by few values: its n_c x n_r pairs of samples put one
+    /// point in each of the n_c x n_r sub-cells, and each coordinate alone
+    /// takes n_c n_r evenly spaced values (a 2D jitter of its own 32 bits
+    /// would give n_c values in x and n_r in y).
+    #[test]
+    fn a_rarely_chosen_cell_gets_spread_positions() {
+        // row 0 holds a cell of 3e-9 of the row (about 13 values of u), and
+        // row 0 holds 5e-10 of the map (about 2 values)
+        let w = [3e-9, 1.0, 1.0, 2e9];
+        let d = Distribution2D::new(&w, 2).unwrap();
+        let cols = d.columns[0].as_ref().unwrap();
+        let (r_lo, r_hi) = (lowest_u(&d.rows, 0), lowest_u(&d.rows, 1));
+        let (c_lo, c_hi) = (lowest_u(cols, 0), lowest_u(cols, 1));
+        let (n_r, n_c) = (r_hi - r_lo, c_hi - c_lo);
+        assert!((2..=4).contains(&n_r) && n_c > 10, "{n_c} x {n_r}");
+        let (mut xs, mut ys) = (Vec::new(), Vec::new());
+        for ur in r_lo..r_hi {
+            for uc in c_lo..c_hi {
+                let c = d.sample([uc as u32, ur as u32]);
+                assert_eq!((c.column, c.row), (0, 0));
+                let (i, j) = ((uc - c_lo) as f32, (ur - r_lo) as f32);
+                assert!(
+                    c.offset.x >= i / n_c as f32 && c.offset.x < (i + 1.0) / n_c as f32,
+                    "{}",
+                    c.offset
+                );
+                assert!(c.offset.y >= j / n_r as f32 && c.offset.y < (j + 1.0) / n_r as f32);
+                xs.push(c.offset.x);
+                ys.push(c.offset.y);
+            }
+        }
+        let n = (n_r * n_c) as f32;
+        for v in [&mut xs, &mut ys] {
+            v.sort_by(f32::total_cmp);
+            for (k, &x) in v.iter().enumerate() {
+                assert!((x - (k as f32 + 0.5) / n).abs() < 1e-6, "{k}: {x}");
+            }
+        }
     }
 }

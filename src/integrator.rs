@@ -258,8 +258,8 @@ impl<'a> PathIntegrator<'a> {
             // next-event estimation: the shadow segment and what it carries if unoccluded
             let mut shadow = None;
             if self.strategy != Strategy::Bsdf {
-                // the light is chosen with 32 bits: see `AliasTable`
-                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d());
+                // lights and environment texels are chosen from 32 bits: see `distribution`
+                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d_u32());
                 if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
                     let wi_local = sh.frame.to_local(ls.wi);
                     // reject light behind the geometric surface even if the shading normal allows it

@@ -15,6 +15,10 @@
 //!   but its samples are not independent: the per-pixel variance then
 //!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
 //!   independent sampler.
+//!
+//! Both kinds turn a 32-bit draw into a float the same way ([`unit_f32`]), so a
+//! routine that takes the 32 bits ([`Sampler::next_u32`],
+//! [`Sampler::next_2d_u32`]) and one that takes floats see the same numbers.
 
 use std::sync::LazyLock;
 
@@ -23,7 +27,6 @@ use rand_core::Rng;
 use rand_pcg::Pcg32;
 use sobol_burley::parts::{
     Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_int4_rev,
-    u32_to_f32_norm,
 };
 
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
@@ -190,11 +193,7 @@ impl Sampler {
     /// Next value in [0, 1).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        if let Some(v) = self.sobol.next() {
-            return u32_to_f32_norm(v);
-        }
-        // 24 high bits give every representable multiple of 2^-24 in [0, 1)
-        (self.rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+        unit_f32(self.next_u32())
     }
 
     /// Next value as a 32-bit fixed-point fraction of [0, 1) (the same
@@ -208,11 +207,33 @@ impl Sampler {
         }
     }
 
+    /// Next 2-D value in [0, 1)^2.
     #[inline]
     pub fn next_2d(&mut self) -> Vec2 {
         let x = self.next_1d();
         Vec2::new(x, self.next_1d())
     }
+
+    /// Next 2-D value as two 32-bit fractions (the dimensions `next_2d` would
+    /// have taken), for routines that make discrete choices in two dimensions.
+    #[inline]
+    pub fn next_2d_u32(&mut self) -> [u32; 2] {
+        let x = self.next_u32();
+        [x, self.next_u32()]
+    }
+}
+
+/// A 32-bit fraction of [0, 1) as a float: its 24 high bits, which give every
+/// multiple of 2^-24 in [0, 1) exactly.
+#[inline]
+pub fn unit_f32(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// Two 32-bit fractions as a point of [0, 1)^2 ([`unit_f32`]).
+#[inline]
+pub fn unit_vec2(bits: [u32; 2]) -> Vec2 {
+    Vec2::new(unit_f32(bits[0]), unit_f32(bits[1]))
 }
 
 #[cfg(test)]
@@ -243,8 +264,9 @@ mod tests {
                 let mut p = SobolPoint::new(&SobolPixel::new(seed), index);
                 for set in 0..SOBOL_DIMS as u32 / 4 {
                     let want = sobol_burley::sample_4d(index, set, seed);
-                    let got: Vec<f32> =
-                        (0..4).map(|_| u32_to_f32_norm(p.next().unwrap())).collect();
+                    let got: Vec<f32> = (0..4)
+                        .map(|_| sobol_burley::parts::u32_to_f32_norm(p.next().unwrap()))
+                        .collect();
                     assert_eq!(got, want, "index {index} seed {seed} set {set}");
                 }
                 assert_eq!(p.next(), None);

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::chi2::{SphereGrid, assert_chi2, u2};
+use common::chi2::{SphereGrid, assert_chi2, u2, uc};
 use glam::{Vec2, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::bsdf::{PhongBrdf, PhongModel};
@@ -32,7 +32,7 @@ fn check_bsdf(name: &str, bsdf: Bsdf, wo: Vec3A, grid: SphereGrid, ires: usize) 
         name,
         &grid,
         ires,
-        |u| bsdf.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |u| bsdf.sample(wo, uc(u), u2(u)).map(|s| s.wi),
         |wi| bsdf.pdf(wo, wi) as f64,
     );
     out.assert_mass_consistent(name, 2e-4);
@@ -498,7 +498,7 @@ fn chi2_harness_rejects_a_wrong_pdf() {
         8,
         1_000_000,
         7,
-        |u| sampled.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |u| sampled.sample(wo, uc(u), u2(u)).map(|s| s.wi),
         |wi| claimed.pdf(wo, wi) as f64,
     );
     assert!(out.p_value < 1e-6, "p = {}", out.p_value);
@@ -510,7 +510,7 @@ fn chi2_harness_rejects_a_wrong_pdf() {
         4,
         1_000_000,
         8,
-        |u| lambert.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |u| lambert.sample(wo, uc(u), u2(u)).map(|s| s.wi),
         |wi| {
             if wi.z > 0.0 {
                 1.0 / (2.0 * std::f64::consts::PI)

@@ -723,3 +723,133 @@ file = "sky.exr"
         }
     }
 }
+
+/// Per-block means (`block` x `block` pixels) of `film` with their standard
+/// errors, from the pixels' own (independent pixels: variances add).
+fn block_means(film: &rendeq::film::Film, block: u32) -> Vec<(DVec3, DVec3)> {
+    let mut out = Vec::new();
+    for by in (0..film.height).step_by(block as usize) {
+        for bx in (0..film.width).step_by(block as usize) {
+            let (mut m, mut v) = (DVec3::ZERO, DVec3::ZERO);
+            for y in by..by + block {
+                for x in bx..bx + block {
+                    let (pm, pse) = pixel(film, x, y);
+                    m += pm;
+                    v += pse * pse;
+                }
+            }
+            let n = (block * block) as f64;
+            out.push((m / n, (v / (n * n)).map(f64::sqrt)));
+        }
+    }
+    out
+}
+
+/// A sun over a dim sky, reflected by a sharp Phong lobe (n = 200, about 5
+/// degrees wide, a few texels of the map): light sampling alone, which draws
+/// texels from the environment's distribution, and BSDF sampling alone, which
+/// never does, must agree block by block and in the image mean. A texel
+/// drawn at another frequency than the pmf the estimator divides by, or put
+/// elsewhere than the texel the pdf is read from, shows here. (The 24-bit
+/// draw's error, up to 1 % in the frequency of texels of 83 float steps,
+/// would need some 1e10 light samples in such a texel to show above the noise:
+/// the exact count in `distribution.rs` is its test.)
+#[test]
+fn light_and_bsdf_sampling_agree_on_a_sun_seen_in_a_sharp_lobe() {
+    let (w, h) = (512u32, 256u32);
+    let sun = latlong_uv(Vec3A::new(0.3, 0.8, -0.5).normalize());
+    let (si, sj) = ((sun.x * w as f32) as u32, (sun.y * h as f32) as u32);
+    let mut t = Vec::new();
+    for j in 0..h {
+        for i in 0..w {
+            let d = latlong_direction(Vec2::new(
+                (i as f32 + 0.5) / w as f32,
+                (j as f32 + 0.5) / h as f32,
+            ));
+            let sky = Vec3::new(0.5 + 0.5 * d.y.max(0.0), 0.7, 1.0 - 0.3 * d.y.abs());
+            let in_sun = i.abs_diff(si) <= 1 && j.abs_diff(sj) <= 1;
+            t.push(if in_sun { Vec3::splat(300.0) } else { sky });
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    write_rgb_exr(&dir.path().join("sun.exr"), &Texture::new(w, h, t).unwrap());
+    // the camera looks down at the plane, whose mirror directions sweep over the sun
+    let text = r#"
+[camera]
+position = [0, 1.2, 2.2]
+look_at = [0.45, 0, 1.45]
+fov = 45
+resolution = [32, 32]
+
+[render]
+spp = 1
+max_depth = 2
+
+[[material]]
+name = "glossy"
+type = "phong"
+kd = [0, 0, 0]
+ks = [0.9, 0.9, 0.9]
+shininess = 200
+
+[[shape]]
+type = "quad"
+corner = [-5, 0, 5]
+edge_u = [10, 0, 0]
+edge_v = [0, 0, -10]
+material = "glossy"
+
+[environment]
+type = "latlong"
+file = "sun.exr"
+"#;
+    let film = |strategy, spp| {
+        let mut s = scene(text, dir.path());
+        s.render.spp = spp;
+        let opts = rendeq::render::RenderOptions {
+            threads: Some(2),
+            strategy,
+            ..Default::default()
+        };
+        rendeq::render::path_trace_scene(&s, &opts).unwrap().0
+    };
+    use rendeq::integrator::Strategy;
+    // light samples mostly miss so sharp a lobe: four times the samples (the
+    // blocks' standard errors are then 2 to 4 % for both)
+    let (nee, bsdf) = (film(Strategy::Nee, 2048), film(Strategy::Bsdf, 512));
+    let (a, b) = (block_means(&nee, 8), block_means(&bsdf, 8));
+    // half the false-alarm rate to the blocks, half to the mean
+    let z = common::z_threshold(common::ALPHA / 2.0, a.len() * 3);
+    let mut sun_blocks = 0;
+    for (k, ((ma, sa), (mb, sb))) in a.iter().zip(&b).enumerate() {
+        sun_blocks += (mb.x > 1.5) as u32;
+        for c in 0..3 {
+            let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+            assert!(
+                (ma[c] - mb[c]).abs() <= z * se,
+                "block {k} channel {c}: nee {:.4} +- {:.4}, bsdf {:.4} +- {:.4}",
+                ma[c],
+                sa[c],
+                mb[c],
+                sb[c]
+            );
+        }
+    }
+    assert!(sun_blocks >= 2, "the sun is seen in {sun_blocks} blocks");
+    let ((ma, sa), (mb, sb)) = (
+        common::image_mean_and_se(&nee),
+        common::image_mean_and_se(&bsdf),
+    );
+    let z_mean = common::z_threshold(common::ALPHA / 2.0, 3);
+    for c in 0..3 {
+        let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+        assert!(
+            (ma[c] - mb[c]).abs() <= z_mean * se,
+            "image mean channel {c}: nee {} +- {}, bsdf {} +- {}",
+            ma[c],
+            sa[c],
+            mb[c],
+            sb[c]
+        );
+    }
+}

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::chi2::{SphereGrid, assert_chi2, u2};
+use common::chi2::{SphereGrid, assert_chi2};
 use common::scenes::scene;
 use glam::{Vec2, Vec3, Vec3A};
 use rendeq::light::environment::{EnvMap, Environment, cube_direction, latlong_direction};
@@ -43,7 +43,7 @@ fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
         // error gave p-values of 1e-3 to 2e-2 whatever the seed)
         16,
         |u| {
-            let ls = lights.sample(p, (u[2] as f64 * 2f64.powi(32)) as u32, u2(u))?;
+            let ls = lights.sample(p, u[2], [u[0], u[1]])?;
             let d = ls.wi;
             let area = accel
                 .intersect(p, d, f32::INFINITY)
@@ -201,7 +201,7 @@ fn chi2_small_cone_sphere_light() {
     );
     for _ in 0..N {
         let ls = lights
-            .sample(p, rng.next_u32(), rng.next_2d())
+            .sample(p, rng.next_u32(), rng.next_2d_u32())
             .expect("a sample");
         // normalized in f64: the f32 unit vector's length error alone is 2e-3 of the cone
         let t = (1.0 - ls.wi.as_dvec3().normalize().dot(axis)) / one_minus_cos_max;
@@ -303,7 +303,7 @@ fn check_environment(name: &str, env: &Environment) {
         &SphereGrid::about(Vec3A::Y, 1.0),
         32,
         |u| {
-            let s = env.sample(u2(u))?;
+            let s = env.sample([u[0], u[1]])?;
             let l = env.lookup(s.wi);
             let p = env.pdf(s.wi);
             if (s.li - l).abs().max_element() > 2e-3 * l.max_element() + 1e-6

@@ -182,9 +182,9 @@ impl Emitter {
                 (0..n)
                     .map(|k| {
                         let u = u(k);
-                        let (i, _, du) = dist.sample_discrete(u.x);
-                        let t = &tris[i];
-                        let b = square_to_triangle(Vec2::new(du, u.y));
+                        let bin = dist.sample((u.x as f64 * 4_294_967_296.0) as u32);
+                        let t = &tris[bin.index];
+                        let b = square_to_triangle(Vec2::new(bin.offset(), u.y));
                         let p = t.p0 + b.x * t.e1 + b.y * t.e2;
                         cosine_light(p, t.n, self.two_sided, intensity)
                     })

@@ -32,6 +32,7 @@ use glam::{Mat3A, Vec2, Vec3A};
 
 use crate::color::luminance;
 use crate::distribution::Distribution2D;
+use crate::sampler::unit_vec2;
 use crate::texture::{Texture, Wrap};
 use crate::warp::{UNIFORM_SPHERE_PDF, square_to_uniform_sphere};
 
@@ -268,16 +269,19 @@ impl Environment {
         self.to_world.transpose() * dir
     }
 
-    /// Draws a direction with density roughly proportional to the radiance.
-    /// `None` if the map is black or the sample has zero density.
+    /// Draws a direction with density roughly proportional to the radiance,
+    /// from two uniform 32-bit samples: the texel is chosen from all their
+    /// bits ([`Distribution2D::sample`]), so its frequency is the pmf that
+    /// [`Environment::pdf`] reports. `None` if the map is black or the sample
+    /// has zero density.
     #[inline]
-    pub fn sample(&self, u: Vec2) -> Option<EnvSample> {
+    pub fn sample(&self, u: [u32; 2]) -> Option<EnvSample> {
         let local = match (&self.map, &self.distribution) {
             (EnvMap::Constant(c), _) => {
                 if *c == Vec3A::ZERO {
                     return None;
                 }
-                let d = square_to_uniform_sphere(u);
+                let d = square_to_uniform_sphere(unit_vec2(u));
                 return Some(EnvSample {
                     wi: self.to_world * d,
                     li: *c * self.scale,

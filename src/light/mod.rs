@@ -33,6 +33,7 @@ use glam::{Vec2, Vec3A};
 
 use crate::color::luminance;
 use crate::distribution::AliasTable;
+use crate::sampler::unit_vec2;
 use crate::shape::Hit;
 use environment::Environment;
 use punctual::PunctualLight;
@@ -206,9 +207,11 @@ impl LightSet {
     }
 
     /// Picks a light by power (`u_select`: a uniform 32-bit fraction) and
-    /// samples a point on it as seen from `p_ref`.
+    /// samples a point on it as seen from `p_ref` (`u`: two more; the
+    /// environment chooses a texel from their 32 bits, area lights use them
+    /// as floats, [`unit_vec2`]).
     #[inline]
-    pub fn sample(&self, p_ref: Vec3A, u_select: u32, u: Vec2) -> Option<LightSample> {
+    pub fn sample(&self, p_ref: Vec3A, u_select: u32, u: [u32; 2]) -> Option<LightSample> {
         let select = self.select.as_ref()?;
         let (i, pmf) = select.pick(u_select);
         if i == self.lights.len() {
@@ -225,7 +228,7 @@ impl LightSet {
                 pdf: env.pdf * pmf,
             });
         }
-        let mut s = self.lights[i].sample(p_ref, u)?;
+        let mut s = self.lights[i].sample(p_ref, unit_vec2(u))?;
         s.pdf *= pmf;
         Some(s)
     }

@@ -181,16 +181,17 @@ impl Chi2Outcome {
     }
 }
 
-/// Runs one chi-square case. `sample(u3)` maps three uniform numbers to a
-/// direction (or `None` for a rejected sample); `pdf(d)` is the density it
-/// claims, per steradian.
+/// Runs one chi-square case. `sample(u3)` maps three uniform 32-bit samples
+/// (floats by [`u2`] and [`uc`], as the sampler makes them) to a direction (or
+/// `None` for a rejected sample); `pdf(d)` is the density it claims, per
+/// steradian.
 pub fn chi2_test(
     name: &str,
     grid: &SphereGrid,
     ires: usize,
     samples: usize,
     seed: u64,
-    mut sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
+    mut sample: impl FnMut([u32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
     let cells = grid.cells();
@@ -198,7 +199,7 @@ pub fn chi2_test(
     let mut sampler = Sampler::new(seed, 0x0c41_2000, 0);
     let mut accepted = 0usize;
     for _ in 0..samples {
-        let u = [sampler.next_1d(), sampler.next_1d(), sampler.next_1d()];
+        let u = [sampler.next_u32(), sampler.next_u32(), sampler.next_u32()];
         if let Some(d) = sample(u) {
             assert!(
                 d.is_finite() && (d.length() - 1.0).abs() < 1e-3,
@@ -276,7 +277,7 @@ pub fn assert_chi2(
     name: &str,
     grid: &SphereGrid,
     ires: usize,
-    sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
+    sample: impl FnMut([u32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
     // per case, from its name; RENDEQ_TEST_SEED (as for the renders) reseeds all cases
@@ -307,7 +308,12 @@ pub fn assert_chi2(
     out
 }
 
-/// Convenience: a uniform 2D point from the first two numbers.
-pub fn u2(u: [f32; 3]) -> Vec2 {
-    Vec2::new(u[0], u[1])
+/// The first two samples as a point of [0, 1)^2.
+pub fn u2(u: [u32; 3]) -> Vec2 {
+    rendeq::sampler::unit_vec2([u[0], u[1]])
+}
+
+/// The third sample as a float in [0, 1) (a BSDF's lobe choice).
+pub fn uc(u: [u32; 3]) -> f32 {
+    rendeq::sampler::unit_f32(u[2])
 }
