@@ -274,6 +274,35 @@ mod tests {
         }
     }
 
+    /// The 2-D values of the first vertex, in the integrator's order (jitter;
+    /// lobe choice, BSDF direction, light choice, light point), are
+    /// stratified jointly: 256 samples of a pixel put one point in each of the
+    /// 16 x 16 cells, for the BSDF direction (dimensions 3, 4) and the light
+    /// point (6, 7). All sets share one index shuffle, so the 16 dimensions
+    /// are one Owen-scrambled Sobol sequence and a pair across two sets is as
+    /// stratified as the sequence's own projection; the projections differ
+    /// (dimensions 4, 5 fill only 128 of these cells).
+    #[test]
+    fn first_vertex_2d_values_are_stratified() {
+        for pixel in 0..8 {
+            let ps = PixelSampler::new(SamplerKind::Sobol, 11, pixel);
+            let (mut bsdf, mut light) = ([false; 256], [false; 256]);
+            let cell = |u: Vec2| (u.y * 16.0) as usize * 16 + (u.x * 16.0) as usize;
+            for i in 0..256 {
+                let mut s = ps.sample(i);
+                s.next_2d();
+                s.next_1d();
+                bsdf[cell(s.next_2d())] = true;
+                s.next_u32();
+                light[cell(unit_vec2(s.next_2d_u32()))] = true;
+            }
+            for (what, hit) in [("BSDF direction", bsdf), ("light point", light)] {
+                let filled = hit.iter().filter(|&&h| h).count();
+                assert_eq!(filled, 256, "pixel {pixel}: {what} fills {filled} cells");
+            }
+        }
+    }
+
     /// The Sobol dimensions of one pixel are stratified: 2^k samples put exactly
     /// one point in each of the 2^k elementary intervals of a dimension.
     #[test]
