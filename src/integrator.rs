@@ -146,11 +146,13 @@ impl<'a> PathIntegrator<'a> {
                 continue;
             }
             let (dir, tmax) = match light.position() {
-                // stop just short of the light, which may sit on a surface
+                // end at the light moved towards the vertex by the ray-origin
+                // offset (a few ULPs of its coordinates): a light on a surface
+                // is not shadowed by it, one just behind a surface is
                 Some(pos) => {
-                    let d = pos - origin;
+                    let d = offset_ray_origin(pos, -inc.l) - origin;
                     let dist = d.length();
-                    (d / dist, dist * (1.0 - 1e-4))
+                    (d / dist, dist)
                 }
                 None => (inc.l, f32::INFINITY),
             };

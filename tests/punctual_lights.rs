@@ -410,3 +410,52 @@ fn bad_lights_and_raster_tables_are_clear_errors() {
         }
     }
 }
+
+/// The closed box [-1, 1]^3 of Lambert walls, seen from inside looking down
+/// at the floor, lit only by a point light at height `y` above the centre.
+fn box_with_point_light(y: f64) -> Scene {
+    let text = std::fs::read_to_string(common::scene_path("furnace_box.toml"))
+        .unwrap()
+        .replace("emission = [0.5, 0.5, 0.5]", "")
+        .replace(
+            "position = [0.3, -0.2, 0.1]\nlook_at = [1, 1, 2]",
+            "position = [0, 0, 0]\nlook_at = [0, -1, 0]\nup = [0, 0, -1]",
+        )
+        .replace("fov = 100", "fov = 60");
+    parse(&format!(
+        "{text}\n[[light]]\ntype = \"point\"\nposition = [0, {y}, 0]\nintensity = 2\n"
+    ))
+    .unwrap()
+}
+
+/// A point light 1e-4 outside the ceiling of a closed box leaves the box
+/// black: its shadow rays must reach the ceiling. (They used to end at
+/// 1 - 1e-4 of the distance to the light, 2e-4 short of it from the floor,
+/// and the floor was lit.) A light 1e-4 inside the box, or on the ceiling
+/// itself, lights every pixel of the floor: the shadow ray ends at the light
+/// moved towards the vertex by the ray-origin offset, a few ULPs.
+#[test]
+fn a_point_light_just_outside_a_closed_box_lights_nothing_inside() {
+    let outside = trace(&box_with_point_light(1.0 + 1e-4));
+    let lit: Vec<usize> = (0..outside.pixels.len())
+        .filter(|&i| outside.pixels[i].beauty.mean != DVec3::ZERO)
+        .collect();
+    assert!(
+        lit.is_empty(),
+        "{} of {} pixels lit through the ceiling, e.g. pixel {} = {}",
+        lit.len(),
+        outside.pixels.len(),
+        lit[0],
+        outside.pixels[lit[0]].beauty.mean
+    );
+    for y in [1.0 - 1e-4, 1.0] {
+        let inside = trace(&box_with_point_light(y));
+        assert!(
+            inside
+                .pixels
+                .iter()
+                .all(|p| p.beauty.mean.min_element() > 0.0),
+            "a light at y = {y} inside the box leaves pixels black"
+        );
+    }
+}
