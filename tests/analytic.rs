@@ -1,5 +1,5 @@
 //! Direct lighting with closed-form answers: a Lambert patch under an emitting
-//! sphere and under an emitting rectangle.
+//! sphere (near, and 50 radii away) and under an emitting rectangle.
 
 mod common;
 
@@ -35,6 +35,77 @@ fn patch_under_emitting_sphere() {
                 &format!("sphere light rho {rho} L {l} R {r} d {d} {strategy:?}"),
             );
         }
+    }
+}
+
+/// A sphere 50 radii above a Lambert patch, light sampling only: the cone it
+/// subtends (1.15 degrees) is small, where the sampler used to take
+/// 1 - cos(theta) from a series and draw sin^2(theta) uniformly (a density
+/// proportional to cos theta reported as the uniform cone's): it rendered
+/// 1e-4 low. Each sample varies by about 1e-4 here, so the image mean's
+/// standard error is some 1e-6 relative; the expected value is exact, per
+/// pixel: a sphere fully above the horizon gives E = pi L (R / D)^2 cos,
+/// so Lo(x) = rho L R^2 d / D^3 at distance D from the centre, averaged over
+/// each pixel's footprint (a 16 x 16 grid of the camera's jitter).
+#[test]
+fn patch_under_a_distant_sphere_with_light_sampling() {
+    let (rho, l, r, d) = (0.8f64, 625.0f64, 0.04f64, 2.0f64);
+    let mut scene = load("sphere_light.toml");
+    scene.materials[0].bsdf = Bsdf::lambert(Vec3A::splat(rho as f32));
+    scene.materials[1].emission = Vec3A::splat(l as f32);
+    scene.spheres[0].radius = r as f32;
+    scene.spheres[0].center = Vec3A::new(0.0, d as f32, 0.0);
+    scene.set_resolution(4, 4).unwrap();
+    scene.render.spp = 1024;
+    let film = render_with(&scene, Strategy::Nee, None);
+    let cam = &scene.camera;
+    let expected: Vec<f64> = (0..16)
+        .map(|i| {
+            let (px, py) = ((i % 4) as f32, (i / 4) as f32);
+            let mut sum = 0.0;
+            for k in 0..256 {
+                let (jx, jy) = (
+                    ((k % 16) as f32 + 0.5) / 16.0,
+                    ((k / 16) as f32 + 0.5) / 16.0,
+                );
+                let dir = cam.direction(px + jx, py + jy).as_dvec3();
+                let o = cam.position.as_dvec3();
+                let x = o - dir * (o.y / dir.y);
+                let dd = (glam::DVec3::new(0.0, d, 0.0) - x).length();
+                sum += rho * l * r * r * d / (dd * dd * dd);
+            }
+            sum / 256.0
+        })
+        .collect();
+    let formula = rho * l * r * r / (d * d);
+    let mean_expected = expected.iter().sum::<f64>() / 16.0;
+    // the oblique footprint (0.0027 across, 5x longer along the view) puts
+    // the pixels' mean 2.4e-5 below the foot point's rho L R^2 / d^2
+    let spread = mean_expected / formula - 1.0;
+    assert!(spread < 0.0 && spread > -3e-5, "{spread}");
+    let z = z_threshold(ALPHA / 2.0, 16 * 3);
+    for (p, e) in film.pixels.iter().zip(&expected) {
+        let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
+        for c in 0..3 {
+            assert!(
+                (p.beauty.mean[c] - e).abs() <= z * se[c] + 1e-7 * e,
+                "pixel channel {c}: {} vs {e} (se {:.2e})",
+                p.beauty.mean[c],
+                se[c]
+            );
+        }
+    }
+    let (mean, se) = image_mean_and_se(&film);
+    let z_mean = z_threshold(ALPHA / 2.0, 3);
+    for c in 0..3 {
+        // 1e-7: f32 rounding of the estimate's terms
+        assert!(
+            (mean[c] - mean_expected).abs() <= z_mean * se[c] + 1e-7 * mean_expected,
+            "image mean channel {c}: {} vs {mean_expected} (rel. {:.2e}, se {:.2e})",
+            mean[c],
+            mean[c] / mean_expected - 1.0,
+            se[c]
+        );
     }
 }
 

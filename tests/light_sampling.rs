@@ -170,12 +170,58 @@ material = "light"
     )
 }
 
-/// The small-cone branch of sphere sampling (sin^2 theta_max below that of
-/// 1.5 degrees, where 1 - cos is taken from its series): from 100 radii away,
-/// uniform in the cone means 1 - cos(theta) uniform on [0, 1 - cos theta_max].
-/// A chi-square on 50 bins of that fraction (a 2D grid fine enough to resolve
-/// so small a cone would also resolve the f32 steps of the directions near its
-/// axis, about 4e-6 rad here, and reject any float implementation).
+/// 1 - cos(theta_max) of the cone a sphere of radius `r` at distance `dc`
+/// subtends, in f64 and without cancellation.
+fn one_minus_cos_max(r: f64, dc: f64) -> f64 {
+    let sin2 = (r / dc) * (r / dc);
+    sin2 / (1.0 + (1.0 - sin2).sqrt())
+}
+
+/// The density a sphere light reports from outside, for its samples and
+/// through `LightSet::pdf`, is the uniform cone's 1 / (2 pi (1 - cos
+/// theta_max)), computed here in f64, to 1e-5 relative, from 1.5 to 10^5
+/// radii. (pbrt-v4's small-cone series sin^2/2 for 1 - cos, used below 1.5
+/// degrees, is 1e-4 off at 50 radii; and 1 - sqrt(1 - sin^2) in f32 is
+/// 2e-4 off just above 1.5 degrees.)
+#[test]
+fn sphere_light_pdf_is_the_uniform_cone_density_at_any_distance() {
+    let text = sphere_light_scene(false);
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(&text, dir.path());
+    let prepared = PreparedScene::new(&s);
+    let (accel, lights) = (&prepared.accel, &prepared.lights);
+    let (center, r) = (glam::DVec3::new(0.0, 1.0, 0.0), 0.5f64);
+    let mut rng = Sampler::new(23, 0, 0);
+    for radii in [1.5f64, 10.0, 38.0, 50.0, 100.0, 1e3, 1e5] {
+        let dir = glam::DVec3::new(0.3, -1.0, 0.2).normalize();
+        let p = (center + dir * radii * r).as_vec3a();
+        let dc = (center - p.as_dvec3()).length();
+        let want = 1.0 / (2.0 * std::f64::consts::PI * one_minus_cos_max(r, dc));
+        for _ in 0..200 {
+            let ls = lights
+                .sample(p, rng.next_u32(), rng.next_2d_u32())
+                .expect("a sample");
+            let rel = |x: f32| (x as f64 - want).abs() / want;
+            assert!(
+                rel(ls.pdf) < 1e-5,
+                "{radii} radii: sample pdf {} vs uniform cone {want} (rel. {:.2e})",
+                ls.pdf,
+                rel(ls.pdf)
+            );
+            if let Some(hit) = accel.intersect(p, ls.wi, f32::INFINITY) {
+                let pdf = lights.pdf(p, &hit);
+                assert!(rel(pdf) < 1e-5, "{radii} radii: pdf() {pdf} vs {want}");
+            }
+        }
+    }
+}
+
+/// Sphere sampling from 100 radii away, where the cone is 0.57 degrees:
+/// uniform in the cone means 1 - cos(theta) uniform on [0, 1 - cos
+/// theta_max]. A chi-square on 50 bins of that fraction (a 2D grid fine enough
+/// to resolve so small a cone would also resolve the f32 steps of the
+/// directions near its axis, about 4e-6 rad here, and reject any float
+/// implementation), and every sample's density is the uniform cone's.
 #[test]
 fn chi2_small_cone_sphere_light() {
     let text = sphere_light_scene(false);
@@ -185,12 +231,8 @@ fn chi2_small_cone_sphere_light() {
     let center = glam::DVec3::new(0.0, 1.0, 0.0);
     let p = Vec3A::new(0.0, -49.0, 1.0);
     let axis = (center - p.as_dvec3()).normalize();
-    let sin2_max = 0.25 / (center - p.as_dvec3()).length_squared();
-    assert!(
-        sin2_max < 6.85e-4,
-        "the case must take the small-cone branch"
-    );
-    let one_minus_cos_max = 1.0 - (1.0 - sin2_max).sqrt();
+    let one_minus_cos_max = one_minus_cos_max(0.5, (center - p.as_dvec3()).length());
+    let cone_pdf = 1.0 / (2.0 * std::f64::consts::PI * one_minus_cos_max);
     const BINS: usize = 50;
     const N: usize = 200_000;
     let mut counts = [0u32; BINS];
@@ -203,6 +245,11 @@ fn chi2_small_cone_sphere_light() {
         let ls = lights
             .sample(p, rng.next_u32(), rng.next_2d_u32())
             .expect("a sample");
+        assert!(
+            (ls.pdf as f64 - cone_pdf).abs() < 1e-5 * cone_pdf,
+            "pdf {} vs {cone_pdf}",
+            ls.pdf
+        );
         // normalized in f64: the f32 unit vector's length error alone is 2e-3 of the cone
         let t = (1.0 - ls.wi.as_dvec3().normalize().dot(axis)) / one_minus_cos_max;
         assert!((-1e-3..=1.0 + 1e-3).contains(&t), "outside the cone: {t}");
@@ -231,8 +278,7 @@ fn chi2_sphere_lights() {
         Vec3A::new(0.0, -3.0, 0.5),
         SphereGrid::about(Vec3A::new(0.0, 4.0, -0.5), 3.0),
     );
-    // 100 radii away the cone is small enough (sin^2 theta_max = 1e-4) for
-    // the sampler's series expansion; the grid's cells crowd about its axis
+    // near: 1.5 radii from the centre, a cone of 42 degrees half-angle
     check_light_set(
         "sphere light from outside (near)",
         &text,

@@ -1,7 +1,8 @@
 //! Spherical area lights, sampled uniformly in the cone they subtend from
 //! the reference point (pbrt-v4 `Sphere::Sample(ctx, u)`), or uniformly by
-//! area from inside. The cone pdf 1 / (2 pi (1 - cos theta_max)) is derived
-//! in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#sphere-lights-the-cone-pdf).
+//! area from inside. The cone pdf 1 / (2 pi (1 - cos theta_max)), and how
+//! 1 - cos is kept exact for small cones, are derived in
+//! [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#sphere-lights-the-cone-pdf).
 
 use std::f32::consts::PI;
 
@@ -18,18 +19,14 @@ pub struct SphereLight {
     pub radius: f32,
 }
 
-/// Below this sin^2 of the cone's half-angle (1.5 degrees), 1 - cos is taken
-/// from its Taylor expansion, as in pbrt-v4 `Sphere::Sample`.
-const SMALL_CONE_SIN2: f32 = 0.000_685_23;
-
-/// 1 - cos(theta_max) of the cone a sphere subtends, from sin^2(theta_max).
+/// 1 - cos(theta_max) of the cone a sphere subtends, from sin^2(theta_max),
+/// as sin^2 / (1 + cos): the same value as 1 - sqrt(1 - sin^2), without its
+/// cancellation (which loses all digits for small cones; a Taylor series
+/// would need a branch, and pbrt-v4's, with its sin^2 / 2, is 1e-4 off at
+/// 50 radii).
 #[inline]
 fn cone_one_minus_cos(sin2_max: f32) -> f32 {
-    if sin2_max < SMALL_CONE_SIN2 {
-        sin2_max / 2.0
-    } else {
-        1.0 - (1.0 - sin2_max).max(0.0).sqrt()
-    }
+    sin2_max / (1.0 + (1.0 - sin2_max).max(0.0).sqrt())
 }
 
 impl SphereLight {
@@ -51,18 +48,16 @@ impl SphereLight {
             let p = center + radius * n;
             return (p, n, area_to_solid_angle(p_ref, p, n, self.area()));
         }
-        // uniform in the subtended cone: pbrt-v4 Sphere::Sample(ctx, u)
+        // uniform in the subtended cone: pbrt-v4 Sphere::Sample(ctx, u), with
+        // 1 - cos(theta) uniform on [0, 1 - cos(theta_max)] and sin^2(theta)
+        // taken from it, (1 - cos)(1 + cos), so that neither cancels in a small cone
         let dc = (center - p_ref).length();
         let sin_max = radius / dc;
         let sin2_max = sin_max * sin_max;
         let one_minus_cos_max = cone_one_minus_cos(sin2_max);
-        let mut cos_t = 1.0 - one_minus_cos_max * u.x;
-        let mut sin2_t = 1.0 - cos_t * cos_t;
-        if sin2_max < SMALL_CONE_SIN2 {
-            // small cone: Taylor expansion keeps precision
-            sin2_t = sin2_max * u.x;
-            cos_t = (1.0 - sin2_t).sqrt();
-        }
+        let one_minus_cos_t = one_minus_cos_max * u.x;
+        let cos_t = 1.0 - one_minus_cos_t;
+        let sin2_t = one_minus_cos_t * (2.0 - one_minus_cos_t);
         let cos_a = sin2_t / sin_max + cos_t * (1.0 - sin2_t / sin2_max).max(0.0).sqrt();
         let sin_a = (1.0 - cos_a * cos_a).max(0.0).sqrt();
         let phi = 2.0 * PI * u.y;
