@@ -79,9 +79,13 @@ pub struct PathIntegrator<'a> {
 }
 
 /// The surface frame at a hit, turned to the side the path arrives from
-/// (scattering surfaces are two-sided).
+/// (scattering surfaces are two-sided); the rule is derived in
+/// `docs/theory/rendering-equation.md#shading-normals`.
 struct VertexFrame {
+    /// The geometric normal on wo's side: light and bounces must leave on it.
     ng: Vec3A,
+    /// The BSDF's frame: the shading normal on wo's side, or `ng` where that
+    /// side of the shading normal is the geometric back.
     frame: Frame,
 }
 
@@ -98,6 +102,9 @@ impl VertexFrame {
         } else {
             -hit.ns
         };
+        // wo above the geometric surface but below the shading normal's plane
+        // (silhouettes of smooth meshes): every BSDF would return zero there
+        let ns = if ns.dot(wo) > 0.0 { ns } else { ng };
         Self {
             ng,
             frame: Frame::from_normal(ns),

@@ -11,8 +11,10 @@
 //! Directions point away from the surface; `wo` is towards the viewer. These
 //! are reflection-only BRDFs: [`Bsdf`] returns f = 0, pdf = 0 and no sample
 //! when wo or wi is below the shading surface, so a model only ever sees both
-//! directions above it. How the integrator orients the shading frame is
-//! described in [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-frames-and-sidedness).
+//! directions above it. The integrator turns the frame so that wo is above
+//! it (the shading normal on wo's side, or the geometric normal at a
+//! silhouette where wo is below the shading normal's plane); the rule is in
+//! [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-normals).
 //!
 //! Models: [`lambert`] (f = albedo / pi) and [`phong`] (the Phong family:
 //! normalized Phong and Blinn-Phong, and the lecture's classic models).
