@@ -416,6 +416,29 @@ fn albedo_tables_are_derived_from_the_formulas() {
     }
 }
 
+/// The library's albedo quadrature (`bsdf::albedo`, which the energy check
+/// and a material report use) gives the documented tables too.
+#[test]
+fn library_albedo_quadrature_matches_the_tables() {
+    for (model, table) in [
+        (PhongModel::Phong, PHONG_TABLE),
+        (PhongModel::BlinnPhong, BLINN_TABLE),
+    ] {
+        for (r, &n) in EXPONENTS.iter().enumerate() {
+            for (c, &deg) in ANGLES.iter().enumerate() {
+                let cos_o = (deg as f64).to_radians().cos();
+                let a = rendeq::bsdf::albedo::glossy_albedo(model, n as f64, cos_o, 1024);
+                assert!(
+                    (a - table[r][c]).abs() <= 5e-5,
+                    "{} n {n} theta_o {deg}: {a:.6}, table {}",
+                    model.type_name(),
+                    table[r][c]
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn directional_albedo_matches_documented_table() {
     for (model, table) in [

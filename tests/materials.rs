@@ -64,6 +64,44 @@ fn phong_types_parse_with_their_fields() {
     assert!(e.contains("shinyness"), "{e}");
 }
 
+/// The classic models' lobes reflect more than ks: the check uses the real
+/// largest directional albedo, kd + ks max a_s. blinn_phong_classic with
+/// kd = ks = 0.5, n = 10 reflects 0.5 + 0.5 * 2.0617 = 1.53 at normal
+/// incidence (kd + ks = 1 let it pass before), phong_classic with n = 1
+/// reflects kd + pi ks; with n = 100 phong_classic's lobe reflects
+/// 2 pi / 101 = 0.062, and kd = 0.9, ks = 0.5 conserves energy.
+#[test]
+fn classic_models_are_checked_with_their_real_albedo() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = |ty: &str, kd: f32, ks: f32, n: f32, extra: &str| {
+        format!(
+            "{CAMERA}[[material]]\nname = \"classic\"\ntype = \"{ty}\"\nkd = [{kd}, {kd}, {kd}]\nks = [{ks}, {ks}, {ks}]\nshininess = {n}\n{extra}"
+        )
+    };
+    let e = parse_err(&m("blinn_phong_classic", 0.5, 0.5, 10.0, ""), dir.path());
+    assert!(
+        e.contains("scene.toml")
+            && e.contains("\"classic\"")
+            && e.contains("blinn_phong_classic")
+            && e.contains("1.5308")
+            && e.contains("allow_energy_gain"),
+        "{e}"
+    );
+    let e = parse_err(&m("phong_classic", 0.2, 0.3, 1.0, ""), dir.path());
+    assert!(e.contains("1.1425") && e.contains("3.1416"), "{e}");
+    scene(
+        &m(
+            "blinn_phong_classic",
+            0.5,
+            0.5,
+            10.0,
+            "allow_energy_gain = true\n",
+        ),
+        dir.path(),
+    );
+    scene(&m("phong_classic", 0.9, 0.5, 100.0, ""), dir.path());
+}
+
 #[test]
 fn energy_gain_is_rejected_unless_allowed() {
     let dir = tempfile::tempdir().unwrap();

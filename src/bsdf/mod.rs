@@ -17,8 +17,10 @@
 //! [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-normals).
 //!
 //! Models: [`lambert`] (f = albedo / pi) and [`phong`] (the Phong family:
-//! normalized Phong and Blinn-Phong, and the lecture's classic models).
+//! normalized Phong and Blinn-Phong, and the lecture's classic models);
+//! [`albedo`] integrates the Phong family's directional albedo.
 
+pub mod albedo;
 pub mod lambert;
 pub mod phong;
 

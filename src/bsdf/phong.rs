@@ -84,8 +84,12 @@ impl PhongModel {
 /// albedo of cos^n(theta_h) exactly 1. Unlike the common (n+8)/(8 pi), it never
 /// overshoots (that one gives 1.075 at n = 10).
 pub fn blinn_phong_normalization(n: f32) -> f32 {
-    let n = n as f64;
-    ((n + 2.0) * (n + 4.0) / (8.0 * std::f64::consts::PI * ((-n / 2.0).exp2() + n))) as f32
+    blinn_phong_normalization_f64(n as f64) as f32
+}
+
+/// [`blinn_phong_normalization`] in f64 (for the albedo quadrature).
+pub fn blinn_phong_normalization_f64(n: f64) -> f64 {
+    (n + 2.0) * (n + 4.0) / (8.0 * std::f64::consts::PI * ((-n / 2.0).exp2() + n))
 }
 
 /// A diffuse + glossy BRDF of the Phong family with its sampling weights.

@@ -15,6 +15,7 @@ use super::file::{
 use super::lights::{light_label, punctual_light, raster_settings};
 use super::{Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc};
 use crate::bsdf::Bsdf;
+use crate::bsdf::albedo::{max_directional_albedo, max_glossy_albedo};
 use crate::bsdf::{PhongBrdf, PhongModel};
 use crate::camera::Camera;
 use crate::light::environment::{EnvMap, Environment};
@@ -273,21 +274,33 @@ fn normal_map(
         .with_context(|| format!("{field} {}", path.display()))
 }
 
-/// Checks kd + ks <= 1 per channel (the Phong family's energy bound), with
-/// kd's largest texture value when it is textured.
+/// Checks that a Phong-family material reflects at most the light it
+/// receives: its largest directional albedo kd + ks max a_s
+/// ([`crate::bsdf::albedo`]; kd times its texture's largest value) must be
+/// <= 1 per channel. For the normalized models max a_s = 1, so this is
+/// kd + ks <= 1; the classic ones reflect up to 2 pi / (n + 1) and
+/// 8 pi (1 - 2^(-(n+2)/2)) / (n + 2) times ks.
 fn check_energy(
     kd: Vec3A,
     tex: &Option<Arc<Texture>>,
     ks: Vec3A,
+    shininess: f32,
+    model: PhongModel,
     allow_gain: bool,
-    what: &str,
+    names: [&str; 2],
 ) -> Result<()> {
     let kd_max = kd * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
-    let sum = kd_max + ks;
+    let albedo = max_directional_albedo(kd_max, ks, shininess, model);
+    let a_s = max_glossy_albedo(model, shininess as f64);
+    let [kd_name, ks_name] = names;
     ensure!(
-        allow_gain || sum.max_element() <= 1.0 + 1e-6,
-        "{what} must be <= 1 per channel for energy conservation, got {sum} \
-         (set `allow_energy_gain = true` to allow it for an experiment)"
+        allow_gain || albedo.max_element() <= 1.0 + 1e-6,
+        "{} with shininess {shininess} reflects up to {:.4} of the light it receives, so it \
+         gains energy: its largest directional albedo {kd_name} + {ks_name} a_s, with \
+         a_s = {a_s:.4} (at normal incidence), is {albedo} per channel and must be <= 1 \
+         (set `allow_energy_gain = true` to allow it for an experiment)",
+        model.type_name(),
+        albedo.max_element()
     );
     Ok(())
 }
@@ -316,12 +329,20 @@ fn phong_material(
         "shininess must be finite and >= 0, got {}",
         p.shininess
     );
-    let what = if tex.is_some() {
-        "kd (times the largest kd_texture value) + ks"
+    let kd_name = if tex.is_some() {
+        "kd (times the largest kd_texture value)"
     } else {
-        "kd + ks"
+        "kd"
     };
-    check_energy(kd, &tex, ks, p.allow_energy_gain, what)?;
+    check_energy(
+        kd,
+        &tex,
+        ks,
+        p.shininess,
+        model,
+        p.allow_energy_gain,
+        [kd_name, "ks"],
+    )?;
     Ok((
         Material {
             name: p.name.clone(),
@@ -868,7 +889,7 @@ fn mtl_material(
             n.is_finite() && n >= 0.0,
             "Ns must be finite and >= 0, got {n}"
         );
-        check_energy(kd, &tex, ks, false, "Kd + Ks")
+        check_energy(kd, &tex, ks, n, PhongModel::Phong, false, ["Kd", "Ks"])
             .map_err(|e| anyhow!("{e}; give the shape a scene `material` to override it"))?;
         Bsdf::Phong(PhongBrdf::new(kd, ks, n, PhongModel::Phong))
     } else {
