@@ -55,15 +55,39 @@ pub enum Strategy {
 /// Cut paths are counted and reported ([`PathSample::truncated`]).
 pub const MAX_VERTICES: u32 = 1 << 16;
 
-/// Veach's power heuristic with beta = 2 for two one-sample strategies.
+/// Veach's power heuristic with beta = 2 for two one-sample strategies,
+/// p_a^2 / (p_a^2 + p_b^2); an infinite density gets weight 1 (1/2 if both
+/// are), two zero densities 0.
 #[inline]
 pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     let a = pdf_a * pdf_a;
-    let b = pdf_b * pdf_b;
-    if a.is_infinite() {
-        return 1.0;
+    let sum = a + pdf_b * pdf_b;
+    // both squares normal f32 numbers: densities in [1.1e-19, 1.8e19]
+    if sum.is_finite() && pdf_a.min(pdf_b) >= 1.1e-19 {
+        return a / sum;
     }
-    if a + b == 0.0 { 0.0 } else { a / (a + b) }
+    power_heuristic_of_ratio(pdf_a, pdf_b)
+}
+
+/// [`power_heuristic`] where a square would overflow or lose precision in
+/// f32 (densities beyond 1.8e19 or below 1.1e-19, zero included), from the
+/// ratio of the densities.
+#[cold]
+fn power_heuristic_of_ratio(pdf_a: f32, pdf_b: f32) -> f32 {
+    match (pdf_a.is_infinite(), pdf_b.is_infinite()) {
+        (true, true) => 0.5,
+        (true, false) => 1.0,
+        (false, true) => 0.0,
+        _ if !(pdf_a > 0.0) => 0.0,
+        _ if pdf_a >= pdf_b => {
+            let r = pdf_b / pdf_a;
+            1.0 / (1.0 + r * r)
+        }
+        _ => {
+            let r = pdf_a / pdf_b;
+            r * r / (1.0 + r * r)
+        }
+    }
 }
 
 pub struct PathIntegrator<'a> {
@@ -342,10 +366,46 @@ impl<'a> PathIntegrator<'a> {
 mod tests {
     use super::*;
 
+    /// The weight is p_a^2 / (p_a^2 + p_b^2) computed in f64, to f32
+    /// rounding, for densities from 1e-30 to 1e30 (where the f32 squares
+    /// overflow or underflow), and the limits for zero and infinite ones.
     #[test]
-    fn power_heuristic_weights_sum_to_one() {
-        for (a, b) in [(1.0, 2.0), (0.3, 0.0), (5.0, 5.0)] {
-            assert!((power_heuristic(a, b) + power_heuristic(b, a) - 1.0).abs() < 1e-6);
+    fn power_heuristic_is_veachs_weight_for_any_densities() {
+        let reference = |a: f64, b: f64| a * a / (a * a + b * b);
+        let mut s = crate::sampler::Sampler::new(4, 4, 4);
+        let mut cases: Vec<(f32, f32)> = (0..100_000)
+            .map(|_| {
+                let a = 10f64.powf(60.0 * s.next_1d() as f64 - 30.0);
+                // the other within 1e-3 to 1e3 of it, so that both weights matter
+                let b = a * 10f64.powf(6.0 * s.next_1d() as f64 - 3.0);
+                (a as f32, b as f32)
+            })
+            .collect();
+        cases.extend([
+            (1e20, 1e20),
+            (3e19, 1e20),
+            (1e-25, 1e-26),
+            (0.5, 2.0),
+            (7.0, 7.0),
+        ]);
+        for (a, b) in cases {
+            let want = reference(a as f64, b as f64);
+            let got = power_heuristic(a, b) as f64;
+            assert!(
+                (got - want).abs() <= 1e-6 * want.max(1e-30) + 1e-12,
+                "power_heuristic({a:e}, {b:e}) = {got}, p_a^2 / (p_a^2 + p_b^2) = {want}"
+            );
+        }
+        let inf = f32::INFINITY;
+        for (a, b, w) in [
+            (inf, 3.0, 1.0),
+            (3.0, inf, 0.0),
+            (inf, inf, 0.5),
+            (0.0, 0.0, 0.0),
+            (0.0, 2.0, 0.0),
+            (2.0, 0.0, 1.0),
+        ] {
+            assert_eq!(power_heuristic(a, b), w, "({a}, {b})");
         }
     }
 }

@@ -6,7 +6,7 @@
 mod common;
 
 use common::chi2::{SphereGrid, assert_chi2, u2, uc};
-use glam::{Vec2, Vec3A};
+use glam::{DVec3, Vec2, Vec3A};
 use rendeq::bsdf::Bsdf;
 use rendeq::bsdf::{PhongBrdf, PhongModel};
 use rendeq::sampler::Sampler;
@@ -204,9 +204,71 @@ fn all_bsdfs() -> Vec<(String, Bsdf)> {
     v
 }
 
+/// f(wo, wi) and the sampling density of `b` from the formulas of
+/// docs/theory/phong.md (and Lambert's albedo / pi, cos / pi), in f64 and
+/// without the BSDF code: the lobe choice w_s = lum(ks) / (lum(kd) + lum(ks))
+/// with Rec. 709 luminance, the Phong lobes' pdf (n+1)/(2 pi) cos^n(alpha),
+/// the Blinn lobes' (n+1)/(2 pi) cos^n(theta_h) / (4 wo.h). Both directions
+/// above the surface.
+fn reference_f_and_pdf(b: &Bsdf, wo: Vec3A, wi: Vec3A) -> (DVec3, f64) {
+    use std::f64::consts::PI;
+    let (wo, wi) = (wo.as_dvec3(), wi.as_dvec3());
+    let cosine = wi.z / PI;
+    let p = match b {
+        Bsdf::Lambert(l) => return (l.albedo.as_dvec3() / PI, cosine),
+        Bsdf::Phong(p) => p,
+    };
+    let (kd, ks, n) = (p.kd.as_dvec3(), p.ks.as_dvec3(), p.exponent as f64);
+    let lobe = |c: f64| if c > 0.0 { c.powf(n) } else { 0.0 };
+    let h = (wo + wi).normalize();
+    let mirror = DVec3::new(-wo.x, -wo.y, wo.z);
+    let (f_s, pdf_s) = match p.model {
+        PhongModel::Phong | PhongModel::PhongClassic => {
+            let c = wi.dot(mirror);
+            let norm = if p.model == PhongModel::Phong {
+                (n + 2.0) / (2.0 * PI)
+            } else {
+                1.0 / wi.z
+            };
+            (norm * lobe(c), (n + 1.0) / (2.0 * PI) * lobe(c))
+        }
+        PhongModel::BlinnPhong | PhongModel::BlinnPhongClassic => {
+            let norm = if p.model == PhongModel::BlinnPhong {
+                (n + 2.0) * (n + 4.0) / (8.0 * PI * ((-n / 2.0).exp2() + n))
+            } else {
+                1.0 / wi.z
+            };
+            let wo_h = wo.dot(h);
+            let pdf = if wo_h > 0.0 {
+                (n + 1.0) / (2.0 * PI) * lobe(h.z) / (4.0 * wo_h)
+            } else {
+                0.0
+            };
+            (norm * lobe(h.z), pdf)
+        }
+    };
+    let lum = |c: DVec3| c.dot(DVec3::new(0.2126, 0.7152, 0.0722));
+    let w_s = if lum(kd) + lum(ks) > 0.0 {
+        lum(ks) / (lum(kd) + lum(ks))
+    } else {
+        0.0
+    };
+    (kd / PI + ks * f_s, w_s * pdf_s + (1.0 - w_s) * cosine)
+}
+
+/// Relative difference, with `floor` for values near zero.
+fn rel(a: f64, b: f64, floor: f64) -> f64 {
+    (a - b).abs() / b.abs().max(floor)
+}
+
+/// Every BSDF's sample (its f, pdf and weight f cos / pdf), eval and pdf
+/// equal [`reference_f_and_pdf`], to f32 rounding (2e-4 relative: cos^1000
+/// in f32 is good to about n ulps), for sampled directions and for random
+/// pairs; below the surface both are zero.
 #[test]
-fn sample_weight_is_eval_cos_over_pdf() {
+fn sample_eval_and_pdf_follow_the_formulas() {
     let mut rng = Sampler::new(1, 2, 3);
+    let tol = 2e-4;
     for (name, b) in all_bsdfs() {
         for deg in [0.0, 20.0, 45.0, 70.0, 85.0] {
             let wo = wo_at(deg);
@@ -216,25 +278,38 @@ fn sample_weight_is_eval_cos_over_pdf() {
                     continue;
                 };
                 assert!(s.wi.z > 0.0, "{name}: sample below the surface");
-                let pdf = b.pdf(wo, s.wi);
+                let (f, pdf) = reference_f_and_pdf(&b, wo, s.wi);
+                let w = f * s.wi.z as f64 / pdf;
+                for c in 0..3 {
+                    assert!(
+                        rel(s.f[c] as f64, f[c], 1e-6) < tol
+                            && rel(s.weight[c] as f64, w[c], 1e-6) < tol,
+                        "{name} wo {deg} wi {}: f {} vs {f}, weight {} vs f cos/pdf {w}",
+                        s.wi,
+                        s.f,
+                        s.weight
+                    );
+                }
                 assert!(
-                    (s.pdf - pdf).abs() <= 1e-5 * pdf,
-                    "{name}: sample pdf {} vs pdf() {pdf}",
+                    rel(s.pdf as f64, pdf, 1e-6) < tol,
+                    "{name} wo {deg}: sample pdf {} vs {pdf}",
                     s.pdf
                 );
-                let f = b.eval(wo, s.wi);
+            }
+            for _ in 0..2000 {
+                let wi = random_upper(&mut rng);
+                let (f, pdf) = reference_f_and_pdf(&b, wo, wi);
+                let (got_f, got_pdf) = (b.eval(wo, wi), b.pdf(wo, wi) as f64);
+                for c in 0..3 {
+                    assert!(
+                        rel(got_f[c] as f64, f[c], 1e-6) < tol,
+                        "{name} wo {deg} wi {wi}: eval {got_f} vs {f}"
+                    );
+                }
                 assert!(
-                    (s.f - f).abs().max_element() <= 1e-5 * f.max_element(),
-                    "{name}: sample f {} vs eval {f}",
-                    s.f
+                    rel(got_pdf, pdf, 1e-6) < tol,
+                    "{name} wo {deg} wi {wi}: pdf {got_pdf} vs {pdf}"
                 );
-                let w = f * s.wi.z / pdf;
-                assert!(
-                    (s.weight - w).abs().max_element() <= 1e-4 * w.max_element().max(1e-6),
-                    "{name} wo {deg}: weight {} vs eval*cos/pdf {w}",
-                    s.weight
-                );
-                assert!(s.weight.is_finite() && s.weight.min_element() >= 0.0);
             }
             // below the surface: no value, no density
             let below = Vec3A::new(0.3, 0.2, -0.5).normalize();
