@@ -7,11 +7,10 @@ mod common;
 
 use std::path::Path;
 
-use common::chi2::SphereGrid;
 use common::scenes::{pixel, render_film, scene};
 use glam::{DVec3, Vec2, Vec3, Vec3A};
-use rendeq::bsdf::Bsdf;
-use rendeq::bsdf::{PhongBrdf, PhongModel};
+use rendeq::bsdf::PhongModel;
+use rendeq::bsdf::albedo::glossy_albedo;
 use rendeq::image_io::write_exr;
 use rendeq::light::environment::{
     EnvMap, Environment, cube_direction, cube_face_st, latlong_direction, latlong_uv,
@@ -359,26 +358,65 @@ fn environment_furnace() {
     let text = lambert_sphere_under_constant_sky(1.0, 24);
     let dir = tempfile::tempdir().unwrap();
     let film = render_film(&scene(&text, dir.path()));
-    let z = z_film(&film);
-    for y in 0..24 {
-        for x in 0..24 {
-            assert_pixel(&film, x, y, z, 1.0, 1e-5, "furnace");
-        }
-    }
+    // every pixel, and the image mean with its standard error
+    common::assert_film_equals(&film, Vec3A::ONE, 0.0, "furnace");
     // the sphere does cover pixels (the test would be empty otherwise)
     assert!(film.pixels[12 * 24 + 12].albedo.x > 0.99);
 }
 
-/// Directional albedo of `b` for cos(theta_o) by quadrature.
-fn albedo(b: &Bsdf, cos_o: f64) -> f64 {
-    let s = (1.0 - cos_o * cos_o).max(0.0).sqrt();
-    let wo = Vec3A::new(s as f32, 0.0, cos_o as f32);
-    let grid = SphereGrid {
-        res_theta: 160,
-        res_phi: 80,
-        ..SphereGrid::about(Vec3A::new(-wo.x, 0.0, wo.z), 3.0)
-    };
-    grid.integrate(2, &|wi| (b.eval(wo, wi).x * wi.z.max(0.0)) as f64)
+/// A white (albedo 1) Lambert sphere that fills the frame, under a uniform
+/// lat-long map and a uniform cubemap of radiance 1, with light sampling
+/// alone (the sampled map's densities are all the estimate divides by):
+/// every pixel and the image mean must be 1. Each sample is 4 cos(theta)
+/// or 0, so at 32 x 32 x 4096 samples the mean's standard error is 6e-4: a
+/// density off by 0.5 % fails the mean at about 8 standard errors.
+#[test]
+fn latlong_and_cubemap_furnaces_with_light_sampling() {
+    let dir = tempfile::tempdir().unwrap();
+    write_rgb_exr(
+        &dir.path().join("white.exr"),
+        &Texture::new(64, 32, vec![Vec3::ONE; 64 * 32]).unwrap(),
+    );
+    let names = ["px", "nx", "py", "ny", "pz", "nz"];
+    for n in names {
+        write_rgb_exr(
+            &dir.path().join(format!("{n}.exr")),
+            &Texture::new(16, 16, vec![Vec3::ONE; 256]).unwrap(),
+        );
+    }
+    let files: Vec<String> = names.iter().map(|n| format!("\"{n}.exr\"")).collect();
+    let body = lambert_sphere_under_constant_sky(1.0, 32)
+        .replace("position = [0, 0, 4]", "position = [0, 0.2, 2]")
+        .replace("fov = 35", "fov = 30")
+        .replace("spp = 64", "spp = 4096");
+    let constant = "[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\n";
+    for (what, env) in [
+        (
+            "lat-long",
+            "[environment]\ntype = \"latlong\"\nfile = \"white.exr\"\nrotate_y = 17\n".to_string(),
+        ),
+        (
+            "cubemap",
+            format!(
+                "[environment]\ntype = \"cubemap\"\nfiles = [{}]\n",
+                files.join(", ")
+            ),
+        ),
+    ] {
+        let s = scene(&body.replace(constant, &env), dir.path());
+        assert!(s.environment.is_some());
+        let film = common::render_with(&s, rendeq::integrator::Strategy::Nee, Some(2));
+        assert!(
+            film.pixels.iter().all(|p| p.albedo.x == 1.0),
+            "the sphere fills the frame"
+        );
+        common::assert_film_equals(
+            &film,
+            Vec3A::ONE,
+            0.0,
+            &format!("{what} furnace, light sampling"),
+        );
+    }
 }
 
 #[test]
@@ -390,18 +428,17 @@ fn phong_furnace_matches_directional_albedo() {
     let tan_half = (fov.to_radians() as f64 / 2.0).tan();
     for (kd, ks) in [(0.0f32, 1.0f32), (0.5, 0.5)] {
         for n in [1.0f32, 10.0, 100.0] {
-            let bsdf = Bsdf::Phong(PhongBrdf::new(
-                Vec3A::splat(kd),
-                Vec3A::splat(ks),
-                n,
-                PhongModel::Phong,
-            ));
-            // the albedo on a table in cos(theta_o), interpolated linearly
-            let k = 96;
+            // the albedo kd + ks a_s (the lobe's formula integrated in f64,
+            // bsdf::albedo, checked against eval in bsdf_sampling.rs) on a
+            // table in cos(theta_o), interpolated linearly (error < 2e-5)
+            let k = 256;
             let table: Vec<f64> = (0..=k)
-                .map(|i| albedo(&bsdf, i as f64 / k as f64))
+                .map(|i| {
+                    let a_s = glossy_albedo(PhongModel::Phong, n as f64, i as f64 / k as f64, 1024);
+                    kd as f64 + ks as f64 * a_s
+                })
                 .collect();
-            assert!(table.iter().all(|&a| a <= 1.0 + 1e-4), "albedo above 1");
+            assert!(table.iter().all(|&a| a <= 1.0 + 1e-6), "albedo above 1");
             let a_of = |c: f64| {
                 let x = c.clamp(0.0, 1.0) * k as f64;
                 let i = (x as usize).min(k - 1);
@@ -441,6 +478,7 @@ radiance = [1, 1, 1]
             let film = render_film(&scene(&text, dir.path()));
             let z = z_film(&film);
             let mut tested = 0;
+            let (mut sum_diff, mut sum_var) = (0.0f64, 0.0f64);
             for y in 0..res {
                 for x in 0..res {
                     // mean albedo over a 6x6 sub-pixel grid; skip silhouette pixels
@@ -477,15 +515,130 @@ radiance = [1, 1, 1]
                         y,
                         z,
                         expected,
-                        2e-3,
+                        1e-4,
                         &format!("phong furnace kd {kd} ks {ks} n {n}"),
                     );
                     let (m, se) = pixel(&film, x, y);
                     assert!(m.max_element() <= 1.0 + z * se.max_element(), "above 1");
+                    sum_diff += m.x - expected;
+                    sum_var += se.x * se.x;
                     tested += 1;
                 }
             }
             assert!(tested > 200, "only {tested} interior pixels");
+            // the mean over the tested pixels, whose standard error is some
+            // 20 times smaller than a pixel's, against the mean expectation
+            let (diff, se) = (sum_diff / tested as f64, sum_var.sqrt() / tested as f64);
+            let z_mean = common::z_threshold(common::ALPHA, 6);
+            assert!(
+                diff.abs() <= z_mean * se + 1e-4,
+                "phong furnace kd {kd} ks {ks} n {n}: mean - expected = {diff:.2e} +- {se:.2e}"
+            );
+        }
+    }
+}
+
+/// The Phong family on a plane whose vertex normals all lean 20 degrees off
+/// its geometric normal, under a uniform lat-long sky of 1, seen along one
+/// direction (a 0.1 degree field of view from 10 m). Every pixel and the
+/// image mean equal the albedo over the directions the geometry lets light
+/// come from: the integral of f cos(theta_i), in the shading frame, over the
+/// shading hemisphere above the geometric plane (by quadrature of `eval`,
+/// on a grid about the mirror direction, its error bounded by a second
+/// resolution). The lobe's tilted frame, the cut by the geometric plane and
+/// the environment's densities all enter; MIS for the four models, light
+/// sampling alone and BSDF sampling alone for normalized Phong. The image
+/// mean's standard error is 0.07 % (0.3 % with light sampling alone).
+#[test]
+fn phong_family_furnaces_with_vertex_normals() {
+    use rendeq::integrator::Strategy;
+    let dir = tempfile::tempdir().unwrap();
+    write_rgb_exr(
+        &dir.path().join("white.exr"),
+        &Texture::new(64, 32, vec![Vec3::ONE; 64 * 32]).unwrap(),
+    );
+    let tilt = 20f32.to_radians();
+    let ns = Vec3A::new(-tilt.sin(), tilt.cos(), 0.0);
+    let mut obj = String::new();
+    for (x, z) in [(-20.0, -20.0), (20.0, -20.0), (20.0, 20.0), (-20.0, 20.0)] {
+        obj += &format!("v {x} 0 {z}\nvn {} {} 0\n", ns.x, ns.y);
+    }
+    // wound so that the geometric normal is +Y
+    obj += "f 1//1 3//3 2//2\nf 1//1 4//4 3//3\n";
+    std::fs::write(dir.path().join("plane.obj"), obj).unwrap();
+    let wo = Vec3A::new(0.5, 0.8, 0.33).normalize();
+    let cam = wo * 10.0;
+    let frame = rendeq::frame::Frame::from_normal(ns);
+    for (ty, kd, ks, n, strategies) in [
+        (
+            "phong",
+            0.3,
+            0.6,
+            10.0,
+            &[Strategy::Mis, Strategy::Nee, Strategy::Bsdf][..],
+        ),
+        ("blinn_phong", 0.3, 0.6, 30.0, &[Strategy::Mis][..]),
+        ("phong_classic", 0.3, 0.5, 10.0, &[Strategy::Mis][..]),
+        ("blinn_phong_classic", 0.2, 0.5, 30.0, &[Strategy::Mis][..]),
+    ] {
+        let text = format!(
+            r#"
+[camera]
+position = [{}, {}, {}]
+look_at = [0, 0, 0]
+fov = 0.1
+resolution = [8, 8]
+
+[render]
+spp = 8192
+max_depth = -1
+
+[[material]]
+name = "glossy"
+type = "{ty}"
+kd = [{kd}, {kd}, {kd}]
+ks = [{ks}, {ks}, {ks}]
+shininess = {n}
+
+[[shape]]
+type = "obj"
+file = "plane.obj"
+material = "glossy"
+
+[environment]
+type = "latlong"
+file = "white.exr"
+"#,
+            cam.x, cam.y, cam.z
+        );
+        let s = scene(&text, dir.path());
+        let bsdf = s.materials[0].bsdf;
+        let wo_local = frame.to_local(wo);
+        let expected = |res: usize| {
+            let axis = Vec3A::new(-wo_local.x, -wo_local.y, wo_local.z);
+            let grid = common::chi2::SphereGrid {
+                res_theta: res,
+                res_phi: res / 2,
+                ..common::chi2::SphereGrid::about(axis, 2.0)
+            };
+            grid.integrate(4, &|wi| {
+                // light comes only from above the geometric plane
+                if frame.to_world(wi).y <= 0.0 {
+                    return 0.0;
+                }
+                (bsdf.eval(wo_local, wi).x * wi.z.max(0.0)) as f64
+            })
+        };
+        let (fine, coarse) = (expected(320), expected(160));
+        let err = 2.0 * (fine - coarse).abs() + 1e-5;
+        for &strategy in strategies {
+            let film = common::render_with(&s, strategy, Some(2));
+            common::assert_film_equals(
+                &film,
+                Vec3A::splat(fine as f32),
+                err / fine,
+                &format!("{ty} with leaning vertex normals, {strategy:?}"),
+            );
         }
     }
 }
@@ -576,29 +729,8 @@ material = "glossy"
         ),
         dir.path(),
     ));
-    let mut worst = 0.0f64;
-    let z = z_film(&a);
-    for y in 0..24 {
-        for x in 0..24 {
-            let (ma, sa) = pixel(&a, x, y);
-            let (mb, sb) = pixel(&b, x, y);
-            for c in 0..3 {
-                let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
-                let d = (ma[c] - mb[c]).abs();
-                worst = worst.max(d / (se + 1e-9));
-                // 1e-3: both maps interpolate the same smooth function bilinearly
-                assert!(
-                    d <= z * se + 1e-3,
-                    "pixel ({x}, {y}) channel {c}: latlong {:.5} +- {:.5}, cubemap {:.5} +- {:.5}",
-                    ma[c],
-                    sa[c],
-                    mb[c],
-                    sb[c]
-                );
-            }
-        }
-    }
-    eprintln!("largest |latlong - cubemap| / se = {worst:.2}");
+    // 1e-3: both maps interpolate the same smooth function bilinearly
+    common::assert_films_agree(&a, &b, 1e-3, 1, "latlong vs cubemap");
 }
 
 #[test]
@@ -701,26 +833,9 @@ file = "sky.exr"
     };
     use rendeq::integrator::Strategy;
     let mis = film(Strategy::Mis);
-    // two strategies against MIS: twice the film's checks
-    let z = common::z_threshold(common::ALPHA, 2 * mis.pixels.len() * 3);
     for (name, other) in [("nee", film(Strategy::Nee)), ("bsdf", film(Strategy::Bsdf))] {
-        for y in 0..12 {
-            for x in 0..12 {
-                let (ma, sa) = pixel(&mis, x, y);
-                let (mb, sb) = pixel(&other, x, y);
-                for c in 0..3 {
-                    let se = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
-                    assert!(
-                        (ma[c] - mb[c]).abs() <= z * se + 1e-6,
-                        "pixel ({x}, {y}) channel {c}: mis {:.4} +- {:.4}, {name} {:.4} +- {:.4}",
-                        ma[c],
-                        sa[c],
-                        mb[c],
-                        sb[c]
-                    );
-                }
-            }
-        }
+        // two strategies against MIS
+        common::assert_films_agree(&mis, &other, 0.0, 2, &format!("mis vs {name}"));
     }
 }
 

@@ -121,3 +121,45 @@ pub fn assert_film_equals(film: &Film, expected: Vec3A, rel_floor: f64, what: &s
         );
     }
 }
+
+/// Asserts that two independent renders of one image agree: every pixel, and
+/// the image mean, within the z-threshold of their combined standard errors,
+/// plus `tol`, a bound on a known deterministic difference (0 if there is
+/// none). The false-alarm rate is split as in [`assert_film_equals`], and
+/// shared by the `family` comparisons the test makes (Sidak over them): the
+/// mean catches a bias of the whole image that the pixels' noise hides.
+pub fn assert_films_agree(a: &Film, b: &Film, tol: f64, family: usize, what: &str) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let z = z_threshold(ALPHA / 2.0, family * a.pixels.len() * 3);
+    let z_mean = z_threshold(ALPHA / 2.0, family * 3);
+    let se = |p: &rendeq::film::Pixel| p.beauty.variance_of_mean(p.n).map(f64::sqrt);
+    for (i, (pa, pb)) in a.pixels.iter().zip(&b.pixels).enumerate() {
+        let (sa, sb) = (se(pa), se(pb));
+        for c in 0..3 {
+            let s = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+            let d = (pa.beauty.mean[c] - pb.beauty.mean[c]).abs();
+            assert!(
+                d <= z * s + tol + 1e-6,
+                "{what}: pixel ({}, {}) channel {c}: {:.5} +- {:.5} vs {:.5} +- {:.5}",
+                i as u32 % a.width,
+                i as u32 / a.width,
+                pa.beauty.mean[c],
+                sa[c],
+                pb.beauty.mean[c],
+                sb[c]
+            );
+        }
+    }
+    let ((ma, sa), (mb, sb)) = (image_mean_and_se(a), image_mean_and_se(b));
+    for c in 0..3 {
+        let s = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+        assert!(
+            (ma[c] - mb[c]).abs() <= z_mean * s + tol + 1e-7,
+            "{what}: image mean channel {c}: {:.6} +- {:.6} vs {:.6} +- {:.6}",
+            ma[c],
+            sa[c],
+            mb[c],
+            sb[c]
+        );
+    }
+}
