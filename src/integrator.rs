@@ -17,7 +17,9 @@
 //! `#russian-roulette`).
 //!
 //! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
-//! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
+//! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited,
+//! and 0 = nothing at all (a black image; Mitsuba 3's path integrator returns
+//! at once).
 
 use glam::Vec3A;
 
@@ -225,6 +227,9 @@ impl<'a> PathIntegrator<'a> {
     /// Traces one camera path from `origin` along unit direction `dir`.
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
+        if self.max_depth == 0 {
+            return out; // no vertex, not even the camera ray's
+        }
         let mut beta = Vec3A::ONE;
         let mut ray_d = dir;
         out.rays += 1;

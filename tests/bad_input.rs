@@ -189,7 +189,7 @@ fn impossible_parameters() {
         &["spp"],
     );
     expect(
-        &format!("{GOOD}\n[render]\nmax_depth = 0\n"),
+        &format!("{GOOD}\n[render]\nmax_depth = -2\n"),
         &[("tri.obj", TRI)],
         &["max_depth"],
     );

@@ -14,6 +14,54 @@ fn cornell(width: u32, spp: u32, max_depth: i32) -> rendeq::scene::Scene {
     s
 }
 
+/// max_depth 0 renders nothing, as in Mitsuba 3: every pixel of the Cornell
+/// box (whose light the camera sees) is exactly 0, from the scene file and
+/// from `--max-depth 0`, and no ray is traced; -2 is still an error.
+#[test]
+fn max_depth_0_renders_black() {
+    let scene = cornell(16, 4, 0);
+    let (film, stats) =
+        rendeq::render::path_trace_scene(&scene, &rendeq::render::RenderOptions::default())
+            .unwrap();
+    assert!(film.pixels.iter().all(|p| p.beauty.mean == DVec3::ZERO));
+    assert_eq!(stats.rays, 0);
+    let text = std::fs::read_to_string(scene_path("cornell.toml"))
+        .unwrap()
+        .replace("max_depth = -1", "max_depth = 0");
+    let s =
+        rendeq::scene::parse_scene(&text, &scene_path("cornell.toml"), &scene_path("")).unwrap();
+    assert_eq!(s.render.max_depth, 0);
+
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("black.exr");
+    let run = |depth: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .arg("render")
+            .arg(scene_path("cornell.toml"))
+            .args([
+                "--spp",
+                "2",
+                "--resolution",
+                "8x8",
+                "--max-depth",
+                depth,
+                "-o",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let r = run("0");
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, _, ch) = rendeq::image_io::read_exr(&out).unwrap();
+    for c in ["R", "G", "B"] {
+        assert!(ch[c].iter().all(|&v| v == 0.0), "channel {c} is not black");
+    }
+    let r = run("-2");
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--max-depth"));
+}
+
 /// max_depth 1: only emitters seen directly. Every pixel is a fraction (its
 /// coverage) of the light's radiance, and pixels fully on the light are exactly Le.
 #[test]

@@ -37,7 +37,8 @@ pub struct RenderArgs {
     /// Samples per pixel (overrides [render] spp).
     #[arg(long)]
     spp: Option<u32>,
-    /// Path vertices after the camera: 1 = emitters only, 2 = direct light, -1 = unlimited.
+    /// Path vertices after the camera: 0 = nothing (black), 1 = emitters only,
+    /// 2 = direct light, -1 = unlimited.
     #[arg(long, allow_hyphen_values = true)]
     max_depth: Option<i32>,
     /// Path vertex from which Russian roulette may end a path (overrides
@@ -77,8 +78,8 @@ enum SamplerArg {
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     apply_common_overrides(scene, a.spp, a.seed, a.resolution)?;
     if let Some(d) = a.max_depth {
-        if d != -1 && d < 1 {
-            bail!("--max-depth must be -1 (unlimited) or >= 1, got {d}");
+        if d < -1 {
+            bail!("--max-depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}");
         }
         scene.render.max_depth = d;
     }

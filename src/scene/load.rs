@@ -74,8 +74,8 @@ fn build(file: SceneFile, source: &Path, base: &Path) -> Result<Scene> {
     let r = &file.render;
     ensure!(r.spp > 0, "[render] spp must be >= 1, got {}", r.spp);
     ensure!(
-        r.max_depth == -1 || r.max_depth >= 1,
-        "[render] max_depth must be -1 (unlimited) or >= 1, got {}",
+        r.max_depth >= -1,
+        "[render] max_depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {}",
         r.max_depth
     );
     ensure!(
