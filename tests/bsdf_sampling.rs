@@ -491,29 +491,6 @@ fn albedo_tables_are_derived_from_the_formulas() {
     }
 }
 
-/// The library's albedo quadrature (`bsdf::albedo`, which the energy check
-/// and a material report use) gives the documented tables too.
-#[test]
-fn library_albedo_quadrature_matches_the_tables() {
-    for (model, table) in [
-        (PhongModel::Phong, PHONG_TABLE),
-        (PhongModel::BlinnPhong, BLINN_TABLE),
-    ] {
-        for (r, &n) in EXPONENTS.iter().enumerate() {
-            for (c, &deg) in ANGLES.iter().enumerate() {
-                let cos_o = (deg as f64).to_radians().cos();
-                let a = rendeq::bsdf::albedo::glossy_albedo(model, n as f64, cos_o, 1024);
-                assert!(
-                    (a - table[r][c]).abs() <= 5e-5,
-                    "{} n {n} theta_o {deg}: {a:.6}, table {}",
-                    model.type_name(),
-                    table[r][c]
-                );
-            }
-        }
-    }
-}
-
 #[test]
 fn directional_albedo_matches_documented_table() {
     for (model, table) in [
@@ -528,6 +505,16 @@ fn directional_albedo_matches_documented_table() {
                 let wo = wo_at(deg);
                 let a = albedo(&b, wo, mirror(wo));
                 row.push(format!("{a:.4}"));
+                // and the library's f64 quadrature of the formula (bsdf::albedo,
+                // which the energy check and a material report use)
+                let cos_o = (deg as f64).to_radians().cos();
+                let lib = rendeq::bsdf::albedo::glossy_albedo(model, n as f64, cos_o, 1024);
+                assert!(
+                    (lib - table[r][c]).abs() <= 5e-5,
+                    "{} n {n} theta_o {deg}: bsdf::albedo {lib:.6}, table {}",
+                    model.type_name(),
+                    table[r][c]
+                );
                 assert!(
                     (a - table[r][c]).abs() < 1.5e-4,
                     "{} n {n} theta_o {deg}: quadrature {a:.5}, table {}",
