@@ -181,7 +181,11 @@ fn a_wrong_pdf_fails_its_row() {
         1,
         |u| {
             lambert
-                .sample(wo, u[2], glam::Vec2::new(u[0], u[1]))
+                .sample(
+                    wo,
+                    rendeq::validate::chi2::uc(u),
+                    rendeq::validate::chi2::u2(u),
+                )
                 .map(|s| s.wi)
         },
         |wi| {
@@ -199,7 +203,11 @@ fn a_wrong_pdf_fails_its_row() {
         1,
         |u| {
             lambert
-                .sample(wo, u[2], glam::Vec2::new(u[0], u[1]))
+                .sample(
+                    wo,
+                    rendeq::validate::chi2::uc(u),
+                    rendeq::validate::chi2::u2(u),
+                )
                 .map(|s| s.wi)
         },
         |wi| lambert.pdf(wo, wi) as f64,
@@ -260,7 +268,7 @@ fn material_reports_albedo_reciprocity_energy_and_the_sampler() {
     std::fs::write(
         &scene,
         "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 30\nresolution = [8, 8]\n\n\
-         [[material]]\nname = \"classic\"\ntype = \"phong_classic\"\nkd = [0, 0, 0]\nks = [1, 1, 1]\nshininess = 1\n\n\
+         [[material]]\nname = \"classic\"\ntype = \"phong_classic\"\nkd = [0, 0, 0]\nks = [1, 1, 1]\nshininess = 1\nallow_energy_gain = true\n\n\
          [[material]]\nname = \"normalized\"\ntype = \"phong\"\nkd = [0.2, 0.2, 0.2]\nks = [0.7, 0.7, 0.7]\nshininess = 30\n\n\
          [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"classic\"\n",
     )

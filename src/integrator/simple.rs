@@ -40,6 +40,9 @@ impl<'a> SimplePathIntegrator<'a> {
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let it = &self.base;
         let mut out = PathSample::default();
+        if it.max_depth == 0 {
+            return out; // no vertex, not even the camera ray's
+        }
         let mut beta = Vec3A::ONE;
         let (mut ray_o, mut ray_d) = (origin, dir);
         // the previous vertex and the BSDF density of the direction that left it
@@ -83,7 +86,8 @@ impl<'a> SimplePathIntegrator<'a> {
 
             // 2. direct light: one light sample, f cos L / pdf, shadow ray traced now
             if it.strategy != Strategy::Bsdf {
-                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d());
+                // the light and its point are chosen from 32 bits each: see `AliasTable`
+                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d_u32());
                 if let Some(ls) = it.lights.sample(hit.p, u_sel, u_light)
                     && ls.wi.dot(sh.ng) > 0.0
                 {

@@ -229,14 +229,15 @@ impl Chi2Outcome {
 }
 
 /// Runs one chi-square case with `samples` draws seeded by `seed`.
-/// `sample(u3)` maps three uniform numbers to a direction (or `None` for a
+/// `sample(u3)` maps three uniform 32-bit samples (floats by [`u2`] and
+/// [`uc`], as the sampler makes them) to a direction (or `None` for a
 /// rejected sample); `pdf(d)` is the density it claims, per steradian.
 pub fn chi2_test(
     grid: &SphereGrid,
     ires: usize,
     samples: usize,
     seed: u64,
-    mut sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
+    mut sample: impl FnMut([u32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
     let cells = grid.cells();
@@ -244,7 +245,7 @@ pub fn chi2_test(
     let mut sampler = Sampler::new(seed, 0x0c41_2000, 0);
     let (mut accepted, mut not_unit) = (0usize, 0usize);
     for _ in 0..samples {
-        let u = [sampler.next_1d(), sampler.next_1d(), sampler.next_1d()];
+        let u = [sampler.next_u32(), sampler.next_u32(), sampler.next_u32()];
         if let Some(d) = sample(u) {
             if !(d.is_finite() && (d.length() - 1.0).abs() < 1e-3) {
                 not_unit += 1;
@@ -331,4 +332,15 @@ pub fn seed_of(name: &str, base: u64) -> u64 {
     name.bytes().fold(0xcbf2_9ce4_8422_2325u64 ^ base, |h, b| {
         (h ^ b as u64).wrapping_mul(0x100_0000_01b3)
     })
+}
+
+/// The first two of a case's three uniform 32-bit samples as a point of
+/// [0, 1)^2 (the floats the sampler makes of them).
+pub fn u2(u: [u32; 3]) -> glam::Vec2 {
+    crate::sampler::unit_vec2([u[0], u[1]])
+}
+
+/// The third sample as a float in [0, 1) (a BSDF's lobe choice).
+pub fn uc(u: [u32; 3]) -> f32 {
+    crate::sampler::unit_f32(u[2])
 }

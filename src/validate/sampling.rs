@@ -8,12 +8,12 @@
 use std::path::Path;
 
 use anyhow::Result;
-use glam::{Vec2, Vec3A};
+use glam::Vec3A;
 use rayon::prelude::*;
 
 use super::Level;
 use super::check::Check;
-use super::chi2::{Chi2Outcome, SphereGrid, chi2_test, seed_of};
+use super::chi2::{Chi2Outcome, SphereGrid, chi2_test, seed_of, u2, uc};
 use crate::bsdf::{Bsdf, PhongBrdf, PhongModel};
 use crate::light::environment::Environment;
 use crate::prepared::PreparedScene;
@@ -53,10 +53,6 @@ fn row(name: &str, grid: &SphereGrid, out: &Chi2Outcome) -> Chi2Row {
     }
 }
 
-fn u2(u: [f32; 3]) -> Vec2 {
-    Vec2::new(u[0], u[1])
-}
-
 fn wo_at(deg: f32) -> Vec3A {
     let t = deg.to_radians();
     Vec3A::new(t.sin(), 0.0, t.cos())
@@ -89,7 +85,7 @@ pub fn bsdf_case(
         ires,
         samples,
         seed_of(name, seed),
-        |u| bsdf.sample(wo, u[2], u2(u)).map(|s| s.wi),
+        |u| bsdf.sample(wo, uc(u), u2(u)).map(|s| s.wi),
         |wi| bsdf.pdf(wo, wi) as f64,
     );
     row(name, grid, &out)
@@ -113,11 +109,7 @@ pub fn light_case(
         ires,
         samples,
         seed_of(name, seed),
-        |u| {
-            lights
-                .sample(p, (u[2] as f64 * 2f64.powi(32)) as u32, u2(u))
-                .map(|ls| ls.wi)
-        },
+        |u| lights.sample(p, u[2], [u[0], u[1]]).map(|ls| ls.wi),
         |d| {
             let area = accel
                 .intersect(p, d, f32::INFINITY)
@@ -141,7 +133,7 @@ pub fn environment_case(name: &str, env: &Environment, samples: usize, seed: u64
         32,
         samples,
         seed_of(name, seed),
-        |u| env.sample(u2(u)).map(|s| s.wi),
+        |u| env.sample([u[0], u[1]]).map(|s| s.wi),
         |d| env.pdf(d) as f64,
     );
     row(name, &grid, &out)
