@@ -23,7 +23,6 @@ fn point(position: Vec3A, intensity: f32) -> PunctualLight {
             attenuation: [0.0, 0.0, 1.0],
         },
         intensity: Vec3A::splat(intensity),
-        ambient: Vec3A::ZERO,
     }
 }
 
@@ -76,14 +75,11 @@ fn heightfield() -> Scene {
     s.spheres.clear();
     s.lights = vec![
         point(Vec3A::new(0.5, 1.2, 0.8), 2.0),
-        RasterLight {
-            light: PunctualLight {
-                kind: PunctualKind::Directional {
-                    direction: Vec3A::new(-0.3, -1.0, -0.4).normalize(),
-                },
-                intensity: Vec3A::splat(0.6),
+        PunctualLight {
+            kind: PunctualKind::Directional {
+                direction: Vec3A::new(-0.3, -1.0, -0.4).normalize(),
             },
-            ambient: Vec3A::ZERO,
+            intensity: Vec3A::splat(0.6),
         },
     ];
     s

@@ -23,7 +23,6 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use glam::Vec3A;
-use rendeq::accel::Accel;
 use rendeq::prepared::PreparedScene;
 use rendeq::scene::load_scene;
 use support::{make_rays, median, reps_for, scene_path, time_rays, trace};

@@ -104,8 +104,18 @@ impl RasterScene {
             lights: scene
                 .lights
                 .iter()
-                .zip(&scene.raster.light_ambient)
-                .map(|(&light, &ambient)| RasterLight { light, ambient })
+                .enumerate()
+                // A light pushed without an ambient entry has none; `zip` would
+                // silently drop it.
+                .map(|(i, &light)| RasterLight {
+                    light,
+                    ambient: scene
+                        .raster
+                        .light_ambient
+                        .get(i)
+                        .copied()
+                        .unwrap_or(Vec3A::ZERO),
+                })
                 .collect(),
             settings: scene.raster.settings,
         })
