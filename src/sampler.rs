@@ -15,6 +15,10 @@
 //!   but its samples are not independent: the per-pixel variance then
 //!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
 //!   independent sampler.
+//!
+//! Both kinds turn a 32-bit draw into a float the same way ([`unit_f32`]), so a
+//! routine that takes the 32 bits ([`Sampler::next_u32`],
+//! [`Sampler::next_2d_u32`]) and one that takes floats see the same numbers.
 
 use std::sync::LazyLock;
 
@@ -23,7 +27,6 @@ use rand_core::Rng;
 use rand_pcg::Pcg32;
 use sobol_burley::parts::{
     Int4, hash, hash_int4, owen_scramble_int4_rev, owen_scramble_rev, sobol_int4_rev,
-    u32_to_f32_norm,
 };
 
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
@@ -253,11 +256,7 @@ impl Sampler {
     /// Next value in [0, 1).
     #[inline]
     pub fn next_1d(&mut self) -> f32 {
-        if let Some(v) = self.sobol.next() {
-            return u32_to_f32_norm(v);
-        }
-        // 24 high bits give every representable multiple of 2^-24 in [0, 1)
-        (self.rng.next_u32() >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+        unit_f32(self.next_u32())
     }
 
     /// Next value as a 32-bit fixed-point fraction of [0, 1) (the same
@@ -271,11 +270,33 @@ impl Sampler {
         }
     }
 
+    /// Next 2-D value in [0, 1)^2.
     #[inline]
     pub fn next_2d(&mut self) -> Vec2 {
         let x = self.next_1d();
         Vec2::new(x, self.next_1d())
     }
+
+    /// Next 2-D value as two 32-bit fractions (the dimensions `next_2d` would
+    /// have taken), for routines that make discrete choices in two dimensions.
+    #[inline]
+    pub fn next_2d_u32(&mut self) -> [u32; 2] {
+        let x = self.next_u32();
+        [x, self.next_u32()]
+    }
+}
+
+/// A 32-bit fraction of [0, 1) as a float: its 24 high bits, which give every
+/// multiple of 2^-24 in [0, 1) exactly.
+#[inline]
+pub fn unit_f32(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+}
+
+/// Two 32-bit fractions as a point of [0, 1)^2 ([`unit_f32`]).
+#[inline]
+pub fn unit_vec2(bits: [u32; 2]) -> Vec2 {
+    Vec2::new(unit_f32(bits[0]), unit_f32(bits[1]))
 }
 
 #[cfg(test)]
@@ -306,11 +327,41 @@ mod tests {
                 let mut p = SobolPoint::new(&SobolPixel::new(seed), index);
                 for set in 0..SOBOL_DIMS as u32 / 4 {
                     let want = sobol_burley::sample_4d(index, set, seed);
-                    let got: Vec<f32> =
-                        (0..4).map(|_| u32_to_f32_norm(p.next().unwrap())).collect();
+                    let got: Vec<f32> = (0..4)
+                        .map(|_| sobol_burley::parts::u32_to_f32_norm(p.next().unwrap()))
+                        .collect();
                     assert_eq!(got, want, "index {index} seed {seed} set {set}");
                 }
                 assert_eq!(p.next(), None);
+            }
+        }
+    }
+
+    /// The 2-D values of the first vertex, in the integrator's order (jitter;
+    /// lobe choice, BSDF direction, light choice, light point), are
+    /// stratified jointly: 256 samples of a pixel put one point in each of the
+    /// 16 x 16 cells, for the BSDF direction (dimensions 3, 4) and the light
+    /// point (6, 7). All sets share one index shuffle, so the 16 dimensions
+    /// are one Owen-scrambled Sobol sequence and a pair across two sets is as
+    /// stratified as the sequence's own projection; the projections differ
+    /// (dimensions 4, 5 fill only 128 of these cells).
+    #[test]
+    fn first_vertex_2d_values_are_stratified() {
+        for pixel in 0..8 {
+            let ps = PixelSampler::new(SamplerKind::Sobol, 11, pixel);
+            let (mut bsdf, mut light) = ([false; 256], [false; 256]);
+            let cell = |u: Vec2| (u.y * 16.0) as usize * 16 + (u.x * 16.0) as usize;
+            for i in 0..256 {
+                let mut s = ps.sample(i);
+                s.next_2d();
+                s.next_1d();
+                bsdf[cell(s.next_2d())] = true;
+                s.next_u32();
+                light[cell(unit_vec2(s.next_2d_u32()))] = true;
+            }
+            for (what, hit) in [("BSDF direction", bsdf), ("light point", light)] {
+                let filled = hit.iter().filter(|&&h| h).count();
+                assert_eq!(filled, 256, "pixel {pixel}: {what} fills {filled} cells");
             }
         }
     }

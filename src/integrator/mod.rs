@@ -17,7 +17,9 @@
 //! `#russian-roulette`).
 //!
 //! Path depth follows Mitsuba 3: `max_depth` counts path vertices after the
-//! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited.
+//! camera, so 1 = emitters seen directly, 2 = direct lighting, -1 = unlimited,
+//! and 0 = nothing at all (a black image; Mitsuba 3's path integrator returns
+//! at once).
 
 pub mod simple;
 
@@ -57,15 +59,39 @@ pub enum Strategy {
 /// Cut paths are counted and reported ([`PathSample::truncated`]).
 pub const MAX_VERTICES: u32 = 1 << 16;
 
-/// Veach's power heuristic with beta = 2 for two one-sample strategies.
+/// Veach's power heuristic with beta = 2 for two one-sample strategies,
+/// p_a^2 / (p_a^2 + p_b^2); an infinite density gets weight 1 (1/2 if both
+/// are), two zero densities 0.
 #[inline]
 pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     let a = pdf_a * pdf_a;
-    let b = pdf_b * pdf_b;
-    if a.is_infinite() {
-        return 1.0;
+    let sum = a + pdf_b * pdf_b;
+    // both squares normal f32 numbers: densities in [1.1e-19, 1.8e19]
+    if sum.is_finite() && pdf_a.min(pdf_b) >= 1.1e-19 {
+        return a / sum;
     }
-    if a + b == 0.0 { 0.0 } else { a / (a + b) }
+    power_heuristic_of_ratio(pdf_a, pdf_b)
+}
+
+/// [`power_heuristic`] where a square would overflow or lose precision in
+/// f32 (densities beyond 1.8e19 or below 1.1e-19, zero included), from the
+/// ratio of the densities.
+#[cold]
+fn power_heuristic_of_ratio(pdf_a: f32, pdf_b: f32) -> f32 {
+    match (pdf_a.is_infinite(), pdf_b.is_infinite()) {
+        (true, true) => 0.5,
+        (true, false) => 1.0,
+        (false, true) => 0.0,
+        _ if !(pdf_a > 0.0) => 0.0,
+        _ if pdf_a >= pdf_b => {
+            let r = pdf_b / pdf_a;
+            1.0 / (1.0 + r * r)
+        }
+        _ => {
+            let r = pdf_a / pdf_b;
+            r * r / (1.0 + r * r)
+        }
+    }
 }
 
 pub struct PathIntegrator<'a> {
@@ -81,9 +107,13 @@ pub struct PathIntegrator<'a> {
 }
 
 /// The surface frame at a hit, turned to the side the path arrives from
-/// (scattering surfaces are two-sided).
+/// (scattering surfaces are two-sided); the rule is derived in
+/// `docs/theory/rendering-equation.md#shading-normals`.
 struct VertexFrame {
+    /// The geometric normal on wo's side: light and bounces must leave on it.
     ng: Vec3A,
+    /// The BSDF's frame: the shading normal on wo's side, or `ng` where that
+    /// side of the shading normal is the geometric back.
     frame: Frame,
 }
 
@@ -100,6 +130,9 @@ impl VertexFrame {
         } else {
             -hit.ns
         };
+        // wo above the geometric surface but below the shading normal's plane
+        // (silhouettes of smooth meshes): every BSDF would return zero there
+        let ns = if ns.dot(wo) > 0.0 { ns } else { ng };
         Self {
             ng,
             frame: Frame::from_normal(ns),
@@ -148,11 +181,13 @@ impl<'a> PathIntegrator<'a> {
                 continue;
             }
             let (dir, tmax) = match light.position() {
-                // stop just short of the light, which may sit on a surface
+                // end at the light moved towards the vertex by the ray-origin
+                // offset (a few ULPs of its coordinates): a light on a surface
+                // is not shadowed by it, one just behind a surface is
                 Some(pos) => {
-                    let d = pos - origin;
+                    let d = offset_ray_origin(pos, -inc.l) - origin;
                     let dist = d.length();
-                    (d / dist, dist * (1.0 - 1e-4))
+                    (d / dist, dist)
                 }
                 None => (inc.l, f32::INFINITY),
             };
@@ -194,6 +229,9 @@ impl<'a> PathIntegrator<'a> {
     /// Traces one camera path from `origin` along unit direction `dir`.
     pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
         let mut out = PathSample::default();
+        if self.max_depth == 0 {
+            return out; // no vertex, not even the camera ray's
+        }
         let mut beta = Vec3A::ONE;
         let mut ray_d = dir;
         out.rays += 1;
@@ -260,8 +298,8 @@ impl<'a> PathIntegrator<'a> {
             // next-event estimation: the shadow segment and what it carries if unoccluded
             let mut shadow = None;
             if self.strategy != Strategy::Bsdf {
-                // the light is chosen with 32 bits: see `AliasTable`
-                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d());
+                // lights and environment texels are chosen from 32 bits: see `distribution`
+                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d_u32());
                 if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
                     let wi_local = sh.frame.to_local(ls.wi);
                     // reject light behind the geometric surface even if the shading normal allows it
@@ -335,10 +373,46 @@ impl<'a> PathIntegrator<'a> {
 mod tests {
     use super::*;
 
+    /// The weight is p_a^2 / (p_a^2 + p_b^2) computed in f64, to f32
+    /// rounding, for densities from 1e-30 to 1e30 (where the f32 squares
+    /// overflow or underflow), and the limits for zero and infinite ones.
     #[test]
-    fn power_heuristic_weights_sum_to_one() {
-        for (a, b) in [(1.0, 2.0), (0.3, 0.0), (5.0, 5.0)] {
-            assert!((power_heuristic(a, b) + power_heuristic(b, a) - 1.0).abs() < 1e-6);
+    fn power_heuristic_is_veachs_weight_for_any_densities() {
+        let reference = |a: f64, b: f64| a * a / (a * a + b * b);
+        let mut s = crate::sampler::Sampler::new(4, 4, 4);
+        let mut cases: Vec<(f32, f32)> = (0..100_000)
+            .map(|_| {
+                let a = 10f64.powf(60.0 * s.next_1d() as f64 - 30.0);
+                // the other within 1e-3 to 1e3 of it, so that both weights matter
+                let b = a * 10f64.powf(6.0 * s.next_1d() as f64 - 3.0);
+                (a as f32, b as f32)
+            })
+            .collect();
+        cases.extend([
+            (1e20, 1e20),
+            (3e19, 1e20),
+            (1e-25, 1e-26),
+            (0.5, 2.0),
+            (7.0, 7.0),
+        ]);
+        for (a, b) in cases {
+            let want = reference(a as f64, b as f64);
+            let got = power_heuristic(a, b) as f64;
+            assert!(
+                (got - want).abs() <= 1e-6 * want.max(1e-30) + 1e-12,
+                "power_heuristic({a:e}, {b:e}) = {got}, p_a^2 / (p_a^2 + p_b^2) = {want}"
+            );
+        }
+        let inf = f32::INFINITY;
+        for (a, b, w) in [
+            (inf, 3.0, 1.0),
+            (3.0, inf, 0.0),
+            (inf, inf, 0.5),
+            (0.0, 0.0, 0.0),
+            (0.0, 2.0, 0.0),
+            (2.0, 0.0, 1.0),
+        ] {
+            assert_eq!(power_heuristic(a, b), w, "({a}, {b})");
         }
     }
 }

@@ -9,7 +9,7 @@
 //!   ([`crate::bsdf::albedo`]), for each material model. With vertex normals
 //!   tilted away from the geometric normal, the expected value is the same
 //!   integral in the shading frame, clipped to the geometric hemisphere (the
-//!   integrator's convention: `docs/theory/rendering-equation.md#shading-frames-and-sidedness`).
+//!   integrator's convention: `docs/theory/rendering-equation.md#shading-normals`).
 
 use std::path::Path;
 
@@ -166,10 +166,17 @@ pub struct FurnaceMaterial {
 }
 
 fn phong_material(model: PhongModel, kd: f32, ks: f32, n: f32) -> FurnaceMaterial {
+    // the classic models gain energy (the loader's check says by how much):
+    // one bounce under the sky is still a finite, known answer
+    let gain = if model.is_physical() {
+        ""
+    } else {
+        "allow_energy_gain = true\n"
+    };
     FurnaceMaterial {
         label: format!("{} kd {kd} ks {ks} n {n}", model.type_name()),
         toml: format!(
-            "type = \"{}\"\nkd = [{kd}, {kd}, {kd}]\nks = [{ks}, {ks}, {ks}]\nshininess = {n}\n",
+            "type = \"{}\"\nkd = [{kd}, {kd}, {kd}]\nks = [{ks}, {ks}, {ks}]\nshininess = {n}\n{gain}",
             model.type_name()
         ),
         bsdf: Bsdf::Phong(PhongBrdf::new(Vec3A::splat(kd), Vec3A::splat(ks), n, model)),

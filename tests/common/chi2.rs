@@ -7,7 +7,7 @@
 
 use std::ops::Deref;
 
-use glam::{Vec2, Vec3A};
+use glam::Vec3A;
 use rendeq::validate::chi2 as lib;
 
 pub use rendeq::validate::chi2::SphereGrid;
@@ -59,7 +59,7 @@ pub fn chi2_test(
     ires: usize,
     samples: usize,
     seed: u64,
-    sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
+    sample: impl FnMut([u32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
     let out = lib::chi2_test(grid, ires, samples, seed, sample, pdf);
@@ -87,7 +87,7 @@ pub fn assert_chi2(
     name: &str,
     grid: &SphereGrid,
     ires: usize,
-    sample: impl FnMut([f32; 3]) -> Option<Vec3A>,
+    sample: impl FnMut([u32; 3]) -> Option<Vec3A>,
     pdf: impl Fn(Vec3A) -> f64,
 ) -> Chi2Outcome {
     // per case, from its name; RENDEQ_TEST_SEED (as for the renders) reseeds all cases
@@ -123,7 +123,5 @@ pub fn assert_chi2(
     out
 }
 
-/// Convenience: a uniform 2D point from the first two numbers.
-pub fn u2(u: [f32; 3]) -> Vec2 {
-    Vec2::new(u[0], u[1])
-}
+#[allow(unused_imports)] // not every test binary samples BSDFs
+pub use rendeq::validate::chi2::{u2, uc};
