@@ -11,6 +11,7 @@
 
 pub mod accel;
 pub mod bench;
+pub mod bilinear_distribution;
 pub mod bsdf;
 pub mod camera;
 pub mod color;

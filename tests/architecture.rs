@@ -163,6 +163,7 @@ const LAYERS: &[&[&str]] = &[
         "frame",
         "warp",
         "distribution",
+        "bilinear_distribution",
         "sampler",
         "parallel",
         "repro_sum",

@@ -968,3 +968,120 @@ file = "sun.exr"
         );
     }
 }
+
+/// A small map of random-looking positive texels with one bright texel and a
+/// black one: what the lookup returns varies across every cell.
+fn speckled(w: u32, h: u32, salt: u32) -> Texture {
+    let texels = (0..w * h)
+        .map(|k| {
+            let x = (k.wrapping_mul(2654435761) ^ salt) % 1000;
+            let base = 0.05 + x as f32 / 1000.0;
+            match k {
+                5 => Vec3::splat(200.0),
+                9 => Vec3::ZERO,
+                _ => Vec3::new(base, 0.5 * base, 2.0 * base),
+            }
+        })
+        .collect();
+    Texture::new(w, h, texels).unwrap()
+}
+
+/// The density is the luminance of what the lookup returns times the
+/// Jacobian of the parameterization (sin θ for lat-long, d ω / (ds dt) for a
+/// cube face), up to one normalizing constant, exactly so at the texel
+/// centres, where a bilinear density equals its node values. Per solid angle
+/// the Jacobian cancels: pdf / luminance is the same at every centre. The
+/// earlier density (the 3 × 3 neighbourhood maximum per texel, constant
+/// inside it) fails this by the factor between a texel and its brightest
+/// neighbour.
+#[test]
+fn the_sampling_density_is_the_lookup_times_the_jacobian() {
+    let (w, h) = (12u32, 6u32);
+    let latlong = Environment::new(EnvMap::LatLong(speckled(w, h, 7)), 1.0, 0.0);
+    let latlong_centres: Vec<Vec3A> = (0..w * h)
+        .map(|k| {
+            let (i, j) = (k % w, k / w);
+            latlong_direction(Vec2::new(
+                (i as f32 + 0.5) / w as f32,
+                (j as f32 + 0.5) / h as f32,
+            ))
+        })
+        .collect();
+    let n = 4u32;
+    let faces: Vec<Texture> = (0..6).map(|f| speckled(n, n, f)).collect();
+    let cube = Environment::new(
+        EnvMap::Cubemap(Box::new(faces.try_into().unwrap())),
+        1.0,
+        0.0,
+    );
+    let cube_centres: Vec<Vec3A> = (0..6 * n * n)
+        .map(|k| {
+            let (f, i, j) = ((k / (n * n)) as usize, k % n, (k / n) % n);
+            let st = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+            cube_direction(f, st).normalize()
+        })
+        .collect();
+    for (name, env, centres) in [
+        ("lat-long", latlong, latlong_centres),
+        ("cubemap", cube, cube_centres),
+    ] {
+        let mut lit = 0;
+        let mut first = None;
+        for (k, &d) in centres.iter().enumerate() {
+            let l = rendeq::color::luminance(env.lookup(d)) as f64;
+            let pdf = env.pdf(d) as f64;
+            if l < 1e-3 {
+                continue; // the black texel (its lookup picks up 1e-7 of a neighbour)
+            }
+            lit += 1;
+            let r = pdf / l;
+            let r0 = *first.get_or_insert(r);
+            assert!(
+                (r / r0 - 1.0).abs() < 1e-4,
+                "{name}: centre {k}: pdf / luminance {r}, at the first lit centre {r0}"
+            );
+        }
+        assert!(lit + 1 >= centres.len() / 6, "{name}: {lit} lit centres");
+    }
+}
+
+/// Every direction drawn from a map with one lit texel on black sees
+/// radiance: the density has the lookup's support (a tent two texels wide
+/// about the texel's centre), where the 3 × 3 maximum put 5/9 of its samples
+/// on black.
+#[test]
+fn samples_of_one_lit_texel_all_see_its_light() {
+    let (w, h) = (16u32, 8u32);
+    let mut texels = vec![Vec3::ZERO; (w * h) as usize];
+    texels[(3 * w + 5) as usize] = Vec3::splat(1.0);
+    let env = Environment::new(
+        EnvMap::LatLong(Texture::new(w, h, texels).unwrap()),
+        1.0,
+        0.0,
+    );
+    let mut black = 0;
+    let n = 20_000u32;
+    for k in 0..n {
+        let u = [
+            k.wrapping_mul(2654435761),
+            k.wrapping_mul(0x9e3779b9).rotate_left(13) ^ 0x5bd1e995,
+        ];
+        let s = env.sample(u).expect("a lit map is sampled");
+        if s.li == Vec3A::ZERO {
+            black += 1;
+        }
+        // the sample's density is the density at its direction, up to the
+        // round trip direction -> (u, v), which moves a point at the tent's
+        // foot (li ~ 1e-5) by a relative 1e-2 of its tiny density
+        let p = env.pdf(s.wi);
+        if s.li.x > 0.01 {
+            assert!(
+                (s.pdf / p - 1.0).abs() < 1e-3,
+                "sample {k}: pdf {} vs pdf(wi) {p}, li {}",
+                s.pdf,
+                s.li
+            );
+        }
+    }
+    assert_eq!(black, 0, "{black} of {n} samples on black");
+}

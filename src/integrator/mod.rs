@@ -245,10 +245,11 @@ impl<'a> PathIntegrator<'a> {
             let Some(hit) = found else {
                 // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
                 if let Some(env) = self.lights.environment() {
-                    let le = env.lookup(ray_d);
+                    let at = env.locate(ray_d);
+                    let le = env.radiance_at(&at);
                     if le != Vec3A::ZERO {
                         let w = self.found_light_weight(depth == 0, prev_pdf, || {
-                            self.lights.environment_pdf(ray_d)
+                            self.lights.environment_pdf_at(&at)
                         });
                         out.add(depth + 1, beta * le * w);
                     }

@@ -53,9 +53,10 @@ impl<'a> SimplePathIntegrator<'a> {
             let Some(hit) = it.accel.intersect(ray_o, ray_d, f32::INFINITY) else {
                 // L_e of the environment along the escaped ray
                 if let Some(env) = it.lights.environment() {
-                    let le = env.lookup(ray_d);
+                    let at = env.locate(ray_d);
+                    let le = env.radiance_at(&at);
                     let w = it.found_light_weight(depth == 0, prev_pdf, || {
-                        it.lights.environment_pdf(ray_d)
+                        it.lights.environment_pdf_at(&at)
                     });
                     out.add(depth + 1, beta * le * w);
                 }

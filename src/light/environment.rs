@@ -19,19 +19,19 @@
 //! - `rotate_y` (degrees) turns the map about +Y, right-handed: what the map
 //!   stores in direction e appears in direction R_y(angle) e.
 //!
-//! Importance sampling (pbrt-v4 `ImageInfiniteLight`): a piecewise-constant 2D
-//! distribution over the texels, weighted by luminance times each texel's
-//! share of solid angle (sin(theta) for lat-long rows, the exact solid angle of
-//! each cubemap texel). The luminance is the largest of the texel's 3x3
-//! neighbourhood, so every direction the bilinear lookup lights up has a
-//! positive density (light sampling alone stays unbiased).
+//! Importance sampling: directions are drawn in proportion to what the
+//! lookup returns times the Jacobian of the map's parameterization (sin theta
+//! for lat-long, the texel's solid angle for cubemaps), a piecewise-bilinear
+//! density with its nodes at the texel centres ([`BilinearDistribution`], the
+//! density of Mitsuba 3's `envmap`); see
+//! `docs/theory/environment-sampling.md#the-density-is-the-bilinear-lookup`.
 
 use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::{Mat3A, Vec2, Vec3A};
 
+use crate::bilinear_distribution::BilinearDistribution;
 use crate::color::luminance;
-use crate::distribution::Distribution2D;
 use crate::sampler::unit_vec2;
 use crate::texture::{Texture, Wrap};
 use crate::warp::{UNIFORM_SPHERE_PDF, square_to_uniform_sphere};
@@ -146,23 +146,6 @@ impl EnvMap {
     }
 }
 
-/// Largest luminance in the 3x3 texel neighbourhood of (i, j).
-fn neighbourhood_luminance(t: &Texture, i: usize, j: usize, wrap_x: Wrap) -> f32 {
-    let mut m = 0.0f32;
-    for dj in -1i64..=1 {
-        let jj = (j as i64 + dj).clamp(0, t.height as i64 - 1) as usize;
-        for di in -1i64..=1 {
-            let ii = i as i64 + di;
-            let ii = match wrap_x {
-                Wrap::Repeat => ii.rem_euclid(t.width as i64),
-                Wrap::Clamp => ii.clamp(0, t.width as i64 - 1),
-            } as usize;
-            m = m.max(luminance(t.texel(ii, jj)));
-        }
-    }
-    m
-}
-
 /// A direction drawn by [`Environment::sample`].
 #[derive(Debug, Clone, Copy)]
 pub struct EnvSample {
@@ -182,8 +165,9 @@ pub struct Environment {
     scale: f32,
     /// Map frame -> world frame (rotation about +Y).
     to_world: Mat3A,
-    /// Texel distribution; `None` for a constant map (sampled uniformly) or an all-black map.
-    distribution: Option<Distribution2D>,
+    /// Sampling density over the map's (u, v) square or its six (s, t)
+    /// faces; `None` for a constant map (sampled uniformly) or a black one.
+    distribution: Option<BilinearDistribution>,
     /// Mean luminance over the sphere, scale included.
     mean_luminance: f32,
 }
@@ -196,44 +180,42 @@ impl Environment {
             EnvMap::Constant(c) => (None, luminance(*c)),
             EnvMap::LatLong(t) => {
                 let (w, h) = (t.width as usize, t.height as usize);
-                let mut weights = Vec::with_capacity(w * h);
                 let mut mean = 0.0f64;
                 for j in 0..h {
-                    let sin_theta = (PI * (j as f32 + 0.5) / h as f32).sin();
+                    // texel solid angle: (2 pi / W) (cos theta_j - cos theta_j+1)
+                    let omega = 2.0 * std::f64::consts::PI / w as f64
+                        * ((PI as f64 * j as f64 / h as f64).cos()
+                            - (PI as f64 * (j + 1) as f64 / h as f64).cos());
                     for i in 0..w {
-                        weights.push(neighbourhood_luminance(t, i, j, Wrap::Repeat) * sin_theta);
-                        // texel solid angle: (2 pi / W) (cos theta_j - cos theta_j+1)
-                        let omega = 2.0 * std::f64::consts::PI / w as f64
-                            * ((PI as f64 * j as f64 / h as f64).cos()
-                                - (PI as f64 * (j + 1) as f64 / h as f64).cos());
                         mean += luminance(t.texel(i, j)) as f64 * omega;
                     }
                 }
-                (
-                    Distribution2D::new(&weights, w),
-                    (mean / (4.0 * std::f64::consts::PI)) as f32,
-                )
+                // d omega = 2 pi^2 sin(theta) du dv: the Jacobian is sin(pi v)
+                let density = BilinearDistribution::new(1, w, h, |_, u, v| {
+                    let l = t.bilinear(u * w as f32, v * h as f32, Wrap::Repeat, Wrap::Clamp);
+                    luminance(l) * (PI * v).sin()
+                });
+                (density, (mean / (4.0 * std::f64::consts::PI)) as f32)
             }
             EnvMap::Cubemap(faces) => {
                 let w = faces[0].width as usize;
-                let mut weights = Vec::with_capacity(6 * w * w);
                 let mut mean = 0.0f64;
                 for face in faces.iter() {
                     for j in 0..w {
                         for i in 0..w {
                             let x = |k: usize| 2.0 * k as f64 / w as f64 - 1.0;
                             let omega = cube_rect_solid_angle(x(i), x(j), x(i + 1), x(j + 1));
-                            weights.push(
-                                neighbourhood_luminance(face, i, j, Wrap::Clamp) * omega as f32,
-                            );
                             mean += luminance(face.texel(i, j)) as f64 * omega;
                         }
                     }
                 }
-                (
-                    Distribution2D::new(&weights, w),
-                    (mean / (4.0 * std::f64::consts::PI)) as f32,
-                )
+                // d omega = 4 ds dt / |q|^3 on a face at distance 1
+                let density = BilinearDistribution::new(6, w, w, |f, s, t| {
+                    let q = cube_direction(f, Vec2::new(s, t)).length();
+                    let l = faces[f].bilinear(s * w as f32, t * w as f32, Wrap::Clamp, Wrap::Clamp);
+                    luminance(l) * 4.0 / (q * q * q)
+                });
+                (density, (mean / (4.0 * std::f64::consts::PI)) as f32)
             }
         };
         Self {
@@ -259,7 +241,7 @@ impl Environment {
     /// renderers use.
     #[inline]
     pub fn lookup(&self, dir: Vec3A) -> Vec3A {
-        self.map.lookup_local(self.to_map(dir)) * self.scale
+        self.radiance_at(&self.locate(dir))
     }
 
     /// The world direction `dir` in the map's frame (where the lat-long
@@ -269,52 +251,134 @@ impl Environment {
         self.to_world.transpose() * dir
     }
 
-    /// Draws a direction with density roughly proportional to the radiance,
-    /// from two uniform 32-bit samples: the texel is chosen from all their
-    /// bits ([`Distribution2D::sample`]), so its frequency is the pmf that
-    /// [`Environment::pdf`] reports. `None` if the map is black or the sample
-    /// has zero density.
+    /// Where the unit world direction `dir` falls on the map: computed once
+    /// (its inverse trigonometry is most of the cost) for both
+    /// [`Environment::radiance_at`] and [`Environment::pdf_at`].
+    #[inline]
+    pub fn locate(&self, dir: Vec3A) -> EnvPoint {
+        let d = self.to_map(dir);
+        match &self.map {
+            EnvMap::Constant(_) => EnvPoint::Constant,
+            EnvMap::LatLong(_) => EnvPoint::LatLong {
+                uv: latlong_uv(d),
+                sin_theta: (1.0 - d.y * d.y).max(0.0).sqrt(),
+            },
+            EnvMap::Cubemap(_) => {
+                let (face, st) = cube_face_st(d);
+                EnvPoint::Cube { face, st }
+            }
+        }
+    }
+
+    /// Radiance at a located point (scale included).
+    #[inline]
+    pub fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
+        let l = match (&self.map, *at) {
+            (EnvMap::Constant(c), _) => *c,
+            (EnvMap::LatLong(t), EnvPoint::LatLong { uv, .. }) => t.bilinear(
+                uv.x * t.width as f32,
+                uv.y * t.height as f32,
+                Wrap::Repeat,
+                Wrap::Clamp,
+            ),
+            (EnvMap::Cubemap(faces), EnvPoint::Cube { face, st }) => {
+                let t = &faces[face];
+                t.bilinear(
+                    st.x * t.width as f32,
+                    st.y * t.height as f32,
+                    Wrap::Clamp,
+                    Wrap::Clamp,
+                )
+            }
+            _ => unreachable!("an EnvPoint is located on its own environment"),
+        };
+        l * self.scale
+    }
+
+    /// Solid-angle density with which [`Environment::sample`] produces the
+    /// direction at a located point.
+    #[inline]
+    pub fn pdf_at(&self, at: &EnvPoint) -> f32 {
+        match (&self.map, &self.distribution, *at) {
+            (EnvMap::Constant(c), _, _) => {
+                if *c == Vec3A::ZERO {
+                    0.0
+                } else {
+                    UNIFORM_SPHERE_PDF
+                }
+            }
+            (_, None, _) => 0.0,
+            (_, Some(dist), EnvPoint::LatLong { uv, sin_theta }) => {
+                if sin_theta <= 0.0 {
+                    return 0.0;
+                }
+                // d omega = 2 pi^2 sin(theta) du dv
+                dist.pdf(0, uv) / (2.0 * PI * PI * sin_theta)
+            }
+            (_, Some(dist), EnvPoint::Cube { face, st }) => {
+                let r = cube_direction(face, st).length();
+                // d omega = 4 ds dt / |q|^3
+                dist.pdf(face, st) * 0.25 * r * r * r
+            }
+            _ => unreachable!("an EnvPoint is located on its own environment"),
+        }
+    }
+
+    /// Draws a direction with density proportional to the luminance of the
+    /// lookup (to the curvature of the Jacobian inside a texel), from two
+    /// uniform 32-bit samples: the cell is chosen from all their bits, so
+    /// its frequency is the pmf that [`Environment::pdf`] reports. `None` if
+    /// the map is black or the sample has zero density.
     #[inline]
     pub fn sample(&self, u: [u32; 2]) -> Option<EnvSample> {
-        let local = match (&self.map, &self.distribution) {
+        let (local, li, pdf) = match (&self.map, &self.distribution) {
             (EnvMap::Constant(c), _) => {
                 if *c == Vec3A::ZERO {
                     return None;
                 }
                 let d = square_to_uniform_sphere(unit_vec2(u));
-                return Some(EnvSample {
-                    wi: self.to_world * d,
-                    li: *c * self.scale,
-                    pdf: UNIFORM_SPHERE_PDF,
-                });
+                (d, *c, UNIFORM_SPHERE_PDF)
             }
             (_, None) => return None,
             (EnvMap::LatLong(t), Some(dist)) => {
-                let c = dist.sample(u);
-                let uv = Vec2::new(
-                    (c.column as f32 + c.offset.x) / t.width as f32,
-                    (c.row as f32 + c.offset.y) / t.height as f32,
+                let s = dist.sample(u);
+                let (sp, cp) = (2.0 * PI * s.p.x).sin_cos();
+                let (st, ct) = (PI * s.p.y).sin_cos();
+                if !(st > 0.0) {
+                    return None;
+                }
+                let li = t.bilinear(
+                    s.p.x * t.width as f32,
+                    s.p.y * t.height as f32,
+                    Wrap::Repeat,
+                    Wrap::Clamp,
                 );
-                latlong_direction(uv)
+                (
+                    Vec3A::new(sp * st, ct, -cp * st),
+                    li,
+                    s.pdf / (2.0 * PI * PI * st),
+                )
             }
             (EnvMap::Cubemap(faces), Some(dist)) => {
-                let c = dist.sample(u);
-                let w = faces[0].width as usize;
-                let (face, j) = (c.row / w, c.row % w);
-                let st = Vec2::new(
-                    (c.column as f32 + c.offset.x) / w as f32,
-                    (j as f32 + c.offset.y) / w as f32,
+                let s = dist.sample(u);
+                let t = &faces[s.sheet];
+                let q = cube_direction(s.sheet, s.p);
+                let r = q.length();
+                let li = t.bilinear(
+                    s.p.x * t.width as f32,
+                    s.p.y * t.height as f32,
+                    Wrap::Clamp,
+                    Wrap::Clamp,
                 );
-                cube_direction(face, st).normalize()
+                (q / r, li, s.pdf * 0.25 * r * r * r)
             }
         };
-        let pdf = self.pdf_local(local);
         if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }
         Some(EnvSample {
             wi: self.to_world * local,
-            li: self.map.lookup_local(local) * self.scale,
+            li: li * self.scale,
             pdf,
         })
     }
@@ -323,45 +387,16 @@ impl Environment {
     /// world direction `dir`.
     #[inline]
     pub fn pdf(&self, dir: Vec3A) -> f32 {
-        self.pdf_local(self.to_map(dir))
+        self.pdf_at(&self.locate(dir))
     }
+}
 
-    fn pdf_local(&self, d: Vec3A) -> f32 {
-        match (&self.map, &self.distribution) {
-            (EnvMap::Constant(c), _) => {
-                if *c == Vec3A::ZERO {
-                    0.0
-                } else {
-                    UNIFORM_SPHERE_PDF
-                }
-            }
-            (_, None) => 0.0,
-            (EnvMap::LatLong(t), Some(dist)) => {
-                let uv = latlong_uv(d);
-                let (w, h) = (t.width as usize, t.height as usize);
-                let i = ((uv.x * w as f32) as usize).min(w - 1);
-                let j = ((uv.y * h as f32) as usize).min(h - 1);
-                let sin_theta = (1.0 - d.y * d.y).max(0.0).sqrt();
-                if sin_theta <= 0.0 {
-                    return 0.0;
-                }
-                // density in (u, v) is pmf W H; d omega = 2 pi^2 sin(theta) du dv
-                dist.pmf(i, j) * (w * h) as f32 / (2.0 * PI * PI * sin_theta)
-            }
-            (EnvMap::Cubemap(faces), Some(dist)) => {
-                let w = faces[0].width as usize;
-                let (face, st) = cube_face_st(d);
-                let i = ((st.x * w as f32) as usize).min(w - 1);
-                let j = ((st.y * w as f32) as usize).min(w - 1);
-                let q = cube_direction(face, st);
-                // uniform on a texel of area (2/W)^2 in the face plane at distance 1:
-                // d omega = dA / |q|^3
-                let texel_area = (2.0 / w as f32).powi(2);
-                let r = q.length();
-                dist.pmf(i, face * w + j) / texel_area * r * r * r
-            }
-        }
-    }
+/// Where a direction falls on an environment map ([`Environment::locate`]).
+#[derive(Debug, Clone, Copy)]
+pub enum EnvPoint {
+    Constant,
+    LatLong { uv: Vec2, sin_theta: f32 },
+    Cube { face: usize, st: Vec2 },
 }
 
 #[cfg(test)]

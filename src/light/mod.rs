@@ -35,7 +35,7 @@ use crate::color::luminance;
 use crate::distribution::AliasTable;
 use crate::sampler::unit_vec2;
 use crate::shape::Hit;
-use environment::Environment;
+use environment::{EnvPoint, Environment};
 use punctual::PunctualLight;
 pub use sphere::SphereLight;
 pub use triangle::TriangleLight;
@@ -183,8 +183,17 @@ impl LightSet {
     /// direction `dir` (unit, world), selection probability included.
     #[inline]
     pub fn environment_pdf(&self, dir: Vec3A) -> f32 {
+        match &self.environment {
+            Some(env) => self.environment_pdf_at(&env.locate(dir)),
+            None => 0.0,
+        }
+    }
+
+    /// [`LightSet::environment_pdf`] at a direction already located on the map.
+    #[inline]
+    pub fn environment_pdf_at(&self, at: &EnvPoint) -> f32 {
         match (&self.environment, &self.select) {
-            (Some(env), Some(select)) => select.pmf(self.lights.len()) * env.pdf(dir),
+            (Some(env), Some(select)) => select.pmf(self.lights.len()) * env.pdf_at(at),
             _ => 0.0,
         }
     }
