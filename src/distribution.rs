@@ -23,10 +23,20 @@ const U32_VALUES: f64 = 4_294_967_296.0;
 /// sample: bounds_i = (positive bins before i) + round((2^32 - positive bins)
 /// cdf_i), so a bin of positive weight keeps at least one value, however
 /// small its weight, and a bin of weight zero none.
+///
+/// A guide table (the cutpoint method of Chen and Asau, 1974) starts the
+/// search: for each value of the top bits of u, the bins that u can fall in,
+/// so a draw searches a bin or two instead of log2(n), and chooses the same
+/// bin as a search of all the bounds would.
 #[derive(Debug, Clone)]
 pub struct Distribution1D {
     /// n + 1 entries from 0 to 2^32.
     bounds: Vec<u64>,
+    /// 2^k + 1 entries: `guide[g]` is the bin holding u = g 2^(32 - k), and
+    /// `guide[2^k]` the last bin.
+    guide: Vec<u32>,
+    /// 32 - k.
+    guide_shift: u32,
     /// The share of the 2^32 values that choose each bin (the frequency of the
     /// choice), as an f32: sampling reads it at every draw.
     pmf: Vec<f32>,
@@ -77,7 +87,22 @@ impl Distribution1D {
             .windows(2)
             .map(|b| ((b[1] - b[0]) as f64 / U32_VALUES) as f32)
             .collect();
-        Some(Self { bounds, pmf, total })
+        // 2^k <= n guide entries: about one bin per entry
+        let k = weights.len().ilog2().min(16);
+        let guide_shift = 32 - k;
+        let guide = (0..=1u64 << k)
+            .map(|g| {
+                let u = g << guide_shift;
+                (bounds[..weights.len()].partition_point(|&b| b <= u) - 1) as u32
+            })
+            .collect();
+        Some(Self {
+            bounds,
+            guide,
+            guide_shift,
+            pmf,
+            total,
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -104,9 +129,12 @@ impl Distribution1D {
     /// uniform 32-bit sample `u`.
     #[inline]
     pub fn sample(&self, u: u32) -> BinSample {
+        // the last bin whose lower bound is <= u, between the bins that hold
+        // the two guide points around u
         let u = u as u64;
-        // the last bin whose lower bound is <= u (bounds[n] = 2^32 > u)
-        let index = self.bounds.partition_point(|&b| b <= u) - 1;
+        let g = (u >> self.guide_shift) as usize;
+        let (lo, hi) = (self.guide[g] as usize, self.guide[g + 1] as usize);
+        let index = lo + self.bounds[lo + 1..=hi].partition_point(|&b| b <= u);
         BinSample {
             index,
             pmf: self.pmf[index],
@@ -406,6 +434,57 @@ mod tests {
         assert!((at(0.625).offset() - 0.5).abs() < 1e-6);
         assert!(Distribution1D::new(&[0.0, 0.0]).is_none());
         assert!(Distribution1D::new(&[]).is_none());
+    }
+
+    /// The guide table only shortens the search: every u chooses the bin a
+    /// search of all the bounds chooses, at the bounds themselves, around
+    /// them and at the guide points, for rows with zero bins (leading,
+    /// inner, trailing), tiny bins and one huge bin.
+    #[test]
+    fn the_guide_table_chooses_the_bin_of_the_full_search() {
+        let mut rows: Vec<Vec<f32>> = vec![
+            vec![1.0],
+            vec![0.0, 2.0],
+            vec![1.0, 0.0, 0.0, 3.0, 0.0],
+            (0..4096)
+                .map(|i| if i % 1000 == 3 { 1e6 } else { 0.01 })
+                .collect(),
+            (0..37).map(|i| (i * i) as f32).collect(),
+            (0..300).map(|i| if i < 299 { 0.0 } else { 1.0 }).collect(),
+        ];
+        rows.push((0..1 << 17).map(|i| 1.0 + (i % 7) as f32).collect());
+        for w in rows {
+            let d = Distribution1D::new(&w).unwrap();
+            let full = |u: u32| d.bounds.partition_point(|&b| b <= u as u64) - 1;
+            let mut us: Vec<u32> = vec![0, 1, u32::MAX, u32::MAX - 1];
+            for &b in &d.bounds {
+                for off in [-1i64, 0, 1] {
+                    let u = b as i64 + off;
+                    if (0..1 << 32).contains(&u) {
+                        us.push(u as u32);
+                    }
+                }
+            }
+            for g in 0..d.guide.len() as u64 {
+                let u = g << d.guide_shift;
+                for off in [-1i64, 0, 1] {
+                    let v = u as i64 + off;
+                    if (0..1 << 32).contains(&v) {
+                        us.push(v as u32);
+                    }
+                }
+            }
+            let mut x = 0x2545f4914f6cdd1du64;
+            for _ in 0..10_000 {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                us.push(x as u32);
+            }
+            for u in us {
+                assert_eq!(d.sample(u).index, full(u), "{} bins, u {u}", w.len());
+            }
+        }
     }
 
     /// Offsets stay below 1 in f32, even for the last value of a bin of 2^32.
