@@ -1,6 +1,6 @@
 //! Records the git commit rendeq is built from (`RENDEQ_COMMIT`), for the
 //! reports that must name their build (`rendeq bench`); `unknown` outside a
-//! git checkout.
+//! git checkout, with `-dirty` when tracked files differ from that commit.
 
 use std::process::Command;
 
@@ -12,7 +12,10 @@ fn git(args: &[&str]) -> Option<String> {
 }
 
 fn main() {
-    let commit = git(&["rev-parse", "--short=9", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let mut commit = git(&["rev-parse", "--short=9", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    if git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty()) {
+        commit.push_str("-dirty");
+    }
     println!("cargo:rustc-env=RENDEQ_COMMIT={commit}");
     // rebuild when HEAD moves: the HEAD file (a branch switch) and the ref it names (a commit)
     if let Some(head) = git(&["rev-parse", "--git-path", "HEAD"]) {
@@ -23,5 +26,8 @@ fn main() {
     {
         println!("cargo:rerun-if-changed={path}");
     }
-    println!("cargo:rerun-if-changed=build.rs");
+    // and when the sources change, which may make the tree dirty or clean
+    for dir in ["build.rs", "src", "Cargo.toml", "Cargo.lock"] {
+        println!("cargo:rerun-if-changed={dir}");
+    }
 }
