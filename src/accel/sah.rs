@@ -36,11 +36,13 @@ pub fn build(aabbs: &[Aabb], max_leaf: usize) -> Bvh2 {
         max_leaf: max_leaf.max(1),
     };
     let tree = input.subtree(&mut indices, 0);
+    let mut nodes = vec![Bvh2Node::default(); tree.len()];
+    tree.write(&mut nodes, 0, 1);
     Bvh2 {
-        nodes: tree.nodes,
+        nodes,
         primitive_indices: indices,
         children_are_ordered_after_parents: true,
-        max_depth: tree.depth.max(obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH),
+        max_depth: tree.depth().max(obvhs::bvh2::DEFAULT_MAX_STACK_DEPTH),
         ..Bvh2::default()
     }
 }
@@ -56,11 +58,65 @@ struct Input<'a> {
     max_leaf: usize,
 }
 
-/// A subtree in obvhs's layout with its root at 0; leaves index the whole
-/// build's `primitive_indices`.
-struct Subtree {
-    nodes: Vec<Bvh2Node>,
-    depth: usize,
+/// A subtree in obvhs's layout, as the parallel build makes it: subtrees
+/// built by one thread, joined under the nodes of the parallel splits. It is
+/// flattened once, by [`Subtree::write`], instead of copying the children's
+/// nodes at every parallel level.
+enum Subtree {
+    /// Nodes with the root at 0; leaves index the whole build's
+    /// `primitive_indices`.
+    Serial { nodes: Vec<Bvh2Node>, depth: usize },
+    Split {
+        bounds: Aabb,
+        children: Box<(Subtree, Subtree)>,
+        len: usize,
+        depth: usize,
+    },
+}
+
+impl Subtree {
+    fn len(&self) -> usize {
+        match self {
+            Subtree::Serial { nodes, .. } => nodes.len(),
+            Subtree::Split { len, .. } => *len,
+        }
+    }
+
+    fn depth(&self) -> usize {
+        match self {
+            Subtree::Serial { depth, .. } | Subtree::Split { depth, .. } => *depth,
+        }
+    }
+
+    /// Writes the subtree into `out` with its root at `root` and its other
+    /// nodes from `rest` on, in the order: root, the two child roots, then
+    /// the left child's other nodes, then the right child's, so that every
+    /// pair of children stays adjacent at an odd index.
+    fn write(&self, out: &mut [Bvh2Node], root: usize, rest: usize) {
+        // local index k of this subtree -> its place in `out`
+        let place = |k: u32| if k == 0 { root } else { rest + k as usize - 1 } as u32;
+        match self {
+            Subtree::Serial { nodes, .. } => {
+                for (k, n) in nodes.iter().enumerate() {
+                    let mut n = *n;
+                    if !n.is_leaf() {
+                        n.first_index = place(n.first_index);
+                    }
+                    out[place(k as u32) as usize] = n;
+                }
+            }
+            Subtree::Split {
+                bounds, children, ..
+            } => {
+                let (a, b) = &**children;
+                // local layout: 0 root, 1 and 2 the child roots, a's other
+                // nodes from 3, b's after them
+                out[root] = Bvh2Node::new(*bounds, 0, place(1));
+                a.write(out, rest, rest + 2);
+                b.write(out, rest + 1, rest + 1 + a.len());
+            }
+        }
+    }
 }
 
 impl Input<'_> {
@@ -85,7 +141,7 @@ impl Input<'_> {
         let (bounds, mid) = self.node(range);
         let Some(mid) = mid else {
             let leaf = Bvh2Node::new(bounds, range.len() as u32, offset as u32);
-            return Subtree {
+            return Subtree::Serial {
                 nodes: vec![leaf],
                 depth: 1,
             };
@@ -95,27 +151,11 @@ impl Input<'_> {
             || self.subtree(left, offset),
             || self.subtree(right, offset + mid),
         );
-        // root, the two child roots, then each child's other nodes, so that
-        // every pair of children stays adjacent at an odd index
-        let mut nodes = Vec::with_capacity(1 + a.nodes.len() + b.nodes.len());
-        nodes.push(Bvh2Node::new(bounds, 0, 1));
-        let b_base = a.nodes.len() + 1;
-        let moved = |n: &Bvh2Node, to: &dyn Fn(u32) -> u32| {
-            let mut n = *n;
-            if !n.is_leaf() {
-                n.first_index = to(n.first_index);
-            }
-            n
-        };
-        let in_a = |k: u32| if k == 0 { 1 } else { k + 2 };
-        let in_b = |k: u32| if k == 0 { 2 } else { k + b_base as u32 };
-        nodes.push(moved(&a.nodes[0], &in_a));
-        nodes.push(moved(&b.nodes[0], &in_b));
-        nodes.extend(a.nodes[1..].iter().map(|n| moved(n, &in_a)));
-        nodes.extend(b.nodes[1..].iter().map(|n| moved(n, &in_b)));
-        Subtree {
-            nodes,
-            depth: 1 + a.depth.max(b.depth),
+        Subtree::Split {
+            bounds,
+            len: 1 + a.len() + b.len(),
+            depth: 1 + a.depth().max(b.depth()),
+            children: Box::new((a, b)),
         }
     }
 
@@ -142,7 +182,7 @@ impl Input<'_> {
             work.push((first, start, mid, d + 1));
             work.push((first + 1, mid, end, d + 1));
         }
-        Subtree { nodes, depth }
+        Subtree::Serial { nodes, depth }
     }
 }
 
@@ -270,7 +310,9 @@ mod tests {
             centroids: &centroids,
             max_leaf: 8,
         };
-        let serial = input.serial(&mut indices, 0);
+        let Subtree::Serial { nodes: serial, .. } = input.serial(&mut indices, 0) else {
+            unreachable!("one thread builds a flat list")
+        };
         assert_eq!(parallel.primitive_indices, indices);
         // the leaves, depth first, left before right, with their boxes
         fn leaves(nodes: &[Bvh2Node]) -> Vec<(u32, u32, [f32; 6])> {
@@ -292,8 +334,8 @@ mod tests {
             }
             out
         }
-        assert_eq!(leaves(&parallel.nodes), leaves(&serial.nodes));
-        assert_eq!(parallel.nodes.len(), serial.nodes.len());
+        assert_eq!(leaves(&parallel.nodes), leaves(&serial));
+        assert_eq!(parallel.nodes.len(), serial.len());
     }
 
     #[test]
