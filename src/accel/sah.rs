@@ -122,10 +122,16 @@ impl Subtree {
 impl Input<'_> {
     /// The bounds of `range`, and where it splits (`None`: a leaf).
     fn node(&self, range: &mut [u32]) -> (Aabb, Option<usize>) {
-        let bounds = range
-            .iter()
-            .fold(Aabb::empty(), |b, &i| b.union(&self.aabbs[i as usize]));
-        let mid = match split(range, self.aabbs, self.centroids) {
+        // the node's box and its centroids' box, in one pass
+        let (bounds, centroid_bounds) =
+            range
+                .iter()
+                .fold((Aabb::empty(), Aabb::empty()), |(mut b, mut c), &i| {
+                    b = b.union(&self.aabbs[i as usize]);
+                    c.extend(self.centroids[i as usize]);
+                    (b, c)
+                });
+        let mid = match split(range, self.aabbs, self.centroids, &centroid_bounds) {
             Some(k) => Some(k),
             None if range.len() > self.max_leaf => Some(range.len() / 2),
             None => None,
@@ -190,14 +196,16 @@ impl Input<'_> {
 /// cost, A(left) N(left) + A(right) N(right), over all three axes; returns
 /// the size of the left part, or `None` for a leaf (one primitive, or
 /// centroids that all coincide).
-fn split(range: &mut [u32], aabbs: &[Aabb], centroids: &[Vec3A]) -> Option<usize> {
+fn split(
+    range: &mut [u32],
+    aabbs: &[Aabb],
+    centroids: &[Vec3A],
+    centroid_bounds: &Aabb,
+) -> Option<usize> {
     if range.len() < 2 {
         return None;
     }
-    let cb = range.iter().fold(Aabb::empty(), |mut b, &i| {
-        b.extend(centroids[i as usize]);
-        b
-    });
+    let cb = centroid_bounds;
     let extent = cb.diagonal();
     let scale = Vec3A::select(
         extent.cmpgt(Vec3A::ZERO),
@@ -208,15 +216,20 @@ fn split(range: &mut [u32], aabbs: &[Aabb], centroids: &[Vec3A]) -> Option<usize
         let b = (centroids[i as usize][axis] - cb.min[axis]) * scale[axis];
         (b as usize).min(BINS - 1)
     };
+    // all three axes' bins in one pass over the primitives
+    let mut count = [[0u32; BINS]; 3];
+    let mut boxes = [[Aabb::empty(); BINS]; 3];
+    for &i in range.iter() {
+        let aabb = &aabbs[i as usize];
+        for axis in 0..3 {
+            let b = bin(i, axis);
+            count[axis][b] += 1;
+            boxes[axis][b] = boxes[axis][b].union(aabb);
+        }
+    }
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, last bin on the left)
     for axis in (0..3).filter(|&a| extent[a] > 0.0) {
-        let mut count = [0u32; BINS];
-        let mut boxes = [Aabb::empty(); BINS];
-        for &i in range.iter() {
-            let b = bin(i, axis);
-            count[b] += 1;
-            boxes[b] = boxes[b].union(&aabbs[i as usize]);
-        }
+        let (count, boxes) = (&count[axis], &boxes[axis]);
         // cost of the right part of each split, swept from the right
         let mut right = [0.0f32; BINS];
         let (mut acc, mut n) = (Aabb::empty(), 0);
