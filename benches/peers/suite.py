@@ -1,8 +1,9 @@
-"""The benchmark suite (`rendeq bench --list`) side by side with Mitsuba 3,
-every renderer measured in the same run on the same machine:
+"""The benchmark suite (`rendeq bench --list`) side by side with Mitsuba 3
+and, with --cycles, Blender Cycles, every renderer measured in the same run
+on the same machine:
 
     python3 benches/peers/suite.py [--scenes cornell,bunny_sky] [--runs 4] [--threads 2] \
-        [--spp-scale 1] [--out DIR] [--json FILE]
+        [--spp-scale 1] [--out DIR] [--json FILE] [--cycles] [--cycles-python PY]
 
 For each suite scene that `rendeq export mitsuba` can translate (the
 normalized Phong materials of phong_spheres have no Mitsuba counterpart):
@@ -20,10 +21,36 @@ normalized Phong materials of phong_spheres have no Mitsuba counterpart):
 - `rendeq diff --image-runs ... --reference-runs ...` says whether the two
   renderers' images agree within their noise.
 
-Runs are interleaved (rendeq, Mitsuba, rendeq, ...), so a drift of the
-shared machine's speed hits both. Needs `cargo build --release`, `pip
-install mitsuba==3.9.1 numpy` and libLLVM 19 (`apt-get install libllvm19`;
-see shared/notes/peers.md).
+With --cycles (default off), for each of those scenes that
+benches/peers/cycles_render.py translates faithfully (scene_toml.cycles_refusal:
+Lambert materials, optionally textured, OBJ meshes and quads with transforms
+and smooth normals, one-sided emitters, constant or lat-long environments; so
+not the cubemap or Phong scenes):
+
+- Cycles (bpy 4.5.17, CPU, light tree off, the fair settings of
+  shared/notes/peers.md) renders it --runs times (seeds 1..K), each a process
+  of its own (`--cycles-python benches/peers/cycles_render.py SCENE --spp N
+  --runs 1 --seed k`);
+- its time is the render alone as cycles_render.py prints it (Cycles' own
+  clock from its first to its last sample, scene synchronisation excluded,
+  like rendeq's render time), and the whole process time for reference;
+- variance and efficiency as above (with the render time); efficiency ratios
+  rendeq/Cycles with rendeq's process and render times; `rendeq diff
+  --image-runs <rendeq> --reference-runs <Cycles>` gives the verdict.
+  Cycles' sampler is a scrambled Sobol / blue-noise sequence, not independent
+  samples: the spread over seeds is still the variance of one render.
+- the JSON row gains cycles_* keys and efficiency_ratio_cycles_*; a scene
+  Cycles cannot render gets "cycles_skipped" (the reason) instead. The keys
+  without "cycles" are unchanged. A scene Mitsuba cannot take but Cycles can
+  (spot_sky: textures are not exported) still prints its "not exported" line
+  and keeps "skipped", then gets a rendeq-against-Cycles line and row
+  (rendeq_* and cycles_* keys, no mitsuba_* keys).
+
+Runs are interleaved (rendeq, Mitsuba, [Cycles,] rendeq, ...), so a drift of
+the shared machine's speed hits all of them. Needs `cargo build --release`,
+`pip install mitsuba==3.9.1 numpy` and libLLVM 19 (`apt-get install
+libllvm19`; see shared/notes/peers.md); --cycles also a Python 3.11 with
+`pip install bpy==4.5.17`.
 """
 import argparse
 import json
@@ -40,6 +67,9 @@ import mitsuba as mi
 import numpy as np
 
 here = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, here)
+import scene_toml  # noqa: E402
+
 root = os.path.dirname(os.path.dirname(here))
 rendeq = os.path.join(root, "target", "release", "rendeq")
 
@@ -50,6 +80,8 @@ ap.add_argument("--threads", type=int, default=2)
 ap.add_argument("--spp-scale", type=float, default=1.0, help="multiplies each scene's suite spp")
 ap.add_argument("--out", default=None, help="keep the renders here (default: a temporary directory)")
 ap.add_argument("--json", default=None)
+ap.add_argument("--cycles", action="store_true", help="also measure Blender Cycles (benches/peers/cycles_render.py)")
+ap.add_argument("--cycles-python", default="/work/peers-venv/bin/python", help="a Python 3.11 with bpy 4.5.17")
 a = ap.parse_args()
 if a.runs < 2:
     sys.exit("--runs must be >= 2 (the variance is the spread of the runs)")
@@ -86,46 +118,28 @@ if a.scenes:
     wanted = a.scenes.split(",")
     suite = [s for s in suite if s[0] in wanted]
 
-results = []
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown CPU")
-print(f"{cpu}; {a.threads} threads; {a.runs} runs per renderer; Mitsuba {mi.__version__} llvm_ad_rgb")
-for name, file, spp in suite:
-    spp = max(2, round(spp * a.spp_scale))
-    scene = os.path.join(root, "scenes", file)
-    xml = os.path.join(out, f"{name}.xml")
-    e = run([rendeq, "export", "mitsuba", scene, "-o", xml])
-    if e.returncode != 0:
-        print(f"{name}: not exported ({e.stderr.strip().splitlines()[-1]})")
-        results.append({"name": name, "skipped": e.stderr.strip().splitlines()[-1]})
-        continue
-    msc = mi.load_file(xml, spp=spp)
-    dr.eval(mi.render(msc, spp=spp, seed=0))  # compiles the kernels
-    dr.sync_thread()
-    r_imgs, r_proc, r_render, m_imgs, m_times = [], [], [], [], []
-    for k in range(1, a.runs + 1):
-        path = os.path.join(out, f"{name}_rendeq_{k}.exr")
-        t = time.perf_counter()
-        p = run([rendeq, "render", scene, "--spp", str(spp), "--seed", str(k), "--threads", str(a.threads), "-o", path])
-        r_proc.append(time.perf_counter() - t)
-        m = re.search(r": ([0-9.]+) s wall", p.stdout)
-        r_render.append(float(m.group(1)))
-        r_imgs.append(rgb(path))
-        t = time.perf_counter()
-        img = mi.render(msc, spp=spp, seed=k)
-        dr.eval(img)
-        dr.sync_thread()
-        m_times.append(time.perf_counter() - t)
-        mpath = os.path.join(out, f"{name}_mitsuba_{k}.exr")
-        mi.util.write_bitmap(mpath, img, write_async=False)
-        m_imgs.append(rgb(mpath))
-    rv, mv = variance_of_one_render(r_imgs), variance_of_one_render(m_imgs)
-    tp, tr, tm = statistics.median(r_proc), statistics.median(r_render), statistics.median(m_times)
+
+
+def run_cycles(scene, spp, seed, path):
+    """One Cycles render in a process of its own: (render seconds as printed, process seconds)."""
+    cmd = [a.cycles_python, os.path.join(here, "cycles_render.py"), scene, "--spp", str(spp), "--runs", "1",
+           "--seed", str(seed), "--threads", str(a.threads), "-o", path]
+    t = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    proc = time.perf_counter() - t
+    m = re.search(r"^cycles \d+x\d+ .*: median ([0-9.]+) s", p.stdout, re.M)
+    if p.returncode != 0 or not m or not os.path.exists(path):
+        sys.exit(f"{' '.join(cmd)} failed (exit {p.returncode}):\n{p.stdout[-1500:]}\n{p.stderr[-1500:]}")
+    return float(m.group(1)), proc
+
+
+def mitsuba_row(name, spp, w, h, tp, tr, tm, rv, mv, r_imgs, m_imgs):
+    """The JSON row and printed line of rendeq against Mitsuba (keys and text as before --cycles)."""
     verdict = run(
         [rendeq, "diff", "--image-runs"] + [os.path.join(out, f"{name}_rendeq_{k}.exr") for k in range(1, a.runs + 1)]
         + ["--reference-runs"] + [os.path.join(out, f"{name}_mitsuba_{k}.exr") for k in range(1, a.runs + 1)]
     )
     agree = "agree" if verdict.returncode == 0 else "DIFFER"
-    h, w, _ = r_imgs[0].shape
     row = {
         "name": name,
         "spp": spp,
@@ -145,12 +159,110 @@ for name, file, spp in suite:
     }
     row["efficiency_ratio_process"] = row["rendeq_efficiency_process"] / row["mitsuba_efficiency"]
     row["efficiency_ratio_render"] = row["rendeq_efficiency_render"] / row["mitsuba_efficiency"]
-    results.append(row)
-    print(
+    line = (
         f"{name:<20} {w}x{h} {spp:>4} spp | time rendeq {tp:6.2f} s process, {tr:6.2f} s render; mitsuba {tm:6.2f} s"
         f" | variance ratio rendeq/mitsuba {rv / mv:5.2f} | efficiency rendeq/mitsuba {row['efficiency_ratio_process']:5.2f}x"
         f" (render only {row['efficiency_ratio_render']:5.2f}x) | images {agree}"
     )
+    return row, line
+
+
+results = []
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown CPU")
+print(f"{cpu}; {a.threads} threads; {a.runs} runs per renderer; Mitsuba {mi.__version__} llvm_ad_rgb"
+      + ("; Cycles (bpy 4.5.17, CPU, light tree off)" if a.cycles else ""))
+for name, file, spp in suite:
+    spp = max(2, round(spp * a.spp_scale))
+    scene = os.path.join(root, "scenes", file)
+    xml = os.path.join(out, f"{name}.xml")
+    e = run([rendeq, "export", "mitsuba", scene, "-o", xml])
+    c_refusal = scene_toml.cycles_refusal(scene) if a.cycles else None
+    use_cycles = a.cycles and c_refusal is None
+    have_mitsuba = e.returncode == 0
+    if not have_mitsuba:
+        print(f"{name}: not exported ({e.stderr.strip().splitlines()[-1]})")
+        if not use_cycles:
+            results.append({"name": name, "skipped": e.stderr.strip().splitlines()[-1]})
+            continue
+        # rendeq against Cycles alone; the row keeps "skipped" (the Mitsuba reason)
+    else:
+        msc = mi.load_file(xml, spp=spp)
+        dr.eval(mi.render(msc, spp=spp, seed=0))  # compiles the kernels
+        dr.sync_thread()
+    r_imgs, r_proc, r_render, m_imgs, m_times = [], [], [], [], []
+    c_imgs, c_render, c_proc = [], [], []
+    for k in range(1, a.runs + 1):
+        path = os.path.join(out, f"{name}_rendeq_{k}.exr")
+        t = time.perf_counter()
+        p = run([rendeq, "render", scene, "--spp", str(spp), "--seed", str(k), "--threads", str(a.threads), "-o", path])
+        r_proc.append(time.perf_counter() - t)
+        m = re.search(r": ([0-9.]+) s wall", p.stdout)
+        r_render.append(float(m.group(1)))
+        r_imgs.append(rgb(path))
+        if have_mitsuba:
+            t = time.perf_counter()
+            img = mi.render(msc, spp=spp, seed=k)
+            dr.eval(img)
+            dr.sync_thread()
+            m_times.append(time.perf_counter() - t)
+            mpath = os.path.join(out, f"{name}_mitsuba_{k}.exr")
+            mi.util.write_bitmap(mpath, img, write_async=False)
+            m_imgs.append(rgb(mpath))
+        if use_cycles:
+            cpath = os.path.join(out, f"{name}_cycles_{k}.exr")
+            tc_k, tcp_k = run_cycles(scene, spp, k, cpath)
+            c_render.append(tc_k)
+            c_proc.append(tcp_k)
+            c_imgs.append(rgb(cpath))
+    h, w, _ = r_imgs[0].shape
+    rv = variance_of_one_render(r_imgs)
+    tp, tr = statistics.median(r_proc), statistics.median(r_render)
+    if not have_mitsuba:
+        row = {
+            "name": name,
+            "skipped": e.stderr.strip().splitlines()[-1],
+            "spp": spp,
+            "width": w,
+            "height": h,
+            "rendeq_process_seconds": tp,
+            "rendeq_render_seconds": tr,
+            "rendeq_variance": rv,
+            "rendeq_efficiency_process": 1 / (rv * tp),
+            "rendeq_efficiency_render": 1 / (rv * tr),
+            "rendeq_mean": float(np.mean(np.stack(r_imgs))),
+        }
+        line = f"{name:<20} {w}x{h} {spp:>4} spp | time rendeq {tp:6.2f} s process, {tr:6.2f} s render; no mitsuba"
+    else:
+        mv, tm = variance_of_one_render(m_imgs), statistics.median(m_times)
+        row, line = mitsuba_row(name, spp, w, h, tp, tr, tm, rv, mv, r_imgs, m_imgs)
+    if a.cycles and not use_cycles:
+        row["cycles_skipped"] = c_refusal
+        line += f" | cycles: not translated ({c_refusal.split(': ', 1)[-1]})"
+    elif use_cycles:
+        cv = variance_of_one_render(c_imgs)
+        tc, tcp = statistics.median(c_render), statistics.median(c_proc)
+        cverdict = run(
+            [rendeq, "diff", "--image-runs"] + [os.path.join(out, f"{name}_rendeq_{k}.exr") for k in range(1, a.runs + 1)]
+            + ["--reference-runs"] + [os.path.join(out, f"{name}_cycles_{k}.exr") for k in range(1, a.runs + 1)]
+        )
+        row.update({
+            "cycles_render_seconds": tc,
+            "cycles_process_seconds": tcp,
+            "cycles_variance": cv,
+            "cycles_efficiency": 1 / (cv * tc),
+            "cycles_efficiency_process": 1 / (cv * tcp),
+            "cycles_agree": cverdict.returncode == 0,
+            "cycles_mean": float(np.mean(np.stack(c_imgs))),
+        })
+        row["efficiency_ratio_cycles_process"] = row["rendeq_efficiency_process"] / row["cycles_efficiency"]
+        row["efficiency_ratio_cycles_render"] = row["rendeq_efficiency_render"] / row["cycles_efficiency"]
+        line += (
+            f" || cycles {tc:6.2f} s render ({tcp:6.2f} s process) | variance ratio rendeq/cycles {rv / cv:5.2f}"
+            f" | efficiency rendeq/cycles {row['efficiency_ratio_cycles_process']:5.2f}x"
+            f" (render only {row['efficiency_ratio_cycles_render']:5.2f}x) | images vs cycles {'agree' if cverdict.returncode == 0 else 'DIFFER'}"
+        )
+    results.append(row)
+    print(line)
     sys.stdout.flush()
 if a.json:
     with open(a.json, "w") as f:
