@@ -32,6 +32,8 @@ enum Command {
     Diff(cli::diff::DiffArgs),
     /// Path tracer vs rasterizer: what the ambient term fakes (HTML report, images, numbers).
     Compare(cli::compare::CompareArgs),
+    /// The benchmark suite: speed, noise and efficiency on bundled scenes.
+    Bench(cli::bench::BenchArgs),
     /// The physics suite (furnaces, analytic lights, estimator agreement,
     /// chi-square, convergence, determinism), or strategy agreement on SCENE.
     Validate(cli::validate::ValidateArgs),
@@ -44,6 +46,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // A closed stdout (`rendeq render ... | head -1`) ends the process as it
+    // ends other Unix tools, instead of a panic in println!: Rust ignores
+    // SIGPIPE by default, so every write would fail with EPIPE.
+    #[cfg(unix)]
+    // SAFETY: restoring a signal's default disposition before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cli::render::run(a),
@@ -51,6 +61,7 @@ fn main() -> ExitCode {
         Command::Raster(a) => cli::raster::run(a),
         Command::Diff(a) => cli::diff::run(a),
         Command::Compare(a) => cli::compare::run(a),
+        Command::Bench(a) => cli::bench::run(a),
         Command::Validate(a) => cli::validate::run(a),
         Command::Converge(a) => cli::converge::run(a),
         Command::Material(a) => cli::material::run(a),

@@ -163,6 +163,7 @@ const LAYERS: &[&[&str]] = &[
         "frame",
         "warp",
         "distribution",
+        "bilinear_distribution",
         "sampler",
         "parallel",
         "repro_sum",
@@ -182,7 +183,7 @@ const LAYERS: &[&[&str]] = &[
     &["integrator", "render", "render_state"],
     &["raster"],
     &["compare"],
-    &["validate"],
+    &["validate", "bench"],
 ];
 
 #[test]

@@ -15,7 +15,10 @@ use super::file::{
     EnvironmentDesc, MaterialDesc, PhongDesc, Scale, SceneFile, ShapeDesc, TransformDesc,
 };
 use super::lights::{punctual_light, raster_settings};
-use super::{Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc};
+use super::{
+    Mesh, RasterInputs, RasterMaterialInputs, RenderSettings, Scene, SphereDesc,
+    angle_weighted_normals,
+};
 use crate::bsdf::Bsdf;
 use crate::bsdf::albedo::{max_directional_albedo, max_glossy_albedo};
 use crate::bsdf::{PhongBrdf, PhongModel};
@@ -120,6 +123,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
     };
 
     let mut textures = TextureCache::default();
+    let mut objs = ObjCache::default();
     let mut materials = Vec::new();
     let mut raster_materials = Vec::new();
     let mut by_name = HashMap::new();
@@ -173,14 +177,51 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
     for (shape, entry) in file.shapes.iter().zip(&entries.shapes) {
         // the object's name in reports: its own, else the entry's label
         let name = shape.name().unwrap_or(&entry.label);
-        add_shape(&mut scene, &mut by_name, shape, name, base, &mut textures)
-            .with_context(|| entry.to_string())?;
+        add_shape(
+            &mut scene,
+            &mut by_name,
+            shape,
+            name,
+            base,
+            &mut textures,
+            &mut objs,
+        )
+        .with_context(|| entry.to_string())?;
     }
     check_emitters(&scene)?;
     scene
         .files
         .extend(textures.0.into_keys().map(|(path, _)| path));
     Ok(scene)
+}
+
+/// A parsed OBJ file: its models, and its MTL materials or why they could
+/// not be read.
+type ParsedObj = (Vec<tobj::Model>, Result<Vec<tobj::Material>, String>);
+
+/// OBJ files by resolved path, so a mesh placed several times (instances in
+/// all but name) is parsed once.
+#[derive(Default)]
+struct ObjCache(HashMap<PathBuf, Arc<ParsedObj>>);
+
+impl ObjCache {
+    /// The parsed file, and whether this is its first use.
+    fn get(&mut self, path: &Path) -> Result<(Arc<ParsedObj>, bool)> {
+        if let Some(p) = self.0.get(path) {
+            return Ok((p.clone(), false));
+        }
+        ensure!(path.is_file(), "OBJ file {} not found", path.display());
+        let opts = tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ..Default::default()
+        };
+        let (models, mtl) = tobj::load_obj(path, &opts)
+            .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+        let parsed = Arc::new((models, mtl.map_err(|e| e.to_string())));
+        self.0.insert(path.to_path_buf(), parsed.clone());
+        Ok((parsed, true))
+    }
 }
 
 /// Textures by resolved path and encoding, so a file used by several
@@ -586,6 +627,7 @@ fn add_shape(
     name: &str,
     base: &Path,
     textures: &mut TextureCache,
+    objs: &mut ObjCache,
 ) -> Result<()> {
     match shape {
         ShapeDesc::Sphere {
@@ -640,15 +682,26 @@ fn add_shape(
             file,
             material,
             transform: t,
+            smooth_normals,
             ..
         } => {
             let path = base.join(file);
             let to_world = transform(t)?;
             let forced = material.as_ref().map(|m| lookup(by_name, m)).transpose()?;
+            let (parsed, first_use) = objs.get(&path)?;
+            if first_use {
+                // the files the render state's scene hash covers, each once
+                scene.files.push(path.clone());
+                scene
+                    .files
+                    .extend(mtllib_files(&path).into_iter().filter(|f| f.is_file()));
+            }
             let obj = ObjShape {
                 path: &path,
                 file,
                 name,
+                parsed: &parsed,
+                smooth_normals: *smooth_normals,
             };
             load_obj(scene, by_name, &obj, forced, to_world, textures)?;
         }
@@ -680,6 +733,9 @@ struct ObjShape<'a> {
     path: &'a Path,
     file: &'a str,
     name: &'a str,
+    parsed: &'a ParsedObj,
+    /// `smooth_normals`: angle-weighted vertex normals replace the file's.
+    smooth_normals: bool,
 }
 
 fn load_obj(
@@ -691,29 +747,18 @@ fn load_obj(
     textures: &mut TextureCache,
 ) -> Result<()> {
     let path = obj.path;
-    ensure!(path.is_file(), "OBJ file {} not found", path.display());
-    let opts = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ..Default::default()
-    };
-    let (models, mtl) = tobj::load_obj(path, &opts)
-        .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
-    scene.files.push(path.to_path_buf());
-    scene
-        .files
-        .extend(mtllib_files(path).into_iter().filter(|f| f.is_file()));
+    let (models, mtl) = obj.parsed;
     // Materials from the MTL are registered under "<obj file>:<mtl name>".
     let mut mtl_ids = Vec::new();
     if forced.is_none() {
-        let mtls = mtl.map_err(|e| {
+        let mtls = mtl.as_ref().map_err(|e| {
             anyhow!(
                 "{}: no `material` given and its MTL could not be loaded: {e}",
                 path.display()
             )
         })?;
         let mtl_dirs = mtllib_dirs(path);
-        for m in &mtls {
+        for m in mtls {
             let key = format!("{}:{}", obj.file, m.name);
             let id = scene.materials.len() as u32;
             let mut mat = mtl_material(m, &mtl_dirs, textures)
@@ -778,7 +823,7 @@ fn load_obj(
             &model.name,
         )?;
         // without `vn` (or `vt`) on every face, the geometric normal shades (and no uv exists)
-        let normals: Vec<Vec3> = if normals.len() == positions.len() {
+        let mut normals: Vec<Vec3> = if normals.len() == positions.len() {
             normals.iter().map(|n| n.normalize()).collect()
         } else {
             Vec::new()
@@ -816,6 +861,9 @@ fn load_obj(
             } else {
                 degenerate += 1;
             }
+        }
+        if obj.smooth_normals {
+            normals = angle_weighted_normals(&positions, &indices);
         }
         scene.meshes.push(Mesh {
             name: mesh_name,
