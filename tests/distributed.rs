@@ -212,6 +212,16 @@ fn merge_errors_name_the_files() {
     let depth = part(&depth_dir, 4, 8, &["--max-depth", "3"]);
     let e = merge(&[&a, &depth], &[]);
     assert!(e.contains("max_depth -1 vs 3"), "{e}");
+    // the integrator is part of what a render is: a path-traced and a
+    // textbook (simple) part never merge
+    let simple_dir = d.join("simple");
+    std::fs::create_dir(&simple_dir).unwrap();
+    let simple = part(&simple_dir, 4, 8, &["--integrator", "simple"]);
+    let e = merge(&[&a, &simple], &[]);
+    assert!(
+        e.contains("different renders") && e.contains("integrator Path vs Simple"),
+        "{e}"
+    );
     let copy = d.join("scene");
     copy_dir(&scene_path(""), &copy);
     let text = std::fs::read_to_string(copy.join("cornell.toml")).unwrap();
