@@ -152,6 +152,15 @@ pub struct Accumulator {
 
 /// `n` default values, or an error if their memory cannot be had (a
 /// resolution far too large for the machine must not abort the process).
+/// Fewest and most of the pixels' sample counts ((0, 0) for no pixels).
+fn count_range(counts: impl Iterator<Item = u32>) -> (u32, u32) {
+    counts
+        .fold(None, |r: Option<(u32, u32)>, n| {
+            Some(r.map_or((n, n), |(lo, hi)| (lo.min(n), hi.max(n))))
+        })
+        .unwrap_or((0, 0))
+}
+
 fn grid<T: Clone + Default>(width: u32, height: u32) -> anyhow::Result<Vec<T>> {
     let n = width as usize * height as usize;
     let mut v = Vec::new();
@@ -205,9 +214,7 @@ impl Accumulator {
 
     /// Fewest and most samples any pixel has (they differ after an interruption).
     pub fn sample_range(&self) -> (u32, u32) {
-        let min = self.pixels.iter().map(|p| p.n).min().unwrap_or(0);
-        let max = self.pixels.iter().map(|p| p.n).max().unwrap_or(0);
-        (min, max)
+        count_range(self.pixels.iter().map(|p| p.n))
     }
 
     /// The per-pixel estimates (means, M2, AOV means) in f64.
@@ -279,9 +286,7 @@ impl Film {
 
     /// Fewest and most samples any pixel has (they differ after an interruption).
     pub fn sample_range(&self) -> (u32, u32) {
-        let min = self.pixels.iter().map(|p| p.n).min().unwrap_or(0);
-        let max = self.pixels.iter().map(|p| p.n).max().unwrap_or(0);
-        (min, max)
+        count_range(self.pixels.iter().map(|p| p.n))
     }
 }
 
