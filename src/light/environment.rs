@@ -121,20 +121,40 @@ impl EnvMap {
     /// Radiance in the map's frame along unit direction `d`.
     #[inline]
     pub fn lookup_local(&self, d: Vec3A) -> Vec3A {
+        self.radiance_at(&self.locate(d))
+    }
+
+    /// Where the unit direction `d` of the map's frame falls on the map.
+    #[inline]
+    pub fn locate(&self, d: Vec3A) -> EnvPoint {
         match self {
-            EnvMap::Constant(c) => *c,
-            EnvMap::LatLong(t) => {
-                let uv = latlong_uv(d);
-                t.bilinear(
-                    uv.x * t.width as f32,
-                    uv.y * t.height as f32,
-                    Wrap::Repeat,
-                    Wrap::Clamp,
-                )
+            EnvMap::Constant(_) => EnvPoint::Constant,
+            EnvMap::LatLong(_) => EnvPoint::LatLong {
+                uv: latlong_uv(d),
+                sin_theta: (1.0 - d.y * d.y).max(0.0).sqrt(),
+            },
+            EnvMap::Cubemap(_) => {
+                let (face, st) = cube_face_st(d);
+                EnvPoint::Cube { face, st }
             }
-            EnvMap::Cubemap(faces) => {
-                let (f, st) = cube_face_st(d);
-                let t = &faces[f];
+        }
+    }
+
+    /// The stored radiance at a located point: bilinear between texel
+    /// centres, wrapping in u and clamping in v (lat-long), clamped at the
+    /// edges of a cube face.
+    #[inline]
+    pub fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
+        match (self, *at) {
+            (EnvMap::Constant(c), _) => *c,
+            (EnvMap::LatLong(t), EnvPoint::LatLong { uv, .. }) => t.bilinear(
+                uv.x * t.width as f32,
+                uv.y * t.height as f32,
+                Wrap::Repeat,
+                Wrap::Clamp,
+            ),
+            (EnvMap::Cubemap(faces), EnvPoint::Cube { face, st }) => {
+                let t = &faces[face];
                 t.bilinear(
                     st.x * t.width as f32,
                     st.y * t.height as f32,
@@ -142,6 +162,7 @@ impl EnvMap {
                     Wrap::Clamp,
                 )
             }
+            _ => unreachable!("an EnvPoint is located on its own map"),
         }
     }
 }
@@ -256,43 +277,13 @@ impl Environment {
     /// [`Environment::radiance_at`] and [`Environment::pdf_at`].
     #[inline]
     pub fn locate(&self, dir: Vec3A) -> EnvPoint {
-        let d = self.to_map(dir);
-        match &self.map {
-            EnvMap::Constant(_) => EnvPoint::Constant,
-            EnvMap::LatLong(_) => EnvPoint::LatLong {
-                uv: latlong_uv(d),
-                sin_theta: (1.0 - d.y * d.y).max(0.0).sqrt(),
-            },
-            EnvMap::Cubemap(_) => {
-                let (face, st) = cube_face_st(d);
-                EnvPoint::Cube { face, st }
-            }
-        }
+        self.map.locate(self.to_map(dir))
     }
 
     /// Radiance at a located point (scale included).
     #[inline]
     pub fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
-        let l = match (&self.map, *at) {
-            (EnvMap::Constant(c), _) => *c,
-            (EnvMap::LatLong(t), EnvPoint::LatLong { uv, .. }) => t.bilinear(
-                uv.x * t.width as f32,
-                uv.y * t.height as f32,
-                Wrap::Repeat,
-                Wrap::Clamp,
-            ),
-            (EnvMap::Cubemap(faces), EnvPoint::Cube { face, st }) => {
-                let t = &faces[face];
-                t.bilinear(
-                    st.x * t.width as f32,
-                    st.y * t.height as f32,
-                    Wrap::Clamp,
-                    Wrap::Clamp,
-                )
-            }
-            _ => unreachable!("an EnvPoint is located on its own environment"),
-        };
-        l * self.scale
+        self.map.radiance_at(at) * self.scale
     }
 
     /// Solid-angle density with which [`Environment::sample`] produces the
@@ -340,37 +331,32 @@ impl Environment {
                 (d, *c, UNIFORM_SPHERE_PDF)
             }
             (_, None) => return None,
-            (EnvMap::LatLong(t), Some(dist)) => {
+            (EnvMap::LatLong(_), Some(dist)) => {
                 let s = dist.sample(u);
                 let (sp, cp) = (2.0 * PI * s.p.x).sin_cos();
                 let (st, ct) = (PI * s.p.y).sin_cos();
                 if !(st > 0.0) {
                     return None;
                 }
-                let li = t.bilinear(
-                    s.p.x * t.width as f32,
-                    s.p.y * t.height as f32,
-                    Wrap::Repeat,
-                    Wrap::Clamp,
-                );
+                let at = EnvPoint::LatLong {
+                    uv: s.p,
+                    sin_theta: st,
+                };
                 (
                     Vec3A::new(sp * st, ct, -cp * st),
-                    li,
+                    self.map.radiance_at(&at),
                     s.pdf / (2.0 * PI * PI * st),
                 )
             }
-            (EnvMap::Cubemap(faces), Some(dist)) => {
+            (EnvMap::Cubemap(_), Some(dist)) => {
                 let s = dist.sample(u);
-                let t = &faces[s.sheet];
                 let q = cube_direction(s.sheet, s.p);
                 let r = q.length();
-                let li = t.bilinear(
-                    s.p.x * t.width as f32,
-                    s.p.y * t.height as f32,
-                    Wrap::Clamp,
-                    Wrap::Clamp,
-                );
-                (q / r, li, s.pdf * 0.25 * r * r * r)
+                let at = EnvPoint::Cube {
+                    face: s.sheet,
+                    st: s.p,
+                };
+                (q / r, self.map.radiance_at(&at), s.pdf * 0.25 * r * r * r)
             }
         };
         if !(pdf > 0.0) || !pdf.is_finite() {
