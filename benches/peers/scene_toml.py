@@ -125,7 +125,12 @@ def cycles_refusal(path):
 
 
 def load(path):
-    cam, render, shapes, _ = _load(path, full=False)
+    """Camera, render settings and shapes of a scene without an environment
+    (the scripts that use it translate no sky, so a scene with one is an
+    error rather than a render without its light)."""
+    cam, render, shapes, env = _load(path, full=False)
+    if env is not None:
+        raise SystemExit(f"{path}: [environment] is not translated by this script (use suite.py, which exports the scene with `rendeq export mitsuba`)")
     return cam, render, shapes
 
 
