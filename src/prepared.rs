@@ -50,12 +50,13 @@ fn light_set(scene: &Scene) -> LightSet {
     let mut light_of_prim = Vec::with_capacity(scene.triangle_count() + scene.spheres.len());
     for mesh in &scene.meshes {
         let mat = &scene.materials[mesh.material as usize];
+        if !mat.is_emissive() {
+            // no light on this mesh: no need for its world positions
+            light_of_prim.resize(light_of_prim.len() + mesh.indices.len(), u32::MAX);
+            continue;
+        }
         let p: Vec<Vec3A> = mesh.world_positions().collect();
         for &[a, b, c] in &mesh.indices {
-            if !mat.is_emissive() {
-                light_of_prim.push(u32::MAX);
-                continue;
-            }
             let (p0, p1, p2) = (p[a as usize], p[b as usize], p[c as usize]);
             let (e1, e2) = (p1 - p0, p2 - p0);
             let cross = e1.cross(e2);
