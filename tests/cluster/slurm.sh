@@ -103,7 +103,13 @@ if cmp "$work/single.exr" "$work/out/merged.exr"; then
         "($(stat -c %s "$work/single.exr") bytes)"
     stop
     trap - EXIT
-    rm -rf "$work"
+    # slurmctld writes its state as it shuts down: wait for the daemons to
+    # exit before removing their directory (a cleanup failure is not a FAIL)
+    for _ in $(seq 50); do
+        pgrep -f "$work" >/dev/null || break
+        sleep 0.2
+    done
+    rm -rf "$work" || echo "note: could not remove $work" >&2
 else
     echo "FAIL: merged.exr differs from the single render (files kept in $work)" >&2
     exit 1
