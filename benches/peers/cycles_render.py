@@ -261,6 +261,7 @@ c.use_adaptive_sampling = False
 c.use_denoising = False
 c.sample_clamp_direct = 0.0
 c.sample_clamp_indirect = 0.0
+c.light_sampling_threshold = 0.0  # no light sample is dropped at random
 c.filter_type = "BOX"
 c.filter_width = 1.0
 c.use_light_tree = a.light_tree
