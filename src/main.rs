@@ -54,6 +54,17 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // glibc serves blocks above 128 KiB to 32 MiB with mmap and unmaps them
+    // when freed, so every large temporary of a BVH build (per-subtree node
+    // arrays, collapse tables) is faulted in and zeroed by the kernel again.
+    // Keeping them in the heap makes a million-triangle build faster
+    // (docs/performance.md#a-million-triangles).
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; no thread exists yet.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 256 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => cli::render::run(a),
