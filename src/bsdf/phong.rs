@@ -148,11 +148,6 @@ impl PhongBrdf {
         }
     }
 
-    /// Probability that sampling picks the glossy lobe.
-    pub fn glossy_probability(&self) -> f32 {
-        self.glossy_prob
-    }
-
     /// The glossy lobe's cosine (alpha or theta_h); both directions above the surface.
     #[inline]
     fn lobe_cos(&self, wo: Vec3A, wi: Vec3A) -> f32 {
@@ -267,6 +262,73 @@ mod tests {
         let n = 1.0e4f32;
         let r = blinn_phong_normalization(n) / ((n + 6.0) / (8.0 * PI));
         assert!((r - 1.0).abs() < 1e-3, "{r}");
+    }
+
+    const MODELS: [PhongModel; 4] = [
+        PhongModel::Phong,
+        PhongModel::PhongClassic,
+        PhongModel::BlinnPhong,
+        PhongModel::BlinnPhongClassic,
+    ];
+
+    /// A lobe of probability 0 is never drawn, and one of probability 1
+    /// always: the lobe choice is `uc < glossy_prob` over uc in [0, 1), so
+    /// its frequency is the probability the mixture pdf divides by, also at
+    /// uc = 0 (a `<=` there drew the glossy lobe of a material without one).
+    #[test]
+    fn the_lobe_choice_has_the_mixture_probability_at_its_ends() {
+        let wo = Vec3A::new(0.3, 0.2, 0.9).normalize();
+        let u = Vec2::new(0.37, 0.81);
+        for model in MODELS {
+            let diffuse_only = PhongBrdf::new(Vec3A::splat(0.5), Vec3A::ZERO, 20.0, model);
+            let s = diffuse_only.sample(wo, 0.0, u).unwrap();
+            assert_eq!(s.wi, square_to_cosine_hemisphere(u), "{model:?}: uc = 0");
+            let glossy_only = PhongBrdf::new(Vec3A::ZERO, Vec3A::splat(0.5), 20.0, model);
+            let s = glossy_only.sample(wo, crate::warp::ONE_MINUS_EPSILON, u);
+            assert!(
+                s.is_none_or(|s| s.wi != square_to_cosine_hemisphere(u)),
+                "{model:?}: uc just below 1 draws the glossy lobe"
+            );
+        }
+    }
+
+    /// No sample carries a weight that is not finite, at the corners of the
+    /// sample square, for lobes down to n = 0, with and without a diffuse
+    /// part, from grazing to normal incidence: a direction whose density
+    /// rounds to 0 is refused, not divided by.
+    #[test]
+    fn sample_weights_are_finite_at_the_edges_of_the_sample_square() {
+        let edges = [
+            0.0f32,
+            1e-30,
+            1e-7,
+            0.5,
+            1.0 - 1e-7,
+            crate::warp::ONE_MINUS_EPSILON,
+        ];
+        for model in MODELS {
+            for n in [0.0f32, 1.0, 1000.0] {
+                for kd in [0.0f32, 0.3] {
+                    let b = PhongBrdf::new(Vec3A::splat(kd), Vec3A::splat(0.6), n, model);
+                    for cos_o in [1.0f32, 0.5, 1e-3] {
+                        let wo = Vec3A::new((1.0 - cos_o * cos_o).sqrt(), 0.0, cos_o);
+                        for &ux in &edges {
+                            for &uy in &edges {
+                                for uc in [0.0f32, 0.99] {
+                                    let Some(s) = b.sample(wo, uc, Vec2::new(ux, uy)) else {
+                                        continue;
+                                    };
+                                    assert!(
+                                        s.weight.is_finite() && s.pdf > 0.0,
+                                        "{model:?} n {n} kd {kd} cos_o {cos_o} u ({ux}, {uy}) uc {uc}: {s:?}"
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
