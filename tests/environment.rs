@@ -1059,6 +1059,8 @@ fn samples_of_one_lit_texel_all_see_its_light() {
         1.0,
         0.0,
     );
+    // the density's largest value, at the lit texel's centre
+    let peak = env.pdf(latlong_direction(Vec2::new(5.5 / w as f32, 3.5 / h as f32)));
     let mut black = 0;
     let n = 20_000u32;
     for k in 0..n {
@@ -1070,18 +1072,17 @@ fn samples_of_one_lit_texel_all_see_its_light() {
         if s.li == Vec3A::ZERO {
             black += 1;
         }
-        // the sample's density is the density at its direction, up to the
-        // round trip direction -> (u, v), which moves a point at the tent's
-        // foot (li ~ 1e-5) by a relative 1e-2 of its tiny density
+        // every sample's density is the density at its direction, up to the
+        // f32 round trip direction -> (u, v): 1e-5 of the peak covers it (at
+        // the tent's foot, where the density is 1e-5 of the peak, that is a
+        // relative 1e-2; near the peak 1e-5)
         let p = env.pdf(s.wi);
-        if s.li.x > 0.01 {
-            assert!(
-                (s.pdf / p - 1.0).abs() < 1e-3,
-                "sample {k}: pdf {} vs pdf(wi) {p}, li {}",
-                s.pdf,
-                s.li
-            );
-        }
+        assert!(
+            (s.pdf - p).abs() <= 1e-5 * peak,
+            "sample {k}: pdf {} vs pdf(wi) {p} (peak {peak}), li {}",
+            s.pdf,
+            s.li
+        );
     }
     assert_eq!(black, 0, "{black} of {n} samples on black");
 }
