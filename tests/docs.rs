@@ -8,7 +8,15 @@
 //! 3. every field name of the scene-file schema (`src/scene/file.rs`: struct
 //!    fields, the named fields of enum variants, and the `type` names that
 //!    `rename_all` derives from variant names) appears in
-//!    `docs/guide/scene-format.md` as `` `name` `` (or `` `"name"` ``).
+//!    `docs/guide/scene-format.md` as `` `name` `` (or `` `"name"` ``);
+//! 4. every `docs/*.md` link in a comment of `src/`, `tests/` or `benches/`
+//!    names an existing page and heading;
+//! 5. the user pages (all but `docs/performance-log.md`) say what is true
+//!    now: no status or history phrases, no issue numbers;
+//! 6. every repository path that the docs or the comments of `src/` and
+//!    `tests/` write out (`src/...`, `tests/...`, `scripts/...`,
+//!    `scenes/...`, `benches/...`, `docs/...`) exists, and every bare source
+//!    file name written as code in the docs (`` `film.rs` ``) names a file.
 //!
 //! Each check reports everything it finds wrong in one failure message.
 
@@ -587,5 +595,360 @@ fn code_comments_link_to_existing_sections() {
         broken.is_empty(),
         "broken links in code comments:\n{}",
         broken.join("\n")
+    );
+}
+
+/// Phrases that narrate a page's history or a passing state of the code
+/// ("what it finds today", "being fixed", "as before") instead of saying what
+/// is true now. A user's page describes the program as it is; how it came to
+/// be belongs in commit bodies and in `docs/performance-log.md`, the one page
+/// that may keep history (and is therefore not scanned). Matched
+/// case-insensitively, in prose and code alike. References to issue numbers
+/// are refused separately ([`issue_reference`]).
+const HISTORY_PHRASES: &[&str] = &[
+    "what it finds today",
+    "what it found",
+    "what is missing",
+    "being fixed",
+    "before these tests",
+    "as before",
+    "so the layout stays",
+    "the earlier",
+    "no longer",
+    "used to be",
+    "was replaced",
+    "is now",
+    "are now",
+    "now set to",
+    "th session",
+    "the later",
+    "was rewritten",
+    "of this commit",
+];
+
+/// The user pages [`user_pages_state_the_present`] scans: everything a user
+/// reads as documentation of the program as it is.
+fn user_pages() -> Vec<PathBuf> {
+    let root = root();
+    let mut files = vec![
+        root.join("README.md"),
+        root.join("docs/testing.md"),
+        root.join("docs/architecture.md"),
+        root.join("docs/performance.md"),
+    ];
+    for dir in ["docs/guide", "docs/theory"] {
+        for e in fs::read_dir(root.join(dir)).unwrap().flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "md") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// An "issue 15", "issue #15", "issues #15 and #20" or "(#20)" in `line`,
+/// if any.
+fn issue_reference(line: &str) -> Option<String> {
+    let lower = line.to_lowercase();
+    let b = lower.as_bytes();
+    let digit_at = |i: usize| i < b.len() && b[i].is_ascii_digit();
+    let mut rest = 0;
+    while let Some(k) = lower[rest..].find("issue") {
+        let start = rest + k;
+        let mut i = start + "issue".len();
+        if i < b.len() && b[i] == b's' {
+            i += 1;
+        }
+        while i < b.len() && b[i] == b' ' {
+            i += 1;
+        }
+        if i < b.len() && b[i] == b'#' {
+            i += 1;
+        }
+        if digit_at(i) {
+            let end = (i..b.len())
+                .find(|&j| !b[j].is_ascii_digit())
+                .unwrap_or(b.len());
+            return Some(lower[start..end].to_string());
+        }
+        rest = start + 1;
+    }
+    // a bare GitHub reference in parentheses, `(#20)` (not an entry label
+    // such as `shape #7`, nor a heading anchor `](#x)`)
+    let mut rest = 0;
+    while let Some(k) = lower[rest..].find("(#") {
+        let i = rest + k + 2;
+        let end = (i..b.len())
+            .find(|&j| !b[j].is_ascii_digit())
+            .unwrap_or(b.len());
+        if end > i && end < b.len() && b[end] == b')' {
+            return Some(lower[rest + k + 1..end].to_string());
+        }
+        rest = i;
+    }
+    None
+}
+
+#[test]
+fn user_pages_state_the_present() {
+    let root = root();
+    let mut found = Vec::new();
+    for file in user_pages() {
+        let text = fs::read_to_string(&file).unwrap();
+        let rel = file.strip_prefix(&root).unwrap().display().to_string();
+        for (n, line) in text.lines().enumerate() {
+            let lower = line.to_lowercase();
+            for phrase in HISTORY_PHRASES {
+                if lower.contains(phrase) {
+                    found.push(format!("{rel}:{}: \"{phrase}\": {}", n + 1, line.trim()));
+                }
+            }
+            if let Some(r) = issue_reference(line) {
+                found.push(format!("{rel}:{}: \"{r}\": {}", n + 1, line.trim()));
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "{} line(s) of user pages narrate history or status instead of the present \
+         (history goes into commit bodies and docs/performance-log.md):\n{}",
+        found.len(),
+        found.join("\n")
+    );
+}
+
+#[test]
+fn issue_references_are_recognised() {
+    assert_eq!(
+        issue_reference("edge cases of issue #15, which"),
+        Some("issue #15".into())
+    );
+    assert_eq!(issue_reference("see issue 25"), Some("issue 25".into()));
+    assert_eq!(issue_reference("exit 1 (#20); images"), Some("#20".into()));
+    assert_eq!(
+        issue_reference("exit 1 (issues #20 and #21)"),
+        Some("issues #20".into())
+    );
+    assert_eq!(
+        issue_reference("[the harness](#the-chi-square-harness)"),
+        None
+    );
+    assert_eq!(issue_reference("no issue with it, 25 times"), None);
+    assert_eq!(issue_reference("entry labels `shape #7 (sphere)`"), None);
+}
+
+/// The top-level directories whose paths the docs and comments name relative
+/// to the repository root.
+const PATH_PREFIXES: &[&str] = &["src/", "tests/", "scripts/", "scenes/", "benches/", "docs/"];
+
+/// Files of other projects that the docs cite by their own paths (Mitsuba's
+/// sources), which are not files of this repository.
+const FOREIGN_FILES: &[&str] = &["src/bsdfs/phong.cpp", "chi2.py"];
+
+/// The page whose bare source names are not checked: the performance log
+/// records experiments, and names files that exist only on their branches.
+const HISTORY_PAGE: &str = "docs/performance-log.md";
+
+/// Every file under `dir` (recursively), skipping `target/` and dot
+/// directories.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if p.is_dir() {
+                if !name.starts_with('.') && name != "target" {
+                    stack.push(p);
+                }
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The comment text of a Rust source line (after its first `//`), or "".
+fn comment_part(line: &str) -> &str {
+    line.find("//").map_or("", |k| &line[k..])
+}
+
+/// `token` without what follows a path: a `#anchor`, a `:line` suffix and
+/// trailing punctuation.
+fn clean_path(token: &str) -> &str {
+    let t = token.split('#').next().unwrap_or("");
+    let t = t.split(':').next().unwrap_or("");
+    t.trim_end_matches(['.', ',', ';', '!', '?', ')', ']', '\'', '"', '`'])
+}
+
+/// A path that stands for many files or for the reader's own: a glob, an
+/// ellipsis, a `<name>` or `{a,b}` or `$VAR`, or a component written in
+/// capitals such as `NAME` or `X` (`scenes/NAME.toml`).
+fn is_placeholder(path: &str) -> bool {
+    path.contains(['*', '<', '>', '{', '}', '$', '…'])
+        || path.contains("...")
+        || path.split('/').any(|c| {
+            let stem = c.split('.').next().unwrap_or("");
+            stem.chars().any(|ch| ch.is_ascii_uppercase())
+                && stem
+                    .chars()
+                    .all(|ch| ch.is_ascii_uppercase() || ch.is_ascii_digit() || ch == '_')
+                && !["README", "LICENSE"].contains(&stem)
+        })
+}
+
+/// The repository-relative paths that `text` names: each word that starts
+/// with one of [`PATH_PREFIXES`] at a word boundary (so not `../src/`, and
+/// not a Markdown link target `](src/..)`, which is relative to its page and
+/// checked by [`relative_links_resolve`]), cleaned by [`clean_path`].
+fn named_paths(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let b = text.as_bytes();
+    let is_path_byte = |c: u8| c.is_ascii_alphanumeric() || b"_-./".contains(&c);
+    for prefix in PATH_PREFIXES {
+        let mut rest = 0;
+        while let Some(k) = text[rest..].find(prefix) {
+            let start = rest + k;
+            rest = start + prefix.len();
+            if start > 0 && is_path_byte(b[start - 1]) {
+                continue;
+            }
+            if text[..start].ends_with("](") {
+                continue;
+            }
+            let end = text[start..]
+                .find(|c: char| c.is_whitespace() || "`\"'(),[]|".contains(c))
+                .map_or(text.len(), |e| start + e);
+            let path = clean_path(&text[start..end]);
+            if !path.is_empty() {
+                out.push(path.to_string());
+            }
+        }
+    }
+    out
+}
+
+/// Bare source file names written as code in a Markdown line (`` `film.rs` ``,
+/// `` `compare/coverage.rs` ``): words of its code spans that end in `.rs`,
+/// `.py` or `.sh` and do not start with one of [`PATH_PREFIXES`].
+fn bare_source_names(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = line;
+    while let Some(open) = rest.find('`') {
+        let after = &rest[open + 1..];
+        let Some(close) = after.find('`') else { break };
+        for word in after[..close].split_whitespace() {
+            let w = clean_path(word.trim_start_matches(['(', '[', '"', '\'']));
+            if [".rs", ".py", ".sh"].iter().any(|x| w.ends_with(x))
+                && !PATH_PREFIXES.iter().any(|p| w.starts_with(p))
+                && !w.starts_with('/')
+                && !w.starts_with("..")
+                && !is_placeholder(w)
+            {
+                out.push(w.to_string());
+            }
+        }
+        rest = &after[close + 1..];
+    }
+    out
+}
+
+/// Paths named in `README.md`, `docs/**/*.md` and the comments of
+/// `src/**/*.rs` and `tests/**/*.rs` exist; bare source names in the docs
+/// name some file of the repository.
+#[test]
+fn named_paths_exist() {
+    let root = root();
+    let all_files: Vec<String> = files_under(&root)
+        .iter()
+        .map(|p| {
+            p.strip_prefix(&root)
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    // (file, line number, text to scan, whether to check its bare names)
+    let mut sources = Vec::new();
+    for file in markdown_files() {
+        let text = fs::read_to_string(&file).unwrap();
+        let bare_names = file != root.join(HISTORY_PAGE);
+        for (n, line) in text.lines().enumerate() {
+            sources.push((file.clone(), n + 1, line.to_string(), bare_names));
+        }
+    }
+    for dir in ["src", "tests"] {
+        for file in files_under(&root.join(dir)) {
+            if file.extension().is_none_or(|x| x != "rs") {
+                continue;
+            }
+            let text = fs::read_to_string(&file).unwrap();
+            for (n, line) in text.lines().enumerate() {
+                sources.push((file.clone(), n + 1, comment_part(line).to_string(), false));
+            }
+        }
+    }
+    let mut checked = 0;
+    let mut missing = Vec::new();
+    for (file, n, text, check_bare_names) in &sources {
+        let rel = file.strip_prefix(&root).unwrap().display();
+        for path in named_paths(text) {
+            checked += 1;
+            if !root.join(&path).exists()
+                && !is_placeholder(&path)
+                && !FOREIGN_FILES.contains(&path.as_str())
+            {
+                missing.push(format!("{rel}:{n}: {path} does not exist"));
+            }
+        }
+        if *check_bare_names {
+            for name in bare_source_names(text) {
+                checked += 1;
+                if FOREIGN_FILES.contains(&name.as_str()) {
+                    continue;
+                }
+                let suffix = format!("/{name}");
+                if !all_files.iter().any(|f| *f == name || f.ends_with(&suffix)) {
+                    missing.push(format!(
+                        "{rel}:{n}: `{name}` names no file of the repository"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 50,
+        "found only {checked} paths: the scan is broken"
+    );
+    assert!(
+        missing.is_empty(),
+        "{} path(s) named in the docs or in code comments do not exist:\n{}",
+        missing.len(),
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn named_paths_are_cleaned() {
+    assert_eq!(
+        named_paths(
+            "see `src/film.rs:120`, and src/validate/ (or docs/testing.md#the-chi-square-harness)."
+        ),
+        ["src/film.rs", "src/validate/", "docs/testing.md"]
+    );
+    assert!(named_paths("[a](../src/film.rs) [b](src/x.rs) crate/src/y.rs").is_empty());
+    assert!(is_placeholder("scenes/NAME.toml") && is_placeholder("scenes/cornell/*.obj"));
+    assert!(!is_placeholder("docs/guide/README.md"));
+    assert_eq!(
+        bare_source_names("in `integrator.rs` and `compare/coverage.rs`: `cargo test`"),
+        ["integrator.rs", "compare/coverage.rs"]
     );
 }

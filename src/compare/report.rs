@@ -719,7 +719,7 @@ fn headline(m: &Metrics) -> String {
     s
 }
 
-const CONVENTIONS: &str = "Conventions: the rasterizer runs in its radiometric mode, in which its direct term for a punctual light equals the path tracer's direct light without shadows (diffuse k_d/pi I cos d, the material's normalized specular lobe times n.l, no clamp). The ambient term adds k_amb/pi x I_amb, i.e. I_amb is the irradiance of uniform surroundings. Area lights become point lights at their centroids with intensity L x A and a cosine falloff about the emitter's normal (the lecture: \"als punktförmig angenommen\"). The ambient target is the path tracer's indirect light, plus, under an environment, the sky's direct light, which local lighting cannot compute either.";
+const CONVENTIONS: &str = "Conventions: the rasterizer runs in its radiometric mode, in which its direct term for a punctual light equals the path tracer's direct light without shadows (diffuse k_d/pi I cos d, the material's normalized specular lobe times n.l, no clamp). The ambient term adds k_amb/pi x I_amb, i.e. I_amb is the irradiance of uniform surroundings. Area lights become point lights at their centroids with intensity L x A and a cosine falloff about the emitter's normal (the lecture: they are \"assumed to be point-shaped\", \"als punktförmig angenommen\"). The ambient target is the path tracer's indirect light, plus, under an environment, the sky's direct light, which local lighting cannot compute either.";
 
 fn html(c: &Comparison, plots: &[(&str, String, String)]) -> String {
     let m = &c.metrics;
