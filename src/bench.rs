@@ -8,7 +8,7 @@
 //! where their time goes. The table and the JSON keys are documented in
 //! `docs/guide/command-line.md#rendeq-bench`, and kept stable.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -79,11 +79,6 @@ pub const SUITE: [SuiteScene; 7] = [
         quick_spp: 2,
     },
 ];
-
-/// The directory of the bundled scenes of the source tree rendeq was built from.
-pub fn bundled_scenes() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")
-}
 
 /// The machine and build a report was measured on.
 #[derive(Debug, Clone, Serialize)]

@@ -284,6 +284,21 @@ impl Film {
         sum / n.max(1) as f64
     }
 
+    /// The standard error of [`Film::image_mean`], per channel: pixels are
+    /// independent estimates, so the variance of their average is the sum
+    /// of the variances of their means over the count squared. NaN when a
+    /// pixel's variance is unknown (fewer than two samples).
+    pub fn image_mean_standard_error(&self) -> DVec3 {
+        let (sum, n) = self
+            .pixels
+            .iter()
+            .filter(|p| p.n > 0)
+            .fold((DVec3::ZERO, 0usize), |(s, n), p| {
+                (s + p.beauty.variance_of_mean(p.n), n + 1)
+            });
+        DVec3::new(sum.x.sqrt(), sum.y.sqrt(), sum.z.sqrt()) / n.max(1) as f64
+    }
+
     /// Fewest and most samples any pixel has (they differ after an interruption).
     pub fn sample_range(&self) -> (u32, u32) {
         count_range(self.pixels.iter().map(|p| p.n))

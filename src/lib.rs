@@ -4,7 +4,7 @@
 //!
 //! Data flows one way: scene file ([`scene::file`]) -> [`scene::Scene`] ->
 //! [`accel::Accel`] + [`light::LightSet`] -> [`integrator`] -> [`film::Film`] ->
-//! [`output`] (EXR, PNG).
+//! [`image_io`] (EXR, PNG).
 
 // `!(x > 0.0)` is used on purpose: unlike `x <= 0.0` it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -13,6 +13,7 @@ pub mod accel;
 pub mod bench;
 pub mod bilinear_distribution;
 pub mod bsdf;
+pub mod bundled;
 pub mod camera;
 pub mod color;
 pub mod compare;
@@ -31,6 +32,7 @@ pub mod normal_map;
 pub mod parallel;
 pub mod plot;
 pub mod prepared;
+pub mod progress;
 pub mod raster;
 pub mod render;
 pub mod render_state;

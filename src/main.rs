@@ -1,6 +1,8 @@
 //! The `rendeq` command line: one module per subcommand in `src/cli/`.
 //! Exit codes: 0 success, 1 bad input or a failed check (the message names
-//! the file and the problem), 2 a malformed command line (clap's own).
+//! the file and the problem), 2 a malformed command line (clap's own), 130
+//! and 143 a render stopped by SIGINT or SIGTERM after writing its outputs
+//! (docs/guide/command-line.md#exit-status).
 
 mod cli;
 
@@ -11,7 +13,7 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(
     name = "rendeq",
-    version,
+    version = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("RENDEQ_COMMIT"), ")"),
     about = "A reference path tracer that checks the rendering equation"
 )]
 struct Cli {
@@ -80,6 +82,13 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<cli::Interrupted>() => {
+            let code = e
+                .downcast_ref::<cli::Interrupted>()
+                .map_or(1, |i| i.exit_code());
+            eprintln!("{e}");
+            ExitCode::from(code)
+        }
         Err(e) if e.is::<cli::CheckFailed>() => {
             eprintln!("{e}");
             ExitCode::FAILURE

@@ -13,7 +13,6 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
 use crate::film::{Accumulator, Film, LayerSums, PathSample};
@@ -21,6 +20,7 @@ use crate::integrator::simple::SimplePathIntegrator;
 use crate::integrator::{PathIntegrator, Strategy};
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
+use crate::progress::Progress;
 use crate::sampler::{PixelSampler, SampleRange, Sampler};
 use crate::scene::Scene;
 
@@ -34,7 +34,8 @@ pub struct RenderOptions {
     /// Also accumulate the emitted / direct / indirect light decomposition
     /// (`--layers`); off, those film layers stay zero and cost nothing.
     pub layers: bool,
-    /// Draw a progress bar on stderr (only when stderr is a terminal).
+    /// Show progress on stderr: a bar on a terminal, lines in a log
+    /// ([`crate::progress`]).
     pub progress: bool,
     /// Set to stop early; the film keeps what was computed.
     pub stop: Option<Arc<AtomicBool>>,
@@ -245,22 +246,13 @@ fn trace(
         range.len()
     );
 
-    let bar = if opts.progress {
-        ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
     // a budget's bar fills with time, a fixed range's with samples
-    bar.set_length(match time_budget {
-        Some(b) => b.as_millis() as u64,
-        None => film.pixels.iter().map(|p| (range.len() - p.n) as u64).sum(),
-    });
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% {msg} ETA {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
+    let bar = Progress::new(
+        opts.progress,
+        match time_budget {
+            Some(b) => b.as_millis() as u64,
+            None => film.pixels.iter().map(|p| (range.len() - p.n) as u64).sum(),
+        },
     );
     let rays = AtomicU64::new(0);
     let samples = AtomicU64::new(0);
@@ -380,7 +372,7 @@ fn trace(
         }
         pass_start = pass_end;
     }
-    bar.finish_and_clear();
+    bar.finish();
     let stats = RenderStats {
         wall: start.elapsed(),
         bvh_build: prepared.accel.build_time,

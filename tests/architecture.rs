@@ -167,6 +167,8 @@ const LAYERS: &[&[&str]] = &[
         "sampler",
         "parallel",
         "repro_sum",
+        "progress",
+        "bundled",
     ],
     &[
         "image_io",

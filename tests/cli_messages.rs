@@ -113,7 +113,7 @@ fn exit_codes_are_0_success_1_bad_input_2_malformed_command_line() {
         (&["raster", &scene, "--area-lights", "vpl"], 2),
         (&["diff", "a.exr", "b.exr", "--alpha", "x"], 2),
         (&["diff", "a.exr"], 1),
-        (&["compare", &scene], 2),
+        (&["compare", &scene, "--supersampling", "many"], 2),
         (&["render", "no/such.toml"], 1),
         (&["render", broken], 1),
         (&["render", &scene, "--spp", "0"], 1),

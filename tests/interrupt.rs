@@ -1,4 +1,6 @@
-//! Ctrl-C ends a long render early and keeps what was computed.
+//! Ctrl-C (SIGINT) and SIGTERM (what `timeout`, Slurm and Kubernetes send)
+//! end a long render early, keep what was computed, and exit with 130 and
+//! 143, so a script can tell an interrupted render from a finished one.
 
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -31,8 +33,8 @@ fn sigint_writes_the_partial_image() {
         start.elapsed()
     );
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
-    assert!(stderr.contains("interrupted"), "{stderr}");
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted (SIGINT)"), "{stderr}");
     let (_, _, ch) = rendeq::image_io::read_exr(&out).unwrap();
     let samples = &ch["samples.Y"];
     assert!(
@@ -41,4 +43,62 @@ fn sigint_writes_the_partial_image() {
     );
     assert!(ch["R"].iter().zip(samples).all(|(r, _)| r.is_finite()));
     assert!(out.with_extension("png").is_file());
+}
+
+/// SIGTERM is handled like Ctrl-C, and with `--checkpoint` the state is
+/// written too, so nothing since the last periodic checkpoint is lost.
+#[test]
+fn sigterm_writes_the_image_and_the_checkpoint_then_exits_143() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("partial.exr");
+    let state = dir.path().join("partial.state");
+    let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .arg("render")
+        .arg(&scene)
+        .args([
+            "--spp",
+            "1000000",
+            "--resolution",
+            "32x32",
+            "--checkpoint-every",
+            "1h",
+        ])
+        .arg("--checkpoint")
+        .arg(&state)
+        .arg("-o")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(143), "{stderr}");
+    assert!(stderr.contains("interrupted (SIGTERM)"), "{stderr}");
+    assert!(
+        out.is_file() && out.with_extension("png").is_file(),
+        "{stderr}"
+    );
+    let status = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+        .args(["merge", "--status"])
+        .arg(&state)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let (_, _, ch) = rendeq::image_io::read_exr(&out).unwrap();
+    assert!(
+        ch["samples.Y"].iter().all(|&n| n >= 1.0),
+        "every pixel has samples"
+    );
 }

@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 
-use rendeq::bench::{SUITE, bundled_scenes};
+use rendeq::bench::SUITE;
+use rendeq::bundled::BundledScenes;
 use rendeq::image_io::write_atomically;
 
 #[derive(clap::Args)]
@@ -18,7 +19,8 @@ pub struct BenchArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// The `scenes/` directory of a rendeq checkout (default: the one it was built from).
+    /// The `scenes/` directory of a rendeq checkout (default: the bundled
+    /// scenes, built into the binary).
     #[arg(long)]
     scenes: Option<PathBuf>,
     /// Only these suite scenes, comma-separated (default: all).
@@ -64,7 +66,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         return Ok(());
     }
-    let dir = a.scenes.unwrap_or_else(bundled_scenes);
+    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    // the scenes built into the binary, unless --scenes names others
+    let bundled = match &a.scenes {
+        Some(_) => None,
+        None => Some(BundledScenes::extract()?),
+    };
+    let dir = match (&a.scenes, &bundled) {
+        (Some(dir), _) => dir.clone(),
+        (None, b) => b.as_ref().expect("extracted").path().to_path_buf(),
+    };
     let report = rendeq::bench::run(&dir, &suite, a.quick, a.threads, |m| {
         eprintln!("bench: {m}")
     })?;

@@ -11,9 +11,10 @@ use rendeq::scene::load_scene;
 pub struct CompareArgs {
     /// The scene file (TOML).
     scene: PathBuf,
-    /// Directory for the report, its images and numbers (created if needed).
+    /// Directory for the report, its images and numbers (created if needed;
+    /// default: the scene's name with _compare, in the current directory).
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
     /// Samples per pixel of the path tracer (overrides [render] spp).
     #[arg(long)]
     spp: Option<u32>,
@@ -51,8 +52,18 @@ pub fn run(a: CompareArgs) -> Result<()> {
     if let Some(e) = a.exposure.filter(|e| !e.is_finite()) {
         bail!("--exposure must be a finite number of stops, got {e}");
     }
+    let out = a.out.clone().unwrap_or_else(|| {
+        let mut name = a
+            .scene
+            .file_stem()
+            .unwrap_or("scene".as_ref())
+            .to_os_string();
+        name.push("_compare");
+        PathBuf::from(name)
+    });
     let mut scene = load_scene(&a.scene)?;
     super::apply_common_overrides(&mut scene, a.spp, a.seed, a.resolution)?;
+    super::output::prepare_dir(&out, "--out")?;
     let opts = CompareOptions {
         threads: a.threads,
         vpls: a.vpls,
@@ -61,12 +72,12 @@ pub fn run(a: CompareArgs) -> Result<()> {
         progress: true,
     };
     let c = compare(&scene, &opts)?;
-    let files = report::write(&a.out, &c)?;
+    let files = report::write(&out, &c)?;
     let m = &c.metrics;
     println!(
         "wrote {} files into {} (open report.html)",
         files.len(),
-        a.out.display()
+        out.display()
     );
     let i = m.fitted_ambient.intensity;
     println!(

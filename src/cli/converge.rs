@@ -57,7 +57,9 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
     if a.threads == Some(0) {
         bail!("--threads must be >= 1");
     }
+    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
     let mut scene = load_scene(&a.scene)?;
+    super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     if let Some((w, h)) = a.resolution {
         scene.set_resolution(w, h)?;
     }

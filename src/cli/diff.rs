@@ -55,6 +55,9 @@ pub fn run(a: DiffArgs) -> Result<()> {
         };
         bail!("give {missing}");
     }
+    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    super::output::check_optional(a.z_map.as_deref(), "--z-map", &["png"])?;
+    super::output::check_optional(a.flip_map.as_deref(), "--flip-map", &["png"])?;
     let mut positional = a.images.iter();
     let image = if !a.image_runs.is_empty() {
         Side::from_runs(&a.image_runs)?

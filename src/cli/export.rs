@@ -25,6 +25,7 @@ enum Target {
 pub fn run(a: ExportArgs) -> Result<()> {
     match a.to {
         Target::Mitsuba { scene, output } => {
+            super::output::check_file(&output, "-o", &["xml"])?;
             rendeq::export::mitsuba::write(&scene, &output)?;
             println!(
                 "wrote {} (render it with: mitsuba {})",

@@ -161,6 +161,14 @@ impl JobArgs {
             .or_else(|| self.resume.clone())
             .or_else(|| self.samples.map(|_| outputs[0].with_extension("state")));
         if let Some(s) = &state_path {
+            let flag = if self.checkpoint.is_some() {
+                "--checkpoint"
+            } else if self.resume.is_some() {
+                "--resume"
+            } else {
+                "the render state"
+            };
+            super::output::check_file(s, flag, &[])?;
             for o in outputs {
                 if s == o {
                     bail!(

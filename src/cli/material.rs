@@ -32,8 +32,10 @@ pub struct MaterialArgs {
 }
 
 pub fn run(a: MaterialArgs) -> Result<()> {
+    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
     let scene = load_scene(&a.scene)?;
     let m = find(&scene, &a.name)?;
+    super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     let r = report(&m.name, &m.bsdf, a.samples.max(1000), a.seed);
     print!("{}", r.table());
     if let Some(p) = &a.json {

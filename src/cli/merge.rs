@@ -87,6 +87,9 @@ pub fn run(a: MergeArgs) -> Result<()> {
         bail!("give the output EXR with -o");
     };
     let png_path = png_path(&exr_path, a.png.as_deref())?;
+    super::output::check_file(&exr_path, "-o", &["exr"])?;
+    super::output::check_file(&png_path, "--png", &["png"])?;
+    super::output::check_optional(a.state.as_deref(), "--state", &[])?;
     for p in &parts {
         if [&exr_path, &png_path].contains(&&p.path) || a.state.as_ref() == Some(&p.path) {
             bail!("{} is an input; it would be overwritten", p.path.display());

@@ -1,5 +1,5 @@
 //! The subcommands, one module each, and what they share: scene overrides,
-//! the resolution syntax and the Ctrl-C flag.
+//! the resolution syntax, output paths and the signals that stop a render.
 
 pub mod bench;
 pub mod compare;
@@ -9,12 +9,13 @@ pub mod export;
 pub mod job;
 pub mod material;
 pub mod merge;
+pub mod output;
 pub mod raster;
 pub mod render;
 pub mod validate;
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 use std::path::{Path, PathBuf};
 
@@ -153,17 +154,82 @@ pub fn apply_common_overrides(
     Ok(())
 }
 
-/// A flag that Ctrl-C sets: renders stop early and write what was computed.
-pub fn stop_flag() -> Arc<AtomicBool> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    // a second Ctrl-C while stopping is ignored; the partial image is written first
-    let _ = ctrlc::set_handler(move || {
-        if !f.swap(true, Ordering::Relaxed) {
-            eprintln!(
-                "\ninterrupted: finishing the rows in flight, then writing what was computed"
-            );
-        }
-    });
-    flag
+/// SIGINT (Ctrl-C) and SIGTERM (what `timeout`, Slurm and Kubernetes send
+/// before they kill): either sets the stop flag, so a render finishes the
+/// rows in flight and writes what was computed (its image, and its state
+/// when it has one), then exits with 128 + the signal's number.
+pub struct Interrupt {
+    stop: Arc<AtomicBool>,
+    signal: Arc<AtomicI32>,
 }
+
+impl Interrupt {
+    /// Takes over SIGINT and SIGTERM for the rest of the process.
+    pub fn install() -> Result<Self> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let stop = Arc::new(AtomicBool::new(false));
+        let signal = Arc::new(AtomicI32::new(0));
+        let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+            .context("cannot install the SIGINT and SIGTERM handlers")?;
+        let (s, which) = (stop.clone(), signal.clone());
+        std::thread::spawn(move || {
+            for sig in signals.forever() {
+                // a second signal while stopping is ignored: the outputs are written first
+                if which
+                    .compare_exchange(0, sig, Ordering::Relaxed, Ordering::Relaxed)
+                    .is_ok()
+                {
+                    s.store(true, Ordering::Relaxed);
+                    let name = if sig == SIGTERM { "SIGTERM" } else { "SIGINT" };
+                    eprintln!(
+                        "\ninterrupted ({name}): finishing the rows in flight, then writing what was computed"
+                    );
+                }
+            }
+        });
+        Ok(Self { stop, signal })
+    }
+
+    /// The flag the render polls.
+    pub fn stop_flag(&self) -> Arc<AtomicBool> {
+        self.stop.clone()
+    }
+
+    /// `Err(Interrupted)` when a signal came, so that the process exits with
+    /// 130 (SIGINT) or 143 (SIGTERM) once its outputs are written.
+    pub fn check(&self) -> Result<()> {
+        match self.signal.load(Ordering::Relaxed) {
+            0 => Ok(()),
+            sig => Err(Interrupted(sig).into()),
+        }
+    }
+}
+
+/// The command stopped on a signal after writing what it had computed; the
+/// process exits with 128 + the signal's number, as a shell reports a
+/// process the signal killed, so scripts can tell it from a finished run.
+#[derive(Debug)]
+pub struct Interrupted(pub i32);
+
+impl Interrupted {
+    pub fn exit_code(&self) -> u8 {
+        (128 + self.0).clamp(0, 255) as u8
+    }
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = match self.0 {
+            signal_hook::consts::SIGTERM => "SIGTERM",
+            signal_hook::consts::SIGINT => "SIGINT",
+            _ => "a signal",
+        };
+        write!(
+            f,
+            "stopped by {name}: the outputs hold the samples computed (exit code {})",
+            self.exit_code()
+        )
+    }
+}
+
+impl std::error::Error for Interrupted {}

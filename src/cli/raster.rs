@@ -4,6 +4,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
+
+use super::output;
 use clap::ValueEnum;
 
 use rendeq::image_io::{Channel, rgb_channels, write_exr, write_png};
@@ -47,7 +49,8 @@ pub struct RasterArgs {
     /// The scene file (TOML).
     scene: PathBuf,
     /// Output image, .png or .exr; the other format is written beside it
-    /// (default: the scene's name with .png, in the current directory).
+    /// (default: the scene's name with _raster.png, in the current directory;
+    /// a directory, or a path ending in /, writes that name inside it).
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Shading method (overrides [raster] shading).
@@ -79,24 +82,23 @@ pub struct RasterArgs {
     area_lights: AreaLightsArg,
 }
 
-/// The PNG and EXR paths: the extension of `-o` picks the primary file.
+/// The PNG and EXR paths: the extension of `-o` picks the primary file. The
+/// default, `cornell_raster.png` for `cornell.toml`, never overwrites what
+/// `rendeq render` writes (`cornell.png`).
 fn output_paths(a: &RasterArgs) -> Result<(PathBuf, PathBuf)> {
-    let primary = a.output.clone().unwrap_or_else(|| {
-        let stem = a.scene.file_stem().unwrap_or("raster".as_ref());
-        Path::new(stem).with_extension("png")
-    });
+    let stem = a.scene.file_stem().unwrap_or("scene".as_ref());
+    let mut name = stem.to_os_string();
+    name.push("_raster.png");
+    let primary = output::file_in(a.output.as_deref(), Path::new(&name))?;
+    output::check_file(&primary, "-o", &["png", "exr"])?;
     let ext = primary
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    match ext.as_deref() {
-        Some("png") => Ok((primary.clone(), primary.with_extension("exr"))),
-        Some("exr") => Ok((primary.with_extension("png"), primary)),
-        _ => bail!(
-            "-o {}: the output must end in .png or .exr",
-            primary.display()
-        ),
-    }
+    Ok(match ext.as_deref() {
+        Some("exr") => (primary.with_extension("png"), primary),
+        _ => (primary.clone(), primary.with_extension("exr")),
+    })
 }
 
 pub fn run(a: RasterArgs) -> Result<()> {

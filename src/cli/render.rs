@@ -11,15 +11,16 @@ use rendeq::scene::{Scene, load_scene};
 
 use super::job::JobArgs;
 use super::{
-    IntegratorArg, StrategyArg, apply_common_overrides, parse_resolution, png_path, stop_flag,
-    write_images,
+    IntegratorArg, Interrupt, StrategyArg, apply_common_overrides, output, parse_resolution,
+    png_path, write_images,
 };
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// The scene file (TOML).
     scene: PathBuf,
-    /// Output EXR (default: the scene's name with .exr, in the current directory).
+    /// Output EXR (default: the scene's name with .exr, in the current
+    /// directory); a directory, or a path ending in /, writes that name inside it.
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Output PNG (default: the EXR's path with .png).
@@ -105,6 +106,8 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     Ok(())
 }
 
+/// `cornell.toml` -> `cornell.exr`: `rendeq raster` writes `cornell_raster.*`,
+/// so the two never overwrite each other.
 fn default_output(scene: &Path) -> PathBuf {
     let stem = scene
         .file_stem()
@@ -125,15 +128,18 @@ pub fn run(a: RenderArgs) -> Result<()> {
             a.scene.display()
         );
     }
-    let exr_path = a.output.clone().unwrap_or_else(|| default_output(&a.scene));
+    let exr_path = output::file_in(a.output.as_deref(), &default_output(&a.scene))?;
+    output::check_file(&exr_path, "-o", &["exr"])?;
     let png_path = png_path(&exr_path, a.png.as_deref())?;
+    output::check_file(&png_path, "--png", &["png"])?;
+    let interrupt = Interrupt::install()?;
     let opts = RenderOptions {
         threads: a.threads,
         strategy: a.strategy.into(),
         integrator: a.integrator.into(),
         layers: a.layers,
         progress: true,
-        stop: Some(stop_flag()),
+        stop: Some(interrupt.stop_flag()),
     };
     let plan = a.job.plan(&scene, a.spp, &opts, [&exr_path, &png_path])?;
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
@@ -172,14 +178,25 @@ pub fn run(a: RenderArgs) -> Result<()> {
     }
     // the summary on stdout; progress and warnings on stderr
     let mean = film.image_mean();
+    let se = film.image_mean_standard_error();
     println!("wrote {} and {}", exr_path.display(), png_path.display());
+    // the sobol sampler's pixel variance is not the variance of its mean
+    // (docs/guide/command-line.md#rendeq-render), so no error bar is shown for it
+    let error_bar = if scene.render.sampler != rendeq::sampler::SamplerKind::Independent {
+        " (no standard error: the sobol sampler's per-pixel variance is not that of its mean)"
+            .to_string()
+    } else if se.is_finite() {
+        format!(", standard error ({:.6}, {:.6}, {:.6})", se.x, se.y, se.z)
+    } else {
+        " (no standard error: some pixels have fewer than two samples)".to_string()
+    };
     println!(
-        "image mean RGB ({:.6}, {:.6}, {:.6}){}",
+        "image mean RGB ({:.6}, {:.6}, {:.6}){error_bar}{}",
         mean.x,
         mean.y,
         mean.z,
         if lo == 0 {
-            " over the pixels with samples"
+            "; over the pixels with samples"
         } else {
             ""
         }
@@ -198,5 +215,5 @@ pub fn run(a: RenderArgs) -> Result<()> {
         stats.samples_per_second() / 1e6,
         stats.rays_per_second() / 1e6,
     );
-    Ok(())
+    interrupt.check()
 }

@@ -6,11 +6,12 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 
+use rendeq::bundled::BundledScenes;
 use rendeq::image_io::{write_exr, write_rgb8_png};
 use rendeq::scene::load_scene;
 use rendeq::validate::image_diff::block_z_map;
 use rendeq::validate::scene::{SceneOptions, validate_scene};
-use rendeq::validate::{Level, SuiteOptions, default_scenes, report, run_suite};
+use rendeq::validate::{Level, SuiteOptions, report, run_suite};
 
 use super::{CheckFailed, IntegratorArg, write_json};
 
@@ -36,7 +37,8 @@ pub struct ValidateArgs {
     /// Write the report as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
-    /// The bundled scenes the suite renders (default: the source tree's scenes/).
+    /// The scenes directory the suite renders (default: the bundled scenes,
+    /// built into the binary).
     #[arg(long)]
     scenes: Option<PathBuf>,
     /// SCENE only: samples per pixel of each strategy's render.
@@ -61,6 +63,8 @@ pub fn run(a: ValidateArgs) -> Result<()> {
     if a.threads == Some(0) {
         bail!("--threads must be >= 1");
     }
+    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     match &a.scene {
         Some(path) => run_scene(path, &a),
         None => run_suite_cmd(&a),
@@ -68,11 +72,19 @@ pub fn run(a: ValidateArgs) -> Result<()> {
 }
 
 fn run_suite_cmd(a: &ValidateArgs) -> Result<()> {
+    // the scenes built into the binary, unless --scenes names others
+    let bundled = match &a.scenes {
+        Some(_) => None,
+        None => Some(BundledScenes::extract()?),
+    };
     let opts = SuiteOptions {
         level: if a.full { Level::Full } else { Level::Quick },
         seed: a.seed,
         threads: a.threads,
-        scenes: a.scenes.clone().unwrap_or_else(default_scenes),
+        scenes: match (&a.scenes, &bundled) {
+            (Some(dir), _) => dir.clone(),
+            (None, b) => b.as_ref().expect("extracted").path().to_path_buf(),
+        },
         progress: Some(progress),
     };
     let r = run_suite(&opts)?;

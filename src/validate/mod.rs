@@ -80,11 +80,6 @@ impl SuiteReport {
     }
 }
 
-/// The bundled scenes of the source tree this binary was built from.
-pub fn default_scenes() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
-}
-
 fn render_with(
     scene: &Scene,
     strategy: Strategy,
@@ -111,7 +106,7 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     let scenes = opts.scenes.as_path();
     anyhow::ensure!(
         scenes.join("cornell.toml").is_file(),
-        "the bundled scenes are not in {} (give --scenes DIR, the scenes/ folder of rendeq's source)",
+        "{} holds no cornell.toml: --scenes must name a copy of rendeq's scenes/ folder (without --scenes the suite renders the scenes built into rendeq)",
         scenes.display()
     );
     let (t, seed, level) = (opts.threads, opts.seed, opts.level);
