@@ -1,6 +1,7 @@
 //! The `rendeq` command line: one module per subcommand in `src/cli/`.
 //! Exit codes: 0 success, 1 bad input or a failed check (the message names
-//! the file and the problem), 2 a malformed command line (clap's own), 130
+//! the file and the problem), 2 a malformed command line (clap's own), 3
+//! `validate SCENE` undecided at its spp (no row failed, some inconclusive), 130
 //! and 143 a render stopped by SIGINT or SIGTERM after writing its outputs
 //! (docs/guide/command-line.md#exit-status).
 
@@ -88,6 +89,10 @@ fn main() -> ExitCode {
                 .map_or(1, |i| i.exit_code());
             eprintln!("{e}");
             ExitCode::from(code)
+        }
+        Err(e) if e.is::<cli::Inconclusive>() => {
+            eprintln!("{e}");
+            ExitCode::from(3)
         }
         Err(e) if e.is::<cli::CheckFailed>() => {
             eprintln!("{e}");

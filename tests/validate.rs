@@ -168,6 +168,32 @@ fn scene_validation_from_the_cli() {
     assert_eq!(out.status.code(), Some(1));
 }
 
+/// On a correct build, a scene whose single-strategy estimates are heavy
+/// tailed (a sun a few texels wide, a mirror sphere of n = 1000) is
+/// inconclusive (exit 3) with the spp that would decide it, never a FAIL; a
+/// bundled environment-lit scene with light tails is decided at the default
+/// spp. The header says what was rendered.
+#[test]
+fn heavy_tails_are_inconclusive_not_failures() {
+    let args = ["--resolution", "90x50", "--block", "8", "--threads", "2"];
+    let env = scene_path("environment.toml");
+    let out = rendeq(&[&["validate", s(&env)][..], &args].concat());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{text}");
+    assert!(
+        text.contains("64 spp per strategy (mis, nee, bsdf), 90x50 pixels in blocks of 8x8")
+            && text.contains("0 failed")
+            && text.contains("heavy-tailed there at 64 spp")
+            && text.contains("rerun with --spp"),
+        "{text}"
+    );
+    let sky = scene_path("smooth_sky.toml");
+    let out = rendeq(&["validate", s(&sky), "--threads", "2"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("0 failed, 0 inconclusive"), "{text}");
+}
+
 /// A chi-square row of a sampler whose pdf is wrong (cosine-weighted
 /// samples claimed to be uniform) fails when the run is judged.
 #[test]

@@ -107,6 +107,19 @@ impl std::fmt::Display for CheckFailed {
 
 impl std::error::Error for CheckFailed {}
 
+/// Checks that ran and could not decide at this sample count: no row
+/// failed, some were inconclusive; the command exits with 3.
+#[derive(Debug)]
+pub struct Inconclusive(pub String);
+
+impl std::fmt::Display for Inconclusive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "INCONCLUSIVE: {}", self.0)
+    }
+}
+
+impl std::error::Error for Inconclusive {}
+
 /// Writes `value` as pretty JSON to `path`, atomically.
 pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Result<()> {
     let text = serde_json::to_string_pretty(value)?;

@@ -13,7 +13,7 @@ use rendeq::validate::image_diff::block_z_map;
 use rendeq::validate::scene::{SceneOptions, validate_scene};
 use rendeq::validate::{Level, SuiteOptions, report, run_suite};
 
-use super::{CheckFailed, IntegratorArg, write_json};
+use super::{CheckFailed, Inconclusive, IntegratorArg, write_json};
 
 #[derive(clap::Args)]
 pub struct ValidateArgs {
@@ -129,8 +129,14 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
         progress: true,
     };
     let r = validate_scene(&scene, &opts)?;
-    print!("{}", r.table());
     let (w, h) = scene.resolution();
+    println!(
+        "{}: {} spp per strategy (mis, nee, bsdf), {w}x{h} pixels in blocks of {b}x{b}",
+        path.display(),
+        opts.spp,
+        b = opts.block
+    );
+    print!("{}", r.table());
     if let Some(dir) = &a.out {
         for p in &r.pairs {
             let zb = p.stats.block_z();
@@ -161,6 +167,16 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
             r.failed(),
             r.checks.len(),
             path.display()
+        ))
+        .into());
+    }
+    if r.inconclusive() > 0 {
+        return Err(Inconclusive(format!(
+            "{} of {} checks on {} could not be decided at {} spp (see the spp named above)",
+            r.inconclusive(),
+            r.checks.len(),
+            path.display(),
+            a.spp
         ))
         .into());
     }

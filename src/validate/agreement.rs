@@ -29,6 +29,22 @@ pub fn pair_row(
     block: u32,
 ) -> (Check, BlockStats) {
     let stats = film_block_stats(a, b, block);
+    let row = pair_row_of(family, name, a, b, &stats, &|_, _| true);
+    (row, stats)
+}
+
+/// [`pair_row`] over the block statistics `stats`, with only the sub-tests
+/// `trusted(block, channel)` accepts counted for the row's verdict (block
+/// index `stats.count()` is the image mean); the row's Šidák count stays
+/// all sub-tests, so leaving tests out never makes the rest less strict.
+pub fn pair_row_of(
+    family: &'static str,
+    name: &str,
+    a: &Film,
+    b: &Film,
+    stats: &BlockStats,
+    trusted: &dyn Fn(usize, usize) -> bool,
+) -> Check {
     let (ma, sa) = image_mean_and_se(a);
     let (mb, sb) = image_mean_and_se(b);
     let ch = ["R", "G", "B"];
@@ -53,7 +69,21 @@ pub fn pair_row(
                 ),
             )
         }));
-    let w: Worst = Worst::of(tests).expect("a film has blocks");
+    let all = 3 * blocks + 3;
+    let Some(mut w): Option<Worst> = Worst::of(tests.filter(|(i, c, _)| trusted(*i, *c))) else {
+        return Check::z(
+            family,
+            name,
+            "the other estimator",
+            mb[0],
+            ma[0],
+            (sa[0] * sa[0] + sb[0] * sb[0]).sqrt(),
+            0.0,
+            all,
+            "no sub-test could be trusted at this spp",
+        );
+    };
+    w.tests = all;
     let (measured, expected, detail) = if w.index == blocks {
         let c = w.channel;
         (
@@ -72,19 +102,16 @@ pub fn pair_row(
             ),
         )
     };
-    (
-        Check::z(
-            family,
-            name,
-            "the other estimator",
-            expected,
-            measured,
-            w.test.stderr,
-            w.test.z,
-            w.tests,
-            detail,
-        ),
-        stats,
+    Check::z(
+        family,
+        name,
+        "the other estimator",
+        expected,
+        measured,
+        w.test.stderr,
+        w.test.z,
+        w.tests,
+        detail,
     )
 }
 
@@ -101,102 +128,12 @@ pub fn shrink(scene: &mut Scene, longest: u32) -> Result<()> {
     Ok(())
 }
 
-/// A lat-long sky without a sharp sun (a gradient and a broad lobe) over a
-/// ground, a Lambert sphere and a glossy one, with a small emitting sphere:
-/// light sampling, BSDF sampling and MIS all have a variance small enough
-/// here that 64 samples per pixel make their block means normal. (Under the
-/// bundled `environment.toml`, whose sun is a few texels and whose mirror
-/// sphere has n = 1000, light-only and BSDF-only estimates are so
-/// heavy-tailed that blocks of a few thousand samples miss the rare large
-/// values, and their z-tests are not to be trusted: docs/guide/validation.md.)
-fn smooth_sky_scene(dir: &Path) -> Result<Scene> {
-    let (w, h) = (64u32, 32u32);
-    let mut t = Vec::new();
-    for j in 0..h {
-        for i in 0..w {
-            let d = crate::light::environment::latlong_direction(glam::Vec2::new(
-                (i as f32 + 0.5) / w as f32,
-                (j as f32 + 0.5) / h as f32,
-            ));
-            let sun = 2.0
-                * d.dot(glam::Vec3A::new(0.5, 0.7, 0.5).normalize())
-                    .max(0.0)
-                    .powi(2);
-            t.push([0.2 + sun, 0.3 + sun, 0.5 * d.y.max(0.0) + sun]);
-        }
-    }
-    crate::image_io::write_exr(
-        &dir.join("sky.exr"),
-        w,
-        h,
-        crate::image_io::rgb_channels("", &t, ["R", "G", "B"]).to_vec(),
-    )?;
-    let text = r#"
-[camera]
-position = [0, 1.0, 5]
-look_at = [0, 0.6, 0]
-fov = 50
-resolution = [48, 32]
-
-[render]
-max_depth = -1
-
-[[material]]
-name = "ground"
-type = "lambert"
-albedo = [0.5, 0.5, 0.5]
-
-[[material]]
-name = "matte"
-type = "lambert"
-albedo = [0.8, 0.4, 0.2]
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [0.3, 0.3, 0.3]
-ks = [0.6, 0.6, 0.6]
-shininess = 10
-
-[[material]]
-name = "lamp"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [3, 3, 3]
-
-[[shape]]
-type = "quad"
-corner = [-6, 0, 6]
-edge_u = [12, 0, 0]
-edge_v = [0, 0, -12]
-material = "ground"
-
-[[shape]]
-type = "sphere"
-center = [-1.0, 0.7, 0]
-radius = 0.7
-material = "matte"
-
-[[shape]]
-type = "sphere"
-center = [1.0, 0.7, 0]
-radius = 0.7
-material = "glossy"
-
-[[shape]]
-type = "sphere"
-center = [0, 2.2, 1]
-radius = 0.3
-material = "lamp"
-
-[environment]
-type = "latlong"
-file = "sky.exr"
-"#;
-    crate::scene::parse_scene(text, &dir.join("smooth_sky.toml"), dir)
-}
-
-/// mis, nee and bsdf on the Cornell box and on a scene under a lat-long sky.
+/// mis, nee and bsdf on the Cornell box and on `smooth_sky.toml`, spheres
+/// under a lat-long sky without a sharp sun, where light sampling, BSDF
+/// sampling and MIS all have a variance small enough that their block means
+/// are normal. (Under `environment.toml`, whose sun is a few texels and whose
+/// mirror sphere has n = 1000, light-only and BSDF-only estimates are heavy
+/// tailed: docs/guide/validation.md.)
 pub fn strategies(
     scenes: &Path,
     level: Level,
@@ -207,12 +144,8 @@ pub fn strategies(
         Level::Full => (64, 512),
     };
     let mut rows = Vec::new();
-    let dir = tempfile::tempdir()?;
-    for file in ["cornell.toml", "smooth sky"] {
-        let mut scene = match file {
-            "cornell.toml" => load_scene(scenes.join(file))?,
-            _ => smooth_sky_scene(dir.path())?,
-        };
+    for file in ["cornell.toml", "smooth_sky.toml"] {
+        let mut scene = load_scene(scenes.join(file))?;
         shrink(&mut scene, longest)?;
         scene.render.spp = spp;
         let films: Vec<(&str, Film)> = STRATEGIES

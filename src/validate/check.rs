@@ -40,6 +40,11 @@ pub struct Check {
     /// The row's threshold on |z| (or on z for a p-value), after Šidák.
     pub threshold: f64,
     pub pass: bool,
+    /// Some sub-test beyond its threshold could not be trusted (a
+    /// heavy-tailed estimate at this sample count, see
+    /// [`super::stats::mean_skewness`]): no evidence either way, so the
+    /// row neither fails nor passes; `detail` names the spp that decides it.
+    pub inconclusive: bool,
     /// Where the worst sub-test is, and anything else a reader needs.
     pub detail: String,
 }
@@ -73,6 +78,7 @@ impl Check {
             },
             threshold: f64::NAN,
             pass: false,
+            inconclusive: false,
             detail: detail.into(),
         }
     }
@@ -104,6 +110,7 @@ impl Check {
             statistic: Statistic::P { p },
             threshold: f64::NAN,
             pass: false,
+            inconclusive: false,
             detail: detail.into(),
         }
     }
@@ -132,7 +139,17 @@ impl Check {
             statistic: Statistic::Exact,
             threshold: 0.0,
             pass: false,
+            inconclusive: false,
             detail: detail.into(),
+        }
+    }
+
+    /// `FAIL`, `inconclusive` or `pass`.
+    pub fn verdict(&self) -> &'static str {
+        match (self.pass, self.inconclusive) {
+            (false, _) => "FAIL",
+            (true, true) => "inconclusive",
+            (true, false) => "pass",
         }
     }
 

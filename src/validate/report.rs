@@ -51,7 +51,7 @@ pub fn table(checks: &[Check]) -> String {
             measured,
             c.z,
             limit,
-            if c.pass { "pass" } else { "FAIL" }
+            c.verdict()
         );
     }
     s
@@ -129,7 +129,7 @@ pub fn html(r: &SuiteReport) -> Result<String> {
             num(c.stderr),
             c.z,
             c.threshold,
-            if c.pass { "pass" } else { "FAIL" },
+            c.verdict(),
             escape(&c.detail)
         );
     }

@@ -93,6 +93,60 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
     (mean, var.map(f64::sqrt))
 }
 
+/// The skewness of the mean of the samples of `pixels`, per channel,
+/// estimated from each pixel's first two moments: the signature of a heavy
+/// tail, and what decides whether the mean's z-test can be trusted.
+///
+/// A pixel whose n samples have effective count n_eff = (Σ x)² / Σ x²
+/// (Kish's effective sample size: n / (1 + v²) for a coefficient of
+/// variation v, about k for an estimate dominated by k rare large samples)
+/// has a mean of skewness about 1/√n_eff, the skewness of a Poisson count of
+/// n_eff events. The third cumulants of independent pixels add, so the
+/// pooled mean's skewness is
+///
+/// γ = Σ σᵢ³ / √n_eff,ᵢ / (Σ σᵢ²)^(3/2),
+///
+/// with σᵢ² the variance of pixel i's mean. Unlike one effective count over
+/// all the samples, γ is large whenever the variance is carried by a few
+/// rare samples, however many ordinary samples surround them, and stays
+/// small for a block of smooth pixels of very different brightness. 0 for a
+/// channel without variance (docs/guide/validation.md#heavy-tails-and-inconclusive-blocks).
+pub fn mean_skewness<'a>(pixels: impl IntoIterator<Item = &'a crate::film::Pixel>) -> DVec3 {
+    let (mut k3, mut var) = (DVec3::ZERO, DVec3::ZERO);
+    for p in pixels {
+        if p.n < 2 {
+            continue;
+        }
+        let n = p.n as f64;
+        let m = p.beauty.mean;
+        let sum_sq = p.beauty.m2 + m * m * n;
+        for c in 0..3 {
+            if sum_sq[c] <= 0.0 {
+                continue;
+            }
+            let n_eff = (n * m[c]).powi(2) / sum_sq[c];
+            let s2 = p.beauty.m2[c] / (n * (n - 1.0));
+            var[c] += s2;
+            k3[c] += s2 * s2.sqrt() / n_eff.max(1.0).sqrt();
+        }
+    }
+    DVec3::from_array(std::array::from_fn(|c| {
+        if var[c] > 0.0 {
+            k3[c] / var[c].powf(1.5)
+        } else {
+            0.0
+        }
+    }))
+}
+
+/// The largest skewness of a mean ([`mean_skewness`]) at which
+/// `validate SCENE` trusts its z-test. The one-term Edgeworth expansion
+/// changes a normal tail probability by the factor 1 + γ (z² − 1) / 6; at the
+/// Šidák thresholds of an image (|z| ≈ 4 to 5) that stays within a third for
+/// γ ≤ 0.1, so a correct renderer's false-alarm rate stays near alpha. It is
+/// the skewness of a Poisson count of 100 events.
+pub const MAX_SKEWNESS: f64 = 0.1;
+
 /// One z-test of an estimate against an expected value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ZTest {
@@ -455,6 +509,56 @@ impl LineFit {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A pixel whose moments are those of `samples` (the same in R, G, B).
+    fn pixel_of(samples: &[f64]) -> crate::film::Pixel {
+        let n = samples.len() as f64;
+        let mean = samples.iter().sum::<f64>() / n;
+        let m2 = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>();
+        let mut p = crate::film::Pixel {
+            n: samples.len() as u32,
+            ..Default::default()
+        };
+        p.beauty.mean = DVec3::splat(mean);
+        p.beauty.m2 = DVec3::splat(m2);
+        p
+    }
+
+    #[test]
+    fn skewness_sees_rare_samples_and_not_contrast() {
+        // smooth samples, half the pixels 100 times brighter: a block of a
+        // sunlit and a shadowed floor
+        let smooth: Vec<_> = (0..256)
+            .map(|i| {
+                let scale = if i % 2 == 0 { 100.0 } else { 1.0 };
+                pixel_of(
+                    &(0..64)
+                        .map(|j| scale * (0.5 + (j as f64 + 0.5) / 64.0))
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
+        assert!(
+            mean_skewness(&smooth).x < 0.02,
+            "{}",
+            mean_skewness(&smooth).x
+        );
+        // the same block with k = 4 rare samples of 1000 in four pixels: the
+        // block mean is then about a Poisson count of 4, skewness 1/sqrt(4)
+        let mut rare = smooth
+            .iter()
+            .map(|_| pixel_of(&[0.01; 64]))
+            .collect::<Vec<_>>();
+        for i in [3, 70, 140, 200] {
+            let mut v = vec![0.01; 64];
+            v[7] = 1000.0;
+            rare[i] = pixel_of(&v);
+        }
+        let g = mean_skewness(&rare).x;
+        assert!((g - 0.5).abs() < 0.05, "{g}");
+        // no variance: nothing to judge
+        assert_eq!(mean_skewness(&[pixel_of(&[1.0; 8])]).x, 0.0);
+    }
 
     #[test]
     fn thresholds_match_tables() {
