@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 
 use rendeq::bench::{SUITE, bundled_scenes};
 use rendeq::image_io::write_atomically;
@@ -16,7 +16,7 @@ pub struct BenchArgs {
     #[arg(long)]
     json: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// The `scenes/` directory of a rendeq checkout (default: the one it was built from).
     #[arg(long)]
@@ -30,9 +30,6 @@ pub struct BenchArgs {
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     let suite: Vec<_> = if a.only.is_empty() {
         SUITE.to_vec()
     } else {

@@ -15,22 +15,22 @@ pub struct CompareArgs {
     #[arg(long)]
     out: PathBuf,
     /// Samples per pixel of the path tracer (overrides [render] spp).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     spp: Option<u32>,
     /// Random seed (overrides [render] seed).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Image size as WxH (overrides [camera] resolution).
     #[arg(long, value_parser = super::parse_resolution)]
     resolution: Option<(u32, u32)>,
     /// Also approximate each area light by N virtual point lights.
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     vpls: Option<u32>,
     /// The rasterizer's n x n samples per pixel (1..=16).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     supersampling: u32,
     /// Exposure of the radiance PNGs in stops (default: the brightest lit
     /// surfaces just below white).
@@ -39,9 +39,6 @@ pub struct CompareArgs {
 }
 
 pub fn run(a: CompareArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     if !(1..=16).contains(&a.supersampling) {
         bail!("--supersampling must be in 1..=16, got {}", a.supersampling);
     }

@@ -24,11 +24,13 @@ pub struct ConvergeArgs {
     #[arg(
         long,
         default_value = "1,2,4,8,16,32,64,128,256,512,1024",
-        value_delimiter = ','
+        value_delimiter = ',',
+        value_parser = super::parse_count::<u32>,
+        allow_negative_numbers = true
     )]
     spp: Vec<u32>,
     /// Independent renders per sample count (their mean squared errors are averaged).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     seeds: u32,
     /// Write convergence.csv, convergence.svg (against spp) and convergence_time.svg.
     #[arg(long)]
@@ -46,7 +48,7 @@ pub struct ConvergeArgs {
     #[arg(long, value_enum)]
     sampler: Option<super::render::SamplerArg>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Image size as WxH (overrides [camera] resolution; must match the reference).
     #[arg(long, value_parser = parse_resolution)]
@@ -54,9 +56,6 @@ pub struct ConvergeArgs {
 }
 
 pub fn run(a: ConvergeArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     let mut scene = load_scene(&a.scene)?;
     if let Some((w, h)) = a.resolution {
         scene.set_resolution(w, h)?;

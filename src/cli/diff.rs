@@ -18,7 +18,7 @@ pub struct DiffArgs {
     #[arg(num_args = 0..=2)]
     images: Vec<PathBuf>,
     /// Block side in pixels for the per-block z-tests.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 16, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     block: u32,
     /// Family-wise false-alarm rate of the verdict (Sidak over blocks and channels).
     #[arg(long, default_value_t = 0.01)]

@@ -24,10 +24,10 @@ pub struct MaterialArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Samples per incidence angle of the sampler's chi-square test.
-    #[arg(long, default_value_t = 1_000_000)]
+    #[arg(long, default_value_t = 1_000_000, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     samples: usize,
     /// Seed of the chi-square samples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: u64,
 }
 

@@ -139,9 +139,6 @@ pub fn apply_common_overrides(
     resolution: Option<(u32, u32)>,
 ) -> Result<()> {
     if let Some(spp) = spp {
-        if spp == 0 {
-            bail!("--spp must be >= 1");
-        }
         scene.render.spp = spp;
     }
     if let Some(s) = seed {
@@ -166,4 +163,71 @@ pub fn stop_flag() -> Arc<AtomicBool> {
         }
     });
     flag
+}
+
+/// The value parser of the count flags (`--spp`, `--threads`, `--block`,
+/// ...): a whole number >= 1, with the complaint in the user's words
+/// (`expected a whole number ≥ 1, got "-4"`). Give the flag
+/// `allow_negative_numbers = true`, so that `--spp -4` reaches it rather
+/// than clap's advice to write `-- -4` (`allow_hyphen_values` would also
+/// take a flag for the value: `--spp --threads 2` would complain of `2`).
+pub fn parse_count<T: TryFrom<u64>>(s: &str) -> Result<T, String> {
+    parse_whole(s, 1)
+}
+
+/// The value parser of `--seed`: any whole number >= 0 that fits in 64 bits.
+pub fn parse_seed(s: &str) -> Result<u64, String> {
+    parse_whole(s, 0)
+}
+
+fn parse_whole<T: TryFrom<u64>>(s: &str, least: u64) -> Result<T, String> {
+    let t = s.trim();
+    let too_large = || {
+        // the largest 2^k - 1 that T holds
+        let most = (0..64)
+            .map(|k| u64::MAX >> k)
+            .find(|&m| T::try_from(m).is_ok());
+        format!(
+            "expected a whole number from {least} to {}, got \"{s}\"",
+            most.unwrap_or(0)
+        )
+    };
+    match t.parse::<u64>() {
+        Ok(n) if n >= least => T::try_from(n).map_err(|_| too_large()),
+        Err(_) if !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) => Err(too_large()),
+        _ => Err(format!("expected a whole number ≥ {least}, got \"{s}\"")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{parse_count, parse_seed};
+
+    #[test]
+    fn parse_count_takes_whole_numbers_from_one() {
+        assert_eq!(parse_count::<u32>("4"), Ok(4));
+        assert_eq!(parse_count::<usize>(" 12 "), Ok(12));
+        for bad in ["0", "-4", "2.5", "ten", ""] {
+            assert_eq!(
+                parse_count::<u32>(bad),
+                Err(format!("expected a whole number ≥ 1, got \"{bad}\"")),
+            );
+        }
+        assert_eq!(
+            parse_count::<u32>("4294967296"),
+            Err("expected a whole number from 1 to 4294967295, got \"4294967296\"".into())
+        );
+        assert_eq!(
+            parse_count::<u64>("99999999999999999999"),
+            Err(
+                "expected a whole number from 1 to 18446744073709551615, got \"99999999999999999999\""
+                    .into()
+            )
+        );
+        assert_eq!(parse_seed("0"), Ok(0));
+        assert_eq!(
+            parse_seed("-1"),
+            Err("expected a whole number ≥ 0, got \"-1\"".into())
+        );
+    }
 }

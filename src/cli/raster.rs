@@ -64,10 +64,10 @@ pub struct RasterArgs {
     #[arg(long)]
     clamp: Option<bool>,
     /// n x n samples per pixel (overrides [raster] supersampling).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     supersampling: Option<u32>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Radiometric mode: radiance comparable with the path tracer's direct
     /// light (diffuse and ambient / pi, normalized specular times n.l, no clamp).
@@ -100,9 +100,6 @@ fn output_paths(a: &RasterArgs) -> Result<(PathBuf, PathBuf)> {
 }
 
 pub fn run(a: RasterArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     if let Some(n) = a.supersampling.filter(|n| !(1..=16).contains(n)) {
         bail!("--supersampling must be in 1..=16, got {n}");
     }

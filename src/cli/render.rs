@@ -26,7 +26,7 @@ pub struct RenderArgs {
     #[arg(long)]
     png: Option<PathBuf>,
     /// Samples per pixel (overrides [render] spp).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     spp: Option<u32>,
     /// Path vertices after the camera: 0 = nothing (black), 1 = emitters only,
     /// 2 = direct light, -1 = unlimited.
@@ -37,10 +37,10 @@ pub struct RenderArgs {
     #[arg(long, allow_hyphen_values = true)]
     rr_depth: Option<i64>,
     /// Random seed (overrides [render] seed).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Image size as WxH (overrides [camera] resolution).
     #[arg(long, value_parser = parse_resolution)]
@@ -114,9 +114,6 @@ fn default_output(scene: &Path) -> PathBuf {
 }
 
 pub fn run(a: RenderArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     let mut scene = load_scene(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
     if !scene.has_light() {

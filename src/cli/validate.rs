@@ -25,10 +25,10 @@ pub struct ValidateArgs {
     #[arg(long)]
     full: bool,
     /// Mixed into every seed, to rerun the checks on other samples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: u64,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Write report.html and report.json (suite), or the z maps and report.json (scene).
     #[arg(long)]
@@ -40,13 +40,13 @@ pub struct ValidateArgs {
     #[arg(long)]
     scenes: Option<PathBuf>,
     /// SCENE only: samples per pixel of each strategy's render.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     spp: u32,
     /// SCENE only: image size as WxH (overrides [camera] resolution).
     #[arg(long, value_parser = super::parse_resolution)]
     resolution: Option<(u32, u32)>,
     /// SCENE only: block side in pixels of the z-tests.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 16, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     block: u32,
     /// SCENE only: the path tracer that renders.
     #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
@@ -58,9 +58,6 @@ fn progress(name: &str) {
 }
 
 pub fn run(a: ValidateArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     match &a.scene {
         Some(path) => run_scene(path, &a),
         None => run_suite_cmd(&a),
@@ -111,7 +108,7 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
     super::apply_common_overrides(&mut scene, None, Some(seed), a.resolution)?;
     let opts = SceneOptions {
         spp: a.spp,
-        block: a.block.max(1),
+        block: a.block,
         threads: a.threads,
         integrator: a.integrator.into(),
         progress: true,

@@ -1,0 +1,107 @@
+//! What a newcomer hit in the first hour (issue 25), said in the user's
+//! words: command-line counts (`--spp -4`, `--threads 0`), mistyped scene
+//! values (`spp = 1.5`), a referenced file with a near miss of a name
+//! beside it (`stanford_bunny.obj` for `stanford-bunny.obj`), and an image
+//! whose content is not what its name says (a PNG renamed `.exr`).
+
+mod common;
+
+use std::path::Path;
+
+use common::rendeq;
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// A white quad in front of the camera under a point light; `extra` is
+/// appended (TOML), `edit` replaces text in it first.
+fn quad_scene(edit: (&str, &str), extra: &str) -> String {
+    let scene = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
+         [[material]]\nname = \"white\"\ntype = \"lambert\"\n\
+         [[shape]]\ntype = \"quad\"\ncorner = [-1, -1, 0]\nedge_u = [2, 0, 0]\nedge_v = [0, 2, 0]\nmaterial = \"white\"\n\
+         [[light]]\ntype = \"point\"\nposition = [0, 0, 2]\n";
+    assert!(scene.contains(edit.0), "{}", edit.0);
+    format!("{}{extra}", scene.replacen(edit.0, edit.1, 1))
+}
+
+const NO_EDIT: (&str, &str) = ("[camera]", "[camera]");
+
+fn write_scene(dir: &Path, text: &str) -> String {
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// Every count-like flag of every subcommand says what it takes in the
+/// user's words, for `--spp -4`, `--spp=-4` and `--spp 0` alike, and exits
+/// as for any malformed command line; `--seed` takes 0 and up.
+#[test]
+fn count_flags_say_they_take_whole_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write_scene(dir.path(), &quad_scene(NO_EDIT, ""));
+    let s = scene.as_str();
+    let out = dir.path().join("out");
+    let o = out.to_str().unwrap();
+    let r = "ref.exr";
+    let cases: &[(&[&str], &str, &str)] = &[
+        (&["render", s, "--spp", "-4"], "1", "-4"),
+        (&["render", s, "--spp=-4"], "1", "-4"),
+        (&["render", s, "--spp", "0"], "1", "0"),
+        (&["render", s, "--spp", "2.5"], "1", "2.5"),
+        (&["render", s, "--threads", "0"], "1", "0"),
+        (&["render", s, "--threads", "-2"], "1", "-2"),
+        (&["render", s, "--seed", "-1"], "0", "-1"),
+        (&["raster", s, "--supersampling", "0"], "1", "0"),
+        (&["raster", s, "--threads", "0"], "1", "0"),
+        (&["compare", s, "--out", o, "--spp", "-4"], "1", "-4"),
+        (&["compare", s, "--out", o, "--vpls", "0"], "1", "0"),
+        (&["compare", s, "--out", o, "--supersampling=-1"], "1", "-1"),
+        (&["compare", s, "--out", o, "--threads", "0"], "1", "0"),
+        (&["compare", s, "--out", o, "--seed", "x"], "0", "x"),
+        (&["validate", "--threads", "0"], "1", "0"),
+        (&["validate", "--seed", "-3"], "0", "-3"),
+        (&["validate", s, "--spp", "-4"], "1", "-4"),
+        (&["validate", s, "--block", "0"], "1", "0"),
+        (&["bench", "--threads", "0"], "1", "0"),
+        (
+            &["converge", s, "--reference", r, "--spp", "1,-4"],
+            "1",
+            "-4",
+        ),
+        (&["converge", s, "--reference", r, "--seeds", "0"], "1", "0"),
+        (
+            &["converge", s, "--reference", r, "--threads", "0"],
+            "1",
+            "0",
+        ),
+        (&["diff", r, r, "--block", "0"], "1", "0"),
+        (&["material", s, "white", "--samples", "-5"], "1", "-5"),
+        (&["material", s, "white", "--seed", "-1"], "0", "-1"),
+    ];
+    for (args, least, given) in cases {
+        let run = rendeq(args);
+        let stderr = text(&run.stderr);
+        let want = format!("expected a whole number ≥ {least}, got \"{given}\"");
+        assert!(
+            stderr.contains(&want),
+            "rendeq {args:?}: wants `{want}`:\n{stderr}"
+        );
+        assert!(!stderr.contains("use '--"), "rendeq {args:?}: {stderr}");
+        assert_eq!(run.status.code(), Some(2), "rendeq {args:?}: {stderr}");
+    }
+    assert!(!out.exists(), "nothing is written");
+    // 0 is a seed like any other
+    let exr = dir.path().join("o.exr");
+    let run = rendeq(&[
+        "render",
+        s,
+        "--spp",
+        "1",
+        "--seed",
+        "0",
+        "-o",
+        exr.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+}
