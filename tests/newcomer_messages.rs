@@ -9,6 +9,7 @@ mod common;
 use std::path::Path;
 
 use common::rendeq;
+use rendeq::scene::parse_scene;
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
@@ -104,4 +105,68 @@ fn count_flags_say_they_take_whole_numbers() {
         exr.to_str().unwrap(),
     ]);
     assert!(run.status.success(), "{}", text(&run.stderr));
+}
+
+/// A value of the wrong type says what the field takes and what it got,
+/// in the user's words, at the line and column of the value.
+#[test]
+fn mistyped_scene_values_are_explained_in_the_users_words() {
+    let error = |text: &str| match parse_scene(text, Path::new("s.toml"), Path::new(".")) {
+        Ok(_) => panic!("the scene loaded but should fail:\n{text}"),
+        Err(e) => format!("{e:#}"),
+    };
+    let cases = [
+        (
+            quad_scene(NO_EDIT, "[render]\nspp = 1.5\n"),
+            "line 19, column 7: [render]: spp: expected a whole number ≥ 1, got 1.5",
+        ),
+        (
+            quad_scene(("fov = 40", "fov = \"wide\""), ""),
+            "line 4, column 7: [camera]: fov: expected a number, got the text \"wide\"",
+        ),
+        (
+            quad_scene(
+                ("type = \"lambert\"", "type = \"lambert\"\nalbedo = 0.5"),
+                "",
+            ),
+            "line 9, column 10: material #1 \"white\": albedo: expected a list of 3 numbers such as [0.5, 0.5, 0.5], got 0.5",
+        ),
+        (
+            quad_scene(("edge_u = [2, 0, 0]", "edge_u = [2, 0]"), ""),
+            "shape #1 (quad): edge_u: expected a list of 3 numbers such as [0.5, 0.5, 0.5], got a list of 2",
+        ),
+        (
+            quad_scene(NO_EDIT, "[render]\nseed = -1\n"),
+            "[render]: seed: expected a whole number ≥ 0, got -1",
+        ),
+        (
+            quad_scene(NO_EDIT, "[render]\nmax_depth = \"deep\"\n"),
+            "[render]: max_depth: expected a whole number, got the text \"deep\"",
+        ),
+        (
+            quad_scene(NO_EDIT, "[raster]\nheadlight = 1\n"),
+            "[raster]: headlight: expected true or false, got 1",
+        ),
+        (
+            quad_scene(
+                NO_EDIT,
+                "[environment]\ntype = \"cubemap\"\nfiles = \"sky.png\"\n",
+            ),
+            "[environment]: files: expected a list such as [1, 2, 3], got the text \"sky.png\"",
+        ),
+    ];
+    for (scene, want) in &cases {
+        let msg = error(scene);
+        assert!(msg.contains(want), "wants `{want}`:\n{msg}");
+        for serde in [
+            "invalid type",
+            "invalid length",
+            "expected u32",
+            "expected f32",
+        ] {
+            assert!(!msg.contains(serde), "`{serde}` in:\n{msg}");
+        }
+        // the offending line is still shown, underlined
+        assert!(msg.contains(" | ") && msg.contains('^'), "{msg}");
+    }
 }

@@ -196,12 +196,12 @@ fn mistyped_values_name_the_entry_and_the_field_at_the_value() {
         (
             "shininess = 80",
             "shininess = \"80\"",
-            "material #6 \"glossy\": shininess: invalid type: string \"80\", expected f32",
+            "material #6 \"glossy\": shininess: expected a number, got the text \"80\"",
         ),
         (
             "edge_u = [4, 0, 0]\nedge_v = [0, 0, -4]",
             "edge_u = [4, 0, \"0\"]\nedge_v = [0, 0, -4]",
-            "shape #1 \"floor\": edge_u: invalid type: string \"0\", expected f32",
+            "shape #1 \"floor\": edge_u: expected a number, got the text \"0\"",
         ),
         (
             "type = \"sphere\"",
@@ -216,7 +216,7 @@ fn mistyped_values_name_the_entry_and_the_field_at_the_value() {
         (
             "beam_width = 10",
             "beam_width = \"10\"",
-            "light #2 (spot): beam_width: invalid type: string \"10\", expected f32",
+            "light #2 (spot): beam_width: expected a number, got the text \"10\"",
         ),
         (
             "intensity = 2",
@@ -226,7 +226,7 @@ fn mistyped_values_name_the_entry_and_the_field_at_the_value() {
         (
             "scale = 1\n",
             "scale = \"1\"\n",
-            "[environment]: scale: invalid type: string \"1\", expected f32",
+            "[environment]: scale: expected a number, got the text \"1\"",
         ),
     ];
     for (from, to, needle) in cases {

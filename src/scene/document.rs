@@ -234,10 +234,103 @@ fn explain(text: &str, index: &[Located], e: &toml::de::Error) -> anyhow::Error 
                 hint(given, &candidates(message))
             )
         }
-        Some(f) => format!("{}: {message}", f.path),
-        None => message.to_string(),
+        Some(f) => format!(
+            "{}: {}",
+            f.path,
+            in_users_words(message, &entry.label, &f.path)
+        ),
+        None => in_users_words(message, &entry.label, ""),
     };
     located_error(text, span, &entry.label, &detail)
+}
+
+/// serde's message for a value of the wrong type (`invalid type: floating
+/// point `1.5`, expected u32`) in the user's words (`expected a whole number
+/// ≥ 1, got 1.5`); other messages as they are. `entry` and `field` tell
+/// the fields that must be at least 1 (or 3).
+fn in_users_words(message: &str, entry: &str, field: &str) -> String {
+    let (given, expected) = if let Some(rest) = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))
+    {
+        match rest.rsplit_once(", expected ") {
+            Some((given, expected)) => (given_words(given), expected),
+            None => return message.to_string(),
+        }
+    } else if let Some(rest) = message.strip_prefix("invalid length ") {
+        match rest.split_once(", expected ") {
+            Some((n, expected)) => (format!("a list of {n}"), expected),
+            None => return message.to_string(),
+        }
+    } else {
+        return message.to_string();
+    };
+    let least = match (entry, field) {
+        ("[render]", "spp" | "rr_depth") | ("[camera]", "resolution") => 1,
+        ("[raster]", "supersampling") => 1,
+        ("[raster]", "sphere_segments") => 3,
+        _ => 0,
+    };
+    let value = given.parse::<i128>().ok();
+    let whole = |lo: i128, hi: i128| {
+        // a whole number out of the type's range, else what the field takes
+        let out_of_range = value.is_some_and(|v| v > hi || (lo < 0 && v < lo));
+        let lo = if lo == 0 { least } else { lo };
+        if out_of_range {
+            format!("a whole number from {lo} to {hi}")
+        } else if lo >= 0 {
+            format!("a whole number ≥ {lo}")
+        } else {
+            "a whole number".to_string()
+        }
+    };
+    let expected = match expected {
+        "f32" | "f64" => "a number".to_string(),
+        "u8" => whole(0, u8::MAX.into()),
+        "u16" => whole(0, u16::MAX.into()),
+        "u32" => whole(0, u32::MAX.into()),
+        "u64" | "usize" => whole(0, u64::MAX.into()),
+        "i8" => whole(i8::MIN.into(), i8::MAX.into()),
+        "i16" => whole(i16::MIN.into(), i16::MAX.into()),
+        "i32" => whole(i32::MIN.into(), i32::MAX.into()),
+        "i64" | "isize" => whole(i64::MIN.into(), i64::MAX.into()),
+        "a sequence" => "a list such as [1, 2, 3]".to_string(),
+        "a boolean" => "true or false".to_string(),
+        "a string" => "text in quotes".to_string(),
+        other => match other.strip_prefix("an array of length ") {
+            Some("2") => "a list of 2 numbers such as [640, 480]".to_string(),
+            Some("3") => "a list of 3 numbers such as [0.5, 0.5, 0.5]".to_string(),
+            Some(n) => format!("a list of {n} numbers"),
+            None => other.to_string(),
+        },
+    };
+    format!("expected {expected}, got {given}")
+}
+
+/// serde's name of a value (`floating point `1.5``, `string "x"`) as the
+/// user wrote it (`1.5`, `the text "x"`).
+fn given_words(given: &str) -> String {
+    let quoted = |prefix: &str| {
+        given
+            .strip_prefix(prefix)
+            .and_then(|v| v.strip_prefix('`'))
+            .and_then(|v| v.strip_suffix('`'))
+            .map(str::to_string)
+    };
+    if let Some(v) = quoted("floating point ")
+        .or_else(|| quoted("integer "))
+        .or_else(|| quoted("boolean "))
+    {
+        return v;
+    }
+    if let Some(text) = given.strip_prefix("string ") {
+        return format!("the text {text}");
+    }
+    match given {
+        "map" => "a table".to_string(),
+        "sequence" => "a list".to_string(),
+        other => other.to_string(),
+    }
 }
 
 /// The valid names a serde or toml "unknown" message lists: toml's
