@@ -4,6 +4,9 @@
 //! output file is either whole or absent (an interrupted or failed write
 //! never leaves half an image).
 //!
+//! A file a scene names that is missing gets the near miss of its name
+//! beside it ([`not_found_hint`]).
+//!
 //! EXR layout (one part, f32): an image's plain `R`, `G`, `B` (every viewer
 //! shows them), further layers as `<layer>.<channel>`; the path tracer's
 //! channels are listed at `crate::film::film_channels`.
@@ -149,4 +152,99 @@ pub fn plane_mean(p: &Plane) -> DVec3 {
         .map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64))
         .sum::<DVec3>()
         / p.len().max(1) as f64
+}
+
+/// What to add to "file X not found": the near miss of its name in its
+/// folder (" (did you mean `stanford-bunny.obj`?)": the same name but for
+/// case and `-`, `_` or ` `, or within a third of its length in edit
+/// distance), ": the folder D does not exist" (with the near miss of the
+/// folder's name), ": it is a folder", or nothing.
+pub fn not_found_hint(path: &Path) -> String {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let did_you_mean = |near: Option<String>| {
+        near.map(|n| format!(" (did you mean `{n}`?)"))
+            .unwrap_or_default()
+    };
+    if path.is_dir() {
+        return ": it is a folder".into();
+    }
+    if !dir.is_dir() {
+        let up = match dir.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let near = dir
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| nearest_name(up, n, true));
+        return format!(
+            ": the folder {} does not exist{}",
+            dir.display(),
+            did_you_mean(near)
+        );
+    }
+    let near = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| nearest_name(dir, n, false));
+    did_you_mean(near)
+}
+
+/// The entry of `dir` (a folder if `folder`, else a file) nearest to
+/// `name`: compared without case, with `-`, `_` and ` ` alike, in edit
+/// distance (a transposition counts once) within a third of its length.
+fn nearest_name(dir: &Path, name: &str, folder: bool) -> Option<String> {
+    let key = |s: &str| -> String {
+        s.chars()
+            .flat_map(char::to_lowercase)
+            .map(|c| if c == '-' || c == ' ' { '_' } else { c })
+            .collect()
+    };
+    let wanted = key(name);
+    let most = name.chars().count() / 3;
+    std::fs::read_dir(dir)
+        .ok()?
+        .flatten()
+        .filter(|e| e.path().is_dir() == folder)
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n != name)
+        .map(|n| (strsim::osa_distance(&wanted, &key(&n)), n))
+        .filter(|(d, _)| *d <= most)
+        .min()
+        .map(|(_, n)| n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn not_found_hint_finds_the_near_miss() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir(d.join("models")).unwrap();
+        for f in ["models/stanford-bunny.obj", "models/teapot.obj"] {
+            std::fs::write(d.join(f), "").unwrap();
+        }
+        let hint = |p: &str| not_found_hint(&d.join(p));
+        let bunny = " (did you mean `stanford-bunny.obj`?)";
+        assert_eq!(hint("models/stanford_bunny.obj"), bunny);
+        assert_eq!(hint("models/Stanford Bunny.OBJ"), bunny);
+        assert_eq!(hint("models/stanfrod-bunny.obj"), bunny);
+        assert_eq!(hint("models/teapots.obj"), " (did you mean `teapot.obj`?)");
+        assert_eq!(hint("models/dragon.obj"), "");
+        assert_eq!(hint("model"), "", "a folder is no near miss of a file");
+        assert_eq!(hint("models"), ": it is a folder");
+        let missing = d.join("model");
+        assert_eq!(
+            hint("model/x.obj"),
+            format!(
+                ": the folder {} does not exist (did you mean `models`?)",
+                missing.display()
+            )
+        );
+    }
 }

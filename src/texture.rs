@@ -16,6 +16,7 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Vec2, Vec3, Vec3A};
 
 use crate::color::srgb_to_linear;
+use crate::image_io::not_found_hint;
 
 /// What happens to coordinates outside the image.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -126,7 +127,12 @@ impl Texture {
 
     /// Reads PNG/JPEG with the given `encoding`, .hdr or .exr (linear) by extension.
     pub fn load_as(path: &Path, encoding: Encoding) -> Result<Self> {
-        ensure!(path.is_file(), "file {} not found", path.display());
+        ensure!(
+            path.is_file(),
+            "file {} not found{}",
+            path.display(),
+            not_found_hint(path)
+        );
         let ext = path
             .extension()
             .and_then(|e| e.to_str())

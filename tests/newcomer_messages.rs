@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 
 use common::rendeq;
-use rendeq::scene::parse_scene;
+use rendeq::scene::{load_scene, parse_scene};
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
@@ -32,6 +32,15 @@ fn write_scene(dir: &Path, text: &str) -> String {
     let path = dir.join("scene.toml");
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()
+}
+
+/// The error of loading `text` from `dir/scene.toml`.
+fn load_error(dir: &Path, text: &str) -> String {
+    let path = write_scene(dir, text);
+    match load_scene(&path) {
+        Ok(_) => panic!("the scene loaded but should fail:\n{text}"),
+        Err(e) => format!("{e:#}"),
+    }
 }
 
 /// Every count-like flag of every subcommand says what it takes in the
@@ -169,4 +178,85 @@ fn mistyped_scene_values_are_explained_in_the_users_words() {
         // the offending line is still shown, underlined
         assert!(msg.contains(" | ") && msg.contains('^'), "{msg}");
     }
+}
+
+/// A referenced file that is missing, with a file of nearly its name beside
+/// it (a dash for an underscore, another case, a typo), gets a "did you
+/// mean"; a missing folder is said to be missing. The message still names
+/// the entry and the field.
+#[test]
+fn a_missing_file_suggests_the_near_miss_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir_all(d.join("models")).unwrap();
+    std::fs::create_dir_all(d.join("tex")).unwrap();
+    std::fs::write(
+        d.join("models/stanford-bunny.obj"),
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    rendeq::image_io::write_rgb8_png(&d.join("tex/wood-floor.png"), 1, 1, &[128; 3]).unwrap();
+    rendeq::image_io::write_rgb8_png(&d.join("sky_map.png"), 2, 1, &[128; 6]).unwrap();
+    let obj = |file: &str| {
+        quad_scene(
+            NO_EDIT,
+            &format!("[[shape]]\ntype = \"obj\"\nfile = \"{file}\"\nmaterial = \"white\"\n"),
+        )
+    };
+    let cases = [
+        (
+            obj("models/stanford_bunny.obj"),
+            &[
+                "shape #2 (obj \"models/stanford_bunny.obj\")",
+                "OBJ file",
+                "stanford_bunny.obj not found (did you mean `stanford-bunny.obj`?)",
+            ][..],
+        ),
+        (
+            obj("models/Stanford-Buny.obj"),
+            &["Stanford-Buny.obj not found (did you mean `stanford-bunny.obj`?)"],
+        ),
+        (
+            obj("modles/stanford-bunny.obj"),
+            &[
+                "not found: the folder",
+                "modles does not exist (did you mean `models`?)",
+            ],
+        ),
+        (
+            quad_scene(
+                (
+                    "type = \"lambert\"",
+                    "type = \"lambert\"\nalbedo_texture = \"tex/wood_floor.png\"",
+                ),
+                "",
+            ),
+            &[
+                "material #1 \"white\": albedo_texture: texture file",
+                "wood_floor.png not found (did you mean `wood-floor.png`?)",
+            ],
+        ),
+        (
+            quad_scene(
+                NO_EDIT,
+                "[environment]\ntype = \"latlong\"\nfile = \"sky-map.png\"\n",
+            ),
+            &[
+                "[environment]",
+                "sky-map.png not found (did you mean `sky_map.png`?)",
+            ],
+        ),
+    ];
+    for (scene, wants) in &cases {
+        let msg = load_error(d, scene);
+        for want in *wants {
+            assert!(msg.contains(want), "wants `{want}`:\n{msg}");
+        }
+    }
+    // nothing near: no suggestion
+    let msg = load_error(d, &obj("models/teapot.obj"));
+    assert!(
+        msg.contains("teapot.obj not found") && !msg.contains("did you mean"),
+        "{msg}"
+    );
 }

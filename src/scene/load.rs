@@ -23,6 +23,7 @@ use crate::bsdf::Bsdf;
 use crate::bsdf::albedo::{max_directional_albedo, max_glossy_albedo};
 use crate::bsdf::{PhongBrdf, PhongModel};
 use crate::camera::Camera;
+use crate::image_io::not_found_hint;
 use crate::light::environment::{EnvMap, Environment};
 use crate::material::Material;
 use crate::normal_map::NormalMap;
@@ -210,7 +211,12 @@ impl ObjCache {
         if let Some(p) = self.0.get(path) {
             return Ok((p.clone(), false));
         }
-        ensure!(path.is_file(), "OBJ file {} not found", path.display());
+        ensure!(
+            path.is_file(),
+            "OBJ file {} not found{}",
+            path.display(),
+            not_found_hint(path)
+        );
         let opts = tobj::LoadOptions {
             triangulate: true,
             single_index: true,
@@ -238,8 +244,9 @@ impl TextureCache {
         }
         ensure!(
             path.is_file(),
-            "{field}: texture file {} not found",
-            path.display()
+            "{field}: texture file {} not found{}",
+            path.display(),
+            not_found_hint(path)
         );
         let t = Arc::new(Texture::load_as(path, encoding).with_context(|| field.to_string())?);
         self.0.insert(key, t.clone());
