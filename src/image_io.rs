@@ -4,8 +4,10 @@
 //! output file is either whole or absent (an interrupted or failed write
 //! never leaves half an image).
 //!
-//! A file a scene names that is missing gets the near miss of its name
-//! beside it ([`not_found_hint`]).
+//! Files are read after [`check_format`] has looked at their first bytes,
+//! so that a PNG renamed `.exr` is called a PNG rather than the decoder's
+//! "file identifier missing"; a file a scene names that is missing gets the
+//! near miss of its name beside it ([`not_found_hint`]).
 //!
 //! EXR layout (one part, f32): an image's plain `R`, `G`, `B` (every viewer
 //! shows them), further layers as `<layer>.<channel>`; the path tracer's
@@ -14,7 +16,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, Result, anyhow, ensure};
+use anyhow::{Context, Result, anyhow, bail, ensure};
 use exr::prelude::*;
 use glam::DVec3;
 
@@ -65,6 +67,7 @@ pub fn write_exr(path: &Path, width: u32, height: u32, channels: Vec<Channel>) -
 
 /// Reads every f32/f16 channel of the first part of an EXR by name, with its size.
 pub fn read_exr(path: &Path) -> Result<(u32, u32, BTreeMap<String, Vec<f32>>)> {
+    check_format(path, ImageFormat::OpenExr)?;
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
@@ -154,6 +157,130 @@ pub fn plane_mean(p: &Plane) -> DVec3 {
         / p.len().max(1) as f64
 }
 
+/// The image formats rendeq reads, as their first bytes tell them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFormat {
+    OpenExr,
+    Png,
+    Jpeg,
+    RadianceHdr,
+}
+
+impl ImageFormat {
+    fn name(self) -> &'static str {
+        match self {
+            ImageFormat::OpenExr => "OpenEXR",
+            ImageFormat::Png => "PNG",
+            ImageFormat::Jpeg => "JPEG",
+            ImageFormat::RadianceHdr => "Radiance HDR",
+        }
+    }
+
+    /// The file name extensions of the format, the usual one first.
+    fn extensions(self) -> &'static [&'static str] {
+        match self {
+            ImageFormat::OpenExr => &["exr"],
+            ImageFormat::Png => &["png"],
+            ImageFormat::Jpeg => &["jpg", "jpeg"],
+            ImageFormat::RadianceHdr => &["hdr"],
+        }
+    }
+
+    /// The format a file name's extension (any case) stands for.
+    pub fn of_extension(path: &Path) -> Option<ImageFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        [
+            ImageFormat::OpenExr,
+            ImageFormat::Png,
+            ImageFormat::Jpeg,
+            ImageFormat::RadianceHdr,
+        ]
+        .into_iter()
+        .find(|f| f.extensions().contains(&ext.as_str()))
+    }
+
+    /// "an OpenEXR image", "a PNG image".
+    pub fn an_image(self) -> String {
+        let article = if self == ImageFormat::OpenExr {
+            "an"
+        } else {
+            "a"
+        };
+        format!("{article} {} image", self.name())
+    }
+}
+
+/// What the first bytes of a file say it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sniffed {
+    Image(ImageFormat),
+    /// No bytes at all.
+    Empty,
+    /// None of the formats' signatures.
+    Unknown,
+}
+
+/// The format of a file from its first bytes (16 are enough): OpenEXR's
+/// magic number 76 2f 31 01, PNG's signature 89 50 4e 47 0d 0a 1a 0a,
+/// JPEG's start of image ff d8 ff, Radiance HDR's `#?RADIANCE` or `#?RGBE`.
+pub fn sniff(head: &[u8]) -> Sniffed {
+    let format = if head.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+        ImageFormat::OpenExr
+    } else if head.starts_with(&[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]) {
+        ImageFormat::Png
+    } else if head.starts_with(&[0xff, 0xd8, 0xff]) {
+        ImageFormat::Jpeg
+    } else if head.starts_with(b"#?RADIANCE") || head.starts_with(b"#?RGBE") {
+        ImageFormat::RadianceHdr
+    } else if head.is_empty() {
+        return Sniffed::Empty;
+    } else {
+        return Sniffed::Unknown;
+    };
+    Sniffed::Image(format)
+}
+
+/// What the first bytes of the file at `path` say it holds.
+pub fn sniff_file(path: &Path) -> Result<Sniffed> {
+    use std::io::Read;
+    let mut head = Vec::with_capacity(16);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(16).read_to_end(&mut head))
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(sniff(&head))
+}
+
+/// Checks by its first bytes that `path` holds a `want` image, and says
+/// what it holds otherwise: "sky.exr is a PNG image, not OpenEXR (its name
+/// ends in .exr): rename it to .png, or convert it", "... is an empty file",
+/// "cannot decode ...: it is not a PNG image".
+pub fn check_format(path: &Path, want: ImageFormat) -> Result<()> {
+    let p = path.display();
+    let found = match sniff_file(path)? {
+        Sniffed::Image(f) if f == want => return Ok(()),
+        Sniffed::Image(f) => f,
+        Sniffed::Empty => bail!("{p} is an empty file, not {}", want.an_image()),
+        Sniffed::Unknown => bail!(
+            "cannot decode {p}: it is not {} (its first bytes are none of the formats rendeq reads: OpenEXR, PNG, JPEG, Radiance HDR)",
+            want.an_image()
+        ),
+    };
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(ext) if ImageFormat::of_extension(path) == Some(want) => bail!(
+            "{p} is {}, not {} (its name ends in .{ext}): rename it to .{}, or convert it",
+            found.an_image(),
+            want.name(),
+            found.extensions()[0]
+        ),
+        _ => bail!(
+            "{p} is {}, not {}: convert it to {}",
+            found.an_image(),
+            want.name(),
+            want.name()
+        ),
+    }
+}
+
 /// What to add to "file X not found": the near miss of its name in its
 /// folder (" (did you mean `stanford-bunny.obj`?)": the same name but for
 /// case and `-`, `_` or ` `, or within a third of its length in edit
@@ -220,6 +347,26 @@ fn nearest_name(dir: &Path, name: &str, folder: bool) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sniff_knows_the_signatures() {
+        let png = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0];
+        assert_eq!(sniff(&png), Sniffed::Image(ImageFormat::Png));
+        assert_eq!(
+            sniff(&[0x76, 0x2f, 0x31, 0x01, 2, 0]),
+            Sniffed::Image(ImageFormat::OpenExr)
+        );
+        assert_eq!(
+            sniff(&[0xff, 0xd8, 0xff, 0xe0]),
+            Sniffed::Image(ImageFormat::Jpeg)
+        );
+        for hdr in [&b"#?RADIANCE\n"[..], b"#?RGBE\n"] {
+            assert_eq!(sniff(hdr), Sniffed::Image(ImageFormat::RadianceHdr));
+        }
+        assert_eq!(sniff(b""), Sniffed::Empty);
+        assert_eq!(sniff(b"P6\n2 2\n"), Sniffed::Unknown);
+        assert_eq!(sniff(&png[..4]), Sniffed::Unknown, "a truncated signature");
+    }
 
     #[test]
     fn not_found_hint_finds_the_near_miss() {

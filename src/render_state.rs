@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, anyhow, bail, ensure};
 
 use crate::film::{Accumulator, LayerSums, PixelSums};
-use crate::image_io::write_atomically;
+use crate::image_io::{Sniffed, sniff_file, write_atomically};
 use crate::integrator::Strategy;
 use crate::render::IntegratorKind;
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
@@ -185,7 +185,7 @@ impl RenderState {
         let mut r = Checksummed::new(BufReader::with_capacity(1 << 20, file));
         let mut magic = [0u8; 8];
         if r.read_exact(&mut magic).is_err() || &magic != MAGIC {
-            bail!("not a rendeq render state file (it does not start with {MAGIC:?})",);
+            bail!("not a rendeq render state file{}", what_it_is(path));
         }
         let version = r.u32()?;
         ensure!(
@@ -320,6 +320,21 @@ impl RenderState {
                 nonfinite,
             },
         })
+    }
+}
+
+/// Why a file is not a render state, for "not a rendeq render state
+/// file": what it is when its first bytes say so (an EXR or PNG given in
+/// place of the state is the likely mistake), else what a state starts with.
+fn what_it_is(path: &Path) -> String {
+    let magic = String::from_utf8_lossy(MAGIC);
+    match sniff_file(path) {
+        Ok(Sniffed::Image(f)) => format!(
+            ": it is {} (render states are the files `rendeq render --samples` and `--checkpoint` write)",
+            f.an_image()
+        ),
+        Ok(Sniffed::Empty) => ": it is an empty file".into(),
+        _ => format!(" (it does not start with {magic})"),
     }
 }
 

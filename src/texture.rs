@@ -16,7 +16,7 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::{Vec2, Vec3, Vec3A};
 
 use crate::color::srgb_to_linear;
-use crate::image_io::not_found_hint;
+use crate::image_io::{ImageFormat, check_format, not_found_hint};
 
 /// What happens to coordinates outside the image.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -133,19 +133,19 @@ impl Texture {
             path.display(),
             not_found_hint(path)
         );
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .unwrap_or_default();
-        let tex = match ext.as_str() {
-            "exr" => Self::load_exr(path),
-            "hdr" => Self::load_hdr(path),
-            "png" | "jpg" | "jpeg" => Self::load_ldr(path, encoding),
-            _ => bail!(
+        let Some(format) = ImageFormat::of_extension(path) else {
+            bail!(
                 "{}: unsupported image type (use .png, .jpg, .jpeg, .hdr or .exr)",
                 path.display()
-            ),
+            );
+        };
+        // a file of another format than its name says is named as what it
+        // is, not left to the decoder's words
+        check_format(path, format)?;
+        let tex = match format {
+            ImageFormat::OpenExr => Self::load_exr(path),
+            ImageFormat::RadianceHdr => Self::load_hdr(path),
+            ImageFormat::Png | ImageFormat::Jpeg => Self::load_ldr(path, encoding),
         };
         tex.with_context(|| format!("image {}", path.display()))
     }

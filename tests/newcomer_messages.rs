@@ -260,3 +260,97 @@ fn a_missing_file_suggests_the_near_miss_beside_it() {
         "{msg}"
     );
 }
+
+/// An image whose bytes are another format than its name says (a PNG
+/// renamed .exr) is named as what it is, wherever it is read: as an
+/// environment map, as a texture, by `rendeq diff`; and an image given to
+/// `rendeq merge` is called an image, not "not a render state" alone.
+#[test]
+fn an_image_of_another_format_than_its_name_says_is_named_as_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    rendeq::image_io::write_rgb8_png(&d.join("real.png"), 2, 1, &[128; 6]).unwrap();
+    std::fs::copy(d.join("real.png"), d.join("sky.exr")).unwrap();
+    rendeq::image_io::write_exr(
+        &d.join("real.exr"),
+        1,
+        1,
+        vec![
+            ("R".into(), vec![0.5]),
+            ("G".into(), vec![0.5]),
+            ("B".into(), vec![0.5]),
+        ],
+    )
+    .unwrap();
+    std::fs::copy(d.join("real.exr"), d.join("wood.png")).unwrap();
+    std::fs::write(d.join("empty.exr"), b"").unwrap();
+
+    let sky = |file: &str| {
+        quad_scene(
+            NO_EDIT,
+            &format!("[environment]\ntype = \"latlong\"\nfile = \"{file}\"\n"),
+        )
+    };
+    let msg = load_error(d, &sky("sky.exr"));
+    for want in [
+        "[environment]",
+        "sky.exr is a PNG image, not OpenEXR (its name ends in .exr): rename it to .png, or convert it",
+    ] {
+        assert!(msg.contains(want), "wants `{want}`:\n{msg}");
+    }
+    assert!(!msg.contains("file identifier missing"), "{msg}");
+    let msg = load_error(d, &sky("empty.exr"));
+    assert!(msg.contains("empty.exr is an empty file"), "{msg}");
+    let msg = load_error(
+        d,
+        &quad_scene(
+            (
+                "type = \"lambert\"",
+                "type = \"lambert\"\nalbedo_texture = \"wood.png\"",
+            ),
+            "",
+        ),
+    );
+    assert!(
+        msg.contains("albedo_texture")
+            && msg.contains(
+                "wood.png is an OpenEXR image, not PNG (its name ends in .png): rename it to .exr"
+            ),
+        "{msg}"
+    );
+
+    let sky = d.join("sky.exr");
+    let real = d.join("real.exr");
+    let run = rendeq(&["diff", sky.to_str().unwrap(), real.to_str().unwrap()]);
+    let stderr = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("sky.exr is a PNG image, not OpenEXR")
+            && !stderr.contains("file identifier"),
+        "{stderr}"
+    );
+    let run = rendeq(&[
+        "diff",
+        real.to_str().unwrap(),
+        d.join("real.png").to_str().unwrap(),
+    ]);
+    let stderr = text(&run.stderr);
+    assert!(
+        stderr.contains("real.png is a PNG image, not OpenEXR"),
+        "{stderr}"
+    );
+
+    // an EXR given to `merge` in place of a render state
+    let run = rendeq(&[
+        "merge",
+        real.to_str().unwrap(),
+        "-o",
+        d.join("merged.exr").to_str().unwrap(),
+    ]);
+    let stderr = text(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("real.exr: not a rendeq render state file: it is an OpenEXR image"),
+        "{stderr}"
+    );
+}
