@@ -48,7 +48,7 @@ fn main() {
     let scene = load_scene(&scene_file).unwrap_or_else(|e| panic!("{e:#}"));
     let prepared = PreparedScene::new(&scene);
     let (accel, lights) = (&prepared.accel, &prepared.lights);
-    let rays = make_rays(&scene, &accel, |o, s| {
+    let rays = make_rays(&scene, accel, |o, s| {
         let (sel, u) = (s.next_u32(), s.next_2d_u32());
         lights.sample(o, sel, u).map(|ls| ls.p)
     });
@@ -80,12 +80,12 @@ fn main() {
                 .num_threads(threads)
                 .build()
                 .unwrap();
-            let reps = reps_for(&accel, &rays, &pool);
+            let reps = reps_for(accel, &rays, &pool);
             let timings: Vec<[f64; 3]> = (0..5)
-                .map(|_| time_rays(&accel, &rays, &pool, reps))
+                .map(|_| time_rays(accel, &rays, &pool, reps))
                 .collect();
             for (set, name) in names.iter().enumerate() {
-                let hits = trace(&accel, &rays, set, &pool);
+                let hits = trace(accel, &rays, set, &pool);
                 let secs = median(timings.iter().map(|t| t[set]).collect());
                 println!(
                     "rendeq {threads}T {name:<6} {order:<8}: {:>7} rays, {hits:>7} hits, {:>6.2} Mrays/s",

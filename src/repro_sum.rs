@@ -209,9 +209,9 @@ impl ReproSum3 {
                     (2 * pos - 1074, m * m)
                 }
             });
-            for c in 0..3 {
-                if !a[c].is_finite() {
-                    sq.note_non_finite(c, (a[c] * a[c]) as f64);
+            for (c, x) in a.iter().enumerate() {
+                if !x.is_finite() {
+                    sq.note_non_finite(c, (x * x) as f64);
                 }
             }
             sq.add_parts::<3>(&sq_parts, [false; 3]);

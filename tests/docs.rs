@@ -126,10 +126,9 @@ fn link_targets(line: &str) -> Vec<String> {
     if t.starts_with('[')
         && let Some(k) = t.find("]:")
         && !t[1..k].contains(']')
+        && let Some(target) = t[k + 2..].split_whitespace().next()
     {
-        if let Some(target) = t[k + 2..].split_whitespace().next() {
-            out.push(target.trim_matches(['<', '>']).to_string());
-        }
+        out.push(target.trim_matches(['<', '>']).to_string());
     }
     for attr in ["src=\"", "href=\""] {
         let mut rest = line.as_str();
@@ -297,15 +296,15 @@ fn relative_links_resolve() {
                     ));
                     continue;
                 }
-                if let Some(fragment) = fragment.filter(|f| !f.is_empty()) {
-                    if dest.extension().is_some_and(|x| x == "md") {
-                        let fragment = percent_decode(fragment).to_lowercase();
-                        if !anchors_of(&dest).contains(&fragment) {
-                            broken.push(format!(
-                                "{rel_file}:{n}: ({target}): no heading #{fragment} in {}",
-                                rel_dest.display()
-                            ));
-                        }
+                if let Some(fragment) = fragment.filter(|f| !f.is_empty())
+                    && dest.extension().is_some_and(|x| x == "md")
+                {
+                    let fragment = percent_decode(fragment).to_lowercase();
+                    if !anchors_of(&dest).contains(&fragment) {
+                        broken.push(format!(
+                            "{rel_file}:{n}: ({target}): no heading #{fragment} in {}",
+                            rel_dest.display()
+                        ));
                     }
                 }
             }
@@ -449,13 +448,11 @@ fn schema_names(src: &str) -> BTreeSet<String> {
                 Item::Enum {
                     rename_all,
                     untagged,
-                } if depth == 1 && !id.is_empty() => {
-                    if !untagged && rename_all.is_some() {
-                        let r = rename_all.as_deref().unwrap();
-                        names.insert(
-                            attr_value(&field_attrs, "rename").unwrap_or_else(|| rename(id, r)),
-                        );
-                    }
+                } if depth == 1 && !id.is_empty() && !untagged && rename_all.is_some() => {
+                    let r = rename_all.as_deref().unwrap();
+                    names.insert(
+                        attr_value(&field_attrs, "rename").unwrap_or_else(|| rename(id, r)),
+                    );
                 }
                 // named fields of a struct-like variant (`rename_all` on an
                 // enum renames variants, not their fields)

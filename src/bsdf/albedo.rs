@@ -290,7 +290,7 @@ mod tests {
         // docs/theory/phong.md (derived there from the formulas in f64):
         // n = 10 at 0, 45, 85 degrees; n = 1000 at 0, 60 degrees; Blinn n = 10 at 45
         for (model, n, deg, want) in [
-            (PhongModel::Phong, 10.0, 0.0, 1.0000),
+            (PhongModel::Phong, 10.0, 0.0f64, 1.0000),
             (PhongModel::Phong, 10.0, 45.0, 0.7074),
             (PhongModel::Phong, 10.0, 85.0, 0.1713),
             (PhongModel::Phong, 1000.0, 0.0, 1.0000),
@@ -298,8 +298,7 @@ mod tests {
             (PhongModel::BlinnPhong, 10.0, 45.0, 0.6070),
             (PhongModel::BlinnPhong, 100.0, 60.0, 0.2651),
         ] {
-            let a =
-                directional_albedo(&phong(0.0, 1.0, n, model), (deg as f64).to_radians().cos())[0];
+            let a = directional_albedo(&phong(0.0, 1.0, n, model), deg.to_radians().cos())[0];
             assert!(
                 (a - want).abs() < 3e-4,
                 "{} n {n} at {deg} deg: {a:.5} vs {want}",

@@ -107,7 +107,8 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
     let f = c
         .slope_spp
         .context("a slope needs three sample counts or more")?;
-    if !(f.ci95[1] < 0.0) {
+    // a NaN bound (a NaN error) does not fall either
+    if f.ci95[1] >= 0.0 || f.ci95[1].is_nan() {
         return Err(CheckFailed(format!(
             "the error does not fall with spp: slope {:+.3}, 95 % CI [{:+.3}, {:+.3}] (a bias, or a wrong reference?)",
             f.slope, f.ci95[0], f.ci95[1]

@@ -778,8 +778,8 @@ fn load_obj(
         }
     }
     let mut degenerate = 0usize;
-    let mesh_names = obj_mesh_names(obj.name, &models);
-    for (model, mesh_name) in models.into_iter().zip(mesh_names) {
+    let mesh_names = obj_mesh_names(obj.name, models);
+    for (model, mesh_name) in models.iter().zip(mesh_names) {
         let m = &model.mesh;
         let material = match forced {
             Some(id) => id,

@@ -285,11 +285,15 @@ fn sky_furnace_expected(bsdf: &Bsdf, view_deg: f64, tilt_deg: Option<f64>) -> DV
     DVec3::from_array(a)
 }
 
+/// A bar of the sky furnace plot: the material, its measured radiance and
+/// its directional albedo by quadrature.
+pub type FurnaceBar = (String, f64, f64);
+
 /// Sky furnaces: every material at two view angles, and a few with vertex normals.
 pub fn sky(
     level: Level,
     render: &dyn Fn(&Scene) -> Result<Film>,
-) -> Result<(Vec<Check>, Vec<(String, f64, f64)>)> {
+) -> Result<(Vec<Check>, Vec<FurnaceBar>)> {
     let dir = tempfile::tempdir()?;
     let spp = match level {
         Level::Quick => 1024,
