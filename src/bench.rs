@@ -226,8 +226,24 @@ pub fn run(
     })
 }
 
+/// What the table's columns that are not plain counts or seconds mean, one
+/// line each under the table, so that it reads without the docs.
+const LEGEND: &[&str] = &[
+    "load s, build s, render s: seconds to read the scene and its files, to build the BVH and lights, to render",
+    "Msample/s, Mrays/s: millions of camera samples, and of camera, bounce and shadow rays, per second",
+    "ns/smp: render wall time per camera sample, in nanoseconds",
+    "var/sample L²: the variance of one sample's radiance L, in L², averaged over pixels and channels",
+    "efficiency 1/s: 1 / (variance of the pixel mean x render s), Veach's 1/(σ² T); higher is better",
+    "B/tri: BVH bytes per triangle",
+];
+
+/// Where the suite is compared with other renderers.
+const PEERS: &str =
+    "Peers (Mitsuba 3, Cycles) side by side: benches/peers/suite.py (docs/performance.md)";
+
 impl Report {
-    /// The human-readable table `rendeq bench` prints.
+    /// The human-readable table `rendeq bench` prints: machine facts, the
+    /// columns with their units, then the legend and the peers' pointer.
     pub fn table(&self) -> String {
         let m = &self.machine;
         let mut out = format!(
@@ -240,7 +256,7 @@ impl Report {
             if self.quick { ", --quick" } else { "" }
         );
         out += &format!(
-            "{:<20} {:>9} {:>4} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>10} {:>10} {:>6}\n",
+            "{:<20} {:>9} {:>4} {:>7} {:>7} {:>8} {:>9} {:>8} {:>8} {:>13} {:>14} {:>6}\n",
             "scene",
             "triangles",
             "spp",
@@ -250,13 +266,13 @@ impl Report {
             "Msample/s",
             "Mrays/s",
             "ns/smp",
-            "var/sample",
-            "efficiency",
+            "var/sample L²",
+            "efficiency 1/s",
             "B/tri"
         );
         for r in &self.scenes {
             out += &format!(
-                "{:<20} {:>9} {:>4} {:>7.3} {:>7.3} {:>8.3} {:>9.3} {:>8.2} {:>8.1} {:>10.3e} {:>10.3e} {:>6.0}\n",
+                "{:<20} {:>9} {:>4} {:>7.3} {:>7.3} {:>8.3} {:>9.3} {:>8.2} {:>8.1} {:>13.3e} {:>14.3e} {:>6.0}\n",
                 r.name,
                 r.triangles,
                 r.spp,
@@ -271,6 +287,25 @@ impl Report {
                 r.bvh_bytes_per_triangle
             );
         }
+        out += "\n";
+        for line in LEGEND.iter().chain([&PEERS]) {
+            out += line;
+            out += "\n";
+        }
         out
     }
+}
+
+/// `rendeq bench --list`: a header, then per scene its name, its file under
+/// `scenes/`, its spp and its spp with `--quick`, in aligned columns (what
+/// `benches/peers/suite.py` reads).
+pub fn list(suite: &[SuiteScene]) -> String {
+    let row = |name: &str, file: &str, spp: &str, quick: &str| {
+        format!("{name:<20} {file:<32} {spp:>4} {quick:>9}\n")
+    };
+    let mut out = row("scene", "file", "spp", "quick_spp");
+    for s in suite {
+        out += &row(s.name, s.file, &s.spp.to_string(), &s.quick_spp.to_string());
+    }
+    out
 }

@@ -23,6 +23,35 @@ fn bench_quick_writes_the_documented_report() {
         table.contains("commit") && table.contains("efficiency"),
         "{table}"
     );
+    // every column that is not a count has its unit in the header, the
+    // columns that are not obvious a line of legend under the table, and
+    // the peers' comparison a pointer
+    let header = table.lines().nth(1).unwrap();
+    for unit in [
+        "load s",
+        "build s",
+        "render s",
+        "Msample/s",
+        "Mrays/s",
+        "ns/smp",
+        "var/sample L²",
+        "efficiency 1/s",
+        "B/tri",
+    ] {
+        assert!(header.contains(unit), "no `{unit}` in the header: {header}");
+    }
+    for legend in [
+        "var/sample L²: the variance of one sample's radiance L",
+        "efficiency 1/s: 1 / (variance of the pixel mean x render s)",
+        "B/tri: BVH bytes per triangle",
+        "ns/smp: render wall time per camera sample",
+        "Peers (Mitsuba 3, Cycles) side by side: benches/peers/suite.py (docs/performance.md)",
+    ] {
+        assert!(
+            table.contains(legend),
+            "no `{legend}` under the table:\n{table}"
+        );
+    }
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     for key in ["cpu", "threads", "simd", "commit", "version"] {
@@ -81,20 +110,33 @@ fn bench_rejects_an_unknown_scene_by_name() {
 
 #[test]
 fn bench_list_prints_the_suite_and_renders_nothing() {
-    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(["bench", "--list", "--quick"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<Vec<&str>> = text.lines().map(|l| l.split(' ').collect()).collect();
-    assert_eq!(lines.len(), rendeq::bench::SUITE.len(), "{text}");
-    for (l, s) in lines.iter().zip(rendeq::bench::SUITE.iter()) {
-        assert_eq!(l, &[s.name, s.file, &s.quick_spp.to_string()]);
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenes")
-            .join(s.file);
-        assert!(path.exists(), "{}", path.display());
+    // the same list whatever the flags: a header, then name, file, spp and
+    // the spp of --quick
+    for flags in [&["--list"][..], &["--list", "--quick"]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .arg("bench")
+            .args(flags)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+        assert_eq!(
+            header,
+            ["scene", "file", "spp", "quick_spp"],
+            "{flags:?}: {text}"
+        );
+        let lines: Vec<Vec<&str>> = lines.map(|l| l.split_whitespace().collect()).collect();
+        assert_eq!(lines.len(), rendeq::bench::SUITE.len(), "{text}");
+        for (l, s) in lines.iter().zip(rendeq::bench::SUITE.iter()) {
+            let (spp, quick) = (s.spp.to_string(), s.quick_spp.to_string());
+            assert_eq!(l, &[s.name, s.file, &spp, &quick], "{flags:?}");
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenes")
+                .join(s.file);
+            assert!(path.exists(), "{}", path.display());
+        }
+        assert!(out.stderr.is_empty(), "nothing rendered, nothing reported");
     }
-    assert!(out.stderr.is_empty(), "nothing rendered, nothing reported");
 }

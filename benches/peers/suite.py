@@ -111,8 +111,8 @@ def variance_of_one_render(images):
 
 
 suite = []
-for line in run([rendeq, "bench", "--list"]).stdout.splitlines():
-    name, file, spp = line.split()
+for line in run([rendeq, "bench", "--list"]).stdout.splitlines()[1:]:  # under the header
+    name, file, spp, _quick_spp = line.split()
     suite.append((name, file, int(spp)))
 if a.scenes:
     wanted = a.scenes.split(",")

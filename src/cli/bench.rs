@@ -24,7 +24,7 @@ pub struct BenchArgs {
     /// Only these suite scenes, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
-    /// Print the suite (name, scene file under scenes/, spp) and render nothing.
+    /// Print the suite (name, scene file under scenes/, spp, spp with --quick) and render nothing.
     #[arg(long)]
     list: bool,
 }
@@ -51,14 +51,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .collect::<Result<_>>()?
     };
     if a.list {
-        for s in &suite {
-            println!(
-                "{} {} {}",
-                s.name,
-                s.file,
-                if a.quick { s.quick_spp } else { s.spp }
-            );
-        }
+        print!("{}", rendeq::bench::list(&suite));
         return Ok(());
     }
     let dir = a.scenes.unwrap_or_else(bundled_scenes);
