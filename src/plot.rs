@@ -2,8 +2,9 @@
 //! SVG backend, so a figure is text and needs no font files.
 
 use anyhow::{Result, anyhow};
-use plotters::coord::types::RangedCoordf64;
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One line of a plot.
 pub struct Series<'a> {
@@ -12,35 +13,104 @@ pub struct Series<'a> {
     pub color: RGBColor,
 }
 
-type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
 type Area<'b> = DrawingArea<SVGBackend<'b>, plotters::coord::Shift>;
 
-/// A white canvas with a title and a cartesian chart over `range`.
-fn canvas<'a, 'b>(
-    root: &'a Area<'b>,
+/// The legend's label font (plotters' default).
+const LEGEND_FONT: (&str, u32) = ("sans-serif", 12);
+/// Pixels between the chart and its legend, and inside the legend's box.
+const LEGEND_GAP: i32 = 10;
+/// A legend's rows, and the width of a swatch with the space after it.
+const LEGEND_ROW: i32 = 18;
+const SWATCH: i32 = 26;
+
+/// How a series shows in the legend: a short line, or a bar's colour.
+#[derive(Clone, Copy)]
+enum Swatch {
+    Line,
+    Bar,
+}
+
+/// Draws a figure: `chart` draws into an area of `size`, which returns the
+/// top of its plotting area, and the legend of `entries` goes in a column
+/// to its right, level with that top, so that it covers no curve or bar
+/// wherever the data lie.
+fn figure(
+    size: (u32, u32),
+    entries: &[(&str, RGBColor)],
+    swatch: Swatch,
+    chart: impl FnOnce(&Area) -> Result<i32>,
+) -> Result<String> {
+    let font = LEGEND_FONT.into_font();
+    let text = entries
+        .iter()
+        .map(|(l, _)| font.box_size(l).map_or(0, |(w, _)| w as i32))
+        .max()
+        .unwrap_or(0);
+    let legend = LEGEND_GAP * 3 + SWATCH + text;
+    let mut svg = String::new();
+    {
+        let root =
+            SVGBackend::with_string(&mut svg, (size.0 + legend as u32, size.1)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let (plot, side) = root.split_horizontally(size.0);
+        let top = chart(&plot)?;
+        draw_legend(&side, entries, swatch, top).map_err(|e| anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(svg)
+}
+
+/// The legend's box from `top` down, a swatch and a label per entry.
+fn draw_legend(
+    area: &Area,
+    entries: &[(&str, RGBColor)],
+    swatch: Swatch,
+    top: i32,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    let right = area.dim_in_pixel().0 as i32 - LEGEND_GAP;
+    let bottom = top + 2 * LEGEND_GAP + LEGEND_ROW * entries.len() as i32;
+    area.draw(&Rectangle::new([(0, top), (right, bottom)], BLACK))?;
+    let style = TextStyle::from(LEGEND_FONT.into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, (label, color)) in entries.iter().enumerate() {
+        let (x, y) = (
+            LEGEND_GAP,
+            top + LEGEND_GAP + LEGEND_ROW * k as i32 + LEGEND_ROW / 2,
+        );
+        match swatch {
+            Swatch::Line => area.draw(&PathElement::new(
+                vec![(x, y), (x + 18, y)],
+                color.stroke_width(2),
+            ))?,
+            Swatch::Bar => area.draw(&Rectangle::new(
+                [(x, y - 5), (x + 14, y + 5)],
+                color.filled(),
+            ))?,
+        }
+        area.draw(&Text::new(*label, (x + SWATCH, y), style.clone()))?;
+    }
+    Ok(())
+}
+
+/// A chart with a title over the axes `x`, `y`.
+fn canvas<'a, 'b, X: AsRangedCoord, Y: AsRangedCoord>(
+    area: &'a Area<'b>,
     title: &str,
     x_label_area: u32,
-    range: (std::ops::Range<f64>, std::ops::Range<f64>),
-) -> Result<Chart<'a, 'b>> {
-    root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-    ChartBuilder::on(root)
+    (x, y): (X, Y),
+) -> Result<Chart<'a, 'b, X::CoordDescType, Y::CoordDescType>> {
+    ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(x_label_area)
         .y_label_area_size(64)
-        .build_cartesian_2d(range.0, range.1)
+        .build_cartesian_2d(x, y)
         .map_err(|e| anyhow!("{e}"))
 }
 
-/// The legend, then the SVG text is complete.
-fn finish<'a, 's: 'a>(chart: &mut Chart<'a, 's>, root: &Area<'s>) -> Result<()> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| anyhow!("{e}"))?;
-    root.present().map_err(|e| anyhow!("{e}"))
+/// The top of a chart's plotting area, where its legend starts.
+fn top<X: Ranged, Y: Ranged>(chart: &Chart<X, Y>) -> i32 {
+    chart.plotting_area().get_base_pixel().1
 }
 
 /// A line plot of several series over x = 0, 1, 2, ... (e.g. pixel columns of a scanline).
@@ -67,10 +137,9 @@ pub fn line_plot_svg(
     let pad = 0.05 * (hi - lo);
     lo -= pad;
     hi += pad;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (720, 360)).into_drawing_area();
-        let mut chart = canvas(&root, title, 36, (0f64..(n - 1) as f64, lo..hi))?;
+    let entries: Vec<_> = series.iter().map(|s| (s.label, s.color)).collect();
+    figure((720, 360), &entries, Swatch::Line, |area| {
+        let mut chart = canvas(area, title, 36, (0f64..(n - 1) as f64, lo..hi))?;
         chart
             .configure_mesh()
             .x_desc(x_label)
@@ -78,21 +147,15 @@ pub fn line_plot_svg(
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
         for s in series {
-            let color = s.color;
             chart
                 .draw_series(LineSeries::new(
                     s.values.iter().enumerate().map(|(i, v)| (i as f64, *v)),
-                    color.stroke_width(2),
+                    s.color.stroke_width(2),
                 ))
-                .map_err(|e| anyhow!("{e}"))?
-                .label(s.label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
+                .map_err(|e| anyhow!("{e}"))?;
         }
-        finish(&mut chart, &root)?;
-    }
-    Ok(svg)
+        Ok(top(&chart))
+    })
 }
 
 /// One line of an x-y plot, optionally with a marker at each point.
@@ -127,10 +190,9 @@ pub fn xy_plot_svg(
         (lo - pad)..(hi + pad)
     };
     let (xr, yr) = (range(|p| p.0), range(|p| p.1));
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
-        let mut chart = canvas(&root, title, 40, (xr, yr))?;
+    let entries: Vec<_> = series.iter().map(|s| (s.label, s.color)).collect();
+    figure((720, 400), &entries, Swatch::Line, |area| {
+        let mut chart = canvas(area, title, 40, (xr, yr))?;
         chart
             .configure_mesh()
             .x_desc(x_label)
@@ -138,7 +200,6 @@ pub fn xy_plot_svg(
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
         for s in series {
-            let color = s.color;
             let finite: Vec<(f64, f64)> = s
                 .points
                 .iter()
@@ -146,21 +207,16 @@ pub fn xy_plot_svg(
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
                 .collect();
             chart
-                .draw_series(LineSeries::new(finite.clone(), color.stroke_width(2)))
-                .map_err(|e| anyhow!("{e}"))?
-                .label(s.label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
+                .draw_series(LineSeries::new(finite.clone(), s.color.stroke_width(2)))
+                .map_err(|e| anyhow!("{e}"))?;
             if s.markers {
                 chart
-                    .draw_series(finite.iter().map(|&p| Circle::new(p, 3, color.filled())))
+                    .draw_series(finite.iter().map(|&p| Circle::new(p, 3, s.color.filled())))
                     .map_err(|e| anyhow!("{e}"))?;
             }
         }
-        finish(&mut chart, &root)?;
-    }
-    Ok(svg)
+        Ok(top(&chart))
+    })
 }
 
 /// A grouped bar chart: one group per category, one bar per series in each.
@@ -178,10 +234,9 @@ pub fn bar_chart_svg(
         .fold(0.0f64, f64::max);
     let hi = if hi > 0.0 { hi * 1.1 } else { 1.0 };
     let bars = series.len().max(1) as f64;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (720, 400)).into_drawing_area();
-        let mut chart = canvas(&root, title, 64, (0f64..n as f64, 0f64..hi))?;
+    let entries: Vec<_> = series.iter().map(|s| (s.label, s.color)).collect();
+    figure((720, 400), &entries, Swatch::Bar, |area| {
+        let mut chart = canvas(area, title, 64, (0f64..n as f64, 0f64..hi))?;
         let names: Vec<String> = categories.to_vec();
         chart
             .configure_mesh()
@@ -200,22 +255,16 @@ pub fn bar_chart_svg(
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
         for (j, s) in series.iter().enumerate() {
-            let color = s.color;
             chart
                 .draw_series(s.values.iter().enumerate().map(|(k, v)| {
                     let x0 = k as f64 + 0.1 + 0.8 * j as f64 / bars;
                     let x1 = x0 + 0.8 / bars;
-                    Rectangle::new([(x0, 0.0), (x1, v.max(0.0))], color.filled())
+                    Rectangle::new([(x0, 0.0), (x1, v.max(0.0))], s.color.filled())
                 }))
-                .map_err(|e| anyhow!("{e}"))?
-                .label(s.label)
-                .legend(move |(x, y)| {
-                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], color.filled())
-                });
+                .map_err(|e| anyhow!("{e}"))?;
         }
-        finish(&mut chart, &root)?;
-    }
-    Ok(svg)
+        Ok(top(&chart))
+    })
 }
 
 #[cfg(test)]

@@ -302,3 +302,79 @@ pub fn lobe_svg(name: &str, bsdf: &Bsdf) -> Result<String> {
         &series,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The numbers of attribute `name` of an SVG element's text.
+    fn attr(element: &str, name: &str) -> Option<String> {
+        let start = element.find(&format!(" {name}=\""))? + name.len() + 3;
+        Some(element[start..].split('"').next()?.to_string())
+    }
+
+    /// The legend's box (x0, y0, x1, y1): the one black-framed rectangle.
+    fn legend_box(svg: &str) -> (f64, f64, f64, f64) {
+        let rect = svg
+            .split("<rect")
+            .skip(1)
+            .find(|r| r.contains("fill=\"none\" stroke=\"#000000\""))
+            .expect("a legend box");
+        let n = |k: &str| attr(rect, k).unwrap().parse::<f64>().unwrap();
+        (n("x"), n("y"), n("x") + n("width"), n("y") + n("height"))
+    }
+
+    /// The points of every curve of colour `stroke` (its polylines 2 wide,
+    /// but the legend's swatch, 18 pixels across), 8 points per segment.
+    fn curve_points(svg: &str, stroke: &str) -> Vec<(f64, f64)> {
+        let mut out = Vec::new();
+        for line in svg.split("<polyline").skip(1) {
+            let line = line.split('>').next().unwrap();
+            if attr(line, "stroke").as_deref() != Some(stroke)
+                || attr(line, "stroke-width").as_deref() != Some("2")
+            {
+                continue;
+            }
+            let pts: Vec<(f64, f64)> = attr(line, "points")
+                .unwrap()
+                .split_whitespace()
+                .map(|p| {
+                    let (x, y) = p.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect();
+            if pts.len() == 2 && pts[1].0 - pts[0].0 == 18.0 && pts[1].1 == pts[0].1 {
+                continue; // the legend's swatch
+            }
+            for w in pts.windows(2) {
+                for k in 0..8 {
+                    let t = k as f64 / 8.0;
+                    out.push((
+                        w[0].0 + t * (w[1].0 - w[0].0),
+                        w[0].1 + t * (w[1].1 - w[0].1),
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// A paint whose blue albedo lies in the middle of the plot's height:
+    /// the legend goes where no curve is.
+    #[test]
+    fn albedo_legend_hides_no_curve() {
+        let r = report("paint", &Bsdf::lambert(Vec3A::new(0.2, 0.4, 0.6)), 1000, 0);
+        let svg = r.albedo_svg().unwrap();
+        let (x0, y0, x1, y1) = legend_box(&svg);
+        for stroke in ["#C82828", "#28A028", "#2828C8", "#000000"] {
+            let pts = curve_points(&svg, stroke);
+            assert!(!pts.is_empty(), "no curve of colour {stroke}");
+            for (x, y) in pts {
+                assert!(
+                    !(x0 <= x && x <= x1 && y0 <= y && y <= y1),
+                    "the legend ({x0}, {y0}) - ({x1}, {y1}) hides the {stroke} curve at ({x}, {y})"
+                );
+            }
+        }
+    }
+}
