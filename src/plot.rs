@@ -2,7 +2,7 @@
 //! SVG backend, so a figure is text and needs no font files.
 
 use anyhow::{Result, anyhow};
-use plotters::coord::ranged1d::{AsRangedCoord, Ranged};
+use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -166,52 +166,138 @@ pub struct XySeries<'a> {
     pub markers: bool,
 }
 
-/// A line plot of series of (x, y) points (take logarithms first for a log-log plot).
+/// Which points an x-y plot shows: finite ones, and on log axes positive ones.
+type Shown = fn(&(f64, f64)) -> bool;
+
+/// The smallest and largest of `get` over the points of `series` that are `shown`.
+fn extent(series: &[XySeries], shown: Shown, get: fn(&(f64, f64)) -> f64) -> Option<(f64, f64)> {
+    series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| shown(p))
+        .map(get)
+        .fold(None, |r, v| match r {
+            None => Some((v, v)),
+            Some((a, b)) => Some((v.min(a), v.max(b))),
+        })
+}
+
+/// A line plot of series of (x, y) points on linear axes.
 pub fn xy_plot_svg(
     title: &str,
     x_label: &str,
     y_label: &str,
     series: &[XySeries],
 ) -> Result<String> {
-    let pts = || {
-        series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-    };
-    let range = |get: fn(&(f64, f64)) -> f64| {
-        let (lo, hi) = pts()
-            .map(get)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+    let shown: Shown = |p| p.0.is_finite() && p.1.is_finite();
+    let range = |get| {
+        let (lo, hi) = extent(series, shown, get).unwrap_or((0.0, 1.0));
         let pad = 0.05 * (hi - lo).max(1e-9);
         (lo - pad)..(hi + pad)
     };
-    let (xr, yr) = (range(|p| p.0), range(|p| p.1));
+    let axes = (range(|p| p.0), range(|p| p.1));
+    xy_svg(title, (x_label, y_label), series, shown, axes, None)
+}
+
+/// A line plot of series of (x, y) points on logarithmic axes, labelled
+/// with the values themselves (1, 10, 100; 0.01, 0.02, 0.05, 0.1); points
+/// that are not positive are left out.
+pub fn log_log_plot_svg(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[XySeries],
+) -> Result<String> {
+    let shown: Shown = |p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite();
+    let axis = |get| {
+        let (lo, hi) = extent(series, shown, get).unwrap_or((1.0, 10.0));
+        let (lo, hi, ticks, grid) = log_axis(lo.log10(), hi.log10());
+        (10f64.powf(lo)..10f64.powf(hi))
+            .log_scale()
+            .with_key_points(ticks)
+            .with_light_points(grid)
+    };
+    let axes = (axis(|p| p.0), axis(|p| p.1));
+    xy_svg(
+        title,
+        (x_label, y_label),
+        series,
+        shown,
+        axes,
+        Some(&|v| format!("{v}")),
+    )
+}
+
+/// A log axis over data from 10^`lo` to 10^`hi`: its extent (log10: 5 %
+/// of the span more on each side, and down to the power of ten below if
+/// that holds no labelled tick), its labelled ticks (1, 2 and 5 times the
+/// powers of ten; the powers alone over more than 3 decades) and its grid
+/// lines (every whole multiple of each power of ten).
+fn log_axis(lo: f64, hi: f64) -> (f64, f64, Vec<f64>, Vec<f64>) {
+    let pad = 0.05 * (hi - lo).max(1e-9);
+    let (mut lo, hi) = (lo - pad, hi + pad);
+    let labelled: &[f64] = if hi - lo > 3.0 {
+        &[1.0]
+    } else {
+        &[1.0, 2.0, 5.0]
+    };
+    let values = |lo: f64, mantissas: &[f64]| -> Vec<f64> {
+        (lo.floor() as i32..=hi.ceil() as i32)
+            .flat_map(|e| mantissas.iter().map(move |&m| times_power_of_ten(m, e)))
+            .filter(|v| (lo..=hi).contains(&v.log10()))
+            .collect()
+    };
+    if values(lo, labelled).is_empty() {
+        lo = lo.floor();
+    }
+    let grid: Vec<f64> = (1..10).map(f64::from).collect();
+    (lo, hi, values(lo, labelled), values(lo, &grid))
+}
+
+/// m 10^e, as near as f64 holds it (0.005, not 0.005000000000000001), so
+/// that its label reads as typed.
+fn times_power_of_ten(m: f64, e: i32) -> f64 {
+    if e < 0 {
+        m / 10f64.powi(-e)
+    } else {
+        m * 10f64.powi(e)
+    }
+}
+
+/// An x-y plot over the axes `x`, `y` (linear or log) of the points that
+/// are `shown`, its ticks labelled by `labels` (plotters' labels if none).
+fn xy_svg<X, Y>(
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    series: &[XySeries],
+    shown: Shown,
+    axes: (X, Y),
+    labels: Option<&dyn Fn(&f64) -> String>,
+) -> Result<String>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
     let entries: Vec<_> = series.iter().map(|s| (s.label, s.color)).collect();
     figure((720, 400), &entries, Swatch::Line, |area| {
-        let mut chart = canvas(area, title, 40, (xr, yr))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .draw()
-            .map_err(|e| anyhow!("{e}"))?;
+        let mut chart = canvas(area, title, 40, axes)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(x_label).y_desc(y_label);
+        if let Some(l) = labels {
+            mesh.x_label_formatter(l).y_label_formatter(l);
+        }
+        mesh.draw().map_err(|e| anyhow!("{e}"))?;
         for s in series {
-            let finite: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
+            let style = s.color.stroke_width(2);
+            let points: Vec<(f64, f64)> = s.points.iter().copied().filter(shown).collect();
             chart
-                .draw_series(LineSeries::new(finite.clone(), s.color.stroke_width(2)))
+                .draw_series(LineSeries::new(points.clone(), style))
                 .map_err(|e| anyhow!("{e}"))?;
             if s.markers {
                 chart
-                    .draw_series(finite.iter().map(|&p| Circle::new(p, 3, s.color.filled())))
+                    .draw_series(points.iter().map(|&p| Circle::new(p, 3, s.color.filled())))
                     .map_err(|e| anyhow!("{e}"))?;
             }
         }
@@ -285,6 +371,19 @@ mod tests {
         )
         .unwrap();
         assert!(svg.starts_with("<svg") && svg.contains("indirect") && svg.contains("<polyline"));
+    }
+
+    #[test]
+    fn a_log_axis_has_labelled_ticks_whatever_its_range() {
+        // 0.3 to 0.45 holds no 1, 2 or 5 times a power of ten: the axis
+        // reaches down to 0.1
+        let (lo, _, ticks, _) = log_axis(0.3f64.log10(), 0.45f64.log10());
+        assert_eq!((lo, ticks), (-1.0, vec![0.1, 0.2]));
+        // over more than 3 decades only the powers are labelled, and the
+        // grid has every whole multiple
+        let (_, _, ticks, grid) = log_axis(0.0, 1024f64.log10());
+        assert_eq!(ticks, [1.0, 10.0, 100.0, 1000.0]);
+        assert!(grid.contains(&2.0) && grid.contains(&900.0), "{grid:?}");
     }
 
     #[test]

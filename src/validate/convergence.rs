@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::stats::LineFit;
 use crate::image_io::Plane;
 use crate::metrics::image_error;
-use crate::plot::{XySeries, xy_plot_svg};
+use crate::plot::{XySeries, log_log_plot_svg};
 use crate::prepared::PreparedScene;
 use crate::render::{RenderOptions, path_trace};
 use crate::scene::Scene;
@@ -185,26 +185,18 @@ impl Convergence {
                 p.spp as f64
             }
         };
-        let measured: Vec<(f64, f64)> = self
-            .points
-            .iter()
-            .map(|p| (x(p).log10(), p.rmse.log10()))
-            .collect();
+        let measured: Vec<(f64, f64)> = self.points.iter().map(|p| (x(p), p.rmse)).collect();
         let fit = if against_time {
             &self.slope_time
         } else {
             &self.slope_spp
         };
+        // the fit is a line in (ln x, ln RMSE)
         let fitted: Vec<(f64, f64)> = match fit {
             Some(f) => self
                 .points
                 .iter()
-                .map(|p| {
-                    (
-                        x(p).log10(),
-                        (f.intercept + f.slope * x(p).ln()) / std::f64::consts::LN_10,
-                    )
-                })
+                .map(|p| (x(p), (f.intercept + f.slope * x(p).ln()).exp()))
                 .collect(),
             None => Vec::new(),
         };
@@ -212,18 +204,18 @@ impl Convergence {
             Some(f) => format!("fit: slope {:+.3}", f.slope),
             None => "fit".into(),
         };
-        xy_plot_svg(
+        log_log_plot_svg(
             if against_time {
                 "RMSE against wall time"
             } else {
                 "RMSE against samples per pixel"
             },
             if against_time {
-                "log10 seconds"
+                "seconds"
             } else {
-                "log10 spp"
+                "samples per pixel"
             },
-            "log10 RMSE",
+            "RMSE",
             &[
                 XySeries {
                     label: "measured",
@@ -239,5 +231,66 @@ impl Convergence {
                 },
             ],
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The text of every `<text>` element of an SVG.
+    fn texts(svg: &str) -> Vec<&str> {
+        svg.split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>').map(|(_, rest)| rest))
+            .filter_map(|t| t.split_once("</text>").map(|(label, _)| label.trim()))
+            .collect()
+    }
+
+    /// RMSE 0.5 / sqrt(spp) over spp 1 ... 1024, 1 ms per sample.
+    fn curve() -> Convergence {
+        let points: Vec<Point> = (0..=10)
+            .map(|k| {
+                let spp = 1u32 << k;
+                Point {
+                    spp,
+                    seconds: 1e-3 * spp as f64,
+                    rmse: 0.5 / (spp as f64).sqrt(),
+                    rel_mse: 0.0,
+                }
+            })
+            .collect();
+        let logs =
+            |f: &dyn Fn(&Point) -> f64| -> Vec<f64> { points.iter().map(|p| f(p).ln()).collect() };
+        let ly = logs(&|p| p.rmse);
+        Convergence {
+            seeds: 1,
+            slope_spp: Slope::of(&logs(&|p| p.spp as f64), &ly),
+            slope_time: Slope::of(&logs(&|p| p.seconds), &ly),
+            points,
+        }
+    }
+
+    /// Both plots have log axes labelled with the values themselves (spp 1,
+    /// 10, 100, 1000; seconds 0.001 ... 1; RMSE 0.1), not their logarithms.
+    #[test]
+    fn plots_have_log_axes_labelled_with_real_values() {
+        let c = curve();
+        for (against_time, x_ticks) in [
+            (false, &["1", "10", "100", "1000"][..]),
+            (true, &["0.001", "0.01", "0.1", "1"]),
+        ] {
+            let svg = c.svg(against_time).unwrap();
+            let labels = texts(&svg);
+            for t in x_ticks.iter().chain(&["0.1"]) {
+                assert!(labels.contains(t), "no tick label {t}: {labels:?}");
+            }
+            assert!(
+                !labels
+                    .iter()
+                    .any(|l| l.starts_with('-') || l.contains("log10")),
+                "logarithms on the axes: {labels:?}"
+            );
+        }
     }
 }
