@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 
 use rendeq::bench::SUITE;
 use rendeq::bundled::BundledScenes;
@@ -17,7 +17,7 @@ pub struct BenchArgs {
     #[arg(long)]
     json: Option<PathBuf>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// The `scenes/` directory of a rendeq checkout (default: the bundled
     /// scenes, built into the binary).
@@ -26,15 +26,12 @@ pub struct BenchArgs {
     /// Only these suite scenes, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
-    /// Print the suite (name, scene file under scenes/, spp) and render nothing.
+    /// Print the suite (name, scene file under scenes/, spp, spp with --quick) and render nothing.
     #[arg(long)]
     list: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     let suite: Vec<_> = if a.only.is_empty() {
         SUITE.to_vec()
     } else {
@@ -56,14 +53,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .collect::<Result<_>>()?
     };
     if a.list {
-        for s in &suite {
-            println!(
-                "{} {} {}",
-                s.name,
-                s.file,
-                if a.quick { s.quick_spp } else { s.spp }
-            );
-        }
+        print!("{}", rendeq::bench::list(&suite));
         return Ok(());
     }
     super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;

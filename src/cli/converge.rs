@@ -24,11 +24,13 @@ pub struct ConvergeArgs {
     #[arg(
         long,
         default_value = "1,2,4,8,16,32,64,128,256,512,1024",
-        value_delimiter = ','
+        value_delimiter = ',',
+        value_parser = super::parse_count::<u32>,
+        allow_negative_numbers = true
     )]
     spp: Vec<u32>,
     /// Independent renders per sample count (their mean squared errors are averaged).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     seeds: u32,
     /// Write convergence.csv, convergence.svg (against spp) and convergence_time.svg.
     #[arg(long)]
@@ -46,7 +48,7 @@ pub struct ConvergeArgs {
     #[arg(long, value_enum)]
     sampler: Option<super::render::SamplerArg>,
     /// Worker threads (default: all cores).
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Image size as WxH (overrides [camera] resolution; must match the reference).
     #[arg(long, value_parser = parse_resolution)]
@@ -54,9 +56,6 @@ pub struct ConvergeArgs {
 }
 
 pub fn run(a: ConvergeArgs) -> Result<()> {
-    if a.threads == Some(0) {
-        bail!("--threads must be >= 1");
-    }
     super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
     let mut scene = load_scene(&a.scene)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
@@ -110,7 +109,8 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
     let f = c
         .slope_spp
         .context("a slope needs three sample counts or more")?;
-    if !(f.ci95[1] < 0.0) {
+    // a NaN bound (a NaN error) does not fall either
+    if f.ci95[1] >= 0.0 || f.ci95[1].is_nan() {
         return Err(CheckFailed(format!(
             "the error does not fall with spp: slope {:+.3}, 95 % CI [{:+.3}, {:+.3}] (a bias, or a wrong reference?)",
             f.slope, f.ci95[0], f.ci95[1]
