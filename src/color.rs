@@ -8,7 +8,7 @@ pub fn luminance(c: Vec3A) -> f32 {
     0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
 }
 
-/// sRGB electro-optical transfer: encoded [0,1] -> linear (IEC 61966-2-1).
+/// sRGB electro-optical transfer: encoded \[0,1\] -> linear (IEC 61966-2-1).
 #[inline]
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {

@@ -96,7 +96,7 @@ pub fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
 }
 
 /// Builds the export of the scene file `path`; `envmap_name` is the file the
-/// XML names for a lat-long sky (written beside it by [`write`]).
+/// XML names for a lat-long sky (written beside it by [`write()`]).
 pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     let scene = load_scene(path)?;
     let text =

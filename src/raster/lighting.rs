@@ -117,7 +117,7 @@ impl SpecularTerm {
     }
 
     /// The path tracer's glossy lobe times the cosine, f_s cos(theta_i) / k_s
-    /// ([`crate::phong`]): C(n) lobe^n n.l for the normalized models (C(n) =
+    /// ([`crate::bsdf::phong`]): C(n) lobe^n n.l for the normalized models (C(n) =
     /// (n+2)/(2 pi) for Phong, Giesen's factor for Blinn-Phong), and lobe^n
     /// for the classic ones, whose BRDF is the lecture's term divided by
     /// cos(theta_i).

@@ -2,13 +2,13 @@
 //! typo (`albdo = ...`) is an error, never silently ignored.
 //!
 //! The entries chosen by `type` (`[[material]]`, `[[shape]]`, `[[light]]`,
-//! `[environment]`) are externally tagged enums here: [`super::document`]
+//! `[environment]`) are externally tagged enums here: `super::document`
 //! moves each entry's `type = "x"` into a one-key table `{ x = { ... } }`
 //! first, so serde reads the entry straight from the spanned document and
 //! every error keeps the position of its key (an internally tagged enum
 //! buffers the entry and loses them).
 //!
-//! This module only describes the file; [`super::load`] turns it into a [`super::Scene`].
+//! This module only describes the file; `super::load` turns it into a [`super::Scene`].
 
 use serde::Deserialize;
 
@@ -408,7 +408,7 @@ pub enum ShapeDesc {
         radius: f32,
         material: String,
     },
-    /// A parallelogram `corner + s*edge_u + t*edge_v`, s,t in [0,1]; its
+    /// A parallelogram `corner + s*edge_u + t*edge_v`, s,t in \[0,1\]; its
     /// geometric normal is `edge_u x edge_v`.
     Quad {
         #[serde(default)]
@@ -442,7 +442,7 @@ impl LightDesc {
     }
 }
 
-/// The whole file (after [`super::document`] has moved each entry's `type`).
+/// The whole file (after `super::document` has moved each entry's `type`).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {

@@ -84,7 +84,7 @@ pub struct RasterSettings {
     /// specular term is the material's normalized glossy lobe times n.l (the
     /// path tracer's f_s cos(theta_i)), every term needs n.l > 0, and there is
     /// no output stage (no clamp, no scaling). See
-    /// [`super::lighting::SpecularTerm::radiometric`].
+    /// [`crate::raster::lighting::SpecularTerm::radiometric`].
     pub radiometric: bool,
 }
 
