@@ -13,6 +13,7 @@ pub mod analytic;
 pub mod check;
 pub mod chi2;
 pub mod convergence;
+pub mod environment;
 pub mod furnace;
 pub mod image_diff;
 pub mod material;
@@ -133,6 +134,8 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     checks.extend(sky);
     step("analytic lights");
     checks.extend(analytic::lights(scenes, level, &render_s)?);
+    step("environment conventions");
+    checks.extend(environment::rows(seed));
     step("estimator agreement");
     checks.extend(agreement::strategies(scenes, level, &render_si)?);
     step("tuned against textbook integrator");
