@@ -20,6 +20,7 @@ pub mod material;
 pub mod report;
 pub mod sampling;
 pub mod scene;
+pub mod shadows;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -136,6 +137,8 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     checks.extend(analytic::lights(scenes, level, &render_s)?);
     step("environment conventions");
     checks.extend(environment::rows(seed));
+    step("shadow rays");
+    checks.extend(shadows::rows(shadows::spp_scale(level), &render_s)?);
     step("estimator agreement");
     checks.extend(agreement::strategies(scenes, level, &render_si)?);
     step("tuned against textbook integrator");
