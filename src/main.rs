@@ -36,8 +36,9 @@ enum Command {
     Compare(cli::compare::CompareArgs),
     /// The benchmark suite: speed, noise and efficiency on bundled scenes.
     Bench(cli::bench::BenchArgs),
-    /// The physics suite (furnaces, analytic lights, estimator agreement,
-    /// chi-square, convergence, determinism), or strategy agreement on SCENE.
+    /// The physics suite (furnaces, analytic lights, environment conventions,
+    /// shadow rays, MIS, estimator agreement, chi-square, convergence,
+    /// determinism), or strategy agreement on SCENE.
     Validate(cli::validate::ValidateArgs),
     /// Error against a reference as a function of spp and wall time, with the fitted slope.
     Converge(cli::converge::ConvergeArgs),

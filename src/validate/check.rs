@@ -28,7 +28,8 @@ pub enum Statistic {
 #[derive(Debug, Clone, Serialize)]
 pub struct Check {
     pub name: String,
-    /// The family: furnace, analytic, agreement, chi2, convergence, determinism, integrator.
+    /// The family: furnace, analytic, environment, shadows, mis, agreement, chi2,
+    /// convergence, determinism, integrator.
     pub family: &'static str,
     /// Where the expected value comes from: closed form, quadrature, another estimator.
     pub expected_from: String,

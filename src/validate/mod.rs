@@ -17,6 +17,7 @@ pub mod environment;
 pub mod furnace;
 pub mod image_diff;
 pub mod material;
+pub mod mis;
 pub mod report;
 pub mod sampling;
 pub mod scene;
@@ -139,6 +140,8 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     checks.extend(environment::rows(seed));
     step("shadow rays");
     checks.extend(shadows::rows(shadows::spp_scale(level), &render_s)?);
+    step("MIS under large, close lights");
+    checks.extend(mis::rows(level, &render_s)?);
     step("estimator agreement");
     checks.extend(agreement::strategies(scenes, level, &render_si)?);
     step("tuned against textbook integrator");
