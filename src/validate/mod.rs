@@ -13,12 +13,15 @@ pub mod analytic;
 pub mod check;
 pub mod chi2;
 pub mod convergence;
+pub mod environment;
 pub mod furnace;
 pub mod image_diff;
 pub mod material;
+pub mod mis;
 pub mod report;
 pub mod sampling;
 pub mod scene;
+pub mod shadows;
 pub mod stats;
 
 use std::path::{Path, PathBuf};
@@ -133,6 +136,12 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     checks.extend(sky);
     step("analytic lights");
     checks.extend(analytic::lights(scenes, level, &render_s)?);
+    step("environment conventions");
+    checks.extend(environment::rows(seed));
+    step("shadow rays");
+    checks.extend(shadows::rows(shadows::spp_scale(level), &render_s)?);
+    step("MIS under large, close lights");
+    checks.extend(mis::rows(level, &render_s)?);
     step("estimator agreement");
     checks.extend(agreement::strategies(scenes, level, &render_si)?);
     step("tuned against textbook integrator");
