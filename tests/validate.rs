@@ -74,6 +74,18 @@ fn the_quick_suite_writes_its_reports() {
             "no {family} row"
         );
     }
+    // a furnace or analytic row's expected value comes from a closed form or
+    // a quadrature of the formula, never from the `eval` it checks
+    for c in checks {
+        if c["family"] == "furnace" || c["family"] == "analytic" {
+            let from = c["expected_from"].as_str().unwrap();
+            assert!(
+                from.starts_with("closed form") || from.starts_with("formula"),
+                "{}: expected from {from:?}",
+                c["name"]
+            );
+        }
+    }
     let failed = checks.iter().filter(|c| c["pass"] == false).count();
     assert_eq!(
         out.status.success(),

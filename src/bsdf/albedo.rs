@@ -9,8 +9,13 @@
 //!   maximum over incidence angles, which the scene loader's energy check
 //!   compares with 1 ([docs/theory/phong.md](../../docs/theory/phong.md#energy-conservation));
 //! - of any [`Bsdf`] by quadrature of its own `eval` ([`directional_albedo`]),
-//!   so that `rendeq validate` and `rendeq material` measure the
-//!   implementation, not its formula. A material conserves energy iff
+//!   so that `rendeq material` measures the implementation, not its formula;
+//! - of any [`Bsdf`] by the same quadrature of its *formula* in f64
+//!   ([`formula_f`], [`formula_reflectance_clipped`]), written apart from the
+//!   BSDF code, and [`formula_directional_albedo`] (the closed form for
+//!   Lambert, [`glossy_albedo`] for the Phong family): the expected values of
+//!   `rendeq validate`'s furnace rows, which must not come from the `eval`
+//!   they check (a wrong normalization in `eval` would move both). A material conserves energy iff
 //!   a(wo) <= 1 for every wo; the classic Phong models, which divide by
 //!   cos(theta_i), do not
 //!   ([docs/theory/phong.md](../../docs/theory/phong.md#directional-albedo-of-the-normalized-models)).
@@ -68,7 +73,7 @@ pub fn glossy_albedo(model: PhongModel, n: f64, cos_theta_o: f64, steps: usize) 
                         * (a * a * phi0
                             + 2.0 * a * b * phi0.sin()
                             + b * b * (phi0 / 2.0 + (2.0 * phi0).sin() / 4.0));
-                    let norm = super::phong::blinn_phong_normalization_f64(n);
+                    let norm = giesen_normalization(n);
                     norm * (8.0 * c * int_t2 - 4.0 * co * int_t)
                 }
             }
@@ -122,6 +127,82 @@ pub fn max_directional_albedo(kd: Vec3A, ks: Vec3A, n: f32, model: PhongModel) -
     kd + ks * max_glossy_albedo(model, n as f64) as f32
 }
 
+/// Giesen's normalization of the Blinn-Phong lobe, (n+2)(n+4) / (8 pi
+/// (2^(-n/2) + n)), written here again rather than taken from the BSDF code,
+/// so that the expected values stay independent of the code they check.
+fn giesen_normalization(n: f64) -> f64 {
+    (n + 2.0) * (n + 4.0) / (8.0 * PI * ((-n / 2.0).exp2() + n))
+}
+
+/// f(wo, wi) (without the cosine) of a Phong-family material from its
+/// formula in f64, in the local frame (z = normal), both directions above
+/// the surface: kd / pi + ks N(n) cos^n(lobe), divided by cos(theta_i) for
+/// the classic models (the table of `bsdf/phong.rs`). Independent of
+/// [`crate::bsdf::PhongBrdf`]'s code.
+pub fn phong_formula(
+    kd: DVec3,
+    ks: DVec3,
+    n: f64,
+    model: PhongModel,
+    wo: DVec3,
+    wi: DVec3,
+) -> DVec3 {
+    if wo.z <= 0.0 || wi.z <= 0.0 {
+        return DVec3::ZERO;
+    }
+    let c = match model {
+        PhongModel::Phong | PhongModel::PhongClassic => wi.dot(DVec3::new(-wo.x, -wo.y, wo.z)),
+        PhongModel::BlinnPhong | PhongModel::BlinnPhongClassic => (wo + wi).normalize_or_zero().z,
+    };
+    let lobe = if c > 0.0 { c.powf(n) } else { 0.0 };
+    let lobe = match model {
+        PhongModel::Phong => lobe * (n + 2.0) / (2.0 * PI),
+        PhongModel::BlinnPhong => lobe * giesen_normalization(n),
+        PhongModel::PhongClassic | PhongModel::BlinnPhongClassic => lobe / wi.z,
+    };
+    kd / PI + ks * lobe
+}
+
+/// f(wo, wi) of `bsdf` from its formula ([`phong_formula`]; albedo / pi for
+/// Lambert), read off the material's parameters, not its `eval`.
+pub fn formula_f(bsdf: &Bsdf, wo: DVec3, wi: DVec3) -> DVec3 {
+    match bsdf {
+        Bsdf::Lambert(l) => {
+            if wo.z <= 0.0 || wi.z <= 0.0 {
+                DVec3::ZERO
+            } else {
+                l.albedo.as_dvec3() / PI
+            }
+        }
+        Bsdf::Phong(p) => phong_formula(
+            p.kd.as_dvec3(),
+            p.ks.as_dvec3(),
+            p.exponent as f64,
+            p.model,
+            wo,
+            wi,
+        ),
+    }
+}
+
+/// The directional albedo of `bsdf` from its formula: the albedo itself for
+/// Lambert (closed form), kd + ks a_s(theta_o) for the Phong family
+/// ([`glossy_albedo`], 1024 steps, about 1e-7).
+pub fn formula_directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
+    match bsdf {
+        Bsdf::Lambert(l) => l.albedo.as_dvec3().to_array(),
+        Bsdf::Phong(p) => {
+            let a = glossy_albedo(p.model, p.exponent as f64, cos_theta_o, 1024);
+            (p.kd.as_dvec3() + p.ks.as_dvec3() * a).to_array()
+        }
+    }
+}
+
+/// [`reflectance_clipped`] of the formula ([`formula_f`]) instead of `eval`.
+pub fn formula_reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
+    reflectance_clipped_of(&|wo, wi| formula_f(bsdf, wo, wi), wo, clip)
+}
+
 /// Half the arc length of {phi: a + b cos(phi) > 0} (b >= 0): pi, 0, or acos(-a/b).
 fn half_arc(a: f64, b: f64) -> f64 {
     if a >= b {
@@ -172,9 +253,18 @@ pub fn directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
 /// normal differs from its geometric one (light below the geometric surface
 /// is rejected: `docs/theory/rendering-equation.md#shading-normals`).
 pub fn reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
+    let eval = |wo: DVec3, wi: DVec3| bsdf.eval(wo.as_vec3a(), wi.as_vec3a()).as_dvec3();
+    reflectance_clipped_of(&eval, wo, clip)
+}
+
+/// The quadrature of [`reflectance_clipped`] for any f(wo, wi) (without the cosine).
+pub fn reflectance_clipped_of(
+    f: &dyn Fn(DVec3, DVec3) -> DVec3,
+    wo: DVec3,
+    clip: DVec3,
+) -> [f64; 3] {
     let wo = wo.normalize();
     let clip = clip.normalize();
-    let wo_f = wo.as_vec3a();
     let mirror = DVec3::new(-wo.x, -wo.y, wo.z);
     let frame = Frame::from_normal(mirror.as_vec3a());
     let (fx, fy, fz) = (frame.s.as_dvec3(), frame.t.as_dvec3(), frame.n.as_dvec3());
@@ -186,10 +276,9 @@ pub fn reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
         if wi.z <= 0.0 || wi.dot(clip) <= 0.0 {
             return DVec3::ZERO;
         }
-        let f = bsdf.eval(wo_f, wi.as_vec3a());
         // d omega = 2 * 3 x^2 * 2 pi dx dy
         let jac = 12.0 * std::f64::consts::PI * x * x;
-        DVec3::new(f.x as f64, f.y as f64, f.z as f64) * (wi.z * jac)
+        f(wo, wi) * (wi.z * jac)
     };
     let (dx, dy) = (1.0 / RES_THETA as f64, 1.0 / RES_PHI as f64);
     let cell = |i: usize, j: usize, ires: usize| -> (DVec3, usize) {
@@ -290,7 +379,7 @@ mod tests {
         // docs/theory/phong.md (derived there from the formulas in f64):
         // n = 10 at 0, 45, 85 degrees; n = 1000 at 0, 60 degrees; Blinn n = 10 at 45
         for (model, n, deg, want) in [
-            (PhongModel::Phong, 10.0, 0.0, 1.0000),
+            (PhongModel::Phong, 10.0, 0.0f64, 1.0000),
             (PhongModel::Phong, 10.0, 45.0, 0.7074),
             (PhongModel::Phong, 10.0, 85.0, 0.1713),
             (PhongModel::Phong, 1000.0, 0.0, 1.0000),
@@ -298,8 +387,7 @@ mod tests {
             (PhongModel::BlinnPhong, 10.0, 45.0, 0.6070),
             (PhongModel::BlinnPhong, 100.0, 60.0, 0.2651),
         ] {
-            let a =
-                directional_albedo(&phong(0.0, 1.0, n, model), (deg as f64).to_radians().cos())[0];
+            let a = directional_albedo(&phong(0.0, 1.0, n, model), deg.to_radians().cos())[0];
             assert!(
                 (a - want).abs() < 3e-4,
                 "{} n {n} at {deg} deg: {a:.5} vs {want}",
@@ -322,6 +410,38 @@ mod tests {
             let a = directional_albedo(&phong(0.0, 1.0, n, PhongModel::PhongClassic), 1.0)[0];
             let want = 2.0 * std::f64::consts::PI / (n as f64 + 1.0);
             assert!((a - want).abs() < 1e-3 * want, "n {n}: {a} vs {want}");
+        }
+    }
+
+    /// The formula quadrature and the `eval` quadrature agree (so the formula
+    /// copy is the model the code implements), for every model, clipped and not.
+    #[test]
+    fn the_formula_and_the_eval_quadratures_agree() {
+        let t = 20f64.to_radians();
+        let clip = DVec3::new(t.sin(), 0.0, t.cos());
+        for model in MODELS {
+            for (kd, ks, n) in [(0.0, 1.0, 1.0), (0.3, 0.6, 10.0), (0.2, 0.7, 300.0)] {
+                let b = phong(kd, ks, n, model);
+                for deg in [0.0f64, 30.0, 70.0] {
+                    let wo = DVec3::new(deg.to_radians().sin(), 0.0, deg.to_radians().cos());
+                    for c in [DVec3::Z, clip] {
+                        let (e, f) = (
+                            reflectance_clipped(&b, wo, c)[0],
+                            formula_reflectance_clipped(&b, wo, c)[0],
+                        );
+                        assert!(
+                            (e - f).abs() < 2e-5 * f.max(1.0),
+                            "{model:?} n {n} {deg} deg: {e} vs {f}"
+                        );
+                    }
+                    let a = formula_directional_albedo(&b, wo.z)[0];
+                    let f = formula_reflectance_clipped(&b, wo, DVec3::Z)[0];
+                    assert!(
+                        (a - f).abs() < 3e-4 * a.max(1.0),
+                        "{model:?} n {n} {deg} deg: {a} vs {f}"
+                    );
+                }
+            }
         }
     }
 

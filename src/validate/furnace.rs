@@ -5,11 +5,17 @@
 //!   every pixel is L_e / (1 - rho) (`tests/furnace.rs` tests the same scenes).
 //! - A convex object (a large quad) under a constant sky of radiance 1 seen
 //!   at one angle (a 0.5 degree field of view): every pixel is the material's
-//!   directional albedo at that angle, by quadrature
-//!   ([`crate::bsdf::albedo`]), for each material model. With vertex normals
-//!   tilted away from the geometric normal, the expected value is the same
-//!   integral in the shading frame, clipped to the geometric hemisphere (the
-//!   integrator's convention: `docs/theory/rendering-equation.md#shading-normals`).
+//!   directional albedo at that angle, for each material model. With vertex
+//!   normals tilted away from the geometric normal, the expected value is the
+//!   same integral in the shading frame, clipped to the geometric hemisphere
+//!   (the integrator's convention: `docs/theory/rendering-equation.md#shading-normals`).
+//!
+//! No expected value comes from the BSDF code under test: Lambert's are
+//! closed forms (rho; rho (1 + cos t) / 2 with the normals tilted by t), the
+//! Phong family's the f64 quadrature of the lobe formulas
+//! ([`crate::bsdf::albedo::formula_directional_albedo`],
+//! [`crate::bsdf::albedo::formula_reflectance_clipped`]), so a wrong
+//! normalization in `eval` fails the rows instead of moving their expectation.
 
 use std::path::Path;
 
@@ -19,7 +25,7 @@ use glam::{DVec3, Vec3A};
 use super::Level;
 use super::check::Check;
 use super::stats::film_equals;
-use crate::bsdf::albedo::{directional_albedo, reflectance_clipped};
+use crate::bsdf::albedo::{formula_directional_albedo, formula_reflectance_clipped};
 use crate::bsdf::{Bsdf, PhongBrdf, PhongModel};
 use crate::film::Film;
 use crate::frame::Frame;
@@ -268,28 +274,52 @@ fn tilted_normal(deg: f64) -> DVec3 {
     DVec3::new(t.sin(), t.cos(), 0.0)
 }
 
-/// The expected radiance of [`sky_furnace_scene`]: the directional albedo,
-/// or with tilted normals the reflectance clipped to the geometric
-/// hemisphere, in the shading frame the integrator builds.
-fn sky_furnace_expected(bsdf: &Bsdf, view_deg: f64, tilt_deg: Option<f64>) -> DVec3 {
+/// The expected radiance of [`sky_furnace_scene`] and where it comes from:
+/// the directional albedo, or with tilted normals the reflectance clipped to
+/// the geometric hemisphere, in the shading frame the integrator builds;
+/// closed forms for Lambert, the formula's quadrature for the Phong family.
+fn sky_furnace_expected(
+    bsdf: &Bsdf,
+    view_deg: f64,
+    tilt_deg: Option<f64>,
+) -> (DVec3, &'static str) {
     let t = view_deg.to_radians();
     let wo = DVec3::new(t.sin(), t.cos(), 0.0);
-    let a = match tilt_deg {
-        None => directional_albedo(bsdf, wo.y),
-        Some(tilt) => {
+    match (bsdf, tilt_deg) {
+        (Bsdf::Lambert(l), None) => (l.albedo.as_dvec3(), "closed form: the albedo rho"),
+        // the cosine lobe about the shading normal over the half-space above
+        // the geometric plane, at an angle t to it: (1 + cos t) / 2 of it
+        (Bsdf::Lambert(l), Some(tilt)) => (
+            l.albedo.as_dvec3() * (1.0 + tilt.to_radians().cos()) / 2.0,
+            "closed form: rho (1 + cos t) / 2",
+        ),
+        (_, None) => (
+            DVec3::from_array(formula_directional_albedo(bsdf, wo.y)),
+            "formula in f64: kd + ks a_s(theta_o), a_s by quadrature",
+        ),
+        (_, Some(tilt)) => {
             let frame = Frame::from_normal(tilted_normal(tilt).as_vec3a());
             let local = |v: DVec3| frame.to_local(v.as_vec3a()).as_dvec3();
-            reflectance_clipped(bsdf, local(wo), local(DVec3::Y))
+            (
+                DVec3::from_array(formula_reflectance_clipped(
+                    bsdf,
+                    local(wo),
+                    local(DVec3::Y),
+                )),
+                "formula in f64, quadrature over the clipped hemisphere",
+            )
         }
-    };
-    DVec3::from_array(a)
+    }
 }
+
+/// Material label, measured and expected albedo: the report's bar plot.
+pub type FurnaceBar = (String, f64, f64);
 
 /// Sky furnaces: every material at two view angles, and a few with vertex normals.
 pub fn sky(
     level: Level,
     render: &dyn Fn(&Scene) -> Result<Film>,
-) -> Result<(Vec<Check>, Vec<(String, f64, f64)>)> {
+) -> Result<(Vec<Check>, Vec<FurnaceBar>)> {
     let dir = tempfile::tempdir()?;
     let spp = match level {
         Level::Quick => 1024,
@@ -312,7 +342,7 @@ pub fn sky(
         for (view, tilt) in cases {
             let scene = sky_furnace_scene(&m, view, tilt, spp, dir.path())?;
             let film = render(&scene)?;
-            let expected = sky_furnace_expected(&m.bsdf, view, tilt);
+            let (expected, expected_from) = sky_furnace_expected(&m.bsdf, view, tilt);
             let name = match tilt {
                 None => format!("sky furnace {} at {view} deg", m.label),
                 Some(t) => format!(
@@ -320,14 +350,7 @@ pub fn sky(
                     m.label
                 ),
             };
-            let row = mean_row(
-                "furnace",
-                &name,
-                "directional albedo by quadrature",
-                &film,
-                expected,
-                2e-4,
-            );
+            let row = mean_row("furnace", &name, expected_from, &film, expected, 2e-4);
             if tilt.is_none() && view == 30.0 {
                 bars.push((m.label.clone(), row.measured, row.expected));
             }
