@@ -68,6 +68,7 @@ fn the_quick_suite_writes_its_reports() {
         "integrator",
         "convergence",
         "determinism",
+        "error bars",
     ] {
         assert!(
             checks.iter().any(|c| c["family"] == family),

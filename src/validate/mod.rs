@@ -13,6 +13,7 @@ pub mod analytic;
 pub mod check;
 pub mod chi2;
 pub mod convergence;
+pub mod error_bars;
 pub mod furnace;
 pub mod image_diff;
 pub mod material;
@@ -137,6 +138,8 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     checks.extend(agreement::strategies(scenes, level, &render_si)?);
     step("tuned against textbook integrator");
     checks.extend(agreement::integrators(scenes, level, &render_si)?);
+    step("error bars against the spread of independent renders");
+    checks.extend(error_bars::rows(scenes, level, &render)?);
     step("convergence");
     let (conv_row, conv) = convergence_check(scenes, level, t, seed)?;
     checks.push(conv_row);

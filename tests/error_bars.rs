@@ -1,0 +1,106 @@
+//! The suite's error-bar rows (`src/validate/error_bars.rs`): on the quick
+//! suite's renders they pass, to the bit the same on the same films, and
+//! with the films' variance of the mean planted wrong (scaled by 0.71
+//! everywhere, by 0.5 at low spp, or the sample variance divided by n
+//! instead of n - 1) the rows that can see it fail.
+
+mod common;
+
+use rendeq::film::Film;
+use rendeq::integrator::Strategy;
+use rendeq::render::{RenderOptions, path_trace_scene};
+use rendeq::scene::Scene;
+use rendeq::validate::Level;
+use rendeq::validate::check::Check;
+use rendeq::validate::error_bars::{render_films, rows_of};
+
+fn render(scene: &Scene) -> anyhow::Result<Film> {
+    let mut s = common::reseed(scene.clone());
+    s.render.seed = s.render.seed.wrapping_add(scene.render.seed);
+    s.render.sampler = rendeq::sampler::SamplerKind::Independent;
+    let opts = RenderOptions {
+        threads: Some(2),
+        strategy: Strategy::Mis,
+        ..Default::default()
+    };
+    Ok(path_trace_scene(&s, &opts)?.0)
+}
+
+/// The films with every pixel's M2 scaled by `f(n)` (n its sample count).
+fn planted(films: &[(u32, Vec<Film>)], f: impl Fn(f64) -> f64) -> Vec<(u32, Vec<Film>)> {
+    films
+        .iter()
+        .map(|(spp, fs)| {
+            let fs = fs
+                .iter()
+                .map(|film| {
+                    let mut film = film.clone();
+                    for p in &mut film.pixels {
+                        p.beauty.m2 *= f(p.n as f64);
+                    }
+                    film
+                })
+                .collect();
+            (*spp, fs)
+        })
+        .collect()
+}
+
+/// Judged as in a suite of about 100 statistical rows.
+fn judged(mut rows: Vec<Check>) -> Vec<Check> {
+    let alpha_row = rendeq::validate::stats::sidak(rendeq::validate::ALPHA, 100);
+    for r in &mut rows {
+        r.judge(alpha_row);
+    }
+    rows
+}
+
+fn show(rows: &[Check]) -> String {
+    rows.iter()
+        .map(|r| {
+            format!(
+                "{}: measured {:.4} expected {:.4} z {:+.2} ({})\n",
+                r.name,
+                r.measured,
+                r.expected,
+                r.z,
+                if r.pass { "pass" } else { "FAIL" }
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn error_bars_pass_when_right_and_fail_when_planted_wrong() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let films = render_films(&dir, Level::Quick, &render).unwrap();
+    let good = judged(rows_of(&films).unwrap());
+    println!("right:\n{}", show(&good));
+    assert_eq!(good.len(), 4, "{}", show(&good));
+    assert!(good.iter().all(|r| r.pass), "{}", show(&good));
+    assert!(good.iter().all(|r| !r.expected_from.is_empty()));
+    // the same films give the same rows, to the bit
+    let again = rows_of(&films).unwrap();
+    for (a, b) in good.iter().zip(&again) {
+        assert_eq!(a.measured.to_bits(), b.measured.to_bits(), "{}", a.name);
+        assert_eq!(a.z.to_bits(), b.z.to_bits(), "{}", a.name);
+    }
+
+    // the variance of the mean 0.71 of the truth: error bars 16 % too small
+    let scaled = judged(rows_of(&planted(&films, |_| 0.71)).unwrap());
+    println!("variance x 0.71:\n{}", show(&scaled));
+    assert!(scaled.iter().all(|r| !r.pass), "{}", show(&scaled));
+
+    // error bars 29 % too small (the variance x 0.5) at 2 and 4 spp only:
+    // the spread rows at 2 and 4 spp fail, the 64-spp rows cannot see it
+    let low = judged(rows_of(&planted(&films, |n| if n <= 4.0 { 0.5 } else { 1.0 })).unwrap());
+    println!("variance x 0.5 at 4 spp and less:\n{}", show(&low));
+    let pass: Vec<bool> = low.iter().map(|r| r.pass).collect();
+    assert_eq!(pass, [false, false, true, true], "{}", show(&low));
+
+    // M2 / n instead of M2 / (n - 1): 0.5 of the variance at 2 spp (error
+    // bars 29 % too small), 0.75 at 4, 63 / 64 at 64
+    let biased = judged(rows_of(&planted(&films, |n| (n - 1.0) / n)).unwrap());
+    println!("sample variance over n:\n{}", show(&biased));
+    assert!(!biased[0].pass && !biased[1].pass, "{}", show(&biased));
+}
