@@ -9,6 +9,7 @@ use anyhow::{Result, bail};
 use rendeq::bundled::BundledScenes;
 use rendeq::image_io::{write_exr, write_rgb8_png};
 use rendeq::scene::load_scene;
+use rendeq::validate::against;
 use rendeq::validate::image_diff::block_z_map;
 use rendeq::validate::scene::{SceneOptions, validate_scene};
 use rendeq::validate::{Level, SuiteOptions, report, run_suite};
@@ -53,6 +54,21 @@ pub struct ValidateArgs {
     /// SCENE only: the path tracer that renders.
     #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
     integrator: IntegratorArg,
+    /// SCENE only: also render the scene with this second renderer (Mitsuba 3,
+    /// through Python: `pip install mitsuba`) and compare it with rendeq's mis
+    /// render as `diff --reference-runs` does.
+    #[arg(long, value_enum)]
+    against: Option<Peer>,
+    /// With --against: independent renders of the second renderer (>= 2),
+    /// whose spread is its noise.
+    #[arg(long, default_value_t = 4, requires = "against")]
+    runs: usize,
+}
+
+/// A second renderer for `--against`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Peer {
+    Mitsuba,
 }
 
 fn progress(name: &str) {
@@ -65,6 +81,9 @@ pub fn run(a: ValidateArgs) -> Result<()> {
     }
     super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
+    if a.against.is_some() && a.scene.is_none() {
+        bail!("--against compares a scene: give SCENE (rendeq validate SCENE --against mitsuba)");
+    }
     match &a.scene {
         Some(path) => run_scene(path, &a),
         None => run_suite_cmd(&a),
@@ -128,9 +147,34 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
         integrator: a.integrator.into(),
         progress: true,
     };
-    let r = validate_scene(&scene, &opts)?;
-    print!("{}", r.table());
     let (w, h) = scene.resolution();
+    // before rendering: a missing Mitsuba or a scene it cannot render is an
+    // error at once, never a skipped row
+    let peer = match a.against {
+        Some(Peer::Mitsuba) => {
+            if a.runs < 2 {
+                bail!("--runs must be >= 2 (the spread of the runs is their noise)");
+            }
+            Some(against::prepare(path, a.out.as_deref())?)
+        }
+        None => None,
+    };
+    let mut r = validate_scene(&scene, &opts)?;
+    if let Some(p) = &peer {
+        eprintln!("validate: Mitsuba 3, {} runs ...", a.runs);
+        let o = against::AgainstOptions {
+            runs: a.runs,
+            spp: a.spp,
+            width: w,
+            height: h,
+            seed,
+            block: opts.block,
+        };
+        let (name, film, _) = &r.films[0];
+        r.checks
+            .extend(against::against_mitsuba(p, film, name, &o)?);
+    }
+    print!("{}", r.table());
     if let Some(dir) = &a.out {
         for p in &r.pairs {
             let zb = p.stats.block_z();

@@ -8,6 +8,7 @@
 //! statistical test, judged together at a family-wise false-alarm rate of
 //! 0.01 with a Šidák correction over the rows ([`check::judge_all`]).
 
+pub mod against;
 pub mod agreement;
 pub mod analytic;
 pub mod check;

@@ -1,0 +1,186 @@
+//! `rendeq validate SCENE --against mitsuba`. Without Mitsuba (what CI has)
+//! it is a clear error, exit 1, before anything renders: a Python that lacks
+//! the package, found on PATH or named by RENDEQ_PYTHON, or no Python at
+//! all; a scene Mitsuba cannot render is one too. The real comparison needs
+//! `pip install mitsuba` and is opt-in:
+//! `cargo test --release --test against -- --ignored`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scene(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+/// A stand-in `python3` in `dir` that runs `body` (a shell script).
+fn fake_python(dir: &Path, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join("python3");
+    std::fs::write(&p, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p
+}
+
+fn validate(args: &[&str], python: Option<&Path>, path: Option<&Path>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rendeq"));
+    c.arg("validate").args(args).env_remove("RENDEQ_PYTHON");
+    if let Some(p) = python {
+        c.env("RENDEQ_PYTHON", p);
+    }
+    if let Some(p) = path {
+        c.env("PATH", p);
+    }
+    c.output().unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+const NO_MITSUBA: &str = "echo \"Traceback (most recent call last):\" >&2\n\
+    echo \"ModuleNotFoundError: No module named 'mitsuba'\" >&2\nexit 1";
+
+/// The error names the package and how to install it, exits 1 (not a panic,
+/// not clap's 2) and comes before any render (nothing on stdout).
+fn assert_missing(out: &Output, why: &str) {
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--against mitsuba needs the mitsuba Python package")
+            && err.contains("pip install mitsuba")
+            && err.contains(why),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(text(&out.stdout).is_empty(), "rendered before failing");
+}
+
+#[test]
+fn without_mitsuba_the_error_says_how_to_install_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cornell = scene("cornell.toml");
+    let args = ["--against", "mitsuba", cornell.as_str(), "--spp", "2"];
+
+    // the python3 on PATH lacks the package
+    fake_python(dir.path(), NO_MITSUBA);
+    let out = validate(&args, None, Some(dir.path()));
+    assert_missing(&out, "No module named 'mitsuba'");
+
+    // RENDEQ_PYTHON names one that lacks it
+    let other = tempfile::tempdir().unwrap();
+    let py = fake_python(other.path(), NO_MITSUBA);
+    let out = validate(&args, Some(&py), None);
+    assert_missing(&out, "No module named 'mitsuba'");
+
+    // no Python at all
+    let empty = tempfile::tempdir().unwrap();
+    let out = validate(&args, None, Some(empty.path()));
+    assert_missing(&out, "cannot run `python3`");
+    let out = validate(&args, Some(&dir.path().join("no-such-python")), None);
+    assert_missing(&out, "no-such-python");
+}
+
+#[test]
+fn the_flags_are_checked_before_anything_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let cornell = scene("cornell.toml");
+    // a Python that has Mitsuba, as far as rendeq can tell before rendering
+    let py = fake_python(dir.path(), "echo scalar_rgb llvm_ad_rgb");
+
+    // the suite has no scene to compare
+    let out = validate(&["--against", "mitsuba"], Some(&py), None);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("--against compares a scene: give SCENE"),
+        "{err}"
+    );
+
+    // one run has no spread
+    let args = [cornell.as_str(), "--against", "mitsuba", "--runs", "1"];
+    let out = validate(&args, Some(&py), None);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("--runs must be >= 2"), "{err}");
+
+    // --runs without --against is a malformed command line
+    let out = validate(&[cornell.as_str(), "--runs", "4"], Some(&py), None);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+
+    // a scene Mitsuba cannot render (Phong materials) fails at once, named
+    let env = scene("environment.toml");
+    let out = validate(&[env.as_str(), "--against", "mitsuba"], Some(&py), None);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("exporting") && err.contains("environment.toml") && err.contains("phong"),
+        "{err}"
+    );
+    assert!(text(&out.stdout).is_empty(), "rendered before failing");
+}
+
+/// A Lambert-only scene under the bundled lat-long sky (Mitsuba 3 has no
+/// Phong), written into `dir`: the sky scene of
+/// `tests/peers/mitsuba_crosscheck.sh` at 64 spp.
+fn sky_scene(dir: &Path) -> String {
+    let sky = scene("env/sky.exr");
+    let text = format!(
+        "[camera]\nposition = [0, 1.2, 6]\nlook_at = [0, 0.8, 0]\nfov = 45\nresolution = [180, 100]\n\n\
+         [render]\nspp = 64\nmax_depth = -1\n\n\
+         [[material]]\nname = \"ground\"\ntype = \"lambert\"\nalbedo = [0.4, 0.4, 0.4]\n\n\
+         [[material]]\nname = \"matte\"\ntype = \"lambert\"\nalbedo = [0.8, 0.3, 0.2]\n\n\
+         [[material]]\nname = \"white\"\ntype = \"lambert\"\nalbedo = [0.9, 0.9, 0.9]\n\n\
+         [[shape]]\ntype = \"quad\"\ncorner = [-8, 0, 8]\nedge_u = [16, 0, 0]\nedge_v = [0, 0, -16]\nmaterial = \"ground\"\n\n\
+         [[shape]]\ntype = \"sphere\"\ncenter = [-1.0, 0.8, 0]\nradius = 0.8\nmaterial = \"matte\"\n\n\
+         [[shape]]\ntype = \"sphere\"\ncenter = [1.0, 0.8, 0]\nradius = 0.8\nmaterial = \"white\"\n\n\
+         [environment]\ntype = \"latlong\"\nfile = {sky:?}\nrotate_y = 30\n"
+    );
+    let p = dir.join("sky.toml");
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+/// The real comparison (needs `pip install mitsuba`): the Cornell box and a
+/// sky-lit scene, 4 Mitsuba runs each; every peer row passes.
+#[test]
+#[ignore = "needs Mitsuba 3: pip install mitsuba"]
+fn cornell_and_a_sky_scene_agree_with_mitsuba() {
+    let dir = tempfile::tempdir().unwrap();
+    let sky = sky_scene(dir.path());
+    let cornell = scene("cornell.toml");
+    for (scene, extra) in [
+        (
+            cornell.as_str(),
+            &["--resolution", "128x128", "--spp", "256"][..],
+        ),
+        (sky.as_str(), &[][..]),
+    ] {
+        let json = dir.path().join("report.json");
+        let mut args = vec![scene, "--against", "mitsuba", "--runs", "4"];
+        args.extend(extra);
+        args.extend(["--json", json.to_str().unwrap()]);
+        let python = std::env::var_os("RENDEQ_PYTHON").map(PathBuf::from);
+        let out = validate(&args, python.as_deref(), None);
+        println!("{}", text(&out.stdout));
+        let rows: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&json)
+                .unwrap_or_else(|_| panic!("{scene}: no report: {}", text(&out.stderr))),
+        )
+        .unwrap();
+        let peer: Vec<_> = rows
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["family"] == "peer")
+            .collect();
+        assert_eq!(peer.len(), 3, "{scene}: {rows}");
+        for r in peer {
+            assert_eq!(r["pass"], true, "{scene}: {r}");
+        }
+    }
+}
