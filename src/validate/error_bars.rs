@@ -30,7 +30,7 @@
 //! samples are a few light paths, heavy-tailed) and the channels are
 //! correlated, so the row's interval takes Var(D_i) from the pixels' own
 //! spread instead: the chi-square variance with the samples' real kurtosis.
-//! The derivation is in `docs/testing.md`.
+//! The derivation is in `docs/testing.md#error-bars`.
 //!
 //! The `diff` row pairs the 64-spp renders (two independent films of one
 //! image) and runs `rendeq diff`'s own statistics on them
