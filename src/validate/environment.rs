@@ -18,11 +18,11 @@
 //!   that drifts from the sampler fails here too.
 //!
 //! The rows are exact: their measured value is the number of probes off by
-//! more than 10^-3 relative ([`TOL`]), expected 0. The probes are
+//! more than 10^-3 relative (`TOL`), expected 0. The probes are
 //! deterministic (no estimator, no standard error): f32 rounding puts the
 //! correct code within 10^-5 of the documented values, and a texel shift of
 //! 10^-3 texel or more, or a Jacobian whose ratio to the documented one
-//! varies by more than 10^-3 over the map, is beyond [`TOL`].
+//! varies by more than 10^-3 over the map, is beyond `TOL`.
 
 use std::f64::consts::PI;
 
