@@ -93,6 +93,9 @@ fn the_quick_suite_writes_its_reports() {
         failed == 0,
         "exit status and {failed} failed rows"
     );
+    // seed 0 gives the same bits on every run: on a correct renderer every
+    // row passes (the suite's own false-alarm rate, 0.01, was spent once)
+    assert_eq!(failed, 0, "{text}");
     assert_eq!(json["passed"], failed == 0);
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.matches("<svg").count() > 10 && html.contains("Convergence"));
