@@ -36,7 +36,7 @@ fn main() {
     write_bundled_scenes();
 }
 
-/// `$OUT_DIR/bundled_scenes.rs`: every file under `scenes/`, by its path
+/// `bundled_scenes.rs` in cargo's output directory: every file under `scenes/`, by its path
 /// relative to it, as `include_bytes!`.
 fn write_bundled_scenes() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
