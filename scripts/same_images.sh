@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Renders every bundled scene (scenes/*.toml) with two rendeq binaries, at
+# every strategy and both integrators, and reports any image that is not the
+# same bits. A restructuring that claims to change nothing must pass this.
+#
+#   scripts/same_images.sh OLD_BINARY NEW_BINARY [SPP] [RESOLUTION]
+#
+# SPP defaults to 4 and RESOLUTION to 64x48 (small, so the run takes a minute
+# or two); exit 0 when every pair is identical, 1 otherwise.
+set -euo pipefail
+old=$1 new=$2 spp=${3:-4} res=${4:-64x48}
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+differ=0 total=0
+for scene in "$root"/scenes/*.toml; do
+  name=$(basename "$scene" .toml)
+  for strategy in mis nee bsdf; do
+    for integrator in path simple; do
+      tag="$name-$strategy-$integrator"
+      for which in old new; do
+        bin=${!which}
+        "$bin" render "$scene" --spp "$spp" --resolution "$res" --seed 7 \
+          --strategy "$strategy" --integrator "$integrator" \
+          -o "$out/$which-$tag.exr" --png "$out/$which-$tag.png" >/dev/null 2>&1 ||
+          { echo "FAIL to render: $which $tag"; differ=1; }
+      done
+      total=$((total + 1))
+      if ! cmp -s "$out/old-$tag.exr" "$out/new-$tag.exr"; then
+        echo "DIFFER: $tag"
+        differ=1
+      fi
+    done
+  done
+done
+echo "$total renders compared"
+exit $differ
