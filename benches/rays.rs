@@ -23,6 +23,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use glam::Vec3A;
+use rendeq::light::ShadowEnd;
 use rendeq::prepared::PreparedScene;
 use rendeq::scene::load_scene;
 use support::{make_rays, median, reps_for, scene_path, time_rays, trace};
@@ -50,7 +51,10 @@ fn main() {
     let (accel, lights) = (&prepared.accel, &prepared.lights);
     let rays = make_rays(&scene, accel, |o, s| {
         let (sel, u) = (s.next_u32(), s.next_2d_u32());
-        lights.sample(o, sel, u).map(|ls| ls.p)
+        lights.sample(o, sel, u).and_then(|ls| match ls.end {
+            ShadowEnd::Point { p, .. } => Some(p),
+            ShadowEnd::Infinity => None,
+        })
     });
     std::fs::create_dir_all(&out).expect("output directory");
     println!(

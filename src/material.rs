@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3A};
 
-use crate::bsdf::Bsdf;
+use crate::bsdf::{Bsdf, TextureValues};
 use crate::texture::Texture;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -31,7 +31,10 @@ impl Material {
     pub fn bsdf_at(&self, uv: Vec2) -> Bsdf {
         match &self.diffuse_texture {
             None => self.bsdf,
-            Some(t) => self.bsdf.with_diffuse(self.bsdf.albedo() * t.lookup_uv(uv)),
+            Some(t) => self.bsdf.textured(&TextureValues {
+                diffuse: Some(t.lookup_uv(uv)),
+                ..TextureValues::default()
+            }),
         }
     }
 

@@ -15,13 +15,13 @@ use std::time::{Duration, Instant};
 use anyhow::Result;
 use rayon::prelude::*;
 
-use crate::film::{Accumulator, Film, LayerSums, PathSample};
+use crate::film::{Accumulator, Film, LayerSums};
 use crate::integrator::simple::SimplePathIntegrator;
-use crate::integrator::{PathIntegrator, Strategy};
+use crate::integrator::{Integrator, PathIntegrator, Strategy};
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
 use crate::progress::Progress;
-use crate::sampler::{PixelSampler, SampleRange, Sampler};
+use crate::sampler::{PixelSampler, SampleRange};
 use crate::scene::Scene;
 
 #[derive(Debug, Clone, Default)]
@@ -49,24 +49,6 @@ pub enum IntegratorKind {
     Path,
     /// [`SimplePathIntegrator`], in the order of the equations.
     Simple,
-}
-
-/// One camera path's estimate, whichever integrator computes it.
-trait CameraPaths: Sync {
-    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample;
-}
-
-impl CameraPaths for PathIntegrator<'_> {
-    #[inline]
-    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample {
-        PathIntegrator::sample(self, origin, dir, sampler)
-    }
-}
-
-impl CameraPaths for SimplePathIntegrator<'_> {
-    fn sample(&self, origin: glam::Vec3A, dir: glam::Vec3A, sampler: &mut Sampler) -> PathSample {
-        SimplePathIntegrator::sample(self, origin, dir, sampler)
-    }
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -209,7 +191,7 @@ fn trace(
     prepared: &PreparedScene,
     opts: &RenderOptions,
     job: RenderJob<'_>,
-    integrator: &impl CameraPaths,
+    integrator: &impl Integrator,
 ) -> Result<(Accumulator, RenderStats)> {
     let scene = prepared.scene;
     let cam = &scene.camera;

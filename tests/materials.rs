@@ -146,7 +146,7 @@ fn textures_decode_srgb_and_follow_obj_uv() {
     let m = &s.materials[0];
     let lin = |c: u8| srgb_to_linear(c as f32 / 255.0);
     // uv (0, 0) is the bottom-left: the bottom-left texel is blue
-    let at = |uv: Vec2| m.bsdf_at(uv).albedo();
+    let at = |uv: Vec2| m.bsdf_at(uv).diffuse();
     assert!((at(Vec2::new(0.25, 0.25)) - Vec3A::Z).length() < 1e-6);
     assert!((at(Vec2::new(0.25, 0.75)) - Vec3A::X).length() < 1e-6);
     assert!((at(Vec2::new(0.75, 0.75)) - Vec3A::Y).length() < 1e-6);
@@ -213,7 +213,7 @@ radiance = [1, 1, 1]
             let wx = (2.0 * (x as f32 + 0.5) / 16.0 - 1.0) * half;
             let wy = (1.0 - 2.0 * (y as f32 + 0.5) / 16.0) * half;
             let uv = Vec2::new((wx + 2.0) / 4.0, (wy + 2.0) / 4.0);
-            let expected = m.bsdf_at(uv).albedo();
+            let expected = m.bsdf_at(uv).diffuse();
             let (mean, se) = pixel(&film, x, y);
             for c in 0..3 {
                 assert!(
@@ -298,7 +298,7 @@ fn mtl_maps_kd_ks_ns_and_map_kd() {
     assert_eq!((p.ks, p.exponent), (Vec3A::splat(0.3), 25.0));
     // map_Kd times Kd; the bottom-left texel is blue
     assert!(
-        (m.bsdf_at(Vec2::new(0.25, 0.25)).albedo() - Vec3A::new(0.0, 0.0, 0.5)).length() < 1e-6
+        (m.bsdf_at(Vec2::new(0.25, 0.25)).diffuse() - Vec3A::new(0.0, 0.0, 0.5)).length() < 1e-6
     );
 
     // Ks = 0: Lambert with Kd

@@ -367,7 +367,7 @@ fn an_rgba_texture_blends_over_the_background_by_its_alpha() {
         }
         // the path tracer ignores alpha: its diffuse colour is the texture's RGB
         let bsdf = scene.materials[1].bsdf_at(Vec2::splat(0.3));
-        assert!((bsdf.albedo() - Vec3A::splat(src)).abs().max_element() < 1e-6);
+        assert!((bsdf.diffuse() - Vec3A::splat(src)).abs().max_element() < 1e-6);
     }
 }
 
@@ -490,7 +490,7 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
         );
         // the path tracer's albedo is unchanged by the mask
         assert!(
-            (scene.materials[1].bsdf_at(Vec2::ZERO).albedo() - Vec3A::splat(0.6))
+            (scene.materials[1].bsdf_at(Vec2::ZERO).diffuse() - Vec3A::splat(0.6))
                 .abs()
                 .max_element()
                 < 1e-6

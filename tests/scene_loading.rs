@@ -51,7 +51,10 @@ fn obj_without_material_uses_its_mtl() {
     assert_eq!(lamp.emission, Vec3A::new(5.0, 4.0, 3.0));
     assert_eq!(scene.meshes.len(), 2);
     assert_eq!(
-        rendeq::prepared::PreparedScene::new(&scene).lights.len(),
+        rendeq::prepared::PreparedScene::new(&scene)
+            .lights
+            .lights()
+            .len(),
         1,
         "the Ke triangle is an area light"
     );

@@ -10,7 +10,7 @@ use std::f32::consts::PI;
 
 use common::scenes::scene;
 use glam::{DVec3, Vec3A};
-use rendeq::integrator::{PathIntegrator, Strategy};
+use rendeq::integrator::{Integrator, PathIntegrator, Strategy};
 use rendeq::prepared::PreparedScene;
 use rendeq::sampler::Sampler;
 

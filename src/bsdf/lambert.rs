@@ -5,7 +5,7 @@ use std::f32::consts::FRAC_1_PI;
 
 use glam::{Vec2, Vec3A};
 
-use super::{BsdfModel, BsdfSample};
+use super::{BsdfFlags, BsdfModel, BsdfSample, TextureValues};
 use crate::warp::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 
 /// A Lambertian reflector.
@@ -39,7 +39,13 @@ impl BsdfModel for Lambert {
             f: self.albedo * FRAC_1_PI,
             pdf,
             weight: self.albedo,
+            flags: BsdfFlags::DIFFUSE_REFLECTION,
         })
+    }
+
+    #[inline]
+    fn flags(&self) -> BsdfFlags {
+        BsdfFlags::DIFFUSE_REFLECTION
     }
 
     fn diffuse(&self) -> Vec3A {
@@ -47,8 +53,13 @@ impl BsdfModel for Lambert {
     }
 
     #[inline]
-    fn with_diffuse(&self, kd: Vec3A) -> Self {
-        Lambert { albedo: kd }
+    fn textured(&self, t: &TextureValues) -> Self {
+        match t.diffuse {
+            Some(kd) => Lambert {
+                albedo: self.albedo * kd,
+            },
+            None => *self,
+        }
     }
 }
 

@@ -29,7 +29,7 @@ use std::f32::consts::{FRAC_1_PI, PI};
 
 use glam::{Vec2, Vec3A};
 
-use super::{BsdfModel, BsdfSample};
+use super::{BsdfFlags, BsdfModel, BsdfSample, TextureValues};
 use crate::color::luminance;
 use crate::frame::Frame;
 use crate::warp::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
@@ -129,9 +129,17 @@ fn sample_power_cosine(u: Vec2, n: f32) -> Vec3A {
     Vec3A::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
 }
 
+/// The density of [`sample_power_cosine`] at cos(theta) = `cos_t`.
 #[inline]
 fn power_cosine_pdf(cos_t: f32, n: f32) -> f32 {
-    (n + 1.0) * (0.5 * FRAC_1_PI) * pow_lobe(cos_t, n)
+    power_cosine_density(pow_lobe(cos_t, n), n)
+}
+
+/// (n+1)/(2 pi) times `pow` = cos^n(theta): the density from the power
+/// `eval` needs too.
+#[inline]
+fn power_cosine_density(pow: f32, n: f32) -> f32 {
+    (n + 1.0) * (0.5 * FRAC_1_PI) * pow
 }
 
 impl PhongBrdf {
@@ -173,11 +181,46 @@ impl PhongBrdf {
         }
     }
 
+    /// The glossy lobe's cos^n and the density of sampling it at (wo, wi),
+    /// from one power: the values of `lobe_cos` + `pow_lobe` and of
+    /// `glossy_pdf`, to the bit.
+    #[inline]
+    fn glossy_lobe(&self, wo: Vec3A, wi: Vec3A) -> (f32, f32) {
+        let n = self.exponent;
+        if self.model.uses_half_vector() {
+            let h = (wo + wi).normalize_or_zero();
+            let lobe = pow_lobe(h.z, n);
+            let wo_h = wo.dot(h);
+            let pdf = if wo_h <= 0.0 {
+                0.0
+            } else {
+                power_cosine_density(lobe, n) / (4.0 * wo_h)
+            };
+            (lobe, pdf)
+        } else {
+            let lobe = pow_lobe(wi.dot(reflect_z(wo)), n);
+            (lobe, power_cosine_density(lobe, n))
+        }
+    }
+
+    /// The model with another diffuse colour; the glossy lobe's
+    /// normalization stands, only the lobe choice follows kd.
+    #[inline]
+    fn with_kd(&self, kd: Vec3A) -> Self {
+        let (ld, ls) = (luminance(kd), luminance(self.ks));
+        Self {
+            kd,
+            glossy_prob: if ld + ls > 0.0 { ls / (ld + ls) } else { 0.0 },
+            ..*self
+        }
+    }
+
     /// Draws wi: `uc` chooses the lobe, `u` the direction. `None` if the
     /// direction is below the surface (no energy).
     #[inline]
-    fn sample_direction(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<Vec3A> {
-        let wi = if uc < self.glossy_prob {
+    fn sample_direction(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<(Vec3A, bool)> {
+        let glossy = uc < self.glossy_prob;
+        let wi = if glossy {
             let local = sample_power_cosine(u, self.exponent);
             if self.model.uses_half_vector() {
                 let h = local;
@@ -192,7 +235,7 @@ impl PhongBrdf {
         } else {
             square_to_cosine_hemisphere(u)
         };
-        (wi.z > 0.0).then_some(wi)
+        (wi.z > 0.0).then_some((wi, glossy))
     }
 }
 
@@ -221,18 +264,50 @@ impl BsdfModel for PhongBrdf {
 
     #[inline]
     fn sample(&self, wo: Vec3A, uc: f32, u: Vec2) -> Option<BsdfSample> {
-        let wi = self.sample_direction(wo, uc, u)?;
-        let pdf = self.pdf(wo, wi);
+        let (wi, glossy) = self.sample_direction(wo, uc, u)?;
+        let (f, pdf) = self.eval_pdf(wo, wi);
         if !(pdf > 0.0) {
             return None;
         }
-        let f = self.eval(wo, wi);
         Some(BsdfSample {
             wi,
             f,
             pdf,
             weight: f * (wi.z / pdf),
+            flags: if glossy {
+                BsdfFlags::GLOSSY_REFLECTION
+            } else {
+                BsdfFlags::DIFFUSE_REFLECTION
+            },
         })
+    }
+
+    #[inline]
+    fn eval_pdf(&self, wo: Vec3A, wi: Vec3A) -> (Vec3A, f32) {
+        let (lobe, glossy_pdf) = self.glossy_lobe(wo, wi);
+        let lobe = if self.model.is_physical() {
+            lobe
+        } else {
+            lobe / wi.z
+        };
+        let p = self.glossy_prob;
+        let glossy = if p > 0.0 { glossy_pdf } else { 0.0 };
+        (
+            self.kd * FRAC_1_PI + self.ks_norm * lobe,
+            p * glossy + (1.0 - p) * cosine_hemisphere_pdf(wi.z),
+        )
+    }
+
+    #[inline]
+    fn flags(&self) -> BsdfFlags {
+        let mut flags = BsdfFlags::REFLECTION;
+        if self.kd != Vec3A::ZERO {
+            flags = flags | BsdfFlags::DIFFUSE;
+        }
+        if self.ks != Vec3A::ZERO {
+            flags = flags | BsdfFlags::GLOSSY;
+        }
+        flags
     }
 
     fn diffuse(&self) -> Vec3A {
@@ -240,13 +315,19 @@ impl BsdfModel for PhongBrdf {
     }
 
     #[inline]
-    fn with_diffuse(&self, kd: Vec3A) -> Self {
-        let (ld, ls) = (luminance(kd), luminance(self.ks));
-        Self {
-            kd,
-            glossy_prob: if ld + ls > 0.0 { ls / (ld + ls) } else { 0.0 },
-            ..*self
+    fn textured(&self, t: &TextureValues) -> Self {
+        if t.specular.is_none() && t.exponent.is_none() {
+            return match t.diffuse {
+                Some(kd) => self.with_kd(self.kd * kd),
+                None => *self,
+            };
         }
+        PhongBrdf::new(
+            t.diffuse.map_or(self.kd, |k| self.kd * k),
+            t.specular.map_or(self.ks, |k| self.ks * k),
+            t.exponent.map_or(self.exponent, |e| self.exponent * e),
+            self.model,
+        )
     }
 }
 

@@ -21,20 +21,20 @@
 //! and 0 = nothing at all (a black image; Mitsuba 3's path integrator returns
 //! at once).
 
+mod direct;
+use direct::ShadingPoint;
 pub mod simple;
 
 use glam::Vec3A;
 
 use crate::accel::{Accel, TraceRay};
-use crate::bsdf::Bsdf;
 use crate::film::PathSample;
 use crate::frame::Frame;
 use crate::light::LightSet;
 use crate::material::Material;
 use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
-use crate::shape::Hit;
-use crate::shape::offset_ray_origin;
+use crate::shape::{Hit, offset_ray_origin};
 
 /// Which estimator of the light transport to use. All three are unbiased
 /// estimates of the same integral, which the tests use to cross-check each other.
@@ -94,7 +94,20 @@ fn power_heuristic_of_ratio(pdf_a: f32, pdf_b: f32) -> f32 {
     }
 }
 
-pub struct PathIntegrator<'a> {
+/// A path tracer: one camera path's estimate of the radiance arriving along
+/// a ray. Both implementations estimate the same integral
+/// (`docs/theory/rendering-equation.md#the-path-tracing-estimator`); the
+/// renderer drives either over the film without knowing which.
+pub trait Integrator: Sync {
+    /// Traces one camera path from `origin` along unit direction `dir`.
+    fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample;
+}
+
+/// What a path tracer reads: the scene's geometry, lights and materials, and
+/// the settings that shape a path. Each integrator owns one; the parts of
+/// the estimator they share (the depth rule, the MIS weight of light found
+/// by a ray, direct lighting in `direct.rs`) are its methods.
+pub struct PathContext<'a> {
     pub accel: &'a Accel,
     pub lights: &'a LightSet,
     pub materials: &'a [Material],
@@ -104,6 +117,13 @@ pub struct PathIntegrator<'a> {
     /// `depth >= rr_depth`. Any value >= 1 gives the same expectation.
     pub rr_depth: u32,
     pub strategy: Strategy,
+}
+
+/// The tuned path tracer: the estimator of the module docs, its work
+/// reordered to hide latency (the bounce sampled before the shadow ray, the
+/// bounce ray traced before the shadow ray).
+pub struct PathIntegrator<'a> {
+    ctx: PathContext<'a>,
 }
 
 /// The surface frame at a hit, turned to the side the path arrives from
@@ -140,8 +160,8 @@ impl VertexFrame {
     }
 }
 
-impl<'a> PathIntegrator<'a> {
-    /// The path tracer of a prepared scene with its render settings.
+impl<'a> PathContext<'a> {
+    /// The scene and render settings a path tracer of `scene` reads.
     pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
         let settings = &scene.scene.render;
         Self {
@@ -152,51 +172,6 @@ impl<'a> PathIntegrator<'a> {
             rr_depth: settings.rr_depth,
             strategy,
         }
-    }
-
-    /// Reflected radiance from every punctual light at `hit` (before the path
-    /// throughput) and the number of shadow rays traced from `origin` (the
-    /// vertex's offset ray origin):
-    /// sum_k f(wo, l_k) * I_k * c_spot * d(r) * cos(theta_k), unoccluded lights only.
-    fn delta_lights(
-        &self,
-        hit: &Hit,
-        sh: &VertexFrame,
-        bsdf: &Bsdf,
-        wo_local: Vec3A,
-        origin: Vec3A,
-    ) -> (Vec3A, u32) {
-        let mut l = Vec3A::ZERO;
-        let mut rays = 0;
-        for light in self.lights.punctual() {
-            let Some(inc) = light.incidence(hit.p) else {
-                continue;
-            };
-            if inc.l.dot(sh.ng) <= 0.0 {
-                continue;
-            }
-            let wi_local = sh.frame.to_local(inc.l);
-            let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
-            if f == Vec3A::ZERO {
-                continue;
-            }
-            let (dir, tmax) = match light.position() {
-                // end at the light moved towards the vertex by the ray-origin
-                // offset (a few ULPs of its coordinates): a light on a surface
-                // is not shadowed by it, one just behind a surface is
-                Some(pos) => {
-                    let d = offset_ray_origin(pos, -inc.l) - origin;
-                    let dist = d.length();
-                    (d / dist, dist)
-                }
-                None => (inc.l, f32::INFINITY),
-            };
-            rays += 1;
-            if !self.accel.occluded(origin, dir, tmax) {
-                l += f * light.intensity * inc.factor;
-            }
-        }
-        (l, rays)
     }
 
     /// True if the path may still have a vertex with index `vertex`.
@@ -225,17 +200,29 @@ impl<'a> PathIntegrator<'a> {
             (_, Strategy::Mis) => power_heuristic(bsdf_pdf, light_pdf()),
         }
     }
+}
 
+impl<'a> PathIntegrator<'a> {
+    /// The tuned path tracer of a prepared scene with its render settings.
+    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+        Self {
+            ctx: PathContext::new(scene, strategy),
+        }
+    }
+}
+
+impl Integrator for PathIntegrator<'_> {
     /// Traces one camera path from `origin` along unit direction `dir`.
-    pub fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
+    fn sample(&self, origin: Vec3A, dir: Vec3A, sampler: &mut Sampler) -> PathSample {
+        let c = &self.ctx;
         let mut out = PathSample::default();
-        if self.max_depth == 0 {
+        if c.max_depth == 0 {
             return out; // no vertex, not even the camera ray's
         }
         let mut beta = Vec3A::ONE;
         let mut ray_d = dir;
         out.rays += 1;
-        let mut found = self.accel.intersect(origin, dir, f32::INFINITY);
+        let mut found = c.accel.intersect(origin, dir, f32::INFINITY);
         // the previous vertex and the BSDF density of the direction that left it
         let mut prev_p = origin;
         let mut prev_pdf = 0.0f32;
@@ -244,38 +231,34 @@ impl<'a> PathIntegrator<'a> {
         loop {
             let Some(hit) = found else {
                 // the escaped ray after vertex `depth` ends on the environment: light vertex depth + 1
-                if let Some(env) = self.lights.environment() {
-                    let at = env.locate(ray_d);
-                    let le = env.radiance_at(&at);
-                    if le != Vec3A::ZERO {
-                        let w = self.found_light_weight(depth == 0, prev_pdf, || {
-                            self.lights.environment_pdf_at(&at)
-                        });
-                        out.add(depth + 1, beta * le * w);
-                    }
+                if let Some((le, at)) = c.lights.escaped(ray_d) {
+                    let w = c.found_light_weight(depth == 0, prev_pdf, || {
+                        c.lights.environment_pdf_at(&at)
+                    });
+                    out.add(depth + 1, beta * le * w);
                 }
                 break;
             };
             depth += 1;
-            let mat = &self.materials[hit.material as usize];
+            let mat = &c.materials[hit.material as usize];
             let bsdf = mat.bsdf_at(hit.uv);
             let wo = -ray_d;
             if depth == 1 {
-                out.albedo = bsdf.albedo();
+                out.albedo = bsdf.diffuse();
                 out.normal = hit.ns;
             }
 
             // emission found by the ray (camera ray, or a BSDF sample)
             if mat.is_emissive() {
-                let le = mat.emitted(hit.ng, wo);
+                let le = c.lights.emitted(&hit, wo);
                 if le != Vec3A::ZERO {
-                    let w = self
-                        .found_light_weight(depth == 1, prev_pdf, || self.lights.pdf(prev_p, &hit));
+                    let w =
+                        c.found_light_weight(depth == 1, prev_pdf, || c.lights.pdf(prev_p, &hit));
                     out.add(depth, beta * le * w);
                 }
             }
-            if !self.allows(depth + 1) {
-                out.truncated = self.max_depth < 0;
+            if !c.allows(depth + 1) {
+                out.truncated = c.max_depth < 0;
                 break;
             }
 
@@ -283,6 +266,13 @@ impl<'a> PathIntegrator<'a> {
             let wo_local = sh.frame.to_local(wo);
             // shadow rays and the next bounce leave on the same side: one offset origin
             let origin = offset_ray_origin(hit.p, sh.ng);
+            let v = ShadingPoint {
+                p: hit.p,
+                sh: &sh,
+                bsdf: &bsdf,
+                wo_local,
+                origin,
+            };
 
             // The next bounce is sampled before next-event estimation, though it
             // is used after: in this order the latency of its chain (a division,
@@ -297,34 +287,10 @@ impl<'a> PathIntegrator<'a> {
             });
 
             // next-event estimation: the shadow segment and what it carries if unoccluded
-            let mut shadow = None;
-            if self.strategy != Strategy::Bsdf {
-                // lights and environment texels are chosen from 32 bits: see `distribution`
-                let (u_sel, u_light) = (sampler.next_u32(), sampler.next_2d_u32());
-                if let Some(ls) = self.lights.sample(hit.p, u_sel, u_light) {
-                    let wi_local = sh.frame.to_local(ls.wi);
-                    // reject light behind the geometric surface even if the shading normal allows it
-                    if ls.wi.dot(sh.ng) > 0.0 {
-                        let f = bsdf.eval(wo_local, wi_local) * wi_local.z.max(0.0);
-                        if f != Vec3A::ZERO {
-                            let target = offset_ray_origin(ls.p, ls.n);
-                            let d = target - origin;
-                            let dist = d.length();
-                            if dist > 0.0 {
-                                out.rays += 1;
-                                let w = if self.strategy == Strategy::Mis {
-                                    power_heuristic(ls.pdf, bsdf.pdf(wo_local, wi_local))
-                                } else {
-                                    1.0
-                                };
-                                shadow = Some((d / dist, dist, beta * f * ls.li * (w / ls.pdf)));
-                            }
-                        }
-                    }
-                }
-            }
+            let shadow = c.sample_direct(&v, beta, sampler);
+            out.rays += shadow.is_some() as u32;
 
-            let (l_delta, rays) = self.delta_lights(&hit, &sh, &bsdf, wo_local, origin);
+            let (l_delta, rays) = c.delta_lights(&v);
             out.add(depth + 1, beta * l_delta);
             out.rays += rays;
 
@@ -341,7 +307,7 @@ impl<'a> PathIntegrator<'a> {
                 prev_pdf = bs.pdf;
                 // the roulette's number is drawn only where it plays (as in
                 // pbrt-v4), so with Sobol rr_depth shifts later dimensions
-                if depth >= self.rr_depth {
+                if depth >= c.rr_depth {
                     let q = beta.max_element().min(1.0);
                     if q <= 0.0 || sampler.next_1d() >= q {
                         break 'next None;
@@ -355,12 +321,12 @@ impl<'a> PathIntegrator<'a> {
             if let Some(ray) = &next_ray {
                 out.rays += 1;
                 ray_d = ray.direction();
-                found = self.accel.intersect_ray(ray);
+                found = c.accel.intersect_ray(ray);
             }
-            if let Some((dir, dist, l)) = shadow
-                && !self.accel.occluded(origin, dir, dist)
+            if let Some(s) = shadow
+                && !c.accel.occluded(origin, s.dir, s.dist)
             {
-                out.add(depth + 1, l);
+                out.add(depth + 1, s.l);
             }
             if next_ray.is_none() {
                 break;

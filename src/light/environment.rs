@@ -28,7 +28,11 @@
 
 use std::f32::consts::{FRAC_1_PI, PI};
 
+use std::sync::Arc;
+
 use glam::{Mat3A, Vec2, Vec3A};
+
+use super::{LightSample, ShadowEnd};
 
 use crate::bilinear_distribution::BilinearDistribution;
 use crate::color::luminance;
@@ -374,6 +378,51 @@ impl Environment {
     #[inline]
     pub fn pdf(&self, dir: Vec3A) -> f32 {
         self.pdf_at(&self.locate(dir))
+    }
+}
+
+/// The environment as a light of one scene: the map, and the scene's
+/// bounding sphere, which its shadow rays must leave and over which its
+/// power is taken (pbrt-v4 `ImageInfiniteLight`, whose `Preprocess` keeps
+/// the same sphere).
+#[derive(Debug, Clone)]
+pub struct EnvironmentLight {
+    pub env: Arc<Environment>,
+    /// Centre and radius of the scene's bounding sphere.
+    pub bounds: (Vec3A, f32),
+}
+
+impl EnvironmentLight {
+    /// Samples a direction from `p_ref` ([`Environment::sample`]); the
+    /// shadow ray ends at a point beyond the scene's bounding sphere, so it
+    /// is an ordinary finite segment that any geometry blocks.
+    #[inline]
+    pub fn sample_li(&self, p_ref: Vec3A, u: [u32; 2]) -> Option<LightSample> {
+        let s = self.env.sample(u)?;
+        let (c, r) = self.bounds;
+        let far = 2.0 * r + (p_ref - c).length() + 1.0;
+        Some(LightSample {
+            wi: s.wi,
+            end: ShadowEnd::Point {
+                p: p_ref + s.wi * far,
+                n: -s.wi,
+            },
+            li: s.li,
+            falloff: 1.0,
+            pdf: s.pdf,
+        })
+    }
+
+    /// The power 4 pi^2 R^2 L_mean of an environment seen by a scene of
+    /// bounding radius R (pbrt-v4 `ImageInfiniteLight::Phi`); R = 1 for an
+    /// empty scene.
+    pub fn power(&self) -> f32 {
+        let r = if self.bounds.1 > 0.0 {
+            self.bounds.1
+        } else {
+            1.0
+        };
+        4.0 * PI * PI * r * r * self.env.mean_luminance()
     }
 }
 

@@ -1,70 +1,98 @@
-//! Lights for next-event estimation, one family per file: area lights are the
-//! emissive primitives ([`triangle`]: sampled uniformly by area; [`sphere`]:
-//! by the solid angle it subtends), the [`environment`] is an infinite light,
-//! and [`punctual`] lights are delta lights. Among the area lights and the
-//! environment,
-//! one light is chosen per estimate with probability proportional to its
-//! power (an alias table: O(1) whatever the number of emissive triangles).
+//! Lights, pbrt-v4 style (`base/light.h`: `SampleLi`, `PDF_Li`, `L`, `Le`,
+//! `Type`; Mitsuba 3's `Emitter`): one type, [`Light`], whose methods every
+//! kind of light implements, so that the integrator samples, weighs and
+//! evaluates lights without knowing which kind it holds. One family per file:
+//! - [`area`]: emissive triangles ([`triangle`]: sampled uniformly by area)
+//!   and spheres ([`sphere`]: by the solid angle they subtend);
+//! - [`environment`]: the environment map, an infinite light;
+//! - [`punctual`]: point, spot and directional lights, delta lights.
 //!
-//! Punctual (delta) lights are kept beside the area lights
-//! and are not part of the selection: the integrator estimates each of them at
-//! every vertex with one shadow ray ([`LightSet::punctual`]), which is exact
-//! (zero variance) for their unoccluded contribution and needs no MIS, since
-//! BSDF sampling can never hit them.
+//! [`set`] holds a scene's lights and is its light sampler: among the area
+//! lights and the environment, one light is chosen per estimate with
+//! probability proportional to its power (an alias table: O(1) whatever the
+//! number of emissive triangles). Delta lights are not part of that
+//! selection: the integrator estimates each of them at every vertex with one
+//! shadow ray ([`LightSet::delta`]), which is exact (zero variance) for their
+//! unoccluded contribution and needs no MIS, since BSDF sampling can never
+//! hit them.
 //!
-//! The `[environment]`, if any, is one more light of the set (an infinite
-//! light, pbrt-v4 style), chosen with probability proportional to its power
-//! 4 pi^2 R^2 L_mean (R the radius of the scene's bounding sphere; pbrt-v4
-//! `ImageInfiniteLight::Phi`).
+//! All densities are solid-angle densities at the reference point; those of
+//! [`LightSet`] include the probability of choosing the light, so the
+//! integrator can use them directly in MIS weights.
 //!
-//! All densities returned here are solid-angle densities at the reference point
-//! and include the probability of choosing the light, so the integrator can use
-//! them directly in MIS weights.
+//! Adding a light: a file here with its sampling and density, a variant of
+//! [`Light`] that dispatches to it, and its construction in `prepared.rs`
+//! (see `docs/architecture.md#where-things-go`).
 
+pub mod area;
 pub mod environment;
 pub mod punctual;
+pub mod set;
 pub mod sphere;
 pub mod triangle;
 
-use std::f32::consts::PI;
-use std::sync::Arc;
+use glam::Vec3A;
 
-use glam::{Vec2, Vec3A};
-
-use crate::color::luminance;
-use crate::distribution::AliasTable;
 use crate::sampler::unit_vec2;
-use crate::shape::Hit;
-use environment::{EnvPoint, Environment};
+pub use area::{AreaLight, AreaShape};
+use environment::EnvironmentLight;
 use punctual::PunctualLight;
+pub use set::LightSet;
 pub use sphere::SphereLight;
 pub use triangle::TriangleLight;
 
-/// The geometry of an area light, in world space.
-#[derive(Debug, Clone, Copy)]
-pub enum AreaShape {
-    Triangle(TriangleLight),
-    Sphere(SphereLight),
+/// What kind of light, as pbrt-v4's `LightType`: it decides how the
+/// integrator may find the light (delta lights only by light sampling,
+/// infinite lights by rays that escape the scene).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LightType {
+    /// Emits from a single point (point and spot lights).
+    DeltaPosition,
+    /// Emits along a single direction (directional lights).
+    DeltaDirection,
+    /// Emits from a surface of the scene, found by rays that hit it.
+    Area,
+    /// Emits from infinitely far away, found by rays that escape the scene.
+    Infinite,
 }
 
+impl LightType {
+    /// True for lights no sampled direction can reach.
+    #[inline]
+    pub fn is_delta(self) -> bool {
+        matches!(self, LightType::DeltaPosition | LightType::DeltaDirection)
+    }
+}
+
+/// Where a shadow ray towards a light sample ends.
 #[derive(Debug, Clone, Copy)]
-pub struct AreaLight {
-    pub shape: AreaShape,
-    pub radiance: Vec3A,
-    pub two_sided: bool,
+pub enum ShadowEnd {
+    /// At a point with unit normal `n` turned towards the reference point;
+    /// the ray stops short of it by the ray-origin offset, so the light's own
+    /// surface does not shadow it.
+    Point { p: Vec3A, n: Vec3A },
+    /// Nowhere: light from a direction (a directional light), blocked by
+    /// anything along the ray.
+    Infinity,
 }
 
 /// A light sample seen from a reference point.
 #[derive(Debug, Clone, Copy)]
 pub struct LightSample {
-    /// Unit direction from the reference point to the light point.
+    /// Unit direction from the reference point to the light.
     pub wi: Vec3A,
-    pub p: Vec3A,
-    /// Unit normal at the light point, turned to face the reference point.
-    pub n: Vec3A,
-    /// Radiance arriving along `wi` if unoccluded.
+    /// Where the shadow ray ends.
+    pub end: ShadowEnd,
+    /// What arrives along `wi` if unoccluded, before `falloff`: radiance for
+    /// area and infinite lights; for delta lights the intensity (point, spot)
+    /// or the irradiance of a facing surface (directional).
     pub li: Vec3A,
-    /// Solid-angle density, including the light-selection probability.
+    /// The delta lights' spot ramp times distance attenuation at the point,
+    /// c_spot d; 1 for other lights. Apart from `li` so that the reflected
+    /// term is formed as the lecture writes it, f I c_spot d.
+    pub falloff: f32,
+    /// Solid-angle density of `wi` (1 for delta lights, whose "density" is
+    /// a Dirac delta that cancels against the one in their radiance).
     pub pdf: f32,
 }
 
@@ -82,179 +110,100 @@ pub(crate) fn area_to_solid_angle(p_ref: Vec3A, p: Vec3A, n: Vec3A, area: f32) -
     }
 }
 
-impl AreaLight {
-    pub fn area(&self) -> f32 {
-        match self.shape {
-            AreaShape::Triangle(t) => t.area,
-            AreaShape::Sphere(s) => s.area(),
+/// A light of any kind, dispatched by `match` (no virtual calls on the hot path).
+#[derive(Debug, Clone)]
+pub enum Light {
+    Area(AreaLight),
+    Environment(EnvironmentLight),
+    Punctual(PunctualLight),
+}
+
+impl Light {
+    #[inline]
+    pub fn light_type(&self) -> LightType {
+        match self {
+            Light::Area(_) => LightType::Area,
+            Light::Environment(_) => LightType::Infinite,
+            Light::Punctual(l) if l.position().is_some() => LightType::DeltaPosition,
+            Light::Punctual(_) => LightType::DeltaDirection,
         }
     }
 
-    /// Emitted power (luminance of radiant flux): pi * A * L, twice for two-sided emitters.
+    /// Samples the light as seen from `p_ref` from two uniform 32-bit
+    /// numbers (the environment chooses a texel from all their bits, area
+    /// lights use them as floats, [`unit_vec2`]; delta lights need none).
+    /// The density does not include the light's selection probability.
+    /// `None` if the light sends nothing towards `p_ref` from this sample.
+    // always inlined: at the integrator's delta-light loop the match then
+    // folds into the punctual arm (measured: called, 3 % of a render with
+    // two punctual lights)
+    #[inline(always)]
+    pub fn sample_li(&self, p_ref: Vec3A, u: [u32; 2]) -> Option<LightSample> {
+        match self {
+            Light::Area(l) => l.sample(p_ref, unit_vec2(u)),
+            Light::Environment(l) => l.sample_li(p_ref, u),
+            Light::Punctual(l) => l.sample_li(p_ref),
+        }
+    }
+
+    /// Emitted power (luminance of radiant flux), by which the light sampler
+    /// chooses among the lights that are not delta lights.
     pub fn power(&self) -> f32 {
-        let sides = if self.two_sided { 2.0 } else { 1.0 };
-        PI * self.area() * luminance(self.radiance) * sides
-    }
-
-    /// Samples a point on the light as seen from `p_ref`; density without selection probability.
-    #[inline]
-    fn sample(&self, p_ref: Vec3A, u: Vec2) -> Option<LightSample> {
-        let (p, n, pdf) = match &self.shape {
-            AreaShape::Triangle(t) => t.sample(p_ref, u),
-            AreaShape::Sphere(s) => s.sample(p_ref, u),
-        };
-        let d = p - p_ref;
-        // the side is read off d, not wi: a shadow ray towards the light needs
-        // only the facing normal, so it need not wait for the normalization
-        let facing = n.dot(d) < 0.0;
-        if !(pdf > 0.0 && pdf.is_finite() && (facing || self.two_sided)) {
-            return None;
-        }
-        Some(LightSample {
-            wi: d.normalize(),
-            p,
-            n: if facing { n } else { -n },
-            li: self.radiance,
-            pdf,
-        })
-    }
-
-    /// Density (without selection probability) of sampling the point `p_light`
-    /// (normal `n_light`) from `p_ref` with [`AreaLight::sample`].
-    #[inline]
-    fn pdf(&self, p_ref: Vec3A, p_light: Vec3A, n_light: Vec3A) -> f32 {
-        match &self.shape {
-            AreaShape::Triangle(t) => t.pdf(p_ref, p_light, n_light),
-            AreaShape::Sphere(s) => s.pdf(p_ref, p_light, n_light),
+        match self {
+            Light::Area(l) => l.power(),
+            Light::Environment(l) => l.power(),
+            // never chosen by power: estimated at every vertex instead
+            Light::Punctual(_) => 0.0,
         }
     }
 }
 
-/// All lights of a scene and the distribution that picks among them.
-pub struct LightSet {
-    lights: Vec<AreaLight>,
-    select: Option<AliasTable>,
-    /// Canonical primitive id -> light index (u32::MAX if not an emitter).
-    light_of_prim: Vec<u32>,
-    /// Delta lights, each estimated deterministically (see the module docs).
-    punctual: Vec<PunctualLight>,
-    /// The environment light; its selection index is `lights.len()`.
-    environment: Option<Arc<Environment>>,
-    /// Centre and radius of the scene's bounding sphere (environment shadow rays
-    /// end beyond it).
-    bounds: (Vec3A, f32),
-}
+#[cfg(test)]
+mod tests {
+    use super::punctual::PunctualKind;
+    use super::*;
 
-impl LightSet {
-    /// The light set of the area lights `lights` (`light_of_prim` maps each
-    /// canonical primitive id of the acceleration structure to its light, or
-    /// `u32::MAX`), the delta lights and the environment, whose power is
-    /// taken over a sphere of radius `bounds.1`: one light is chosen per
-    /// estimate in proportion to its power (see the module docs).
-    pub fn new(
-        lights: Vec<AreaLight>,
-        light_of_prim: Vec<u32>,
-        punctual: Vec<PunctualLight>,
-        environment: Option<Arc<Environment>>,
-        bounds: (Vec3A, f32),
-    ) -> Self {
-        let mut powers: Vec<f32> = lights.iter().map(|l| l.power()).collect();
-        if let Some(env) = &environment {
-            let r = if bounds.1 > 0.0 { bounds.1 } else { 1.0 };
-            powers.push(4.0 * PI * PI * r * r * env.mean_luminance());
-        }
-        Self {
-            select: AliasTable::new(&powers),
-            lights,
-            light_of_prim,
-            punctual,
-            environment,
-            bounds,
-        }
-    }
-
-    /// The environment light, if the scene has one.
-    #[inline]
-    pub fn environment(&self) -> Option<&Environment> {
-        self.environment.as_deref()
-    }
-
-    /// Density with which [`LightSet::sample`] produces the environment
-    /// direction `dir` (unit, world), selection probability included.
-    #[inline]
-    pub fn environment_pdf(&self, dir: Vec3A) -> f32 {
-        match &self.environment {
-            Some(env) => self.environment_pdf_at(&env.locate(dir)),
-            None => 0.0,
-        }
-    }
-
-    /// [`LightSet::environment_pdf`] at a direction already located on the map.
-    #[inline]
-    pub fn environment_pdf_at(&self, at: &EnvPoint) -> f32 {
-        match (&self.environment, &self.select) {
-            (Some(env), Some(select)) => select.pmf(self.lights.len()) * env.pdf_at(at),
-            _ => 0.0,
-        }
-    }
-
-    /// The punctual (delta) lights; not counted by [`LightSet::len`].
-    pub fn punctual(&self) -> &[PunctualLight] {
-        &self.punctual
-    }
-
-    pub fn len(&self) -> usize {
-        self.lights.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.lights.is_empty()
-    }
-
-    pub fn lights(&self) -> &[AreaLight] {
-        &self.lights
-    }
-
-    /// Picks a light by power (`u_select`: a uniform 32-bit fraction) and
-    /// samples a point on it as seen from `p_ref` (`u`: two more; the
-    /// environment chooses a texel from their 32 bits, area lights use them
-    /// as floats, [`unit_vec2`]).
-    #[inline]
-    pub fn sample(&self, p_ref: Vec3A, u_select: u32, u: [u32; 2]) -> Option<LightSample> {
-        let select = self.select.as_ref()?;
-        let (i, pmf) = select.pick(u_select);
-        if i == self.lights.len() {
-            let env = self.environment.as_ref()?.sample(u)?;
-            // a point beyond the scene's bounding sphere, so the shadow ray is an
-            // ordinary finite segment that any geometry blocks
-            let (c, r) = self.bounds;
-            let far = 2.0 * r + (p_ref - c).length() + 1.0;
-            return Some(LightSample {
-                wi: env.wi,
-                p: p_ref + env.wi * far,
-                n: -env.wi,
-                li: env.li,
-                pdf: env.pdf * pmf,
-            });
-        }
-        let mut s = self.lights[i].sample(p_ref, unit_vec2(u))?;
-        s.pdf *= pmf;
-        Some(s)
-    }
-
-    /// Density with which [`LightSet::sample`] from `p_ref` produces the emitter
-    /// point `hit` (found by a BSDF-sampled ray); 0 if `hit` is not on a light.
-    #[inline]
-    pub fn pdf(&self, p_ref: Vec3A, hit: &Hit) -> f32 {
-        let (Some(select), Some(&li)) = (
-            self.select.as_ref(),
-            self.light_of_prim.get(hit.prim as usize),
-        ) else {
-            return 0.0;
+    /// A delta light's sample is its incidence: direction, intensity and
+    /// falloff, density 1, the shadow ray ending at the light (or nowhere
+    /// for a directional light); and its type says it is delta.
+    #[test]
+    fn delta_lights_sample_their_incidence() {
+        let p = Vec3A::new(0.5, 0.0, 0.25);
+        let point = PunctualLight {
+            kind: PunctualKind::Point {
+                position: Vec3A::new(0.0, 2.0, 0.0),
+                attenuation: [0.0, 0.0, 1.0],
+            },
+            intensity: Vec3A::new(3.0, 2.0, 1.0),
         };
-        if li == u32::MAX {
-            return 0.0;
+        let sun = PunctualLight {
+            kind: PunctualKind::Directional {
+                direction: Vec3A::new(0.0, -1.0, 0.0),
+            },
+            intensity: Vec3A::ONE,
+        };
+        for (light, ty) in [
+            (point, LightType::DeltaPosition),
+            (sun, LightType::DeltaDirection),
+        ] {
+            let inc = light.incidence(p).unwrap();
+            let l = Light::Punctual(light);
+            assert_eq!(l.light_type(), ty);
+            assert!(ty.is_delta());
+            assert_eq!(l.power(), 0.0, "delta lights are not chosen by power");
+            let s = l.sample_li(p, [7, 9]).unwrap();
+            assert_eq!(
+                (s.wi, s.li, s.falloff, s.pdf),
+                (inc.l, light.intensity, inc.factor, 1.0)
+            );
+            match (s.end, light.position()) {
+                (ShadowEnd::Point { p: end, n }, Some(pos)) => {
+                    assert_eq!((end, n), (pos, -inc.l));
+                }
+                (ShadowEnd::Infinity, None) => {}
+                (end, pos) => panic!("shadow end {end:?} for a light at {pos:?}"),
+            }
         }
-        select.pmf(li as usize) * self.lights[li as usize].pdf(p_ref, hit.p, hit.ng)
+        assert!(!LightType::Area.is_delta() && !LightType::Infinite.is_delta());
     }
 }

@@ -19,6 +19,8 @@
 
 use glam::Vec3A;
 
+use super::{LightSample, ShadowEnd};
+
 /// Where the light is and how its emission is shaped.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PunctualKind {
@@ -148,6 +150,23 @@ impl PunctualLight {
                 })
             }
         }
+    }
+
+    /// The light as a sample seen from `p` (its only one: a delta light),
+    /// for the path tracer's shadow ray; `None` where it sends nothing.
+    #[inline]
+    pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
+        let inc = self.incidence(p)?;
+        Some(LightSample {
+            wi: inc.l,
+            end: match self.position() {
+                Some(p) => ShadowEnd::Point { p, n: -inc.l },
+                None => ShadowEnd::Infinity,
+            },
+            li: self.intensity,
+            falloff: inc.factor,
+            pdf: 1.0,
+        })
     }
 
     /// The light's position, `None` for directional lights.
