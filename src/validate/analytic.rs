@@ -93,6 +93,33 @@ pub fn lights(
             DVec3::splat(expected),
             3e-5,
         ));
+        if strategy == Strategy::Mis {
+            rows.push(albedo_aov_row(&film, rho));
+        }
     }
     Ok(rows)
+}
+
+/// The albedo AOV of a film whose every sample's first hit is a Lambert
+/// surface of albedo `rho`: exactly rho in every pixel (a mean of equal
+/// values; the film's sums are exact).
+fn albedo_aov_row(film: &Film, rho: f32) -> Check {
+    let want = DVec3::splat(rho as f64);
+    let (worst, at) = film
+        .pixels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ((p.albedo - want).abs().max_element(), i))
+        .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
+    Check::exact(
+        "analytic",
+        "albedo AOV of the rectangle light's patch",
+        "the patch's albedo",
+        0.0,
+        worst,
+        format!(
+            "largest |albedo - {rho}| over {} pixels, at pixel {at}",
+            film.pixels.len()
+        ),
+    )
 }
