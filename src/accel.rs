@@ -1,6 +1,6 @@
 //! The acceleration structure: every triangle and analytic sphere of the scene
 //! in one BVH, with closest-hit and occlusion queries. By default it is
-//! rendeq's own wide BVH (`accel/wide_bvh.rs`: eight-wide nodes tested with
+//! rendeq's own wide BVH (`accel/wide_bvh/`: eight-wide nodes tested with
 //! AVX where the CPU has it, four-wide with SSE otherwise), collapsed from the
 //! better, by expected traversal cost, of two binary trees: obvhs's (PLOC)
 //! and a binned SAH one (`accel/sah.rs`). Its interface is narrow: build
