@@ -3,10 +3,18 @@
 //! module, validated, in world units) -> acceleration structure and lights.
 
 mod document;
+mod energy;
+mod environment;
 pub mod file;
 mod lights;
 mod load;
+mod materials;
+mod mtl;
+mod obj;
 pub mod raster_inputs;
+mod textures;
+mod transform;
+mod values;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -18,8 +26,8 @@ use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 
-pub(crate) use load::transform;
 pub use load::{load_scene, parse_scene};
+pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that
 /// translate the file itself, such as the Mitsuba export).
