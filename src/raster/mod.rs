@@ -8,18 +8,26 @@
 //! spheres tessellated, [`RasterMaterial`]s) -> [`rasterize`] -> [`RasterImage`].
 
 pub mod area_lights;
+mod attributes;
 pub mod clip;
+mod environment;
+mod fragment;
 pub mod geometry;
 pub mod lighting;
 pub mod material;
 pub mod mipmap;
 pub mod pipeline;
+mod scene;
+mod setup;
+mod tiles;
+mod vertex;
 
 pub use crate::scene::raster_inputs::{LightingModel, OutputMode, RasterSettings, ShadingMethod};
+pub use environment::{EnvLookup, no_environment};
 pub use geometry::RasterMesh;
 pub use lighting::RasterLight;
 pub use material::RasterMaterial;
 pub use mipmap::MipMap;
-pub use pipeline::{
-    DrawOptions, EnvLookup, RasterImage, RasterScene, no_environment, normal_matrix, rasterize,
-};
+pub use pipeline::{DrawOptions, RasterImage, rasterize};
+pub use scene::RasterScene;
+pub use vertex::normal_matrix;
