@@ -29,7 +29,7 @@ fn point(position: Vec3A, intensity: f32) -> PunctualLight {
 fn cornell() -> Scene {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut s = load_scene(root.join("scenes/cornell.toml")).expect("cornell scene");
-    s.lights
+    s.punctual_lights
         .push(point(Vec3A::new(278.0, 500.0, 279.0), 60_000.0));
     s
 }
@@ -73,7 +73,7 @@ fn heightfield() -> Scene {
         to_world: Affine3A::IDENTITY,
     }];
     s.spheres.clear();
-    s.lights = vec![
+    s.punctual_lights = vec![
         point(Vec3A::new(0.5, 1.2, 0.8), 2.0),
         PunctualLight {
             kind: PunctualKind::Directional {

@@ -98,7 +98,7 @@ fn light_set(scene: &Scene) -> LightSet {
     LightSet::new(
         lights,
         light_of_prim,
-        scene.lights.clone(),
+        scene.punctual_lights.clone(),
         scene.environment.clone(),
         scene.bounding_sphere(),
     )

@@ -275,7 +275,7 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
     )
     .unwrap();
     assert_eq!(scene.raster.materials[0].k_amb, Some(Vec3A::splat(0.1)));
-    let l = &scene.lights;
+    let l = &scene.punctual_lights;
     let ambient = &scene.raster.light_ambient;
     assert_eq!((l.len(), ambient.len()), (3, 3));
     assert_eq!(

@@ -108,7 +108,7 @@ fn lit(scene: &Scene, kd: f32, n: Vec3A) -> f32 {
         m_em: Vec3A::ZERO,
     };
     // a directional light's diffuse term depends on neither p nor v
-    let lights: Vec<RasterLight> = scene.lights.iter().map(|&l| l.into()).collect();
+    let lights: Vec<RasterLight> = scene.punctual_lights.iter().map(|&l| l.into()).collect();
     lighting(
         Vec3A::ZERO,
         n,

@@ -972,12 +972,12 @@ fn gouraud_interpolates_light_terms_so_textures_modulate_per_pixel() {
 
 #[test]
 fn a_light_added_to_a_loaded_scene_is_kept_by_the_rasterizer() {
-    // A program that pushes a light onto `Scene::lights` gives it no ambient
+    // A program that pushes a light onto `Scene::punctual_lights` gives it no ambient
     // entry; the rasterizer used to zip the two lists and drop the light.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut s = rendeq::scene::load_scene(root.join("scenes/cornell.toml")).unwrap();
-    let before = s.lights.len();
-    s.lights.push(PunctualLight {
+    let before = s.punctual_lights.len();
+    s.punctual_lights.push(PunctualLight {
         kind: PunctualKind::Point {
             position: Vec3A::new(278.0, 500.0, 279.0),
             attenuation: [0.0, 0.0, 1.0],

@@ -176,8 +176,10 @@ fn delta_light_scene(scene: &Scene, lights: &[PunctualLight], spp: u32) -> Scene
     let emissive = |m: u32| scene.materials[m as usize].is_emissive();
     s.meshes.retain(|m| !emissive(m.material));
     s.spheres.retain(|sp| !emissive(sp.material));
-    s.lights.extend_from_slice(lights);
-    s.raster.light_ambient.resize(s.lights.len(), Vec3A::ZERO);
+    s.punctual_lights.extend_from_slice(lights);
+    s.raster
+        .light_ambient
+        .resize(s.punctual_lights.len(), Vec3A::ZERO);
     s
 }
 
@@ -270,7 +272,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     base.settings.radiometric = true;
     base.settings.headlight = false;
     base.settings.supersampling = opts.supersampling;
-    let lights_plain = plain(&scene.lights);
+    let lights_plain = plain(&scene.punctual_lights);
     let with_plain = |extra: &[PunctualLight]| [lights_plain.clone(), plain(extra)].concat();
     let draw = |rs: &RasterScene, env: bool| {
         let fo = DrawOptions::default();

@@ -105,7 +105,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
         crate::scene::read_file(&text).with_context(|| format!("{}", path.display()))?;
     let base = path.parent().unwrap_or(Path::new("."));
     let what = |s: String| format!("{}: {s}", path.display());
-    if !scene.lights.is_empty() {
+    if !scene.punctual_lights.is_empty() {
         bail!(what("[[light]] punctual lights are not exported (Mitsuba's point and spot lights follow other conventions)".into()));
     }
     let mut x = String::new();

@@ -51,7 +51,7 @@ impl RasterScene {
             meshes,
             materials,
             lights: scene
-                .lights
+                .punctual_lights
                 .iter()
                 .enumerate()
                 // A light pushed without an ambient entry has none; `zip` would

@@ -119,7 +119,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         raster_materials.push(r);
     }
 
-    let (lights, light_ambient): (Vec<_>, Vec<_>) = file
+    let (punctual_lights, light_ambient): (Vec<_>, Vec<_>) = file
         .lights
         .iter()
         .zip(&entries.lights)
@@ -149,7 +149,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         materials,
         meshes: Vec::new(),
         spheres: Vec::new(),
-        lights,
+        punctual_lights,
         raster,
         environment,
     };

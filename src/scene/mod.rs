@@ -129,8 +129,9 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
     pub spheres: Vec<SphereDesc>,
-    /// Punctual lights (`[[light]]`), used by both renderers.
-    pub lights: Vec<PunctualLight>,
+    /// Punctual lights (`[[light]]`), used by both renderers; all the path
+    /// tracer's lights, area and environment too, are `PreparedScene::lights`.
+    pub punctual_lights: Vec<PunctualLight>,
     /// What only the rasterizer reads (`[raster]`, k_amb, normal maps, the
     /// lights' ambient); the path tracer ignores it.
     pub raster: RasterInputs,
@@ -186,7 +187,7 @@ impl Scene {
     /// Whether anything lights the path tracer's image: an emissive shape, a
     /// `[[light]]` or an `[environment]`. Without any the image is black.
     pub fn has_light(&self) -> bool {
-        self.has_emitters() || !self.lights.is_empty() || self.environment.is_some()
+        self.has_emitters() || !self.punctual_lights.is_empty() || self.environment.is_some()
     }
 
     /// Total triangle count, for reports.

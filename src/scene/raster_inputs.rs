@@ -14,7 +14,7 @@ pub struct RasterInputs {
     pub settings: RasterSettings,
     /// Per material, indexed as `Scene::materials`.
     pub materials: Vec<RasterMaterialInputs>,
-    /// I_amb^k of each punctual light, indexed as `Scene::lights` (X3D
+    /// I_amb^k of each punctual light, indexed as `Scene::punctual_lights` (X3D
     /// `ambientIntensity` times the light's colour, or an RGB triple).
     pub light_ambient: Vec<Vec3A>,
 }

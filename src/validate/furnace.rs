@@ -135,7 +135,7 @@ pub fn closed(
         m.emission = Vec3A::ZERO;
     }
     scene
-        .lights
+        .punctual_lights
         .push(point_light(Vec3A::new(1.0 + 5e-5, 0.1, -0.2), 10.0));
     scene.set_resolution(8, 8)?;
     scene.render.spp = 64;
