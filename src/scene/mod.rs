@@ -3,10 +3,18 @@
 //! module, validated, in world units) -> acceleration structure and lights.
 
 mod document;
+mod energy;
+mod environment;
 pub mod file;
 mod lights;
 mod load;
+mod materials;
+mod mtl;
+mod obj;
 pub mod raster_inputs;
+mod textures;
+mod transform;
+mod values;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -18,8 +26,8 @@ use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 
-pub(crate) use load::transform;
 pub use load::{load_scene, parse_scene};
+pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that
 /// translate the file itself, such as the Mitsuba export).
@@ -121,8 +129,9 @@ pub struct Scene {
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
     pub spheres: Vec<SphereDesc>,
-    /// Punctual lights (`[[light]]`), used by both renderers.
-    pub lights: Vec<PunctualLight>,
+    /// Punctual lights (`[[light]]`), used by both renderers; all the path
+    /// tracer's lights, area and environment too, are `PreparedScene::lights`.
+    pub punctual_lights: Vec<PunctualLight>,
     /// What only the rasterizer reads (`[raster]`, k_amb, normal maps, the
     /// lights' ambient); the path tracer ignores it.
     pub raster: RasterInputs,
@@ -178,7 +187,7 @@ impl Scene {
     /// Whether anything lights the path tracer's image: an emissive shape, a
     /// `[[light]]` or an `[environment]`. Without any the image is black.
     pub fn has_light(&self) -> bool {
-        self.has_emitters() || !self.lights.is_empty() || self.environment.is_some()
+        self.has_emitters() || !self.punctual_lights.is_empty() || self.environment.is_some()
     }
 
     /// Total triangle count, for reports.
