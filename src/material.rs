@@ -18,6 +18,13 @@ pub struct Material {
     /// (the image's, or `alpha_texture` / MTL `map_d`) is the rasterizer's
     /// transparency; the path tracer ignores it.
     pub diffuse_texture: Option<Arc<Texture>>,
+    /// `ks_texture`: the specular colour at a hit is the texture at its uv
+    /// times the BSDF's (Phong family; path tracer only).
+    pub specular_texture: Option<Arc<Texture>>,
+    /// `shininess_texture` (read linearly): the exponent at a hit is the
+    /// texture's first channel at its uv times the BSDF's (Phong family;
+    /// path tracer only).
+    pub shininess_texture: Option<Arc<Texture>>,
     /// Emitted radiance (linear RGB), zero for non-emitters.
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.
@@ -25,17 +32,22 @@ pub struct Material {
 }
 
 impl Material {
-    /// The BSDF at a surface point with texture coordinates `uv` (no allocation:
-    /// a copy of the BSDF with the texture looked up).
+    /// The BSDF at a surface point with texture coordinates `uv`: the
+    /// model's parameters times the textures' values there (no allocation:
+    /// a copy of the BSDF, pbrt-v4's `Material::GetBxDF`).
     #[inline]
     pub fn bsdf_at(&self, uv: Vec2) -> Bsdf {
-        match &self.diffuse_texture {
-            None => self.bsdf,
-            Some(t) => self.bsdf.textured(&TextureValues {
-                diffuse: Some(t.lookup_uv(uv)),
-                ..TextureValues::default()
-            }),
+        if self.diffuse_texture.is_none()
+            && self.specular_texture.is_none()
+            && self.shininess_texture.is_none()
+        {
+            return self.bsdf;
         }
+        self.bsdf.textured(&TextureValues {
+            diffuse: self.diffuse_texture.as_ref().map(|t| t.lookup_uv(uv)),
+            specular: self.specular_texture.as_ref().map(|t| t.lookup_uv(uv)),
+            exponent: self.shininess_texture.as_ref().map(|t| t.lookup_uv(uv).x),
+        })
     }
 
     #[inline]

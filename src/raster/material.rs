@@ -65,6 +65,14 @@ impl RasterMaterial {
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
     pub fn from_material(m: &Material, inputs: &RasterMaterialInputs) -> anyhow::Result<Self> {
+        // the lecture's model has constant k_spec and shininess: refuse
+        // rather than draw the material without its maps
+        anyhow::ensure!(
+            m.specular_texture.is_none() && m.shininess_texture.is_none(),
+            "material \"{}\": ks_texture and shininess_texture are read by the path tracer \
+             only; the rasterizer (raster, compare) cannot draw them",
+            m.name
+        );
         let (kd, ks, shininess, brdf) = match m.bsdf {
             Bsdf::Lambert(b) => (b.albedo, Vec3A::ZERO, 1.0, None),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent, Some(p.model)),
@@ -104,4 +112,47 @@ fn mipmapped<T>(
         .map(|t| build(t).map(Arc::new))
         .transpose()
         .map_err(|e| anyhow::anyhow!("material \"{material}\": {e:#}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bsdf::{PhongBrdf, PhongModel};
+    use crate::texture::Texture;
+
+    /// A material with a ks or shininess map is refused, not drawn with
+    /// its constants: the lecture's model has no such maps.
+    #[test]
+    fn parameter_maps_the_rasterizer_cannot_draw_are_refused() {
+        let map = std::sync::Arc::new(Texture::new(1, 1, vec![glam::Vec3::ONE]).unwrap());
+        let m = Material {
+            name: "glossy".into(),
+            bsdf: Bsdf::Phong(PhongBrdf::new(
+                Vec3A::splat(0.2),
+                Vec3A::splat(0.5),
+                20.0,
+                PhongModel::Phong,
+            )),
+            diffuse_texture: None,
+            specular_texture: None,
+            shininess_texture: None,
+            emission: Vec3A::ZERO,
+            two_sided: false,
+        };
+        let inputs = RasterMaterialInputs::default();
+        assert!(RasterMaterial::from_material(&m, &inputs).is_ok());
+        for m in [
+            Material {
+                specular_texture: Some(map.clone()),
+                ..m.clone()
+            },
+            Material {
+                shininess_texture: Some(map.clone()),
+                ..m.clone()
+            },
+        ] {
+            let e = RasterMaterial::from_material(&m, &inputs).unwrap_err();
+            assert!(e.to_string().contains("\"glossy\""), "{e}");
+        }
+    }
 }

@@ -12,21 +12,22 @@ use crate::texture::Texture;
 
 /// Checks that a Phong-family material reflects at most the light it
 /// receives: its largest directional albedo kd + ks max a_s
-/// ([`crate::bsdf::albedo`]; kd times its texture's largest value) must be
-/// <= 1 per channel. For the normalized models max a_s = 1, so this is
-/// kd + ks <= 1; the classic ones reflect up to 2 pi / (n + 1) and
-/// 8 pi (1 - 2^(-(n+2)/2)) / (n + 2) times ks.
+/// ([`crate::bsdf::albedo`]) must be <= 1 per channel, with `kd` and `ks`
+/// the largest colours its textures give and `shininess` the smallest
+/// exponent (a_s falls as n grows). For the normalized models max a_s = 1,
+/// so this is kd + ks <= 1; the classic ones reflect up to 2 pi / (n + 1)
+/// and 8 pi (1 - 2^(-(n+2)/2)) / (n + 2) times ks. With textures the check
+/// is conservative: maps whose largest values fall at different points
+/// are judged by the sum of their maxima.
 pub(super) fn check_energy(
     kd: Vec3A,
-    tex: &Option<Arc<Texture>>,
     ks: Vec3A,
     shininess: f32,
     model: PhongModel,
     allow_gain: bool,
     names: [&str; 2],
 ) -> Result<()> {
-    let kd_max = kd * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
-    let albedo = max_directional_albedo(kd_max, ks, shininess, model);
+    let albedo = max_directional_albedo(kd, ks, shininess, model);
     let a_s = max_glossy_albedo(model, shininess as f64);
     let [kd_name, ks_name] = names;
     ensure!(
@@ -39,4 +40,10 @@ pub(super) fn check_energy(
         albedo.max_element()
     );
     Ok(())
+}
+
+/// The largest value of each channel `tex` gives (1 without a texture): what
+/// a texture can multiply a constant by.
+pub(super) fn texture_max(tex: &Option<Arc<Texture>>) -> Vec3A {
+    tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value())
 }

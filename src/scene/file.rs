@@ -139,8 +139,17 @@ pub struct PhongDesc {
     pub kd_texture: Option<String>,
     /// Glossy colour.
     pub ks: [f32; 3],
+    /// PNG/JPEG image (sRGB), relative to the scene file, looked up at the OBJ
+    /// uv: the glossy colour there is the texture times `ks` (path tracer only).
+    #[serde(default)]
+    pub ks_texture: Option<String>,
     /// The exponent n >= 0.
     pub shininess: f32,
+    /// Image read linearly (first channel), relative to the scene file,
+    /// looked up at the OBJ uv: the exponent there is the texture times
+    /// `shininess` (path tracer only).
+    #[serde(default)]
+    pub shininess_texture: Option<String>,
     /// Accept kd + ks > 1 (energy gain) for experiments.
     #[serde(default)]
     pub allow_energy_gain: bool,

@@ -1,5 +1,6 @@
-//! `[[material]]` entries: their BSDF, diffuse texture (with an optional
-//! alpha mask), emission, and what only the rasterizer reads (`k_amb`, normal
+//! `[[material]]` entries: their BSDF, textures (the diffuse one with an
+//! optional alpha mask; the Phong family's `ks_texture` and
+//! `shininess_texture`), emission, and what only the rasterizer reads (`k_amb`, normal
 //! and bump maps).
 
 use std::path::Path;
@@ -9,7 +10,7 @@ use anyhow::{Context, Result, bail, ensure};
 use glam::{Vec3, Vec3A};
 
 use super::RasterMaterialInputs;
-use super::energy::check_energy;
+use super::energy::{check_energy, texture_max};
 use super::file::{MaterialDesc, PhongDesc};
 use super::textures::TextureCache;
 use super::values::nonneg_rgb;
@@ -134,25 +135,56 @@ fn phong_material(
         "shininess must be finite and >= 0, got {}",
         p.shininess
     );
-    let kd_name = if tex.is_some() {
-        "kd (times the largest kd_texture value)"
-    } else {
-        "kd"
+    let ks_tex = p
+        .ks_texture
+        .as_ref()
+        .map(|f| textures.get(&base.join(f), "ks_texture", Encoding::Srgb))
+        .transpose()?;
+    let shininess_tex = p
+        .shininess_texture
+        .as_ref()
+        .map(|f| {
+            let path = base.join(f);
+            let t = textures.get(&path, "shininess_texture", Encoding::Linear)?;
+            let values = t.first_channel();
+            ensure!(
+                values.iter().all(|v| v.is_finite() && *v >= 0.0),
+                "shininess_texture {}: its first channel must be finite and >= 0 (it multiplies \
+                 shininess)",
+                path.display()
+            );
+            Ok(t)
+        })
+        .transpose()?;
+    // the smallest exponent reflects the most (a_s falls as n grows)
+    let shininess_min = shininess_tex.as_ref().map_or(p.shininess, |t| {
+        p.shininess * t.first_channel().into_iter().fold(f32::INFINITY, f32::min)
+    });
+    let largest = |name: &str, textured: bool| {
+        if textured {
+            format!("{name} (times the largest {name}_texture value)")
+        } else {
+            name.to_string()
+        }
     };
     check_energy(
-        kd,
-        &tex,
-        ks,
-        p.shininess,
+        kd * texture_max(&tex),
+        ks * texture_max(&ks_tex),
+        shininess_min,
         model,
         p.allow_energy_gain,
-        [kd_name, "ks"],
+        [
+            &largest("kd", tex.is_some()),
+            &largest("ks", ks_tex.is_some()),
+        ],
     )?;
     Ok((
         Material {
             name: p.name.clone(),
             bsdf: Bsdf::Phong(PhongBrdf::new(kd, ks, p.shininess, model)),
             diffuse_texture: tex,
+            specular_texture: ks_tex,
+            shininess_texture: shininess_tex,
             emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
             two_sided: p.two_sided,
         },
@@ -201,6 +233,8 @@ pub(super) fn material(
                     name: name.clone(),
                     bsdf: Bsdf::lambert(albedo),
                     diffuse_texture: tex,
+                    specular_texture: None,
+                    shininess_texture: None,
                     emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
                     two_sided: *two_sided,
                 },
@@ -218,5 +252,99 @@ pub(super) fn material(
         MaterialDesc::BlinnPhongClassic(p) => {
             phong_material(p, PhongModel::BlinnPhongClassic, base, textures)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec3A};
+
+    use crate::bsdf::{Bsdf, PhongBrdf, PhongModel};
+    use crate::scene::parse_scene;
+
+    const CAMERA: &str = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\n\
+                          resolution = [8, 8]\n\n";
+
+    /// A 2x1 PNG, each texel grey: `left` and `right` (8-bit values).
+    fn write_pair(path: &std::path::Path, left: u8, right: u8) {
+        let bytes = [left, left, left, right, right, right];
+        image::save_buffer(path, &bytes, 2, 1, image::ExtendedColorType::Rgb8).unwrap();
+    }
+
+    fn phong(extra: &str) -> String {
+        format!(
+            "{CAMERA}[[material]]\nname = \"m\"\ntype = \"phong\"\nkd = [0.2, 0.2, 0.2]\n\
+             ks = [0.6, 0.6, 0.6]\nshininess = 40\n{extra}"
+        )
+    }
+
+    /// `ks_texture` multiplies ks (sRGB-decoded) and `shininess_texture`
+    /// the exponent (its first channel, read linearly), at the hit's uv:
+    /// the BSDF there is the model built from those products.
+    #[test]
+    fn ks_and_shininess_textures_drive_the_bsdf_at_each_hit() {
+        let dir = tempfile::tempdir().unwrap();
+        write_pair(&dir.path().join("ks.png"), 255, 0);
+        write_pair(&dir.path().join("n.png"), 255, 51);
+        let text = phong("ks_texture = \"ks.png\"\nshininess_texture = \"n.png\"\n");
+        let scene = parse_scene(&text, &dir.path().join("s.toml"), dir.path()).unwrap();
+        let m = &scene.materials[0];
+        let (left, right) = (Vec2::new(0.25, 0.5), Vec2::new(0.75, 0.5));
+        let want = |ks: f32, n: f32| {
+            Bsdf::Phong(PhongBrdf::new(
+                Vec3A::splat(0.2),
+                Vec3A::splat(ks),
+                n,
+                PhongModel::Phong,
+            ))
+        };
+        // texel centres: bilinear lookups return the texels themselves
+        assert_eq!(m.bsdf_at(left), want(0.6, 40.0));
+        assert_eq!(m.bsdf_at(right), want(0.0, 40.0 * 0.2));
+    }
+
+    /// The energy check reads the textures' extremes: a ks map that reaches
+    /// 1 times ks = 0.9 with kd = 0.2 gains energy; for a classic model the
+    /// smallest exponent decides (2 pi / (n + 1) grows as n falls).
+    #[test]
+    fn the_energy_check_reads_the_textures_extremes() {
+        let dir = tempfile::tempdir().unwrap();
+        let base = dir.path();
+        write_pair(&base.join("ks.png"), 255, 0);
+        write_pair(&base.join("n.png"), 255, 13);
+        let err = |text: &str| {
+            let e = parse_scene(text, &base.join("s.toml"), base).expect_err("energy gain");
+            format!("{e:#}")
+        };
+        let gain = phong("ks_texture = \"ks.png\"\n").replace("[0.6, 0.6, 0.6]", "[0.9, 0.9, 0.9]");
+        let e = err(&gain);
+        assert!(e.contains("ks (times the largest ks_texture value)"), "{e}");
+        // phong_classic with n = 40: 2 pi / 41 = 0.15 of ks = 0.6, fine; at
+        // n = 40 * 0.051 = 2, 2 pi / 3 = 2.1 of it, a gain
+        let classic = phong("").replace("\"phong\"", "\"phong_classic\"");
+        assert!(parse_scene(&classic, &base.join("s.toml"), base).is_ok());
+        let e = err(&format!("{classic}shininess_texture = \"n.png\"\n"));
+        assert!(e.contains("gains energy"), "{e}");
+    }
+
+    /// A negative or missing shininess map is an error naming the field.
+    #[test]
+    fn bad_parameter_textures_are_errors_naming_the_field() {
+        let dir = tempfile::tempdir().unwrap();
+        let base = dir.path();
+        let e = parse_scene(
+            &phong("shininess_texture = \"nope.png\"\n"),
+            &base.join("s.toml"),
+            base,
+        )
+        .unwrap_err();
+        assert!(format!("{e:#}").contains("shininess_texture"), "{e:#}");
+        let e = parse_scene(
+            &phong("ks_texture = \"nope.png\"\n"),
+            &base.join("s.toml"),
+            base,
+        )
+        .unwrap_err();
+        assert!(format!("{e:#}").contains("ks_texture"), "{e:#}");
     }
 }

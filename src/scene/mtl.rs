@@ -7,7 +7,7 @@ use std::sync::Arc;
 use anyhow::{Context, Result, anyhow, bail, ensure};
 use glam::Vec3A;
 
-use super::energy::check_energy;
+use super::energy::{check_energy, texture_max};
 use super::materials::with_alpha_mask;
 use super::textures::TextureCache;
 use super::values::nonneg_rgb;
@@ -105,8 +105,15 @@ pub(super) fn mtl_material(
             n.is_finite() && n >= 0.0,
             "Ns must be finite and >= 0, got {n}"
         );
-        check_energy(kd, &tex, ks, n, PhongModel::Phong, false, ["Kd", "Ks"])
-            .map_err(|e| anyhow!("{e}; give the shape a scene `material` to override it"))?;
+        check_energy(
+            kd * texture_max(&tex),
+            ks,
+            n,
+            PhongModel::Phong,
+            false,
+            ["Kd", "Ks"],
+        )
+        .map_err(|e| anyhow!("{e}; give the shape a scene `material` to override it"))?;
         Bsdf::Phong(PhongBrdf::new(kd, ks, n, PhongModel::Phong))
     } else {
         let max = kd * tex.as_ref().map_or(Vec3A::ONE, |t| t.max_value());
@@ -120,6 +127,8 @@ pub(super) fn mtl_material(
         name: m.name.clone(),
         bsdf,
         diffuse_texture: tex,
+        specular_texture: None,
+        shininess_texture: None,
         emission,
         two_sided: false,
     })
