@@ -3,6 +3,9 @@
 //! overlapping spheres must give the same closest t, the same primitive and the
 //! same occlusion answer.
 
+mod common;
+
+use common::SceneBuilder;
 use glam::{Affine3A, Vec3, Vec3A};
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
@@ -12,17 +15,10 @@ use rendeq::scene::{Mesh, Scene, SphereDesc, parse_scene};
 use rendeq::shape::intersect_sphere;
 use rendeq::warp::square_to_uniform_sphere;
 
-const SCENE: &str = r#"
-[camera]
-position = [0, 0, -5]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [16, 16]
-[[material]]
-name = "grey"
-type = "lambert"
-albedo = [0.5, 0.5, 0.5]
-"#;
+/// A camera and one grey material: the meshes are added in code.
+fn base() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, -5.0], [0.0; 3], 40.0, [16, 16]).lambert("grey", [0.5; 3])
+}
 
 fn mesh(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Mesh {
     Mesh {
@@ -39,7 +35,7 @@ fn mesh(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Mesh {
 /// A soup of 600 random triangles of varied size, a closed unit cube and 40
 /// overlapping spheres, some of them large enough to contain ray origins.
 fn scene() -> Scene {
-    let mut scene = parse_scene(SCENE, "bruteforce.toml".as_ref(), ".".as_ref()).unwrap();
+    let mut scene = parse_scene(&base().text(), "bruteforce.toml".as_ref(), ".".as_ref()).unwrap();
     let mut s = Sampler::new(7, 0, 0);
     let point = |s: &mut Sampler, r: f32| {
         let (a, b) = (s.next_2d(), s.next_1d());
@@ -207,7 +203,7 @@ fn same_hit_records(a: &Accel, b: &Accel) -> usize {
 #[test]
 fn tiny_scenes_build_and_hit() {
     // a single triangle: the binary BVH is one leaf
-    let mut scene = parse_scene(SCENE, "one.toml".as_ref(), ".".as_ref()).unwrap();
+    let mut scene = parse_scene(&base().text(), "one.toml".as_ref(), ".".as_ref()).unwrap();
     scene.meshes.push(mesh(
         vec![
             Vec3::new(-1.0, -1.0, 0.0),
@@ -238,21 +234,11 @@ fn tiny_scenes_build_and_hit() {
 /// triangle's tables shows.
 #[test]
 fn hit_records_carry_each_meshs_own_material_normals_and_uvs() {
-    let text = SCENE.to_owned()
-        + r#"
-[[material]]
-name = "a"
-type = "lambert"
-albedo = [0.1, 0.2, 0.3]
-[[material]]
-name = "b"
-type = "lambert"
-albedo = [0.3, 0.2, 0.1]
-[[material]]
-name = "c"
-type = "lambert"
-albedo = [0.2, 0.2, 0.2]
-"#;
+    let text = base()
+        .lambert("a", [0.1, 0.2, 0.3])
+        .lambert("b", [0.3, 0.2, 0.1])
+        .lambert("c", [0.2; 3])
+        .text();
     let mut scene = parse_scene(&text, "records.toml".as_ref(), ".".as_ref()).unwrap();
     let normal = |k: usize| Vec3::new(1.0, k as f32, -2.0).normalize();
     let mut s = Sampler::new(11, 0, 0);

@@ -5,8 +5,12 @@
 //! `pip install mitsuba` and is opt-in:
 //! `cargo test --release --test against -- --ignored`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+use common::SceneBuilder;
 
 fn scene(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -129,17 +133,22 @@ fn the_flags_are_checked_before_anything_renders() {
 /// `tests/peers/mitsuba_crosscheck.sh` at 64 spp.
 fn sky_scene(dir: &Path) -> String {
     let sky = scene("env/sky.exr");
-    let text = format!(
-        "[camera]\nposition = [0, 1.2, 6]\nlook_at = [0, 0.8, 0]\nfov = 45\nresolution = [180, 100]\n\n\
-         [render]\nspp = 64\nmax_depth = -1\n\n\
-         [[material]]\nname = \"ground\"\ntype = \"lambert\"\nalbedo = [0.4, 0.4, 0.4]\n\n\
-         [[material]]\nname = \"matte\"\ntype = \"lambert\"\nalbedo = [0.8, 0.3, 0.2]\n\n\
-         [[material]]\nname = \"white\"\ntype = \"lambert\"\nalbedo = [0.9, 0.9, 0.9]\n\n\
-         [[shape]]\ntype = \"quad\"\ncorner = [-8, 0, 8]\nedge_u = [16, 0, 0]\nedge_v = [0, 0, -16]\nmaterial = \"ground\"\n\n\
-         [[shape]]\ntype = \"sphere\"\ncenter = [-1.0, 0.8, 0]\nradius = 0.8\nmaterial = \"matte\"\n\n\
-         [[shape]]\ntype = \"sphere\"\ncenter = [1.0, 0.8, 0]\nradius = 0.8\nmaterial = \"white\"\n\n\
-         [environment]\ntype = \"latlong\"\nfile = {sky:?}\nrotate_y = 30\n"
-    );
+    let text = SceneBuilder::camera([0.0, 1.2, 6.0], [0.0, 0.8, 0.0], 45.0, [180, 100])
+        .spp_depth(64, -1)
+        .lambert("ground", [0.4; 3])
+        .lambert("matte", [0.8, 0.3, 0.2])
+        .lambert("white", [0.9; 3])
+        .quad(
+            [-8.0, 0.0, 8.0],
+            [16.0, 0.0, 0.0],
+            [0.0, 0.0, -16.0],
+            "ground",
+        )
+        .sphere([-1.0, 0.8, 0.0], 0.8, "matte")
+        .sphere([1.0, 0.8, 0.0], 0.8, "white")
+        .latlong_sky(&sky)
+        .set("rotate_y", 30.0)
+        .text();
     let p = dir.join("sky.toml");
     std::fs::write(&p, text).unwrap();
     p.to_str().unwrap().to_string()

@@ -1,38 +1,21 @@
 //! Bad scene files get a clear error naming the file and the problem; none panics.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
-const GOOD: &str = r#"
-[camera]
-position = [0, 0, -3]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [8, 8]
+use common::SceneBuilder;
 
-[[material]]
-name = "white"
-type = "lambert"
-albedo = [0.5, 0.5, 0.5]
-
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [1, 1, 1]
-
-[[shape]]
-type = "obj"
-file = "tri.obj"
-material = "white"
-
-[[shape]]
-type = "quad"
-corner = [-1, 2, -1]
-edge_u = [2, 0, 0]
-edge_v = [0, 0, 2]
-material = "light"
-"#;
+/// A scene that loads: an OBJ triangle (`tri.obj`, [`TRI`]) and a square lamp
+/// above it. The tests edit its text.
+fn good() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, -3.0], [0.0; 3], 40.0, [8, 8])
+        .lambert("white", [0.5; 3])
+        .emitter("light", [1.0; 3])
+        .obj("tri.obj", Some("white"))
+        .quad([-1.0, 2.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0], "light")
+}
 
 const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
@@ -65,14 +48,14 @@ fn expect(scene: &str, objs: &[(&str, &str)], needles: &[&str]) {
 fn the_good_scene_loads() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
-    std::fs::write(dir.path().join("good.toml"), GOOD).unwrap();
+    std::fs::write(dir.path().join("good.toml"), good().text()).unwrap();
     rendeq::scene::load_scene(dir.path().join("good.toml")).unwrap();
 }
 
 #[test]
 fn missing_field() {
     expect(
-        &GOOD.replace("fov = 40\n", ""),
+        &good().text().replace("fov = 40\n", ""),
         &[("tri.obj", TRI)],
         &["missing field `fov`", "line"],
     );
@@ -81,12 +64,14 @@ fn missing_field() {
 #[test]
 fn unknown_field() {
     expect(
-        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albdo = [0.5, 0.5, 0.5]"),
+        &good()
+            .text()
+            .replace("albedo = [0.5, 0.5, 0.5]", "albdo = [0.5, 0.5, 0.5]"),
         &[("tri.obj", TRI)],
         &["unknown field `albdo`", "line"],
     );
     expect(
-        &GOOD.replace("fov = 40", "fov = 40\nfocal = 3"),
+        &good().text().replace("fov = 40", "fov = 40\nfocal = 3"),
         &[("tri.obj", TRI)],
         &["unknown field `focal`"],
     );
@@ -95,12 +80,14 @@ fn unknown_field() {
 #[test]
 fn wrong_type() {
     expect(
-        &GOOD.replace("fov = 40", "fov = \"wide\""),
+        &good().text().replace("fov = 40", "fov = \"wide\""),
         &[("tri.obj", TRI)],
         &["fov", "line"],
     );
     expect(
-        &GOOD.replace("resolution = [8, 8]", "resolution = [8]"),
+        &good()
+            .text()
+            .replace("resolution = [8, 8]", "resolution = [8]"),
         &[("tri.obj", TRI)],
         &["resolution"],
     );
@@ -109,7 +96,7 @@ fn wrong_type() {
 #[test]
 fn unknown_type_tag() {
     expect(
-        &GOOD.replace("type = \"quad\"", "type = \"disk\""),
+        &good().text().replace("type = \"quad\"", "type = \"disk\""),
         &[("tri.obj", TRI)],
         &["disk"],
     );
@@ -117,13 +104,15 @@ fn unknown_type_tag() {
 
 #[test]
 fn missing_obj() {
-    expect(GOOD, &[], &["tri.obj", "not found", "shape #1"]);
+    expect(&good().text(), &[], &["tri.obj", "not found", "shape #1"]);
 }
 
 #[test]
 fn unknown_material_name() {
     expect(
-        &GOOD.replace("material = \"white\"", "material = \"chalk\""),
+        &good()
+            .text()
+            .replace("material = \"white\"", "material = \"chalk\""),
         &[("tri.obj", TRI)],
         &["unknown material \"chalk\"", "shape #1"],
     );
@@ -132,7 +121,7 @@ fn unknown_material_name() {
 #[test]
 fn nan_vertex() {
     expect(
-        GOOD,
+        &good().text(),
         &[("tri.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n")],
         &["tri.obj", "vertex 2", "not finite"],
     );
@@ -141,12 +130,14 @@ fn nan_vertex() {
 #[test]
 fn zero_area_emitter() {
     expect(
-        &GOOD.replace("edge_v = [0, 0, 2]", "edge_v = [4, 0, 0]"),
+        &good()
+            .text()
+            .replace("edge_v = [0, 0, 2]", "edge_v = [4, 0, 0]"),
         &[("tri.obj", TRI)],
         &["shape #2", "zero area"],
     );
     // an OBJ emitter whose only triangle is degenerate
-    let scene = GOOD.replace(
+    let scene = good().text().replace(
         "file = \"tri.obj\"\nmaterial = \"white\"",
         "file = \"tri.obj\"\nmaterial = \"light\"",
     );
@@ -160,7 +151,9 @@ fn zero_area_emitter() {
 #[test]
 fn zero_resolution() {
     expect(
-        &GOOD.replace("resolution = [8, 8]", "resolution = [0, 8]"),
+        &good()
+            .text()
+            .replace("resolution = [8, 8]", "resolution = [0, 8]"),
         &[("tri.obj", TRI)],
         &["resolution", "[camera]"],
     );
@@ -169,51 +162,56 @@ fn zero_resolution() {
 #[test]
 fn impossible_parameters() {
     expect(
-        &GOOD.replace("fov = 40", "fov = 180"),
+        &good().text().replace("fov = 40", "fov = 180"),
         &[("tri.obj", TRI)],
         &["fov"],
     );
+    // reported at the line of the material's header
+    let text = good().text();
+    let header = 1 + text.lines().position(|l| l == "[[material]]").unwrap();
     expect(
-        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [1.5, 0.5, 0.5]"),
+        &text.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [1.5, 0.5, 0.5]"),
         &[("tri.obj", TRI)],
-        &["line 8: material #1 \"white\"", "albedo"],
+        &[&format!("line {header}: material #1 \"white\""), "albedo"],
     );
     expect(
-        &GOOD.replace("albedo = [0.5, 0.5, 0.5]", "albedo = [-0.1, 0.5, 0.5]"),
+        &good()
+            .text()
+            .replace("albedo = [0.5, 0.5, 0.5]", "albedo = [-0.1, 0.5, 0.5]"),
         &[("tri.obj", TRI)],
         &["albedo"],
     );
     expect(
-        &format!("{GOOD}\n[render]\nspp = 0\n"),
+        &good().render("spp", 0).text(),
         &[("tri.obj", TRI)],
         &["spp"],
     );
     expect(
-        &format!("{GOOD}\n[render]\nmax_depth = -2\n"),
+        &good().render("max_depth", -2).text(),
         &[("tri.obj", TRI)],
         &["max_depth"],
     );
-    for rr in ["0", "-1"] {
+    for rr in [0, -1] {
         expect(
-            &format!("{GOOD}\n[render]\nrr_depth = {rr}\n"),
+            &good().render("rr_depth", rr).text(),
             &[("tri.obj", TRI)],
             &["rr_depth"],
         );
     }
     expect(
-        &GOOD.replace("look_at = [0, 0, 0]", "look_at = [0, 0, -3]"),
+        &good()
+            .text()
+            .replace("look_at = [0, 0, 0]", "look_at = [0, 0, -3]"),
         &[("tri.obj", TRI)],
         &["look_at"],
     );
     expect(
-        &format!(
-            "{GOOD}\n[[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = -1\nmaterial = \"white\"\n"
-        ),
+        &good().sphere([0.0; 3], -1.0, "white").text(),
         &[("tri.obj", TRI)],
         &["shape #3", "radius"],
     );
     expect(
-        &GOOD.replace(
+        &good().text().replace(
             "material = \"white\"\n",
             "material = \"white\"\ntransform = { scale = [1, 0, 1] }\n",
         ),
@@ -221,7 +219,7 @@ fn impossible_parameters() {
         &["singular"],
     );
     // a small scale (millimetres to kilometres, say) is not singular
-    let small = GOOD.replace(
+    let small = good().text().replace(
         "material = \"white\"\n",
         "material = \"white\"\ntransform = { scale = [1e-4, 1e-4, 1e-4] }\n",
     );
@@ -231,7 +229,7 @@ fn impossible_parameters() {
     std::fs::write(dir.path().join("s.toml"), &small).unwrap();
     rendeq::scene::load_scene(dir.path().join("s.toml")).expect("scale 1e-4 loads");
     expect(
-        &format!("{GOOD}\n[[material]]\nname = \"white\"\ntype = \"lambert\"\n"),
+        &good().material("lambert", "white").text(),
         &[("tri.obj", TRI)],
         &["material #3 \"white\": the name \"white\" is already used by material #1 \"white\""],
     );
@@ -256,7 +254,11 @@ fn render_cli(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
 fn cli_reports_errors_without_panicking() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("broken.toml");
-    std::fs::write(&scene, GOOD.replace("fov = 40", "fov = 40\nzoom = 2")).unwrap();
+    std::fs::write(
+        &scene,
+        good().text().replace("fov = 40", "fov = 40\nzoom = 2"),
+    )
+    .unwrap();
     let out = dir.path().join("never.exr");
     let o = |s: &str| std::ffi::OsString::from(s);
     let (code, err) = render_cli(&[scene.as_os_str(), &o("-o"), out.as_os_str()]);
@@ -268,8 +270,7 @@ fn cli_reports_errors_without_panicking() {
     assert!(err.contains("/nonexistent/scene.toml"));
     let (code, _) = render_cli(&[scene.as_os_str(), &o("--resolution"), &o("0x5")]);
     assert_eq!(code, Some(2), "clap rejects the flag value");
-    let good = dir.path().join("good.toml");
-    std::fs::write(&good, GOOD).unwrap();
+    let good = good().write(dir.path(), "good.toml");
     std::fs::write(dir.path().join("tri.obj"), TRI).unwrap();
     // each: extra arguments, the output it must not write, what stderr must name
     let png = dir.path().join("out.png");
@@ -310,13 +311,13 @@ fn cli_reports_errors_without_panicking() {
 fn bad_vertex_attributes_and_textures_without_uvs() {
     let zero_vn = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 0\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n";
     expect(
-        GOOD,
+        &good().text(),
         &[("tri.obj", zero_vn)],
         &["tri.obj", "normal of vertex", "zero"],
     );
     let nan_vt = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt NaN 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
     expect(
-        GOOD,
+        &good().text(),
         &[("tri.obj", nan_vt)],
         &["tri.obj", "texture coordinate", "not finite"],
     );
@@ -328,7 +329,7 @@ fn bad_vertex_attributes_and_textures_without_uvs() {
     let scene = dir.path().join("bad.toml");
     std::fs::write(
         &scene,
-        GOOD.replace(
+        good().text().replace(
             "albedo = [0.5, 0.5, 0.5]",
             "albedo = [0.5, 0.5, 0.5]\nalbedo_texture = \"tex.png\"",
         ),

@@ -2,44 +2,32 @@
 //! summary on stdout; progress, warnings and errors on stderr; 0 for success,
 //! 1 for bad input, 2 for a malformed command line.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn rendeq(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(args)
-        .output()
-        .expect("run rendeq")
-}
+use common::builder::white_quad;
+use common::{rendeq, text};
 
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-/// A white quad in front of the camera, lit by `light` (TOML, may be empty).
-fn quad_scene(dir: &Path, light: &str) -> String {
-    let scene = format!(
-        "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
-         [[material]]\nname = \"white\"\ntype = \"lambert\"\n\
-         [[shape]]\ntype = \"quad\"\ncorner = [-1, -1, 0]\nedge_u = [2, 0, 0]\nedge_v = [0, 2, 0]\nmaterial = \"white\"\n{light}"
-    );
-    let path = dir.join(if light.is_empty() {
-        "dark.toml"
+/// The white quad of [`white_quad`] in `dir`, lit by a point light at
+/// z = 2 (`lit.toml`) or by nothing (`dark.toml`).
+fn quad_scene(dir: &Path, lit: bool) -> String {
+    let path = if lit {
+        white_quad()
+            .point_light([0.0, 0.0, 2.0])
+            .write(dir, "lit.toml")
     } else {
-        "lit.toml"
-    });
-    std::fs::write(&path, scene).unwrap();
+        white_quad().write(dir, "dark.toml")
+    };
     path.to_str().unwrap().to_string()
 }
-
-const POINT_LIGHT: &str = "[[light]]\ntype = \"point\"\nposition = [0, 0, 2]\n";
 
 #[test]
 fn render_prints_its_summary_on_stdout_and_warns_of_a_scene_without_light() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o.exr");
     let out = out.to_str().unwrap();
-    let dark = quad_scene(dir.path(), "");
+    let dark = quad_scene(dir.path(), false);
     let r = rendeq(&["render", &dark, "--spp", "2", "-o", out]);
     let (stdout, stderr) = (text(&r.stdout), text(&r.stderr));
     assert!(r.status.success(), "{stderr}");
@@ -58,7 +46,7 @@ fn render_prints_its_summary_on_stdout_and_warns_of_a_scene_without_light() {
         "{stderr}"
     );
 
-    let lit = quad_scene(dir.path(), POINT_LIGHT);
+    let lit = quad_scene(dir.path(), true);
     let r = rendeq(&["render", &lit, "--spp", "2", "-o", out]);
     assert!(r.status.success());
     assert!(!text(&r.stderr).contains("warning"), "{}", text(&r.stderr));
@@ -69,7 +57,7 @@ fn raster_prints_its_summary_on_stdout_and_warns_when_nothing_lights_it() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("o.png");
     let out = out.to_str().unwrap();
-    let dark = quad_scene(dir.path(), "");
+    let dark = quad_scene(dir.path(), false);
     let r = rendeq(&["raster", &dark, "-o", out]);
     let (stdout, stderr) = (text(&r.stdout), text(&r.stderr));
     assert!(r.status.success(), "{stderr}");
@@ -86,7 +74,7 @@ fn raster_prints_its_summary_on_stdout_and_warns_when_nothing_lights_it() {
             && !stderr.contains("--area-lights"),
         "{stderr}"
     );
-    let lit = quad_scene(dir.path(), POINT_LIGHT);
+    let lit = quad_scene(dir.path(), true);
     let r = rendeq(&["raster", &lit, "-o", out]);
     assert!(r.status.success() && !text(&r.stderr).contains("warning"));
 }
@@ -95,7 +83,7 @@ fn raster_prints_its_summary_on_stdout_and_warns_when_nothing_lights_it() {
 #[test]
 fn exit_codes_are_0_success_1_bad_input_2_malformed_command_line() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = quad_scene(dir.path(), POINT_LIGHT);
+    let scene = quad_scene(dir.path(), true);
     let broken = dir.path().join("broken.toml");
     std::fs::write(&broken, "[camera]\nfov = 40\n").unwrap();
     let broken = broken.to_str().unwrap();
@@ -138,7 +126,7 @@ fn exit_codes_are_0_success_1_bad_input_2_malformed_command_line() {
 fn a_closed_stdout_is_no_panic() {
     use std::process::{Command, Stdio};
     let dir = tempfile::tempdir().unwrap();
-    let scene = quad_scene(dir.path(), POINT_LIGHT);
+    let scene = quad_scene(dir.path(), true);
     // the pipe's reader is gone before rendeq starts: its first write fails
     let (reader, writer) = std::io::pipe().unwrap();
     drop(reader);

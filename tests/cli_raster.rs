@@ -1,30 +1,19 @@
 //! `rendeq raster`: outputs, flags and errors.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
+use common::{SceneBuilder, rendeq, scene_path};
 use rendeq::image_io::read_exr;
 use rendeq::raster::{
     DrawOptions, LightingModel, RasterScene, ShadingMethod, no_environment, rasterize,
 };
 use rendeq::scene::load_scene;
 
-fn scene_path() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/shading.toml")
-}
-
-fn rendeq(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(args)
-        .output()
-        .expect("run rendeq")
-}
-
 #[test]
 fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
     let dir = tempfile::tempdir().unwrap();
     let exr = dir.path().join("out.exr");
-    let scene = scene_path();
+    let scene = scene_path("shading.toml");
     let out = rendeq(&[
         "raster",
         scene.to_str().unwrap(),
@@ -74,7 +63,7 @@ fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
 fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("shaded.png");
-    let scene = scene_path();
+    let scene = scene_path("shading.toml");
     let out = rendeq(&[
         "raster",
         scene.to_str().unwrap(),
@@ -108,7 +97,7 @@ fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
 fn bad_output_extension_and_missing_scene_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let jpg = dir.path().join("x.jpg");
-    let scene = scene_path();
+    let scene = scene_path("shading.toml");
     let out = rendeq(&[
         "raster",
         scene.to_str().unwrap(),
@@ -139,38 +128,13 @@ fn bad_output_extension_and_missing_scene_are_clear_errors() {
 
 /// A white floor under a small square lamp facing down, seen from above: the
 /// camera's centre ray hits the floor right below the lamp.
-const LAMP_OVER_FLOOR: &str = r#"
-[camera]
-position = [0, 1, 3]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [33, 33]
-
-[[material]]
-name = "floor"
-type = "lambert"
-albedo = [0.5, 0.5, 0.5]
-
-[[material]]
-name = "lamp"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [10, 10, 10]
-
-[[shape]]
-type = "quad"
-corner = [-2, 0, 2]
-edge_u = [4, 0, 0]
-edge_v = [0, 0, -4]
-material = "floor"
-
-[[shape]]
-type = "quad"
-corner = [-0.1, 2, -0.1]
-edge_u = [0.2, 0, 0]
-edge_v = [0, 0, 0.2]
-material = "lamp"
-"#;
+fn lamp_over_floor() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 1.0, 3.0], [0.0; 3], 40.0, [33, 33])
+        .lambert("floor", [0.5; 3])
+        .emitter("lamp", [10.0; 3])
+        .quad([-2.0, 0.0, 2.0], [4.0, 0.0, 0.0], [0.0, 0.0, -4.0], "floor")
+        .quad([-0.1, 2.0, -0.1], [0.2, 0.0, 0.0], [0.0, 0.0, 0.2], "lamp")
+}
 
 /// Area lights do not light the rasterizer: the floor stays black, and a
 /// warning names `--area-lights point`. With that option each area light is a
@@ -180,8 +144,7 @@ material = "lamp"
 #[test]
 fn area_lights_light_the_raster_only_as_point_stand_ins() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("lamp.toml");
-    std::fs::write(&scene, LAMP_OVER_FLOOR).unwrap();
+    let scene = lamp_over_floor().write(dir.path(), "lamp.toml");
     let exr = dir.path().join("out.exr");
     let run = |extra: &[&str]| {
         let mut args = vec![

@@ -6,8 +6,8 @@ use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Command;
 
-use common::scenes::ROOM;
-use common::{ALPHA, load, render_mis, z_threshold};
+use common::scenes::room;
+use common::{ALPHA, SceneBuilder, load, render_mis, z_threshold};
 use glam::{DVec3, Vec3A};
 use rendeq::accel::Accel;
 use rendeq::compare::ambient::fit_ambient;
@@ -21,99 +21,55 @@ use rendeq::scene::{Scene, parse_scene};
 /// A convex scene (a cube of six quads, three visible) with Lambert, normalized
 /// Phong and normalized Blinn-Phong faces, lit only by a point, a spot (its
 /// ramp and both cone edges cross the top face) and a directional light.
-const CUBE: &str = r#"
-[camera]
-position = [3.2, 2.6, 4.0]
-look_at = [0, 0, 0]
-fov = 42
-resolution = [64, 64]
-
-[render]
-spp = 64
-max_depth = 2
-
-[[material]]
-name = "matte"
-type = "lambert"
-albedo = [0.7, 0.5, 0.3]
-
-[[material]]
-name = "phong"
-type = "phong"
-kd = [0.3, 0.4, 0.5]
-ks = [0.4, 0.4, 0.4]
-shininess = 12
-
-[[material]]
-name = "blinn"
-type = "blinn_phong"
-kd = [0.5, 0.3, 0.2]
-ks = [0.3, 0.3, 0.3]
-shininess = 20
-
-[[shape]]   # top, +Y
-type = "quad"
-corner = [-1, 1, -1]
-edge_u = [0, 0, 2]
-edge_v = [2, 0, 0]
-material = "phong"
-
-[[shape]]   # front, +Z
-type = "quad"
-corner = [-1, -1, 1]
-edge_u = [2, 0, 0]
-edge_v = [0, 2, 0]
-material = "blinn"
-
-[[shape]]   # right, +X
-type = "quad"
-corner = [1, -1, 1]
-edge_u = [0, 0, -2]
-edge_v = [0, 2, 0]
-material = "matte"
-
-[[shape]]   # bottom
-type = "quad"
-corner = [-1, -1, -1]
-edge_u = [2, 0, 0]
-edge_v = [0, 0, 2]
-material = "matte"
-
-[[shape]]   # back
-type = "quad"
-corner = [-1, -1, -1]
-edge_u = [0, 2, 0]
-edge_v = [2, 0, 0]
-material = "matte"
-
-[[shape]]   # left
-type = "quad"
-corner = [-1, -1, -1]
-edge_u = [0, 0, 2]
-edge_v = [0, 2, 0]
-material = "matte"
-
-[[light]]
-type = "point"
-position = [2.0, 3.0, 3.0]
-color = [1, 0.9, 0.8]
-intensity = 6
-
-[[light]]
-type = "spot"
-position = [0.3, 4.0, 0.2]
-direction = [0, -1, 0]
-beam_width = 10
-cut_off_angle = 22
-color = [0.8, 0.9, 1]
-intensity = 20
-
-[[light]]
-type = "directional"
-direction = [-0.3, -1, -0.5]
-color = [1, 1, 1]
-intensity = 0.8
-"#;
+fn cube() -> SceneBuilder {
+    let b = SceneBuilder::camera([3.2, 2.6, 4.0], [0.0; 3], 42.0, [64, 64])
+        .spp_depth(64, 2)
+        .lambert("matte", [0.7, 0.5, 0.3])
+        .material("phong", "phong")
+        .set("kd", [0.3, 0.4, 0.5])
+        .set("ks", [0.4; 3])
+        .set("shininess", 12.0)
+        .material("blinn_phong", "blinn")
+        .set("kd", [0.5, 0.3, 0.2])
+        .set("ks", [0.3; 3])
+        .set("shininess", 20.0);
+    // top (+Y), front (+Z), right (+X), bottom, back, left
+    b.quad([-1.0, 1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0], "phong")
+        .quad([-1.0, -1.0, 1.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0], "blinn")
+        .quad([1.0, -1.0, 1.0], [0.0, 0.0, -2.0], [0.0, 2.0, 0.0], "matte")
+        .quad(
+            [-1.0, -1.0, -1.0],
+            [2.0, 0.0, 0.0],
+            [0.0, 0.0, 2.0],
+            "matte",
+        )
+        .quad(
+            [-1.0, -1.0, -1.0],
+            [0.0, 2.0, 0.0],
+            [2.0, 0.0, 0.0],
+            "matte",
+        )
+        .quad(
+            [-1.0, -1.0, -1.0],
+            [0.0, 0.0, 2.0],
+            [0.0, 2.0, 0.0],
+            "matte",
+        )
+        .point_light([2.0, 3.0, 3.0])
+        .set("color", [1.0, 0.9, 0.8])
+        .set("intensity", 6.0)
+        .light("spot")
+        .set("position", [0.3, 4.0, 0.2])
+        .set("direction", [0.0, -1.0, 0.0])
+        .set("beam_width", 10.0)
+        .set("cut_off_angle", 22.0)
+        .set("color", [0.8, 0.9, 1.0])
+        .set("intensity", 20.0)
+        .light("directional")
+        .set("direction", [-0.3, -1.0, -0.5])
+        .set("color", [1.0; 3])
+        .set("intensity", 0.8)
+}
 
 /// The raster in radiometric mode with Phong shading equals the path tracer's
 /// direct layer at every pixel away from object edges, within the path
@@ -123,7 +79,7 @@ intensity = 0.8
 /// far below the film's standard error; f32 rounding gets 1e-5 relative.
 #[test]
 fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
-    let mut scene: Scene = parse_scene(CUBE, Path::new("cube.toml"), Path::new("."))
+    let mut scene: Scene = parse_scene(&cube().text(), Path::new("cube.toml"), Path::new("."))
         .unwrap_or_else(|e| panic!("{e:#}"));
     if let Ok(seed) = std::env::var("RENDEQ_TEST_SEED") {
         scene.render.seed = seed.parse().unwrap();
@@ -249,7 +205,7 @@ fn the_fitted_ambient_of_a_convex_object_under_a_uniform_sky_is_pi_l_sky() {
 /// `metrics.json` name the objects by their `name`, else `shape #N (type)`.
 #[test]
 fn ambient_per_object_lies_between_the_objects_a_pixel_covers() {
-    let scene = parse_scene(ROOM, Path::new("room.toml"), Path::new(".")).unwrap();
+    let scene = parse_scene(&room().text(), Path::new("room.toml"), Path::new(".")).unwrap();
     let opts = CompareOptions::default();
     let n = opts.supersampling;
     let c = compare(&scene, &opts).unwrap();

@@ -7,6 +7,7 @@ mod common;
 
 use std::path::Path;
 
+use common::SceneBuilder;
 use common::scenes::{pixel, render_film, scene};
 use glam::{DVec3, Vec2, Vec3, Vec3A};
 use rendeq::bsdf::PhongModel;
@@ -136,18 +137,12 @@ fn cubemap_block_appears_where_the_convention_says() {
     }
 }
 
-const CAMERA_AT_ORIGIN: &str = r#"
-[camera]
-position = [0, 0, 0]
-look_at = [0, 0, 1]
-up = [0, 1, 0]
-fov = 90
-resolution = [16, 16]
-
-[render]
-spp = 4
-max_depth = -1
-"#;
+/// A camera at the origin looking along +z, 16 x 16 pixels at 4 spp.
+fn camera_at_origin() -> SceneBuilder {
+    SceneBuilder::camera([0.0; 3], [0.0, 0.0, 1.0], 90.0, [16, 16])
+        .table("camera", "up", [0.0, 1.0, 0.0])
+        .spp_depth(4, -1)
+}
 
 fn write_rgb_exr(path: &Path, t: &Texture) {
     let ch = |c: usize| {
@@ -215,8 +210,10 @@ fn files_load_and_render_in_the_documented_orientation() {
     let dir = tempfile::tempdir().unwrap();
     // lat-long EXR: block at +X; a camera looking +X sees it in the centre
     write_rgb_exr(&dir.path().join("x.exr"), &latlong_block(Vec3A::X));
-    let text = CAMERA_AT_ORIGIN.replace("look_at = [0, 0, 1]", "look_at = [1, 0, 0]")
-        + "[environment]\ntype = \"latlong\"\nfile = \"x.exr\"\n";
+    let text = camera_at_origin()
+        .table("camera", "look_at", [1.0, 0.0, 0.0])
+        .latlong_sky("x.exr")
+        .text();
     let film = render_film(&scene(&text, dir.path()));
     let centre = pixel(&film, 8, 8).0.x;
     assert!(centre > 5.0, "centre {centre}");
@@ -229,10 +226,7 @@ fn files_load_and_render_in_the_documented_orientation() {
     image::codecs::hdr::HdrEncoder::new(f)
         .encode(&rgb, t.width as usize, t.height as usize)
         .unwrap();
-    let s = scene(
-        &(CAMERA_AT_ORIGIN.to_string() + "[environment]\ntype = \"latlong\"\nfile = \"x.hdr\"\n"),
-        dir.path(),
-    );
+    let s = scene(&camera_at_origin().latlong_sky("x.hdr").text(), dir.path());
     let env = s.environment.as_ref().unwrap();
     assert!((env.lookup(Vec3A::X).x - 10.0).abs() < 0.1);
 
@@ -250,8 +244,10 @@ fn files_load_and_render_in_the_documented_orientation() {
         .unwrap();
         write_png(&dir.path().join(format!("{n}.png")), &t);
     }
-    let text = CAMERA_AT_ORIGIN.to_string()
-        + "[environment]\ntype = \"cubemap\"\nfiles = [\"px.png\", \"nx.png\", \"py.png\", \"ny.png\", \"pz.png\", \"nz.png\"]\n";
+    let text = camera_at_origin()
+        .environment("cubemap")
+        .set("files", names.map(|n| format!("{n}.png")))
+        .text();
     let film = render_film(&scene(&text, dir.path()));
     assert_eq!(brightest_quadrant(&film), (false, false));
     let s = scene(&text, dir.path());
@@ -262,31 +258,30 @@ fn files_load_and_render_in_the_documented_orientation() {
 #[test]
 fn bad_environment_input_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
-    let err = |extra: &str| {
-        let text = CAMERA_AT_ORIGIN.to_string() + extra;
+    let err = |sky: SceneBuilder| {
+        let text = sky.text();
         let e = rendeq::scene::parse_scene(&text, &dir.path().join("sky.toml"), dir.path())
             .expect_err("must fail");
         format!("{e:#}")
     };
-    let e = err("[environment]\ntype = \"latlong\"\nfile = \"missing.exr\"\n");
+    let sky = |ty: &str| camera_at_origin().environment(ty);
+    let e = err(sky("latlong").set("file", "missing.exr"));
     assert!(
         e.contains("sky.toml") && e.contains("[environment]") && e.contains("missing.exr"),
         "{e}"
     );
-    let e = err("[environment]\ntype = \"cubemap\"\nfiles = [\"a.png\"]\n");
+    let e = err(sky("cubemap").set("files", ["a.png"]));
     assert!(e.contains("6 face images"), "{e}");
-    let e = err("[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\nscale = -1\n");
+    let e = err(camera_at_origin().constant_sky([1.0; 3]).set("scale", -1.0));
     assert!(e.contains("scale"), "{e}");
-    let e = err("[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\nrotate = 3\n");
+    let e = err(camera_at_origin().constant_sky([1.0; 3]).set("rotate", 3));
     assert!(e.contains("rotate"), "{e}");
     // a non-square face
     write_png(
         &dir.path().join("wide.png"),
         &Texture::new(4, 2, vec![Vec3::ZERO; 8]).unwrap(),
     );
-    let e = err(
-        "[environment]\ntype = \"cubemap\"\nfiles = [\"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\", \"wide.png\"]\n",
-    );
+    let e = err(sky("cubemap").set("files", ["wide.png"; 6]));
     assert!(e.contains("square") && e.contains("+X"), "{e}");
 }
 
@@ -320,42 +315,19 @@ fn assert_pixel(
 
 /// A unit Lambert sphere (albedo `rho`) under a constant environment of
 /// radiance 1, seen from z = 4 at `res` x `res` pixels, 64 spp, unlimited depth.
-fn lambert_sphere_under_constant_sky(rho: f32, res: u32) -> String {
-    format!(
-        r#"
-[camera]
-position = [0, 0, 4]
-look_at = [0, 0, 0]
-fov = 35
-resolution = [{res}, {res}]
-
-[render]
-spp = 64
-max_depth = -1
-
-[[material]]
-name = "ball"
-type = "lambert"
-albedo = [{rho}, {rho}, {rho}]
-
-[[shape]]
-type = "sphere"
-center = [0, 0, 0]
-radius = 1
-material = "ball"
-
-[environment]
-type = "constant"
-radiance = [1, 1, 1]
-"#
-    )
+fn lambert_sphere_under_constant_sky(rho: f32, res: u32) -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, 4.0], [0.0; 3], 35.0, [res, res])
+        .spp_depth(64, -1)
+        .lambert("ball", [rho; 3])
+        .sphere([0.0; 3], 1.0, "ball")
+        .constant_sky([1.0; 3])
 }
 
 #[test]
 fn environment_furnace() {
     // a Lambert sphere of albedo 1 under a constant environment of radiance 1:
     // every pixel is 1 (the sphere absorbs nothing), at unlimited depth
-    let text = lambert_sphere_under_constant_sky(1.0, 24);
+    let text = lambert_sphere_under_constant_sky(1.0, 24).text();
     let dir = tempfile::tempdir().unwrap();
     let film = render_film(&scene(&text, dir.path()));
     // every pixel, and the image mean with its standard error
@@ -384,26 +356,23 @@ fn latlong_and_cubemap_furnaces_with_light_sampling() {
             &Texture::new(16, 16, vec![Vec3::ONE; 256]).unwrap(),
         );
     }
-    let files: Vec<String> = names.iter().map(|n| format!("\"{n}.exr\"")).collect();
     let body = lambert_sphere_under_constant_sky(1.0, 32)
-        .replace("position = [0, 0, 4]", "position = [0, 0.2, 2]")
-        .replace("fov = 35", "fov = 30")
-        .replace("spp = 64", "spp = 4096");
-    let constant = "[environment]\ntype = \"constant\"\nradiance = [1, 1, 1]\n";
-    for (what, env) in [
+        .table("camera", "position", [0.0, 0.2, 2.0])
+        .table("camera", "fov", 30.0)
+        .render("spp", 4096);
+    for (what, sky) in [
         (
             "lat-long",
-            "[environment]\ntype = \"latlong\"\nfile = \"white.exr\"\nrotate_y = 17\n".to_string(),
+            body.clone().latlong_sky("white.exr").set("rotate_y", 17.0),
         ),
         (
             "cubemap",
-            format!(
-                "[environment]\ntype = \"cubemap\"\nfiles = [{}]\n",
-                files.join(", ")
-            ),
+            body.clone()
+                .environment("cubemap")
+                .set("files", names.map(|n| format!("{n}.exr"))),
         ),
     ] {
-        let s = scene(&body.replace(constant, &env), dir.path());
+        let s = sky.scene(dir.path());
         assert!(s.environment.is_some());
         let film = common::render_with(&s, rendeq::integrator::Strategy::Nee, Some(2));
         assert!(
@@ -444,36 +413,12 @@ fn phong_furnace_matches_directional_albedo() {
                 let i = (x as usize).min(k - 1);
                 table[i] + (table[i + 1] - table[i]) * (x - i as f64)
             };
-            let text = format!(
-                r#"
-[camera]
-position = [0, 0, {cam_z}]
-look_at = [0, 0, 0]
-fov = {fov}
-resolution = [{res}, {res}]
-
-[render]
-spp = 128
-max_depth = -1
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [{kd}, {kd}, {kd}]
-ks = [{ks}, {ks}, {ks}]
-shininess = {n}
-
-[[shape]]
-type = "sphere"
-center = [0, 0, 0]
-radius = 1
-material = "glossy"
-
-[environment]
-type = "constant"
-radiance = [1, 1, 1]
-"#
-            );
+            let text = SceneBuilder::camera([0.0, 0.0, cam_z as f32], [0.0; 3], fov, [res, res])
+                .spp_depth(128, -1)
+                .phong("phong", "glossy", kd, ks, n)
+                .sphere([0.0; 3], 1.0, "glossy")
+                .constant_sky([1.0; 3])
+                .text();
             let dir = tempfile::tempdir().unwrap();
             let film = render_film(&scene(&text, dir.path()));
             let z = z_film(&film);
@@ -581,36 +526,12 @@ fn phong_family_furnaces_with_vertex_normals() {
         ("phong_classic", 0.3, 0.5, 10.0, &[Strategy::Mis][..]),
         ("blinn_phong_classic", 0.2, 0.5, 30.0, &[Strategy::Mis][..]),
     ] {
-        let text = format!(
-            r#"
-[camera]
-position = [{}, {}, {}]
-look_at = [0, 0, 0]
-fov = 0.1
-resolution = [8, 8]
-
-[render]
-spp = 8192
-max_depth = -1
-
-[[material]]
-name = "glossy"
-type = "{ty}"
-kd = [{kd}, {kd}, {kd}]
-ks = [{ks}, {ks}, {ks}]
-shininess = {n}
-
-[[shape]]
-type = "obj"
-file = "plane.obj"
-material = "glossy"
-
-[environment]
-type = "latlong"
-file = "white.exr"
-"#,
-            cam.x, cam.y, cam.z
-        );
+        let text = SceneBuilder::camera(cam.to_array(), [0.0; 3], 0.1, [8, 8])
+            .spp_depth(8192, -1)
+            .phong(ty, "glossy", kd as f32, ks as f32, n as f32)
+            .obj("plane.obj", Some("glossy"))
+            .latlong_sky("white.exr")
+            .text();
         let s = scene(&text, dir.path());
         let bsdf = s.materials[0].bsdf;
         let wo_local = frame.to_local(wo);
@@ -684,51 +605,26 @@ fn latlong_and_cubemap_of_one_function_render_alike() {
             &Texture::new(c, c, t).unwrap(),
         );
     }
-    let body = r#"
-[camera]
-position = [0, 0.5, 4]
-look_at = [0, 0, 0]
-fov = 50
-resolution = [24, 24]
-
-[render]
-spp = 64
-max_depth = -1
-
-[[material]]
-name = "matte"
-type = "lambert"
-albedo = [0.8, 0.6, 0.4]
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [0.2, 0.2, 0.2]
-ks = [0.7, 0.7, 0.7]
-shininess = 30
-
-[[shape]]
-type = "sphere"
-center = [-1.05, 0, 0]
-radius = 1
-material = "matte"
-
-[[shape]]
-type = "sphere"
-center = [1.05, 0, 0]
-radius = 1
-material = "glossy"
-"#;
-    let a = render_film(&scene(
-        &format!("{body}\n[environment]\ntype = \"latlong\"\nfile = \"sky.exr\"\nrotate_y = 40\n"),
-        dir.path(),
-    ));
-    let b = render_film(&scene(
-        &format!(
-            "{body}\n[environment]\ntype = \"cubemap\"\nfiles = [\"px.exr\", \"nx.exr\", \"py.exr\", \"ny.exr\", \"pz.exr\", \"nz.exr\"]\nrotate_y = 40\n"
-        ),
-        dir.path(),
-    ));
+    let body = SceneBuilder::camera([0.0, 0.5, 4.0], [0.0; 3], 50.0, [24, 24])
+        .spp_depth(64, -1)
+        .lambert("matte", [0.8, 0.6, 0.4])
+        .phong("phong", "glossy", 0.2, 0.7, 30.0)
+        .sphere([-1.05, 0.0, 0.0], 1.0, "matte")
+        .sphere([1.05, 0.0, 0.0], 1.0, "glossy");
+    let a = render_film(
+        &body
+            .clone()
+            .latlong_sky("sky.exr")
+            .set("rotate_y", 40.0)
+            .scene(dir.path()),
+    );
+    let b = render_film(
+        &body
+            .environment("cubemap")
+            .set("files", names.map(|n| format!("{n}.exr")))
+            .set("rotate_y", 40.0)
+            .scene(dir.path()),
+    );
     // 1e-3: both maps interpolate the same smooth function bilinearly
     common::assert_films_agree(&a, &b, 1e-3, 1, "latlong vs cubemap");
 }
@@ -741,7 +637,7 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     // light vertex 2), and nothing is `indirect` (the sphere never sees itself)
     let text = lambert_sphere_under_constant_sky(0.5, 16);
     let dir = tempfile::tempdir().unwrap();
-    let film = render_film(&scene(&text, dir.path()));
+    let film = render_film(&text.scene(dir.path()));
     let corner = &film.pixels[0];
     assert_eq!(corner.emitted.mean, DVec3::ONE);
     assert_eq!(corner.direct.mean + corner.indirect.mean, DVec3::ZERO);
@@ -752,10 +648,7 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     let z = common::z_threshold(common::ALPHA, 1);
     assert!((centre.direct.mean.x - 0.5).abs() <= z * se + 1e-6);
     // with max_depth 1 only the escaped camera rays remain
-    let film = render_film(&scene(
-        &text.replace("max_depth = -1", "max_depth = 1"),
-        dir.path(),
-    ));
+    let film = render_film(&text.render("max_depth", 1).scene(dir.path()));
     assert_eq!(film.pixels[8 * 16 + 8].beauty.mean, DVec3::ZERO);
     assert_eq!(film.pixels[0].beauty.mean, DVec3::ONE);
 }
@@ -782,47 +675,14 @@ fn light_bsdf_and_mis_strategies_agree_under_an_environment() {
         }
     }
     write_rgb_exr(&dir.path().join("sky.exr"), &Texture::new(w, h, t).unwrap());
-    let text = r#"
-[camera]
-position = [0, 0.5, 4]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [12, 12]
-
-[render]
-spp = 256
-max_depth = 3
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [0.3, 0.3, 0.3]
-ks = [0.6, 0.6, 0.6]
-shininess = 5
-
-[[material]]
-name = "lamp"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [2, 2, 2]
-
-[[shape]]
-type = "sphere"
-center = [0, 0, 0]
-radius = 1
-material = "glossy"
-
-[[shape]]
-type = "sphere"
-center = [-1.8, 1.5, 1]
-radius = 0.5
-material = "lamp"
-
-[environment]
-type = "latlong"
-file = "sky.exr"
-"#;
-    let s = scene(text, dir.path());
+    let s = SceneBuilder::camera([0.0, 0.5, 4.0], [0.0; 3], 40.0, [12, 12])
+        .spp_depth(256, 3)
+        .phong("phong", "glossy", 0.3, 0.6, 5.0)
+        .emitter("lamp", [2.0; 3])
+        .sphere([0.0; 3], 1.0, "glossy")
+        .sphere([-1.8, 1.5, 1.0], 0.5, "lamp")
+        .latlong_sky("sky.exr")
+        .scene(dir.path());
     let film = |strategy| {
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),
@@ -889,37 +749,19 @@ fn light_and_bsdf_sampling_agree_on_a_sun_seen_in_a_sharp_lobe() {
     let dir = tempfile::tempdir().unwrap();
     write_rgb_exr(&dir.path().join("sun.exr"), &Texture::new(w, h, t).unwrap());
     // the camera looks down at the plane, whose mirror directions sweep over the sun
-    let text = r#"
-[camera]
-position = [0, 1.2, 2.2]
-look_at = [0.45, 0, 1.45]
-fov = 45
-resolution = [32, 32]
-
-[render]
-spp = 1
-max_depth = 2
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [0, 0, 0]
-ks = [0.9, 0.9, 0.9]
-shininess = 200
-
-[[shape]]
-type = "quad"
-corner = [-5, 0, 5]
-edge_u = [10, 0, 0]
-edge_v = [0, 0, -10]
-material = "glossy"
-
-[environment]
-type = "latlong"
-file = "sun.exr"
-"#;
+    let text = SceneBuilder::camera([0.0, 1.2, 2.2], [0.45, 0.0, 1.45], 45.0, [32, 32])
+        .spp_depth(1, 2)
+        .phong("phong", "glossy", 0.0, 0.9, 200.0)
+        .quad(
+            [-5.0, 0.0, 5.0],
+            [10.0, 0.0, 0.0],
+            [0.0, 0.0, -10.0],
+            "glossy",
+        )
+        .latlong_sky("sun.exr")
+        .text();
     let film = |strategy, spp| {
-        let mut s = scene(text, dir.path());
+        let mut s = scene(&text, dir.path());
         s.render.spp = spp;
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),

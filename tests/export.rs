@@ -139,18 +139,14 @@ fn mitsuba_lookup(
 #[test]
 fn the_latlong_map_in_mitsubas_addressing_is_the_same_sky() {
     let dir = tempfile::tempdir().unwrap();
-    let toml = dir.path().join("sky.toml");
-    std::fs::write(
-        &toml,
-        format!(
-            "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 30\nresolution = [8, 8]\n\n\
-             [[material]]\nname = \"m\"\ntype = \"lambert\"\n\n\
-             [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n\n\
-             [environment]\ntype = \"latlong\"\nfile = \"{}\"\nscale = 2\nrotate_y = 30\n",
-            scene_path("env/sky.exr").display()
-        ),
-    )
-    .unwrap();
+    let sky = scene_path("env/sky.exr").display().to_string();
+    let toml = SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 30.0, [8, 8])
+        .material("lambert", "m")
+        .sphere([0.0; 3], 1.0, "m")
+        .latlong_sky(&sky)
+        .set("scale", 2.0)
+        .set("rotate_y", 30.0)
+        .write(dir.path(), "sky.toml");
     let xml = dir.path().join("out.xml");
     write(&toml, &xml).unwrap();
     let text = std::fs::read_to_string(&xml).unwrap();
@@ -221,14 +217,11 @@ fn obj_normals_carry_over_as_face_normals_or_not() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",
     )
     .unwrap();
-    let scene = dir.path().join("s.toml");
-    std::fs::write(
-        &scene,
-        "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
-         [[material]]\nname = \"m\"\ntype = \"lambert\"\n\
-         [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\nsmooth_normals = true\n",
-    )
-    .unwrap();
+    let scene = SceneBuilder::camera([0.0, 0.0, 3.0], [0.0; 3], 40.0, [8, 8])
+        .material("lambert", "m")
+        .obj("tri.obj", Some("m"))
+        .set("smooth_normals", true)
+        .write(dir.path(), "s.toml");
     let Err(err) = export(&scene, "unused.exr") else {
         panic!("exported smooth_normals over a file's vn")
     };

@@ -5,29 +5,26 @@
 
 mod common;
 
+use common::SceneBuilder;
 use common::chi2::{SphereGrid, assert_chi2};
-use common::scenes::scene;
 use glam::{Vec2, Vec3, Vec3A};
 use rendeq::light::environment::{EnvMap, Environment, cube_direction, latlong_direction};
 use rendeq::prepared::PreparedScene;
 use rendeq::sampler::Sampler;
 use rendeq::texture::Texture;
 
-const CAMERA: &str = r#"
-[camera]
-position = [0, 0, 10]
-look_at = [0, 0, 0]
-fov = 30
-resolution = [8, 8]
-"#;
+/// The camera every light-set case's scene has (its view is not used).
+fn camera() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, 10.0], [0.0; 3], 30.0, [8, 8])
+}
 
 /// Chi-square of `LightSet::sample` from `p` against the density the light set
 /// reports for the direction: `pdf(p, hit)` for the emitter the direction hits
 /// plus `environment_pdf(d)`. Each sample's own density must be one of the two
 /// parts: that of the strategy (area light or environment) that drew it.
-fn check_light_set(name: &str, text: &str, p: Vec3A, grid: SphereGrid) {
+fn check_light_set(name: &str, scene: &SceneBuilder, p: Vec3A, grid: SphereGrid) {
     let dir = tempfile::tempdir().unwrap();
-    let s = scene(text, dir.path());
+    let s = scene.scene(dir.path());
     let prepared = PreparedScene::new(&s);
     let (accel, lights) = (&prepared.accel, &prepared.lights);
     // Samples whose reported density differs from the one recomputed by
@@ -84,41 +81,36 @@ fn assert_rare<T: std::fmt::Debug>(name: &str, what: &str, mismatches: &[T], sam
     );
 }
 
-/// A `[[material]]` named `name` emitting `emission` and a `[[shape]]` quad
-/// (`corner`, `edge_u`, `edge_v`) made of it.
-fn quad_light(name: &str, emission: &str, corner: &str, edge_u: &str, edge_v: &str) -> String {
-    format!(
-        r#"
-[[material]]
-name = "{name}"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = {emission}
-
-[[shape]]
-type = "quad"
-corner = {corner}
-edge_u = {edge_u}
-edge_v = {edge_v}
-material = "{name}"
-"#
-    )
+/// `scene` with a `[[material]]` named `name` emitting `emission` and a
+/// `[[shape]]` quad (`corner`, `edge_u`, `edge_v`) made of it.
+fn quad_light(
+    scene: SceneBuilder,
+    name: &str,
+    emission: [f32; 3],
+    corner: [f32; 3],
+    edge_u: [f32; 3],
+    edge_v: [f32; 3],
+) -> SceneBuilder {
+    scene
+        .emitter(name, emission)
+        .quad(corner, edge_u, edge_v, name)
 }
 
 /// The quad light most cases use: 2 x 1.5 at y = 2, emitting downwards.
-fn quad_light_above() -> String {
+fn quad_light_above() -> SceneBuilder {
     quad_light(
+        camera(),
         "light",
-        "[4, 3, 2]",
-        "[-1, 2, -0.5]",
-        "[2, 0, 0]",
-        "[0, 0, 1.5]",
+        [4.0, 3.0, 2.0],
+        [-1.0, 2.0, -0.5],
+        [2.0, 0.0, 0.0],
+        [0.0, 0.0, 1.5],
     )
 }
 
 #[test]
 fn chi2_triangle_lights() {
-    let text = format!("{CAMERA}{}", quad_light_above());
+    let text = quad_light_above();
     // below the quad (it emits on the side of edge_u x edge_v = -Y), near and off-centre
     check_light_set(
         "quad light from below",
@@ -134,14 +126,14 @@ fn chi2_triangle_lights() {
     );
     // a second, smaller and dimmer quad: four triangles of unequal power, so
     // the alias table's bins split between a light and its alias
-    let dim = quad_light(
+    let two = quad_light(
+        text.clone(),
         "dim",
-        "[0.5, 1, 0.25]",
-        "[-2, 1, 1]",
-        "[0.7, 0, 0]",
-        "[0, 0, 0.4]",
+        [0.5, 1.0, 0.25],
+        [-2.0, 1.0, 1.0],
+        [0.7, 0.0, 0.0],
+        [0.0, 0.0, 0.4],
     );
-    let two = format!("{text}{dim}");
     check_light_set(
         "two unequal quad lights",
         &two,
@@ -151,23 +143,11 @@ fn chi2_triangle_lights() {
 }
 
 /// The camera and an emitting sphere of radius 0.5 at (0, 1, 0).
-fn sphere_light_scene(two_sided: bool) -> String {
-    format!(
-        r#"{CAMERA}
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [1, 2, 3]
-two_sided = {two_sided}
-
-[[shape]]
-type = "sphere"
-center = [0, 1, 0]
-radius = 0.5
-material = "light"
-"#
-    )
+fn sphere_light_scene(two_sided: bool) -> SceneBuilder {
+    camera()
+        .emitter("light", [1.0, 2.0, 3.0])
+        .set("two_sided", two_sided)
+        .sphere([0.0, 1.0, 0.0], 0.5, "light")
 }
 
 /// 1 - cos(theta_max) of the cone a sphere of radius `r` at distance `dc`
@@ -185,9 +165,8 @@ fn one_minus_cos_max(r: f64, dc: f64) -> f64 {
 /// 2e-4 off just above 1.5 degrees.)
 #[test]
 fn sphere_light_pdf_is_the_uniform_cone_density_at_any_distance() {
-    let text = sphere_light_scene(false);
     let dir = tempfile::tempdir().unwrap();
-    let s = scene(&text, dir.path());
+    let s = sphere_light_scene(false).scene(dir.path());
     let prepared = PreparedScene::new(&s);
     let (accel, lights) = (&prepared.accel, &prepared.lights);
     let (center, r) = (glam::DVec3::new(0.0, 1.0, 0.0), 0.5f64);
@@ -224,9 +203,8 @@ fn sphere_light_pdf_is_the_uniform_cone_density_at_any_distance() {
 /// implementation), and every sample's density is the uniform cone's.
 #[test]
 fn chi2_small_cone_sphere_light() {
-    let text = sphere_light_scene(false);
     let dir = tempfile::tempdir().unwrap();
-    let s = scene(&text, dir.path());
+    let s = sphere_light_scene(false).scene(dir.path());
     let lights = PreparedScene::new(&s).lights;
     let center = glam::DVec3::new(0.0, 1.0, 0.0);
     let p = Vec3A::new(0.0, -49.0, 1.0);
@@ -412,10 +390,7 @@ fn chi2_constant_environment() {
 
 #[test]
 fn chi2_area_lights_and_environment_together() {
-    let text = format!(
-        "{CAMERA}{}\n[environment]\ntype = \"constant\"\nradiance = [0.5, 0.5, 0.5]\n",
-        quad_light_above()
-    );
+    let text = quad_light_above().constant_sky([0.5; 3]);
     check_light_set(
         "quad light + constant environment",
         &text,

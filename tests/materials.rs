@@ -5,6 +5,7 @@ mod common;
 
 use std::path::Path;
 
+use common::SceneBuilder;
 use common::scenes::{pixel, render_film, scene};
 use glam::{Vec2, Vec3A};
 use rendeq::bsdf::Bsdf;
@@ -12,13 +13,10 @@ use rendeq::bsdf::PhongModel;
 use rendeq::color::srgb_to_linear;
 use rendeq::scene::parse_scene;
 
-const CAMERA: &str = r#"
-[camera]
-position = [0, 0, 3]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [16, 16]
-"#;
+/// The camera of the parse tests (nothing renders).
+fn camera() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, 3.0], [0.0; 3], 40.0, [16, 16])
+}
 
 fn parse_err(text: &str, base: &Path) -> String {
     let e =
@@ -42,9 +40,12 @@ fn phong_types_parse_with_their_fields() {
         ("blinn_phong", PhongModel::BlinnPhong),
         ("blinn_phong_classic", PhongModel::BlinnPhongClassic),
     ] {
-        let text = format!(
-            "{CAMERA}[[material]]\nname = \"m\"\ntype = \"{ty}\"\nkd = [0.2, 0.3, 0.4]\nks = [0.5, 0.5, 0.5]\nshininess = 42\n"
-        );
+        let text = camera()
+            .material(ty, "m")
+            .set("kd", [0.2, 0.3, 0.4])
+            .set("ks", [0.5; 3])
+            .set("shininess", 42.0)
+            .text();
         let s = scene(&text, dir.path());
         let Bsdf::Phong(p) = s.materials[0].bsdf else {
             panic!("{ty}: not a Phong BSDF")
@@ -56,9 +57,11 @@ fn phong_types_parse_with_their_fields() {
     }
     // a typo is an error naming the field
     let e = parse_err(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"m\"\ntype = \"phong\"\nks = [0.5, 0.5, 0.5]\nshinyness = 4\n"
-        ),
+        &camera()
+            .material("phong", "m")
+            .set("ks", [0.5; 3])
+            .set("shinyness", 4.0)
+            .text(),
         dir.path(),
     );
     assert!(e.contains("shinyness"), "{e}");
@@ -73,12 +76,8 @@ fn phong_types_parse_with_their_fields() {
 #[test]
 fn classic_models_are_checked_with_their_real_albedo() {
     let dir = tempfile::tempdir().unwrap();
-    let m = |ty: &str, kd: f32, ks: f32, n: f32, extra: &str| {
-        format!(
-            "{CAMERA}[[material]]\nname = \"classic\"\ntype = \"{ty}\"\nkd = [{kd}, {kd}, {kd}]\nks = [{ks}, {ks}, {ks}]\nshininess = {n}\n{extra}"
-        )
-    };
-    let e = parse_err(&m("blinn_phong_classic", 0.5, 0.5, 10.0, ""), dir.path());
+    let m = |ty: &str, kd: f32, ks: f32, n: f32| camera().phong(ty, "classic", kd, ks, n);
+    let e = parse_err(&m("blinn_phong_classic", 0.5, 0.5, 10.0).text(), dir.path());
     assert!(
         e.contains("scene.toml")
             && e.contains("\"classic\"")
@@ -87,30 +86,23 @@ fn classic_models_are_checked_with_their_real_albedo() {
             && e.contains("allow_energy_gain"),
         "{e}"
     );
-    let e = parse_err(&m("phong_classic", 0.2, 0.3, 1.0, ""), dir.path());
+    let e = parse_err(&m("phong_classic", 0.2, 0.3, 1.0).text(), dir.path());
     assert!(e.contains("1.1425") && e.contains("3.1416"), "{e}");
-    scene(
-        &m(
-            "blinn_phong_classic",
-            0.5,
-            0.5,
-            10.0,
-            "allow_energy_gain = true\n",
-        ),
-        dir.path(),
-    );
-    scene(&m("phong_classic", 0.9, 0.5, 100.0, ""), dir.path());
+    m("blinn_phong_classic", 0.5, 0.5, 10.0)
+        .set("allow_energy_gain", true)
+        .scene(dir.path());
+    m("phong_classic", 0.9, 0.5, 100.0).scene(dir.path());
 }
 
 #[test]
 fn energy_gain_is_rejected_unless_allowed() {
     let dir = tempfile::tempdir().unwrap();
-    let m = |extra: &str| {
-        format!(
-            "{CAMERA}[[material]]\nname = \"shiny\"\ntype = \"phong\"\nkd = [0.6, 0.2, 0.2]\nks = [0.5, 0.5, 0.5]\nshininess = 10\n{extra}"
-        )
-    };
-    let e = parse_err(&m(""), dir.path());
+    let shiny = camera()
+        .material("phong", "shiny")
+        .set("kd", [0.6, 0.2, 0.2])
+        .set("ks", [0.5; 3])
+        .set("shininess", 10.0);
+    let e = parse_err(&shiny.text(), dir.path());
     assert!(
         e.contains("scene.toml")
             && e.contains("\"shiny\"")
@@ -118,18 +110,17 @@ fn energy_gain_is_rejected_unless_allowed() {
             && e.contains("allow_energy_gain"),
         "{e}"
     );
-    scene(&m("allow_energy_gain = true\n"), dir.path());
+    shiny.set("allow_energy_gain", true).scene(dir.path());
     // exactly 1 per channel is fine
-    scene(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"m\"\ntype = \"blinn_phong\"\nkd = [0.5, 0.5, 0.5]\nks = [0.5, 0.5, 0.5]\nshininess = 10\n"
-        ),
-        dir.path(),
-    );
+    camera()
+        .phong("blinn_phong", "m", 0.5, 0.5, 10.0)
+        .scene(dir.path());
     let e = parse_err(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"m\"\ntype = \"phong\"\nks = [0.5, 0.5, 0.5]\nshininess = -1\n"
-        ),
+        &camera()
+            .material("phong", "m")
+            .set("ks", [0.5; 3])
+            .set("shininess", -1.0)
+            .text(),
         dir.path(),
     );
     assert!(e.contains("shininess"), "{e}");
@@ -139,9 +130,15 @@ fn energy_gain_is_rejected_unless_allowed() {
 fn textures_decode_srgb_and_follow_obj_uv() {
     let dir = tempfile::tempdir().unwrap();
     write_checker(&dir.path().join("checker.png"));
-    let text = format!(
-        "{CAMERA}[[material]]\nname = \"tex\"\ntype = \"lambert\"\nalbedo_texture = \"checker.png\"\n\n[[material]]\nname = \"half\"\ntype = \"phong\"\nkd = [0.5, 0.5, 0.5]\nkd_texture = \"checker.png\"\nks = [0.4, 0.4, 0.4]\nshininess = 5\n"
-    );
+    let text = camera()
+        .material("lambert", "tex")
+        .set("albedo_texture", "checker.png")
+        .material("phong", "half")
+        .set("kd", [0.5; 3])
+        .set("kd_texture", "checker.png")
+        .set("ks", [0.4; 3])
+        .set("shininess", 5.0)
+        .text();
     let s = scene(&text, dir.path());
     let m = &s.materials[0];
     let lin = |c: u8| srgb_to_linear(c as f32 / 255.0);
@@ -172,34 +169,14 @@ fn textured_quad_renders_its_texels_in_place() {
     // environment of radiance 1 at max_depth 2: each pixel shows its albedo
     let dir = tempfile::tempdir().unwrap();
     write_checker(&dir.path().join("checker.png"));
-    let text = r#"
-[camera]
-position = [0, 0, 2]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [16, 16]
-
-[render]
-spp = 64
-max_depth = 2
-
-[[material]]
-name = "tex"
-type = "lambert"
-albedo_texture = "checker.png"
-
-[[shape]]
-type = "quad"
-corner = [-2, -2, 0]
-edge_u = [4, 0, 0]
-edge_v = [0, 4, 0]
-material = "tex"
-
-[environment]
-type = "constant"
-radiance = [1, 1, 1]
-"#;
-    let s = scene(text, dir.path());
+    let text = SceneBuilder::camera([0.0, 0.0, 2.0], [0.0; 3], 40.0, [16, 16])
+        .spp_depth(64, 2)
+        .material("lambert", "tex")
+        .set("albedo_texture", "checker.png")
+        .quad([-2.0, -2.0, 0.0], [4.0, 0.0, 0.0], [0.0, 4.0, 0.0], "tex")
+        .constant_sky([1.0; 3])
+        .text();
+    let s = scene(&text, dir.path());
     let film = render_film(&s);
     // the view sees uv 0.32..0.68, inside one bilinear cell (between the texel
     // centres at 0.25 and 0.75), where albedo is bilinear in the film
@@ -239,9 +216,10 @@ radiance = [1, 1, 1]
 fn missing_texture_names_scene_material_and_path() {
     let dir = tempfile::tempdir().unwrap();
     let e = parse_err(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"wood\"\ntype = \"lambert\"\nalbedo_texture = \"tex/wood.png\"\n"
-        ),
+        &camera()
+            .material("lambert", "wood")
+            .set("albedo_texture", "tex/wood.png")
+            .text(),
         dir.path(),
     );
     assert!(
@@ -253,18 +231,22 @@ fn missing_texture_names_scene_material_and_path() {
         "{e}"
     );
     let e = parse_err(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"g\"\ntype = \"phong\"\nks = [0.1, 0.1, 0.1]\nshininess = 3\nkd_texture = \"nope.jpg\"\n"
-        ),
+        &camera()
+            .material("phong", "g")
+            .set("ks", [0.1; 3])
+            .set("shininess", 3.0)
+            .set("kd_texture", "nope.jpg")
+            .text(),
         dir.path(),
     );
     assert!(e.contains("kd_texture") && e.contains("nope.jpg"), "{e}");
     // a file that is not an image
     std::fs::write(dir.path().join("bad.png"), b"not a png").unwrap();
     let e = parse_err(
-        &format!(
-            "{CAMERA}[[material]]\nname = \"b\"\ntype = \"lambert\"\nalbedo_texture = \"bad.png\"\n"
-        ),
+        &camera()
+            .material("lambert", "b")
+            .set("albedo_texture", "bad.png")
+            .text(),
         dir.path(),
     );
     assert!(e.contains("bad.png") && e.contains("decode"), "{e}");
@@ -276,7 +258,7 @@ fn obj_scene(dir: &Path, mtl: &str) -> Result<rendeq::scene::Scene, String> {
     std::fs::create_dir_all(dir.join("mats/tex")).unwrap();
     std::fs::write(dir.join("quad.obj"), QUAD_OBJ).unwrap();
     std::fs::write(dir.join("mats/quad.mtl"), mtl).unwrap();
-    let text = format!("{CAMERA}[[shape]]\ntype = \"obj\"\nfile = \"quad.obj\"\n");
+    let text = camera().obj("quad.obj", None).text();
     parse_scene(&text, &dir.join("scene.toml"), dir).map_err(|e| format!("{e:#}"))
 }
 

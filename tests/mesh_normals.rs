@@ -1,6 +1,9 @@
 //! `smooth_normals = true` on an OBJ shape: angle-weighted vertex normals
 //! (Thürmer and Wüthrich 1998), and one parse for an OBJ placed many times.
 
+mod common;
+
+use common::builder::{Raw, SceneBuilder};
 use glam::Vec3;
 use rendeq::scene::{angle_weighted_normals, parse_scene};
 
@@ -13,27 +16,14 @@ f 1 4 3\nf 1 3 2\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 4 8 7\nf 4 7 3\nf 1 5 8\
 fn a_cube_corner_gets_the_diagonal_whatever_the_triangulation() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("cube.obj"), CUBE).unwrap();
-    let text = r#"
-        [camera]
-        position = [3, 3, 3]
-        look_at = [0.5, 0.5, 0.5]
-        fov = 40
-        resolution = [8, 8]
-        [[material]]
-        name = "m"
-        type = "lambert"
-        [[shape]]
-        type = "obj"
-        file = "cube.obj"
-        material = "m"
-        smooth_normals = true
-        [[shape]]
-        type = "obj"
-        file = "cube.obj"
-        material = "m"
-        transform = { translate = [2, 0, 0] }
-    "#;
-    let scene = parse_scene(text, &dir.path().join("s.toml"), dir.path()).unwrap();
+    let text = SceneBuilder::camera([3.0; 3], [0.5; 3], 40.0, [8, 8])
+        .material("lambert", "m")
+        .obj("cube.obj", Some("m"))
+        .set("smooth_normals", true)
+        .obj("cube.obj", Some("m"))
+        .set("transform", Raw("{ translate = [2, 0, 0] }"))
+        .text();
+    let scene = parse_scene(&text, &dir.path().join("s.toml"), dir.path()).unwrap();
     assert_eq!(scene.meshes.len(), 2, "one mesh per shape, from one parse");
     let smooth = &scene.meshes[0];
     assert_eq!(smooth.normals.len(), 8);

@@ -8,20 +8,14 @@ mod common;
 
 use std::path::Path;
 
-use common::rendeq;
+use common::builder::white_quad;
+use common::{rendeq, text};
 use rendeq::scene::{load_scene, parse_scene};
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// A white quad in front of the camera under a point light; `extra` is
 /// appended (TOML), `edit` replaces text in it first.
 fn quad_scene(edit: (&str, &str), extra: &str) -> String {
-    let scene = "[camera]\nposition = [0, 0, 3]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n\
-         [[material]]\nname = \"white\"\ntype = \"lambert\"\n\
-         [[shape]]\ntype = \"quad\"\ncorner = [-1, -1, 0]\nedge_u = [2, 0, 0]\nedge_v = [0, 2, 0]\nmaterial = \"white\"\n\
-         [[light]]\ntype = \"point\"\nposition = [0, 0, 2]\n";
+    let scene = white_quad().point_light([0.0, 0.0, 2.0]).text();
     assert!(scene.contains(edit.0), "{}", edit.0);
     format!("{}{extra}", scene.replacen(edit.0, edit.1, 1))
 }

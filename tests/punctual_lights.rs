@@ -7,7 +7,7 @@ mod common;
 use std::f32::consts::PI;
 use std::path::Path;
 
-use common::image_mean_and_se;
+use common::{SceneBuilder, image_mean_and_se};
 use glam::{DVec3, Vec3A};
 use rendeq::film::Film;
 use rendeq::light::punctual::{PunctualKind, attenuation, spot_multiplier};
@@ -35,32 +35,15 @@ fn trace(scene: &Scene) -> Film {
 #[test]
 fn point_light_in_a_closed_sphere_gives_radiance_one() {
     for r in [1.0f32, 2.0] {
-        let scene = parse(&format!(
-            r#"
-            [camera]
-            position = [0, 0, 0]
-            look_at = [0, 0, 1]
-            fov = 90
-            resolution = [16, 16]
-            [render]
-            spp = 128
-            max_depth = -1
-            [[material]]
-            name = "wall"
-            type = "lambert"
-            albedo = [0.5, 0.5, 0.5]
-            [[shape]]
-            type = "sphere"
-            center = [0, 0, 0]
-            radius = {r}
-            material = "wall"
-            [[light]]
-            type = "point"
-            position = [0, 0, 0]
-            intensity = {}
-            "#,
-            PI * r * r
-        ))
+        let scene = parse(
+            &SceneBuilder::camera([0.0; 3], [0.0, 0.0, 1.0], 90.0, [16, 16])
+                .spp_depth(128, -1)
+                .lambert("wall", [0.5; 3])
+                .sphere([0.0; 3], r, "wall")
+                .point_light([0.0; 3])
+                .set("intensity", PI * r * r)
+                .text(),
+        )
         .unwrap();
         let (mean, sigma) = image_mean_and_se(&trace(&scene));
         // two radii x three channels
@@ -76,39 +59,35 @@ fn point_light_in_a_closed_sphere_gives_radiance_one() {
     }
 }
 
-const PLANE: &str = r#"
-[camera]
-position = [0, 3, 0]
-look_at = [0, 0, 0]
-up = [0, 0, -1]
-fov = 60
-resolution = [9, 9]
-[render]
-spp = 64
-max_depth = 2
-[[material]]
-name = "floor"
-type = "lambert"
-albedo = [0.5, 0.25, 0.75]
-[[shape]]
-type = "quad"
-corner = [-50, 0, 50]
-edge_u = [100, 0, 0]
-edge_v = [0, 0, -100]
-material = "floor"
-"#;
+/// A Lambert floor filling the view of a camera looking straight down.
+fn plane() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 3.0, 0.0], [0.0; 3], 60.0, [9, 9])
+        .table("camera", "up", [0.0, 0.0, -1.0])
+        .spp_depth(64, 2)
+        .lambert("floor", [0.5, 0.25, 0.75])
+        .quad(
+            [-50.0, 0.0, 50.0],
+            [100.0, 0.0, 0.0],
+            [0.0, 0.0, -100.0],
+            "floor",
+        )
+}
+
+/// The camera of the parse tests.
+fn small_camera() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 40.0, [4, 4])
+}
 
 #[test]
 fn directional_light_matches_the_rasterizers_diffuse_term_divided_by_pi() {
-    let scene = parse(&format!(
-        "{PLANE}
-        [[light]]
-        type = \"directional\"
-        direction = [1, -2, 0.5]
-        color = [1, 0.5, 0.25]
-        intensity = 3
-        "
-    ))
+    let scene = parse(
+        &plane()
+            .light("directional")
+            .set("direction", [1.0, -2.0, 0.5])
+            .set("color", [1.0, 0.5, 0.25])
+            .set("intensity", 3.0)
+            .text(),
+    )
     .unwrap();
     let film = trace(&scene);
     let l = Vec3A::new(-1.0, 2.0, -0.5).normalize();
@@ -184,16 +163,13 @@ fn point_light_irradiance_follows_the_attenuation_in_the_path_tracer() {
     let albedo = Vec3A::new(0.5, 0.25, 0.75);
     let light = Vec3A::new(0.3, 1.5, -0.2);
     for att in [[0.0f32, 0.0, 1.0], [1.0, 0.5, 0.25]] {
-        let scene = parse(&format!(
-            "{PLANE}
-            [[light]]
-            type = \"point\"
-            position = [{}, {}, {}]
-            intensity = 2
-            attenuation = {att:?}
-            ",
-            light.x, light.y, light.z
-        ))
+        let scene = parse(
+            &plane()
+                .point_light(light.to_array())
+                .set("intensity", 2.0)
+                .set("attenuation", att)
+                .text(),
+        )
         .unwrap();
         let n = check_pixels_against(&scene, |p| {
             let to = light - p;
@@ -209,21 +185,20 @@ fn spot_light_ramp_in_the_path_tracer() {
     let albedo = Vec3A::new(0.5, 0.25, 0.75);
     let pos = Vec3A::new(0.0, 2.0, 0.0);
     let axis = Vec3A::new(0.2, -1.0, 0.1).normalize();
-    let spot = |dir: &str| {
-        parse(&format!(
-            "{PLANE}
-            [[light]]
-            type = \"spot\"
-            position = [0, 2, 0]
-            direction = {dir}
-            intensity = 5
-            beam_width = 10
-            cut_off_angle = 25
-            "
-        ))
+    let spot = |dir: [f32; 3]| {
+        parse(
+            &plane()
+                .light("spot")
+                .set("position", [0.0, 2.0, 0.0])
+                .set("direction", dir)
+                .set("intensity", 5.0)
+                .set("beam_width", 10.0)
+                .set("cut_off_angle", 25.0)
+                .text(),
+        )
         .unwrap()
     };
-    let scene = spot("[0.2, -1, 0.1]");
+    let scene = spot([0.2, -1.0, 0.1]);
     let lit = check_pixels_against(&scene, |p| {
         let to = pos - p;
         let r = to.length();
@@ -236,42 +211,30 @@ fn spot_light_ramp_in_the_path_tracer() {
         "the cone covers part of the view: {lit}"
     );
     // pointing up, the spot lights nothing below it
-    let up = trace(&spot("[0, 1, 0]"));
+    let up = trace(&spot([0.0, 1.0, 0.0]));
     assert!(up.pixels.iter().all(|p| p.beauty.mean == DVec3::ZERO));
 }
 
 #[test]
 fn light_and_raster_fields_are_read_with_their_defaults() {
     let scene = parse(
-        r#"
-        [camera]
-        position = [0, 0, 5]
-        look_at = [0, 0, 0]
-        fov = 40
-        resolution = [4, 4]
-        [[material]]
-        name = "m"
-        type = "lambert"
-        albedo = [0.2, 0.4, 0.6]
-        k_amb = [0.1, 0.1, 0.1]
-        [[light]]
-        type = "point"
-        position = [1, 2, 3]
-        [[light]]
-        type = "spot"
-        position = [0, 4, 0]
-        direction = [0, -2, 0]
-        color = [1, 0.5, 0]
-        intensity = 2
-        attenuation = [1, 0, 0]
-        beam_width = 15
-        cut_off_angle = 30
-        ambient = 0.5
-        [[light]]
-        type = "directional"
-        direction = [0, 0, -3]
-        ambient = [0.1, 0.2, 0.3]
-        "#,
+        &small_camera()
+            .lambert("m", [0.2, 0.4, 0.6])
+            .set("k_amb", [0.1; 3])
+            .point_light([1.0, 2.0, 3.0])
+            .light("spot")
+            .set("position", [0.0, 4.0, 0.0])
+            .set("direction", [0.0, -2.0, 0.0])
+            .set("color", [1.0, 0.5, 0.0])
+            .set("intensity", 2.0)
+            .set("attenuation", [1.0, 0.0, 0.0])
+            .set("beam_width", 15.0)
+            .set("cut_off_angle", 30.0)
+            .set("ambient", 0.5)
+            .light("directional")
+            .set("direction", [0.0, 0.0, -3.0])
+            .set("ambient", [0.1, 0.2, 0.3])
+            .text(),
     )
     .unwrap();
     assert_eq!(scene.raster.materials[0].k_amb, Some(Vec3A::splat(0.1)));
@@ -320,22 +283,16 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
     );
 
     let scene = parse(
-        r#"
-        [camera]
-        position = [0, 0, 5]
-        look_at = [0, 0, 0]
-        fov = 40
-        resolution = [4, 4]
-        [raster]
-        headlight = true
-        ambient = [0.2, 0.2, 0.2]
-        model = "phong"
-        shading = "gouraud"
-        clamp = false
-        backface_culling = true
-        supersampling = 3
-        sphere_segments = 10
-        "#,
+        &small_camera()
+            .raster("headlight", true)
+            .raster("ambient", [0.2; 3])
+            .raster("model", "phong")
+            .raster("shading", "gouraud")
+            .raster("clamp", false)
+            .raster("backface_culling", true)
+            .raster("supersampling", 3)
+            .raster("sphere_segments", 10)
+            .text(),
     )
     .unwrap();
     let r = scene.raster.settings;
@@ -361,13 +318,7 @@ fn light_and_raster_fields_are_read_with_their_defaults() {
 
 #[test]
 fn bad_lights_and_raster_tables_are_clear_errors() {
-    let head = r#"
-        [camera]
-        position = [0, 0, 5]
-        look_at = [0, 0, 0]
-        fov = 40
-        resolution = [4, 4]
-    "#;
+    let head = small_camera().text();
     let cases = [
         (
             "[[light]]\ntype = \"spot\"\nposition = [0, 1, 0]\ndirection = [0, -1, 0]\nbeam_width = 40\ncut_off_angle = 30",

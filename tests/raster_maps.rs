@@ -9,8 +9,11 @@
 //! the few dozen operations between them), except where a bound is derived
 //! from the quantization of the stored texels.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
+use common::builder::{Raw, SceneBuilder};
 use glam::{Quat, Vec2, Vec3, Vec3A};
 use rendeq::color::srgb_to_linear;
 use rendeq::raster::lighting::{SurfaceInputs, lighting};
@@ -61,36 +64,19 @@ fn raster(scene: &Scene) -> RasterImage {
 /// One directional light, travelling along -(0.3, 1, 0.8). `material` is the
 /// body of a `[[material]]` named "m".
 fn quad_scene(dir: &Path, name: &str, material: &str) -> PathBuf {
-    write(
-        dir,
-        name,
-        &format!(
-            r#"
-[camera]
-position = [0, 0, 3]
-look_at = [0, 0, 0]
-fov = 50
-resolution = [12, 12]
-
-[[light]]
-type = "directional"
-direction = [-0.3, -1, -0.8]
-intensity = 1.5
-
-[[material]]
-name = "m"
-{material}
-
-[[shape]]
-type = "quad"
-corner = [-10, -10, 0]
-edge_u = [20, 0, 0]
-edge_v = [0, 20, 0]
-material = "m"
-transform = {{ rotate = {{ axis = [0, 1, 0], angle = 30 }} }}
-"#
-        ),
-    )
+    SceneBuilder::camera([0.0, 0.0, 3.0], [0.0; 3], 50.0, [12, 12])
+        .light("directional")
+        .set("direction", [-0.3, -1.0, -0.8])
+        .set("intensity", 1.5)
+        .untyped("material")
+        .set("name", "m")
+        .lines(material)
+        .quad([-10.0, -10.0, 0.0], [20.0, 0.0, 0.0], [0.0, 20.0, 0.0], "m")
+        .set(
+            "transform",
+            Raw("{ rotate = { axis = [0, 1, 0], angle = 30 } }"),
+        )
+        .write(dir, name)
 }
 
 fn rotation() -> Quat {
@@ -286,56 +272,32 @@ fn a_bump_map_of_a_linear_ramp_gives_the_analytic_tilted_normal() {
 
 /// Camera at z = 5 looking down -z at planes z = 1 (near), z = 0 (far) and an
 /// opaque emissive background at z = -1; lit by `[raster] ambient = 1` only,
-/// so a textured Lambert surface shows I = k_amb = albedo x texture.
-fn blend_scene(dir: &Path, name: &str, shapes: &[&str], materials: &str) -> PathBuf {
-    write(
-        dir,
-        name,
-        &format!(
-            r#"
-[camera]
-position = [0, 0, 5]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [32, 8]
-
-[raster]
-ambient = [1, 1, 1]
-
-[[material]]
-name = "background"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [0.2, 0.4, 0.8]
-
-{materials}
-
-[[shape]]
-type = "quad"
-corner = [-20, -20, -1]
-edge_u = [40, 0, 0]
-edge_v = [0, 40, 0]
-material = "background"
-
-{}
-"#,
-            shapes.join("\n")
-        ),
-    )
+/// so a textured Lambert surface shows I = k_amb = albedo x texture. `add`
+/// adds the test's materials and shapes after the background's.
+fn blend_scene(dir: &Path, name: &str, add: impl FnOnce(SceneBuilder) -> SceneBuilder) -> PathBuf {
+    let background = SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 40.0, [32, 8])
+        .raster("ambient", [1.0; 3])
+        .emitter("background", [0.2, 0.4, 0.8])
+        .quad(
+            [-20.0, -20.0, -1.0],
+            [40.0, 0.0, 0.0],
+            [0.0, 40.0, 0.0],
+            "background",
+        );
+    add(background).write(dir, name)
 }
 
 /// [`blend_scene`] with one material "glass" (`body`) on a quad at z = 1
 /// that fills the image.
 fn glass_scene(dir: &Path, body: &str) -> Scene {
-    let front = r#"
-[[shape]]
-type = "quad"
-corner = [-20, -20, 1]
-edge_u = [40, 0, 0]
-edge_v = [0, 40, 0]
-material = "glass""#;
-    let material = format!("[[material]]\nname = \"glass\"\n{body}");
-    load(&blend_scene(dir, "glass.toml", &[front], &material))
+    load(&blend_scene(dir, "glass.toml", |b| {
+        b.untyped("material").set("name", "glass").lines(body).quad(
+            [-20.0, -20.0, 1.0],
+            [40.0, 0.0, 0.0],
+            [0.0, 40.0, 0.0],
+            "glass",
+        )
+    }))
 }
 
 fn stored16(v: u16) -> f32 {
@@ -379,34 +341,18 @@ fn transparent_quads_blend_back_to_front_whatever_the_file_order() {
     let (a_near, a_far) = (39321u16, 19661u16);
     save_rgba16(&d.join("red.png"), 2, 2, [65535, 0, 0, a_near]);
     save_rgba16(&d.join("blue.png"), 2, 2, [0, 0, 65535, a_far]);
-    let materials = r#"
-[[material]]
-name = "red"
-type = "lambert"
-albedo = [1, 1, 1]
-albedo_texture = "red.png"
-
-[[material]]
-name = "blue"
-type = "lambert"
-albedo = [1, 1, 1]
-albedo_texture = "blue.png""#;
-    let near = r#"
-[[shape]]
-type = "quad"
-corner = [-2, -5, 1]
-edge_u = [2.5, 0, 0]
-edge_v = [0, 10, 0]
-material = "red""#;
-    let far = r#"
-[[shape]]
-type = "quad"
-corner = [-0.5, -5, 0]
-edge_u = [2.5, 0, 0]
-edge_v = [0, 10, 0]
-material = "blue""#;
-    let a = raster(&load(&blend_scene(d, "a.toml", &[near, far], materials)));
-    let b = raster(&load(&blend_scene(d, "b.toml", &[far, near], materials)));
+    let textured = |b: SceneBuilder| {
+        b.lambert("red", [1.0; 3])
+            .set("albedo_texture", "red.png")
+            .lambert("blue", [1.0; 3])
+            .set("albedo_texture", "blue.png")
+    };
+    let near =
+        |b: SceneBuilder| b.quad([-2.0, -5.0, 1.0], [2.5, 0.0, 0.0], [0.0, 10.0, 0.0], "red");
+    let far =
+        |b: SceneBuilder| b.quad([-0.5, -5.0, 0.0], [2.5, 0.0, 0.0], [0.0, 10.0, 0.0], "blue");
+    let a = raster(&load(&blend_scene(d, "a.toml", |b| far(near(textured(b))))));
+    let b = raster(&load(&blend_scene(d, "b.toml", |b| near(far(textured(b))))));
     assert_eq!(a.color, b.color, "file order must not matter");
     let scene = load(&d.join("a.toml"));
     let (an, af) = (stored16(a_near), stored16(a_far));
@@ -500,7 +446,6 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
     save_rgba16(&d.join("rgba.png"), 2, 2, [65535, 65535, 65535, 16384]);
     let obj = "mtllib q.mtl\nv -20 -20 1\nv 20 -20 1\nv 20 20 1\nv -20 20 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
     write(d, "q.obj", obj);
-    let obj_shape = "[[shape]]\ntype = \"obj\"\nfile = \"q.obj\"";
     for (mtl, alpha) in [
         (
             "newmtl m\nKd 0.6 0.6 0.6\nmap_Kd rgba.png\n",
@@ -512,7 +457,7 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
         ),
     ] {
         write(d, "q.mtl", mtl);
-        let scene = load(&blend_scene(d, "obj.toml", &[obj_shape], ""));
+        let scene = load(&blend_scene(d, "obj.toml", |b| b.obj("q.obj", None)));
         let want = Vec3A::new(0.2, 0.4, 0.8) * (1.0 - alpha) + Vec3A::splat(0.6 * alpha);
         let got = raster(&scene).pixel(16, 4);
         assert!(

@@ -1,8 +1,11 @@
 //! The rasterizer's material inputs derived from scene materials: Lambert,
 //! the Phong family, diffuse textures, k_amb, emission and the environment.
 
+mod common;
+
 use std::path::Path;
 
+use common::SceneBuilder;
 use glam::{Vec2, Vec3A};
 use rendeq::raster::RasterScene;
 use rendeq::scene::{load_scene, parse_scene};
@@ -10,32 +13,20 @@ use rendeq::scene::{load_scene, parse_scene};
 #[test]
 fn lambert_and_phong_family_give_kd_ks_shininess_k_amb_and_m_em() {
     let scene = parse_scene(
-        r#"
-        [camera]
-        position = [0, 0, 5]
-        look_at = [0, 0, 0]
-        fov = 40
-        resolution = [4, 4]
-        [[material]]
-        name = "l"
-        type = "lambert"
-        albedo = [0.2, 0.4, 0.6]
-        emission = [1, 2, 3]
-        [[material]]
-        name = "p"
-        type = "phong"
-        kd = [0.3, 0.2, 0.1]
-        ks = [0.4, 0.5, 0.6]
-        shininess = 20
-        k_amb = [0.05, 0.05, 0.05]
-        [[material]]
-        name = "bc"
-        type = "blinn_phong_classic"
-        kd = [0.3, 0.6, 0.9]
-        ks = [0.4, 0.4, 0.4]
-        shininess = 10
-        allow_energy_gain = true
-        "#,
+        &SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 40.0, [4, 4])
+            .lambert("l", [0.2, 0.4, 0.6])
+            .set("emission", [1.0, 2.0, 3.0])
+            .material("phong", "p")
+            .set("kd", [0.3, 0.2, 0.1])
+            .set("ks", [0.4, 0.5, 0.6])
+            .set("shininess", 20.0)
+            .set("k_amb", [0.05; 3])
+            .material("blinn_phong_classic", "bc")
+            .set("kd", [0.3, 0.6, 0.9])
+            .set("ks", [0.4; 3])
+            .set("shininess", 10.0)
+            .set("allow_energy_gain", true)
+            .text(),
         Path::new("m.toml"),
         Path::new("."),
     )

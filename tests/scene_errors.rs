@@ -8,33 +8,23 @@ mod common;
 
 use std::path::Path;
 
-use common::scenes::ROOM;
 use rendeq::scene::parse_scene;
 
-/// The room of [`common::scenes::ROOM`] (six named walls and a lamp, an
+/// The room of [`common::scenes::room`] (six named walls and a lamp, an
 /// unnamed sphere), with a named point light, an unnamed spot and a sky.
 fn room() -> String {
-    format!(
-        "{ROOM}
-[[light]]
-name = \"key\"
-type = \"point\"
-position = [1, 2, 1]
-intensity = 2
-
-[[light]]
-type = \"spot\"
-position = [0, 2.4, 0]
-direction = [0, -1, 0]
-beam_width = 10
-cut_off_angle = 20
-
-[environment]
-type = \"constant\"
-radiance = [0.1, 0.1, 0.1]
-scale = 1
-"
-    )
+    common::scenes::room()
+        .point_light([1.0, 2.0, 1.0])
+        .set("name", "key")
+        .set("intensity", 2.0)
+        .light("spot")
+        .set("position", [0.0, 2.4, 0.0])
+        .set("direction", [0.0, -1.0, 0.0])
+        .set("beam_width", 10.0)
+        .set("cut_off_angle", 20.0)
+        .constant_sky([0.1; 3])
+        .set("scale", 1.0)
+        .text()
 }
 
 fn error(text: &str) -> String {

@@ -3,6 +3,7 @@
 
 mod common;
 
+use common::builder::{Raw, SceneBuilder};
 use glam::Vec3A;
 use rendeq::accel::Accel;
 use rendeq::bsdf::Bsdf;
@@ -14,8 +15,10 @@ fn write(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
-const CAMERA: &str =
-    "[camera]\nposition = [0, 0, -5]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n";
+/// The camera of the loading tests (nothing renders).
+fn camera() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, -5.0], [0.0; 3], 40.0, [8, 8])
+}
 
 #[test]
 fn obj_without_material_uses_its_mtl() {
@@ -33,7 +36,7 @@ fn obj_without_material_uses_its_mtl() {
     let scene = load_scene(write(
         dir.path(),
         "s.toml",
-        &format!("{CAMERA}[[shape]]\ntype = \"obj\"\nfile = \"m.obj\"\n"),
+        &camera().obj("m.obj", None).text(),
     ))
     .unwrap();
     let paint = scene
@@ -61,12 +64,15 @@ fn obj_without_material_uses_its_mtl() {
 fn transforms_apply_scale_then_rotate_then_translate() {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
-    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
-    let s = load_scene(write(
-        dir.path(),
-        "s.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ scale = [2, 1, 1], rotate = {{ axis = [0, 0, 1], angle = 90 }}, translate = [0, 0, 10] }}\n"),
-    ))
+    let tri = || camera().material("lambert", "w").obj("t.obj", Some("w"));
+    let s = load_scene(
+        tri()
+            .set(
+                "transform",
+                Raw("{ scale = [2, 1, 1], rotate = { axis = [0, 0, 1], angle = 90 }, translate = [0, 0, 10] }"),
+            )
+            .write(dir.path(), "s.toml"),
+    )
     .unwrap();
     let p: Vec<Vec3A> = s.meshes[0].world_positions().collect();
     // (1,0,0) -> scale (2,0,0) -> rotate 90 deg about z (0,2,0) -> translate (0,2,10)
@@ -75,11 +81,14 @@ fn transforms_apply_scale_then_rotate_then_translate() {
         "{}",
         p[0]
     );
-    let m = load_scene(write(
-        dir.path(),
-        "m.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ matrix = [1,0,0,5, 0,1,0,6, 0,0,1,7, 0,0,0,1] }}\n"),
-    ))
+    let m = load_scene(
+        tri()
+            .set(
+                "transform",
+                Raw("{ matrix = [1,0,0,5, 0,1,0,6, 0,0,1,7, 0,0,0,1] }"),
+            )
+            .write(dir.path(), "m.toml"),
+    )
     .unwrap();
     let q: Vec<Vec3A> = m.meshes[0].world_positions().collect();
     assert!(
@@ -97,12 +106,12 @@ fn vertex_normals_give_interpolated_shading_normals() {
         "n.obj",
         "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn -1 0 -1\nvn 1 0 -1\nvn 0 0 -1\nf 1//1 2//2 3//3\n",
     );
-    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
-    let s = load_scene(write(
-        dir.path(),
-        "s.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"n.obj\"\nmaterial = \"w\"\n"),
-    ))
+    let s = load_scene(
+        camera()
+            .material("lambert", "w")
+            .obj("n.obj", Some("w"))
+            .write(dir.path(), "s.toml"),
+    )
     .unwrap();
     let accel = Accel::build(&s);
     let hit = accel
@@ -166,13 +175,13 @@ fn cli_overrides_render_settings_and_resolution() {
 fn render_section_sets_the_roulette_start_depth() {
     let base = std::path::Path::new(".");
     let src = std::path::Path::new("inline.toml");
-    let parse = |render: &str| {
-        rendeq::scene::parse_scene(&format!("{CAMERA}{render}"), src, base)
+    let parse = |scene: SceneBuilder| {
+        rendeq::scene::parse_scene(&scene.text(), src, base)
             .unwrap()
             .render
     };
-    assert_eq!(parse("").rr_depth, 3, "the default");
-    let r = parse("[render]\nrr_depth = 5\nmax_depth = 9\n");
+    assert_eq!(parse(camera()).rr_depth, 3, "the default");
+    let r = parse(camera().render("rr_depth", 5).render("max_depth", 9));
     assert_eq!((r.rr_depth, r.max_depth), (5, 9));
 }
 
@@ -189,14 +198,18 @@ fn objects_are_named_after_their_shape_and_obj_object() {
         "tri.obj",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
-    let m = "[[material]]\nname = \"m\"\ntype = \"lambert\"\n";
-    let shapes = "[[shape]]\nname = \"pot\"\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n\
-                  [[shape]]\nname = \"ball\"\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"quad\"\ncorner = [0, 0, 0]\nedge_u = [1, 0, 0]\nedge_v = [0, 1, 0]\nmaterial = \"m\"\n";
-    let scene = load_scene(write(dir.path(), "s.toml", &format!("{CAMERA}{m}{shapes}"))).unwrap();
+    let scene = camera()
+        .material("lambert", "m")
+        .obj("pot.obj", Some("m"))
+        .set("name", "pot")
+        .obj("pot.obj", Some("m"))
+        .obj("tri.obj", Some("m"))
+        .sphere([0.0; 3], 1.0, "m")
+        .sphere([0.0, 0.0, 3.0], 1.0, "m")
+        .set("name", "ball")
+        .quad([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], "m")
+        .write(dir.path(), "s.toml");
+    let scene = load_scene(scene).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(
         meshes,
@@ -216,8 +229,8 @@ fn objects_are_named_after_their_shape_and_obj_object() {
     write(dir.path(), "split.mtl", mtl);
     let split = "mtllib split.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no can\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n";
     write(dir.path(), "split.obj", split);
-    let shape = "[[shape]]\nname = \"can\"\ntype = \"obj\"\nfile = \"split.obj\"\n";
-    let scene = load_scene(write(dir.path(), "t.toml", &format!("{CAMERA}{shape}"))).unwrap();
+    let can = camera().obj("split.obj", None).set("name", "can");
+    let scene = load_scene(can.write(dir.path(), "t.toml")).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(meshes, ["can:can #1", "can:can #2"]);
 }

@@ -8,7 +8,7 @@ mod common;
 
 use std::f32::consts::PI;
 
-use common::scenes::scene;
+use common::SceneBuilder;
 use glam::{DVec3, Vec3A};
 use rendeq::integrator::{PathIntegrator, Strategy};
 use rendeq::prepared::PreparedScene;
@@ -68,34 +68,12 @@ fn obj_face(obj: &mut String, a: usize, b: usize, c: usize) {
 fn no_first_hit_on_a_smooth_sphere_under_a_sky_is_black() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("sphere.obj"), smooth_sphere_obj(12, 6)).unwrap();
-    let s = scene(
-        r#"
-[camera]
-position = [0, 0.3, 4]
-look_at = [0, 0, 0]
-fov = 35
-resolution = [400, 400]
-
-[render]
-spp = 1
-max_depth = -1
-
-[[material]]
-name = "white"
-type = "lambert"
-albedo = [1, 1, 1]
-
-[[shape]]
-type = "obj"
-file = "sphere.obj"
-material = "white"
-
-[environment]
-type = "constant"
-radiance = [1, 1, 1]
-"#,
-        dir.path(),
-    );
+    let s = SceneBuilder::camera([0.0, 0.3, 4.0], [0.0; 3], 35.0, [400, 400])
+        .spp_depth(1, -1)
+        .lambert("white", [1.0; 3])
+        .obj("sphere.obj", Some("white"))
+        .constant_sky([1.0; 3])
+        .scene(dir.path());
     let prepared = PreparedScene::new(&s);
     let integrator = PathIntegrator::new(&prepared, Strategy::Mis);
     let cam = &s.camera;
@@ -153,46 +131,16 @@ fn leaning_shading_normals_let_no_light_through_a_surface() {
     obj_face(&mut obj, 1, 3, 2);
     obj_face(&mut obj, 1, 4, 3);
     std::fs::write(dir.path().join("quad.obj"), obj).unwrap();
-    let text = r#"
-[camera]
-position = [0, 3, 0.01]
-look_at = [0, 0, 0]
-fov = 40
-resolution = [12, 12]
-
-[render]
-spp = 64
-max_depth = -1
-
-[[material]]
-name = "white"
-type = "lambert"
-albedo = [0.8, 0.8, 0.8]
-
-[[material]]
-name = "lamp"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [50, 50, 50]
-two_sided = true
-
-[[shape]]
-type = "obj"
-file = "quad.obj"
-material = "white"
-
-[[shape]]
-type = "sphere"
-center = [1, -0.6, 0]
-radius = 0.5
-material = "lamp"
-
-[[light]]
-type = "point"
-position = [0.5, -0.05, 0.2]
-intensity = 20
-"#;
-    let s = scene(text, dir.path());
+    let s = SceneBuilder::camera([0.0, 3.0, 0.01], [0.0; 3], 40.0, [12, 12])
+        .spp_depth(64, -1)
+        .lambert("white", [0.8; 3])
+        .emitter("lamp", [50.0; 3])
+        .set("two_sided", true)
+        .obj("quad.obj", Some("white"))
+        .sphere([1.0, -0.6, 0.0], 0.5, "lamp")
+        .point_light([0.5, -0.05, 0.2])
+        .set("intensity", 20.0)
+        .scene(dir.path());
     for strategy in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {
         let film = common::render_with(&s, strategy, Some(2));
         let lit = film

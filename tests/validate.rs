@@ -306,15 +306,12 @@ fn simple_and_tuned_integrators_agree() {
 #[test]
 fn material_reports_albedo_reciprocity_energy_and_the_sampler() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("m.toml");
-    std::fs::write(
-        &scene,
-        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 30\nresolution = [8, 8]\n\n\
-         [[material]]\nname = \"classic\"\ntype = \"phong_classic\"\nkd = [0, 0, 0]\nks = [1, 1, 1]\nshininess = 1\nallow_energy_gain = true\n\n\
-         [[material]]\nname = \"normalized\"\ntype = \"phong\"\nkd = [0.2, 0.2, 0.2]\nks = [0.7, 0.7, 0.7]\nshininess = 30\n\n\
-         [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"classic\"\n",
-    )
-    .unwrap();
+    let scene = SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 30.0, [8, 8])
+        .phong("phong_classic", "classic", 0.0, 1.0, 1.0)
+        .set("allow_energy_gain", true)
+        .phong("phong", "normalized", 0.2, 0.7, 30.0)
+        .sphere([0.0; 3], 1.0, "classic")
+        .write(dir.path(), "m.toml");
     let j = dir.path().join("m.json");
     let out = rendeq(&[
         "material",

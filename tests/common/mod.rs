@@ -3,8 +3,12 @@
 //! standard error, and the chi-square harness with its spherical grids.
 #![allow(dead_code)]
 
+pub mod builder;
 pub mod chi2;
 pub mod scenes;
+
+#[allow(unused_imports)] // not every test binary builds scenes
+pub use builder::SceneBuilder;
 
 use std::path::PathBuf;
 
@@ -20,6 +24,11 @@ pub fn rendeq(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .unwrap()
+}
+
+/// Command output as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
 }
 
 pub fn scene_path(name: &str) -> PathBuf {

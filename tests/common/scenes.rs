@@ -7,6 +7,8 @@ use glam::DVec3;
 use rendeq::film::Film;
 use rendeq::scene::{Scene, parse_scene};
 
+use super::builder::{Raw, SceneBuilder};
+
 /// Parses scene text whose relative files resolve against `base` ([`super::reseed`]ed).
 pub fn scene(text: &str, base: &Path) -> Scene {
     super::reseed(
@@ -29,107 +31,35 @@ pub fn pixel(film: &Film, x: u32, y: u32) -> (DVec3, DVec3) {
 /// albedos, a normalized Phong sphere and an area light. Shapes 1 to 6 are
 /// named, the sphere (shape #7) is not. Every object has its own ambient
 /// reflectance, so a raster sample's k_amb tells which object it sees.
-pub const ROOM: &str = r#"
-[camera]
-position = [0, 1.2, 3.6]
-look_at = [0, 0.9, 0]
-fov = 60
-resolution = [48, 36]
-
-[render]
-spp = 16
-seed = 1
-
-[[material]]
-name = "white"
-type = "lambert"
-albedo = [0.75, 0.75, 0.75]
-
-[[material]]
-name = "grey"
-type = "lambert"
-albedo = [0.6, 0.6, 0.6]
-
-[[material]]
-name = "pale"
-type = "lambert"
-albedo = [0.7, 0.7, 0.5]
-
-[[material]]
-name = "red"
-type = "lambert"
-albedo = [0.7, 0.15, 0.1]
-
-[[material]]
-name = "green"
-type = "lambert"
-albedo = [0.15, 0.6, 0.15]
-
-[[material]]
-name = "glossy"
-type = "phong"
-kd = [0.2, 0.2, 0.5]
-ks = [0.3, 0.3, 0.3]
-shininess = 80
-
-[[material]]
-name = "lamp"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [12, 12, 12]
-
-[[shape]]
-name = "floor"
-type = "quad"
-corner = [-2, 0, 2]
-edge_u = [4, 0, 0]
-edge_v = [0, 0, -4]
-material = "white"
-
-[[shape]]
-name = "ceiling"
-type = "quad"
-corner = [-2, 2.5, -2]
-edge_u = [4, 0, 0]
-edge_v = [0, 0, 4]
-material = "grey"
-
-[[shape]]
-name = "back"
-type = "quad"
-corner = [-2, 0, -2]
-edge_u = [4, 0, 0]
-edge_v = [0, 2.5, 0]
-material = "pale"
-
-[[shape]]
-name = "left"
-type = "quad"
-corner = [-2, 0, 2]
-edge_u = [0, 0, -4]
-edge_v = [0, 2.5, 0]
-material = "red"
-transform = { rotate = { axis = [0, 1, 0], angle = 0 } }
-
-[[shape]]
-name = "right"
-type = "quad"
-corner = [2, 0, -2]
-edge_u = [0, 0, 4]
-edge_v = [0, 2.5, 0]
-material = "green"
-
-[[shape]]
-name = "lamp"
-type = "quad"
-corner = [-0.4, 2.49, -0.4]
-edge_u = [0.8, 0, 0]
-edge_v = [0, 0, 0.8]
-material = "lamp"
-
-[[shape]]
-type = "sphere"
-center = [0, 0.6, 0]
-radius = 0.6
-material = "glossy"
-"#;
+pub fn room() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 1.2, 3.6], [0.0, 0.9, 0.0], 60.0, [48, 36])
+        .render("spp", 16)
+        .render("seed", 1)
+        .lambert("white", [0.75; 3])
+        .lambert("grey", [0.6; 3])
+        .lambert("pale", [0.7, 0.7, 0.5])
+        .lambert("red", [0.7, 0.15, 0.1])
+        .lambert("green", [0.15, 0.6, 0.15])
+        .material("phong", "glossy")
+        .set("kd", [0.2, 0.2, 0.5])
+        .set("ks", [0.3; 3])
+        .set("shininess", 80.0)
+        .emitter("lamp", [12.0; 3])
+        .quad([-2.0, 0.0, 2.0], [4.0, 0.0, 0.0], [0.0, 0.0, -4.0], "white")
+        .set("name", "floor")
+        .quad([-2.0, 2.5, -2.0], [4.0, 0.0, 0.0], [0.0, 0.0, 4.0], "grey")
+        .set("name", "ceiling")
+        .quad([-2.0, 0.0, -2.0], [4.0, 0.0, 0.0], [0.0, 2.5, 0.0], "pale")
+        .set("name", "back")
+        .quad([-2.0, 0.0, 2.0], [0.0, 0.0, -4.0], [0.0, 2.5, 0.0], "red")
+        .set("name", "left")
+        .set(
+            "transform",
+            Raw("{ rotate = { axis = [0, 1, 0], angle = 0 } }"),
+        )
+        .quad([2.0, 0.0, -2.0], [0.0, 0.0, 4.0], [0.0, 2.5, 0.0], "green")
+        .set("name", "right")
+        .quad([-0.4, 2.49, -0.4], [0.8, 0.0, 0.0], [0.0, 0.0, 0.8], "lamp")
+        .set("name", "lamp")
+        .sphere([0.0, 0.6, 0.0], 0.6, "glossy")
+}
