@@ -10,15 +10,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::SceneBuilder;
+use common::{SceneBuilder, text};
 
 fn scene(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name)
-        .to_str()
-        .unwrap()
-        .to_string()
+    common::s(&common::scene_path(name)).to_string()
 }
 
 /// A stand-in `python3` in `dir` that runs `body` (a shell script).
@@ -40,10 +35,6 @@ fn validate(args: &[&str], python: Option<&Path>, path: Option<&Path>) -> Output
         c.env("PATH", p);
     }
     c.output().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 const NO_MITSUBA: &str = "echo \"Traceback (most recent call last):\" >&2\n\

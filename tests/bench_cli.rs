@@ -2,21 +2,20 @@
 //! carry every documented field, and the figures are consistent with each
 //! other (efficiency = spp / (variance per sample x render time)).
 
+mod common;
+
 use std::process::Command;
+
+use common::run_ok;
 
 #[test]
 fn bench_quick_writes_the_documented_report() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("bench.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(["bench", "--quick", "--only", "cornell,spot_sky", "--json"])
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = run_ok(
+        Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .args(["bench", "--quick", "--only", "cornell,spot_sky", "--json"])
+            .arg(&json),
     );
     let table = String::from_utf8(out.stdout).unwrap();
     assert!(

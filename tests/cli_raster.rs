@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{SceneBuilder, rendeq, scene_path};
+use common::{SceneBuilder, rendeq, rendeq_ok, scene_path};
 use rendeq::image_io::read_exr;
 use rendeq::raster::{
     DrawOptions, LightingModel, RasterScene, ShadingMethod, no_environment, rasterize,
@@ -14,7 +14,7 @@ fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
     let dir = tempfile::tempdir().unwrap();
     let exr = dir.path().join("out.exr");
     let scene = scene_path("shading.toml");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "raster",
         scene.to_str().unwrap(),
         "-o",
@@ -26,11 +26,6 @@ fn writes_exr_and_png_and_the_exr_holds_the_library_render() {
         "--model",
         "phong",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let png = dir.path().join("out.png");
     assert!(png.is_file(), "the PNG is written beside the EXR");
     let decoded = image::open(&png).unwrap();
@@ -64,7 +59,7 @@ fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("shaded.png");
     let scene = scene_path("shading.toml");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "raster",
         scene.to_str().unwrap(),
         "-o",
@@ -76,11 +71,6 @@ fn png_output_gets_an_exr_beside_it_and_scaling_keeps_colours_below_one() {
         "--supersampling",
         "2",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(png.is_file());
     let (_, _, ch) = read_exr(&dir.path().join("shaded.exr")).unwrap();
     // the light pool on the floor exceeds 1 before the output stage

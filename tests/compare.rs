@@ -324,24 +324,19 @@ fn referenced_files(html: &str) -> Vec<String> {
 fn compare_writes_every_promised_file_and_the_report_links_only_existing_ones() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    let status = Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args([
-            "compare",
-            "scenes/cornell.toml",
-            "--spp",
-            "4",
-            "--resolution",
-            "20x16",
-        ])
-        .args(["--vpls", "4", "--threads", "2", "--out"])
-        .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
+    common::run_ok(
+        Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .args([
+                "compare",
+                "scenes/cornell.toml",
+                "--spp",
+                "4",
+                "--resolution",
+                "20x16",
+            ])
+            .args(["--vpls", "4", "--threads", "2", "--out"])
+            .arg(&out)
+            .current_dir(env!("CARGO_MANIFEST_DIR")),
     );
     let stems = [
         "path_traced",

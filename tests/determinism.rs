@@ -28,26 +28,21 @@ fn cli_writes_identical_exr_bits_for_threads_1_and_2() {
     let mut files = Vec::new();
     for t in ["1", "2"] {
         let out = dir.path().join(format!("t{t}.exr"));
-        let status = Command::new(exe)
-            .args([
-                "render",
-                scene_path("cornell.toml").to_str().unwrap(),
-                "--spp",
-                "4",
-                "--resolution",
-                "32x24",
-                "--threads",
-                t,
-                "--layers",
-                "-o",
-            ])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            status.status.success(),
-            "{}",
-            String::from_utf8_lossy(&status.stderr)
+        run_ok(
+            Command::new(exe)
+                .args([
+                    "render",
+                    scene_path("cornell.toml").to_str().unwrap(),
+                    "--spp",
+                    "4",
+                    "--resolution",
+                    "32x24",
+                    "--threads",
+                    t,
+                    "--layers",
+                    "-o",
+                ])
+                .arg(&out),
         );
         assert!(out.with_extension("png").is_file(), "PNG beside the EXR");
         files.push(std::fs::read(&out).unwrap());

@@ -10,10 +10,6 @@ use common::*;
 use rendeq::film::{Film, film_channels};
 use rendeq::image_io::{Channel, write_exr};
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
 /// The sphere furnace (L = 1 everywhere) at 64 x 64, 256 spp, seed `seed`:
 /// its image mean has a relative standard error of about 3e-4 (measured:
 /// a 0.5 % bias gave z = 5.65 at 32 x 32, a quarter of the samples), so a

@@ -5,7 +5,7 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
@@ -17,21 +17,6 @@ use rendeq::sampler::SampleRange;
 
 const EXE: &str = env!("CARGO_BIN_EXE_rendeq");
 
-fn rendeq(args: &[&str]) -> Output {
-    Command::new(EXE).args(args).output().unwrap()
-}
-
-/// Runs rendeq and panics with its stderr unless it succeeds.
-fn ok(args: &[&str]) -> Output {
-    let out = rendeq(args);
-    assert!(
-        out.status.success(),
-        "rendeq {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// Runs rendeq, expects it to fail, and returns its stderr.
 fn fails(args: &[&str]) -> String {
     let out = rendeq(args);
@@ -39,10 +24,6 @@ fn fails(args: &[&str]) -> String {
     assert_eq!(out.status.code(), Some(1), "rendeq {args:?}: {err}");
     assert!(!err.contains("panicked"), "{err}");
     err
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 fn cornell() -> PathBuf {
@@ -111,7 +92,7 @@ fn part(dir: &Path, a: u32, b: u32, extra: &[&str]) -> PathBuf {
         s(&exr),
     ];
     args.extend(extra);
-    ok(&args);
+    rendeq_ok(&args);
     exr.with_extension("state")
 }
 
@@ -131,7 +112,7 @@ fn single(dir: &Path, spp: u32, extra: &[&str]) -> PathBuf {
         s(&exr),
     ];
     args.extend(extra);
-    ok(&args);
+    rendeq_ok(&args);
     exr
 }
 
@@ -148,7 +129,7 @@ fn cli_merge_of_ranges_is_bit_identical_to_one_render() {
     let out = d.join("merged.exr");
     let state = d.join("merged.state");
     // any order of the parts
-    ok(&[
+    rendeq_ok(&[
         "merge",
         s(&parts[2]),
         s(&parts[0]),
@@ -227,7 +208,7 @@ fn merge_errors_name_the_files() {
     let text = std::fs::read_to_string(copy.join("cornell.toml")).unwrap();
     std::fs::write(copy.join("cornell.toml"), format!("{text}\n# changed\n")).unwrap();
     let moved = d.join("moved.exr");
-    ok(&[
+    rendeq_ok(&[
         "render",
         s(&copy.join("cornell.toml")),
         "--samples",
@@ -246,7 +227,7 @@ fn merge_errors_name_the_files() {
     // the same scene at another path is the same render
     let same = d.join("same.exr");
     std::fs::write(copy.join("cornell.toml"), &text).unwrap();
-    ok(&[
+    rendeq_ok(&[
         "render",
         s(&copy.join("cornell.toml")),
         "--samples",
@@ -257,7 +238,7 @@ fn merge_errors_name_the_files() {
         "-o",
         s(&same),
     ]);
-    ok(&[
+    rendeq_ok(&[
         "merge",
         s(&a),
         s(&same.with_extension("state")),
@@ -266,7 +247,7 @@ fn merge_errors_name_the_files() {
     ]);
 
     // a gap allowed: samples.Y tells
-    ok(&["merge", s(&a), s(&c), "-o", s(&o), "--allow-gaps"]);
+    rendeq_ok(&["merge", s(&a), s(&c), "-o", s(&o), "--allow-gaps"]);
     let (_, _, ch) = rendeq::image_io::read_exr(&o).unwrap();
     assert!(ch["samples.Y"].iter().all(|n| *n == 6.0));
 }
@@ -359,7 +340,7 @@ fn incomplete_parts_and_status() {
         e.contains("unfinished.state is incomplete") && e.contains("--resume"),
         "{e}"
     );
-    let status = ok(&["merge", "--status", s(&a), s(&unfinished)]);
+    let status = rendeq_ok(&["merge", "--status", s(&a), s(&unfinished)]);
     let text = String::from_utf8_lossy(&status.stdout);
     assert!(
         text.contains("part-0-4.state: samples 0..4: 4 of 4 spp in every pixel (100.0%), complete"),
@@ -376,7 +357,7 @@ fn incomplete_parts_and_status() {
     assert!(!o.exists(), "--status writes nothing");
     // resuming the unfinished part completes it, to the bits of a direct render
     let resumed = d.join("resumed.exr");
-    ok(&[
+    rendeq_ok(&[
         "render",
         s(&cornell()),
         "--resolution",
@@ -387,7 +368,7 @@ fn incomplete_parts_and_status() {
         "-o",
         s(&resumed),
     ]);
-    ok(&["merge", s(&a), s(&unfinished), "-o", s(&o)]);
+    rendeq_ok(&["merge", s(&a), s(&unfinished), "-o", s(&o)]);
     assert!(std::fs::read(&o).unwrap() == std::fs::read(single(d, 8, &[])).unwrap());
     // resuming with other settings is refused
     let e = fails(&[
@@ -456,18 +437,13 @@ fn sigkill_then_resume_is_bit_identical_to_an_uninterrupted_render() {
         .collect();
     assert!(leftovers.len() <= 1, "{leftovers:?}");
 
-    let resumed = Command::new(EXE)
-        .args(args(&killed_exr))
-        .args(["--resume", s(&state)])
-        .output()
-        .unwrap();
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
+    run_ok(
+        Command::new(EXE)
+            .args(args(&killed_exr))
+            .args(["--resume", s(&state)]),
     );
     let whole = d.join("whole.exr");
-    ok(&args(&whole).iter().map(String::as_str).collect::<Vec<_>>());
+    rendeq_ok(&args(&whole).iter().map(String::as_str).collect::<Vec<_>>());
     assert!(std::fs::read(&killed_exr).unwrap() == std::fs::read(&whole).unwrap());
     assert!(RenderState::read(&state).unwrap().is_complete());
 }
@@ -477,7 +453,7 @@ fn time_budget_renders_whole_passes_and_reports_the_spp() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let exr = d.join("t.exr");
-    let out = ok(&[
+    let out = rendeq_ok(&[
         "render",
         s(&cornell()),
         "--resolution",
@@ -502,7 +478,7 @@ fn time_budget_renders_whole_passes_and_reports_the_spp() {
     );
     // a plain mean of those samples: the same bits as a render of that spp
     let fixed = d.join("fixed.exr");
-    ok(&[
+    rendeq_ok(&[
         "render",
         s(&cornell()),
         "--resolution",

@@ -2,6 +2,8 @@
 //! end a long render early, keep what was computed, and exit with 130 and
 //! 143, so a script can tell an interrupted render from a finished one.
 
+mod common;
+
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -86,15 +88,10 @@ fn sigterm_writes_the_image_and_the_checkpoint_then_exits_143() {
         out.is_file() && out.with_extension("png").is_file(),
         "{stderr}"
     );
-    let status = Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .args(["merge", "--status"])
-        .arg(&state)
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
+    common::run_ok(
+        Command::new(env!("CARGO_BIN_EXE_rendeq"))
+            .args(["merge", "--status"])
+            .arg(&state),
     );
     let (_, _, ch) = rendeq::image_io::read_exr(&out).unwrap();
     assert!(

@@ -3,6 +3,8 @@
 //! result is bit-identical to one `rendeq render`. Skipped (with a note) when
 //! `parallel` is not installed; `.ci/run` installs it.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -18,21 +20,16 @@ fn gnu_parallel_script_merges_to_the_single_render() {
     let out = dir.path().join("out");
     let flags = "--resolution 24x20 --layers";
     let run = |extra: &[&str]| {
-        let status = Command::new("bash")
-            .arg(root.join("scripts/parallel/render.sh"))
-            .arg(root.join("scenes/cornell.toml"))
-            .args(["17", "3"])
-            .arg(&out)
-            .args(["-j", "2"])
-            .args(extra)
-            .env("RENDEQ", exe)
-            .env("RENDER_FLAGS", flags)
-            .output()
-            .unwrap();
-        assert!(
-            status.status.success(),
-            "{}",
-            String::from_utf8_lossy(&status.stderr)
+        common::run_ok(
+            Command::new("bash")
+                .arg(root.join("scripts/parallel/render.sh"))
+                .arg(root.join("scenes/cornell.toml"))
+                .args(["17", "3"])
+                .arg(&out)
+                .args(["-j", "2"])
+                .args(extra)
+                .env("RENDEQ", exe)
+                .env("RENDER_FLAGS", flags),
         );
     };
     run(&[]);

@@ -14,6 +14,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::builder::{Raw, SceneBuilder};
+use common::write_file;
 use glam::{Quat, Vec2, Vec3, Vec3A};
 use rendeq::color::srgb_to_linear;
 use rendeq::raster::lighting::{SurfaceInputs, lighting};
@@ -24,12 +25,6 @@ use rendeq::scene::{Scene, load_scene};
 
 /// f32 rounding between the renderer's and the test's evaluation.
 const ROUNDING: f32 = 1e-5;
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 fn save_rgb16(path: &Path, w: u32, h: u32, f: impl Fn(u32, u32) -> [u16; 3]) {
     image::ImageBuffer::<image::Rgb<u16>, Vec<u16>>::from_fn(w, h, |x, y| image::Rgb(f(x, y)))
@@ -445,7 +440,7 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
     // OBJ/MTL: map_Kd's own alpha, and map_d
     save_rgba16(&d.join("rgba.png"), 2, 2, [65535, 65535, 65535, 16384]);
     let obj = "mtllib q.mtl\nv -20 -20 1\nv 20 -20 1\nv 20 20 1\nv -20 20 1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
-    write(d, "q.obj", obj);
+    write_file(d, "q.obj", obj);
     for (mtl, alpha) in [
         (
             "newmtl m\nKd 0.6 0.6 0.6\nmap_Kd rgba.png\n",
@@ -456,7 +451,7 @@ fn alpha_textures_and_mtl_map_d_replace_the_alpha() {
             0.2,
         ),
     ] {
-        write(d, "q.mtl", mtl);
+        write_file(d, "q.mtl", mtl);
         let scene = load(&blend_scene(d, "obj.toml", |b| b.obj("q.obj", None)));
         let want = Vec3A::new(0.2, 0.4, 0.8) * (1.0 - alpha) + Vec3A::splat(0.6 * alpha);
         let got = raster(&scene).pixel(16, 4);

@@ -4,16 +4,11 @@
 mod common;
 
 use common::builder::{Raw, SceneBuilder};
+use common::write_file;
 use glam::Vec3A;
 use rendeq::accel::Accel;
 use rendeq::bsdf::Bsdf;
 use rendeq::scene::load_scene;
-
-fn write(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
 
 /// The camera of the loading tests (nothing renders).
 fn camera() -> SceneBuilder {
@@ -23,17 +18,17 @@ fn camera() -> SceneBuilder {
 #[test]
 fn obj_without_material_uses_its_mtl() {
     let dir = tempfile::tempdir().unwrap();
-    write(
+    write_file(
         dir.path(),
         "m.mtl",
         "newmtl paint\nKd 0.2 0.4 0.6\nnewmtl lamp\nKd 0 0 0\nKe 5 4 3\n",
     );
-    write(
+    write_file(
         dir.path(),
         "m.obj",
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl paint\nf 1 2 3\nusemtl lamp\nf 1 3 4\n",
     );
-    let scene = load_scene(write(
+    let scene = load_scene(write_file(
         dir.path(),
         "s.toml",
         &camera().obj("m.obj", None).text(),
@@ -63,7 +58,7 @@ fn obj_without_material_uses_its_mtl() {
 #[test]
 fn transforms_apply_scale_then_rotate_then_translate() {
     let dir = tempfile::tempdir().unwrap();
-    write(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
+    write_file(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
     let tri = || camera().material("lambert", "w").obj("t.obj", Some("w"));
     let s = load_scene(
         tri()
@@ -101,7 +96,7 @@ fn transforms_apply_scale_then_rotate_then_translate() {
 #[test]
 fn vertex_normals_give_interpolated_shading_normals() {
     let dir = tempfile::tempdir().unwrap();
-    write(
+    write_file(
         dir.path(),
         "n.obj",
         "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn -1 0 -1\nvn 1 0 -1\nvn 0 0 -1\nf 1//1 2//2 3//3\n",
@@ -192,8 +187,8 @@ fn render_section_sets_the_roulette_start_depth() {
 fn objects_are_named_after_their_shape_and_obj_object() {
     let dir = tempfile::tempdir().unwrap();
     let two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no lid\nf 1 2 3\no box\nf 1 3 4\n";
-    write(dir.path(), "pot.obj", two);
-    write(
+    write_file(dir.path(), "pot.obj", two);
+    write_file(
         dir.path(),
         "tri.obj",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
@@ -226,9 +221,9 @@ fn objects_are_named_after_their_shape_and_obj_object() {
     assert_eq!(spheres, ["shape #4 (sphere)", "ball"]);
     // objects of one name (an OBJ split by its materials) get their position
     let mtl = "newmtl a\nKd 0.5 0.5 0.5\nnewmtl b\nKd 0.2 0.2 0.2\n";
-    write(dir.path(), "split.mtl", mtl);
+    write_file(dir.path(), "split.mtl", mtl);
     let split = "mtllib split.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no can\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n";
-    write(dir.path(), "split.obj", split);
+    write_file(dir.path(), "split.obj", split);
     let can = camera().obj("split.obj", None).set("name", "can");
     let scene = load_scene(can.write(dir.path(), "t.toml")).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();

@@ -6,8 +6,6 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
 use glam::Vec3A;
 use rendeq::integrator::Strategy;
@@ -15,10 +13,6 @@ use rendeq::render::{IntegratorKind, RenderOptions, path_trace_scene};
 use rendeq::validate::check::{Check, judge_all};
 use rendeq::validate::chi2::{SphereGrid, chi2_test};
 use rendeq::validate::scene::compare_films;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn render(
     scene: &rendeq::scene::Scene,
@@ -282,7 +276,7 @@ fn simple_and_tuned_integrators_agree() {
     // and the CLI flag renders
     let dir = tempfile::tempdir().unwrap();
     let exr = dir.path().join("s.exr");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "render",
         s(&scene_path("cornell.toml")),
         "--integrator",
@@ -294,11 +288,7 @@ fn simple_and_tuned_integrators_agree() {
         "-o",
         s(&exr),
     ]);
-    assert!(
-        out.status.success() && exr.is_file(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(exr.is_file());
 }
 
 /// `rendeq material`: the classic Phong gains energy (pi at normal incidence
@@ -369,7 +359,7 @@ fn material_reports_albedo_reciprocity_energy_and_the_sampler() {
 fn converge_measures_the_slope_and_writes_its_files() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.exr");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "render",
         s(&scene_path("rect_light.toml")),
         "--spp",
@@ -381,11 +371,6 @@ fn converge_measures_the_slope_and_writes_its_files() {
         "-o",
         s(&reference),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let j = dir.path().join("c.json");
     let out = rendeq(&[
         "converge",

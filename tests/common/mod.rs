@@ -26,6 +26,36 @@ pub fn rendeq(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Runs the `rendeq` binary with `args` and asserts that it succeeds.
+pub fn rendeq_ok(args: &[&str]) -> std::process::Output {
+    let out = rendeq(args);
+    assert!(
+        out.status.success(),
+        "rendeq {args:?} failed: {}",
+        text(&out.stderr)
+    );
+    out
+}
+
+/// Runs `cmd` and asserts that it succeeds, with its stderr if not.
+pub fn run_ok(cmd: &mut std::process::Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    out
+}
+
+/// A path as a command-line argument.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Writes `text` to `dir/name` and returns the file's path.
+pub fn write_file(dir: &std::path::Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
 /// Command output as text.
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
