@@ -25,147 +25,218 @@ fn mirror(wo: Vec3A) -> Vec3A {
     Vec3A::new(-wo.x, -wo.y, wo.z)
 }
 
-/// Chi-square of `bsdf.sample` against `bsdf.pdf` for one wo, plus the check
-/// that the accepted fraction equals the pdf's mass.
-fn check_bsdf(name: &str, bsdf: Bsdf, wo: Vec3A, grid: SphereGrid, ires: usize) {
-    let out = assert_chi2(
-        name,
-        &grid,
-        ires,
-        |u| bsdf.sample(wo, uc(u), u2(u)).map(|s| s.wi),
-        |wi| bsdf.pdf(wo, wi) as f64,
-    );
-    out.assert_mass_consistent(name, 2e-4);
+/// One chi-square case: `bsdf.sample` against `bsdf.pdf` for one wo, on
+/// `grid` with `ires` x `ires` quadrature points per cell.
+struct BsdfCase {
+    name: String,
+    bsdf: Bsdf,
+    wo: Vec3A,
+    grid: SphereGrid,
+    ires: usize,
 }
 
-#[test]
-fn chi2_lambert() {
-    let b = Bsdf::lambert(Vec3A::splat(0.7));
-    for deg in [0.0, 60.0] {
-        check_bsdf(
-            &format!("lambert wo {deg}"),
-            b,
-            wo_at(deg),
-            SphereGrid::equal_area(),
-            4,
-        );
+fn case(name: impl Into<String>, bsdf: Bsdf, wo: Vec3A, grid: SphereGrid, ires: usize) -> BsdfCase {
+    BsdfCase {
+        name: name.into(),
+        bsdf,
+        wo,
+        grid,
+        ires,
     }
 }
 
-#[test]
-fn chi2_phong_broad_lobes() {
+/// Chi-square of the case, plus the check that the accepted fraction equals
+/// the pdf's mass.
+fn check_bsdf(c: &BsdfCase) {
+    let (bsdf, wo) = (c.bsdf, c.wo);
+    let out = assert_chi2(
+        &c.name,
+        &c.grid,
+        c.ires,
+        |u| bsdf.sample(wo, uc(u), u2(u)).map(|s| s.wi),
+        |wi| bsdf.pdf(wo, wi) as f64,
+    );
+    out.assert_mass_consistent(&c.name, 2e-4);
+}
+
+fn lambert_cases() -> Vec<BsdfCase> {
+    let b = Bsdf::lambert(Vec3A::splat(0.7));
+    [0.0, 60.0]
+        .map(|deg| {
+            case(
+                format!("lambert wo {deg}"),
+                b,
+                wo_at(deg),
+                SphereGrid::equal_area(),
+                4,
+            )
+        })
+        .into()
+}
+
+fn phong_broad_lobe_cases() -> Vec<BsdfCase> {
     // n = 1 and 10: the equal-area grid about the normal resolves the lobe
+    let mut v = Vec::new();
     for n in [1.0, 10.0] {
         for deg in [0.0, 30.0, 60.0, 80.0] {
-            check_bsdf(
-                &format!("phong n {n} wo {deg}"),
+            v.push(case(
+                format!("phong n {n} wo {deg}"),
                 phong(0.0, 1.0, n, PhongModel::Phong),
                 wo_at(deg),
                 SphereGrid::equal_area(),
                 8,
-            );
+            ));
         }
     }
+    v
 }
 
-#[test]
-fn chi2_phong_sharp_lobes() {
+fn phong_sharp_lobe_cases() -> Vec<BsdfCase> {
     // n = 100 and 1000: a grid concentrated on the mirror direction
+    let mut v = Vec::new();
     for n in [100.0, 1000.0] {
         for deg in [0.0, 30.0, 60.0] {
             let wo = wo_at(deg);
-            check_bsdf(
-                &format!("phong n {n} wo {deg}"),
+            v.push(case(
+                format!("phong n {n} wo {deg}"),
                 phong(0.0, 1.0, n, PhongModel::Phong),
                 wo,
                 SphereGrid::about(mirror(wo), 3.0),
                 8,
-            );
+            ));
         }
     }
     // grazing: the lobe is cut by the horizon; the horizon-aligned grid, finer integration
-    check_bsdf(
+    v.push(case(
         "phong n 100 wo 80",
         phong(0.0, 1.0, 100.0, PhongModel::Phong),
         wo_at(80.0),
         SphereGrid::equal_area(),
         16,
-    );
+    ));
+    v
 }
 
-#[test]
-fn chi2_phong_diffuse_glossy_mixture() {
-    check_bsdf(
-        "phong mixture kd 0.5 ks 0.5 n 10 wo 45",
-        phong(0.5, 0.5, 10.0, PhongModel::Phong),
-        wo_at(45.0),
-        SphereGrid::equal_area(),
-        8,
-    );
+fn phong_mixture_cases() -> Vec<BsdfCase> {
     let wo = wo_at(30.0);
-    check_bsdf(
-        "phong mixture kd 0.3 ks 0.6 n 200 wo 30",
-        phong(0.3, 0.6, 200.0, PhongModel::Phong),
-        wo,
-        SphereGrid::about(mirror(wo), 3.0),
-        8,
-    );
     // coloured lobes: the lobe choice follows luminance, not a channel
-    let b = Bsdf::Phong(PhongBrdf::new(
+    let coloured = Bsdf::Phong(PhongBrdf::new(
         Vec3A::new(0.6, 0.1, 0.05),
         Vec3A::new(0.1, 0.3, 0.4),
         20.0,
         PhongModel::Phong,
     ));
-    check_bsdf(
-        "phong mixture coloured n 20 wo 50",
-        b,
-        wo_at(50.0),
-        SphereGrid::equal_area(),
-        8,
-    );
+    vec![
+        case(
+            "phong mixture kd 0.5 ks 0.5 n 10 wo 45",
+            phong(0.5, 0.5, 10.0, PhongModel::Phong),
+            wo_at(45.0),
+            SphereGrid::equal_area(),
+            8,
+        ),
+        case(
+            "phong mixture kd 0.3 ks 0.6 n 200 wo 30",
+            phong(0.3, 0.6, 200.0, PhongModel::Phong),
+            wo,
+            SphereGrid::about(mirror(wo), 3.0),
+            8,
+        ),
+        case(
+            "phong mixture coloured n 20 wo 50",
+            coloured,
+            wo_at(50.0),
+            SphereGrid::equal_area(),
+            8,
+        ),
+    ]
 }
 
-#[test]
-fn chi2_blinn_phong_and_classic_models() {
+fn blinn_phong_and_classic_cases() -> Vec<BsdfCase> {
+    let mut v = Vec::new();
     for (n, deg) in [(10.0, 30.0), (10.0, 70.0)] {
-        check_bsdf(
-            &format!("blinn_phong n {n} wo {deg}"),
+        v.push(case(
+            format!("blinn_phong n {n} wo {deg}"),
             phong(0.0, 1.0, n, PhongModel::BlinnPhong),
             wo_at(deg),
             SphereGrid::equal_area(),
             8,
-        );
+        ));
     }
     let wo = wo_at(30.0);
-    check_bsdf(
-        "blinn_phong n 1000 wo 30",
-        phong(0.0, 1.0, 1000.0, PhongModel::BlinnPhong),
-        wo,
-        SphereGrid::about(mirror(wo), 3.0),
-        8,
-    );
-    check_bsdf(
-        "blinn_phong mixture kd 0.4 ks 0.6 n 50 wo 20",
-        phong(0.4, 0.6, 50.0, PhongModel::BlinnPhong),
-        wo_at(20.0),
-        SphereGrid::equal_area(),
-        8,
-    );
-    check_bsdf(
-        "phong_classic n 10 wo 45",
-        phong(0.2, 0.5, 10.0, PhongModel::PhongClassic),
-        wo_at(45.0),
-        SphereGrid::equal_area(),
-        8,
-    );
-    check_bsdf(
-        "blinn_phong_classic n 50 wo 45",
-        phong(0.2, 0.5, 50.0, PhongModel::BlinnPhongClassic),
-        wo_at(45.0),
-        SphereGrid::equal_area(),
-        8,
-    );
+    v.extend([
+        case(
+            "blinn_phong n 1000 wo 30",
+            phong(0.0, 1.0, 1000.0, PhongModel::BlinnPhong),
+            wo,
+            SphereGrid::about(mirror(wo), 3.0),
+            8,
+        ),
+        case(
+            "blinn_phong mixture kd 0.4 ks 0.6 n 50 wo 20",
+            phong(0.4, 0.6, 50.0, PhongModel::BlinnPhong),
+            wo_at(20.0),
+            SphereGrid::equal_area(),
+            8,
+        ),
+        case(
+            "phong_classic n 10 wo 45",
+            phong(0.2, 0.5, 10.0, PhongModel::PhongClassic),
+            wo_at(45.0),
+            SphereGrid::equal_area(),
+            8,
+        ),
+        case(
+            "blinn_phong_classic n 50 wo 45",
+            phong(0.2, 0.5, 50.0, PhongModel::BlinnPhongClassic),
+            wo_at(45.0),
+            SphereGrid::equal_area(),
+            8,
+        ),
+    ]);
+    v
+}
+
+#[test]
+fn chi2_lambert() {
+    lambert_cases().iter().for_each(check_bsdf);
+}
+
+#[test]
+fn chi2_phong_broad_lobes() {
+    phong_broad_lobe_cases().iter().for_each(check_bsdf);
+}
+
+#[test]
+fn chi2_phong_sharp_lobes() {
+    phong_sharp_lobe_cases().iter().for_each(check_bsdf);
+}
+
+#[test]
+fn chi2_phong_diffuse_glossy_mixture() {
+    phong_mixture_cases().iter().for_each(check_bsdf);
+}
+
+#[test]
+fn chi2_blinn_phong_and_classic_models() {
+    blinn_phong_and_classic_cases().iter().for_each(check_bsdf);
+}
+
+/// The suite's Sidak count lists exactly the cases above
+/// ([`common::chi2::BSDF_CASES`]).
+#[test]
+fn the_sidak_count_lists_every_bsdf_case() {
+    let names: Vec<String> = [
+        lambert_cases(),
+        phong_broad_lobe_cases(),
+        phong_sharp_lobe_cases(),
+        phong_mixture_cases(),
+        blinn_phong_and_classic_cases(),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|c| c.name)
+    .collect();
+    common::chi2::assert_cases_listed(&names, common::chi2::BSDF_CASES);
 }
 
 /// Every BSDF the suite knows, for the per-sample checks.

@@ -108,22 +108,21 @@ fn quad_light_above() -> SceneBuilder {
     )
 }
 
-#[test]
-fn chi2_triangle_lights() {
+/// One chi-square case of `LightSet::sample` from `p` in `scene` (see
+/// [`check_light_set`]).
+struct SetCase {
+    name: &'static str,
+    scene: SceneBuilder,
+    p: Vec3A,
+    grid: SphereGrid,
+}
+
+fn check_set_case(c: &SetCase) {
+    check_light_set(c.name, &c.scene, c.p, c.grid);
+}
+
+fn triangle_light_cases() -> Vec<SetCase> {
     let text = quad_light_above();
-    // below the quad (it emits on the side of edge_u x edge_v = -Y), near and off-centre
-    check_light_set(
-        "quad light from below",
-        &text,
-        Vec3A::new(0.2, 0.0, 0.1),
-        SphereGrid::about(Vec3A::Y, 1.0),
-    );
-    check_light_set(
-        "quad light from the side",
-        &text,
-        Vec3A::new(3.0, 1.5, 0.0),
-        SphereGrid::about(Vec3A::new(-3.0, 0.5, 0.0), 2.0),
-    );
     // a second, smaller and dimmer quad: four triangles of unequal power, so
     // the alias table's bins split between a light and its alias
     let two = quad_light(
@@ -134,12 +133,32 @@ fn chi2_triangle_lights() {
         [0.7, 0.0, 0.0],
         [0.0, 0.0, 0.4],
     );
-    check_light_set(
-        "two unequal quad lights",
-        &two,
-        Vec3A::new(0.2, 0.0, 0.1),
-        SphereGrid::about(Vec3A::Y, 1.0),
-    );
+    vec![
+        // below the quad (it emits on the side of edge_u x edge_v = -Y), near and off-centre
+        SetCase {
+            name: "quad light from below",
+            scene: text.clone(),
+            p: Vec3A::new(0.2, 0.0, 0.1),
+            grid: SphereGrid::about(Vec3A::Y, 1.0),
+        },
+        SetCase {
+            name: "quad light from the side",
+            scene: text,
+            p: Vec3A::new(3.0, 1.5, 0.0),
+            grid: SphereGrid::about(Vec3A::new(-3.0, 0.5, 0.0), 2.0),
+        },
+        SetCase {
+            name: "two unequal quad lights",
+            scene: two,
+            p: Vec3A::new(0.2, 0.0, 0.1),
+            grid: SphereGrid::about(Vec3A::Y, 1.0),
+        },
+    ]
+}
+
+#[test]
+fn chi2_triangle_lights() {
+    triangle_light_cases().iter().for_each(check_set_case);
 }
 
 /// The camera and an emitting sphere of radius 0.5 at (0, 1, 0).
@@ -201,6 +220,9 @@ fn sphere_light_pdf_is_the_uniform_cone_density_at_any_distance() {
 /// to resolve so small a cone would also resolve the f32 steps of the
 /// directions near its axis, about 4e-6 rad here, and reject any float
 /// implementation), and every sample's density is the uniform cone's.
+/// The name of [`chi2_small_cone_sphere_light`]'s case in the Sidak count.
+const SMALL_CONE: &str = "small cone sphere light";
+
 #[test]
 fn chi2_small_cone_sphere_light() {
     let dir = tempfile::tempdir().unwrap();
@@ -240,36 +262,42 @@ fn chi2_small_cone_sphere_light() {
         .sum();
     let p_value = statrs::function::gamma::gamma_ur((BINS - 1) as f64 / 2.0, x2 / 2.0);
     assert!(
-        p_value > common::chi2::sidak_alpha(),
+        p_value > common::chi2::case_alpha(SMALL_CONE),
         "small cone: X^2 = {x2:.1} with {} dof, p = {p_value:.2e}",
         BINS - 1
     );
 }
 
+fn sphere_light_cases() -> Vec<SetCase> {
+    let text = sphere_light_scene(true);
+    vec![
+        // from outside: uniform in the subtended cone (far and near)
+        SetCase {
+            name: "sphere light from outside (far)",
+            scene: text.clone(),
+            p: Vec3A::new(0.0, -3.0, 0.5),
+            grid: SphereGrid::about(Vec3A::new(0.0, 4.0, -0.5), 3.0),
+        },
+        // near: 1.5 radii from the centre, a cone of 42 degrees half-angle
+        SetCase {
+            name: "sphere light from outside (near)",
+            scene: text.clone(),
+            p: Vec3A::new(0.3, 0.3, 0.1),
+            grid: SphereGrid::about(Vec3A::new(-0.3, 0.7, -0.1), 1.0),
+        },
+        // from inside (the two-sided emitter lights its interior): uniform by area over the whole sphere
+        SetCase {
+            name: "sphere light from inside",
+            scene: text,
+            p: Vec3A::new(0.1, 1.2, -0.2),
+            grid: SphereGrid::equal_area(),
+        },
+    ]
+}
+
 #[test]
 fn chi2_sphere_lights() {
-    let text = sphere_light_scene(true);
-    // from outside: uniform in the subtended cone (far and near)
-    check_light_set(
-        "sphere light from outside (far)",
-        &text,
-        Vec3A::new(0.0, -3.0, 0.5),
-        SphereGrid::about(Vec3A::new(0.0, 4.0, -0.5), 3.0),
-    );
-    // near: 1.5 radii from the centre, a cone of 42 degrees half-angle
-    check_light_set(
-        "sphere light from outside (near)",
-        &text,
-        Vec3A::new(0.3, 0.3, 0.1),
-        SphereGrid::about(Vec3A::new(-0.3, 0.7, -0.1), 1.0),
-    );
-    // from inside (the two-sided emitter lights its interior): uniform by area over the whole sphere
-    check_light_set(
-        "sphere light from inside",
-        &text,
-        Vec3A::new(0.1, 1.2, -0.2),
-        SphereGrid::equal_area(),
-    );
+    sphere_light_cases().iter().for_each(check_set_case);
 }
 
 /// A non-uniform test map with black regions, a gradient and a bright spot,
@@ -356,45 +384,99 @@ fn check_environment(name: &str, env: &Environment) {
     }
 }
 
+/// One chi-square case of an environment's importance sampling (see
+/// [`check_environment`]).
+struct EnvCase {
+    name: &'static str,
+    env: Environment,
+}
+
+fn check_env_case(c: &EnvCase) {
+    check_environment(c.name, &c.env);
+}
+
+fn latlong_cases() -> Vec<EnvCase> {
+    vec![
+        EnvCase {
+            name: "latlong 64x32",
+            env: Environment::new(EnvMap::LatLong(latlong_map(64, 32)), 1.0, 0.0),
+        },
+        EnvCase {
+            name: "latlong 48x20 rotated 30 deg, scale 2",
+            env: Environment::new(EnvMap::LatLong(latlong_map(48, 20)), 2.0, 30.0),
+        },
+    ]
+}
+
+fn cubemap_cases() -> Vec<EnvCase> {
+    vec![
+        EnvCase {
+            name: "cubemap 6x16^2",
+            env: Environment::new(EnvMap::Cubemap(cube_faces(16)), 1.0, 0.0),
+        },
+        EnvCase {
+            name: "cubemap 6x7^2 rotated -75 deg",
+            env: Environment::new(EnvMap::Cubemap(cube_faces(7)), 1.0, -75.0),
+        },
+    ]
+}
+
+fn constant_environment_cases() -> Vec<EnvCase> {
+    vec![EnvCase {
+        name: "constant environment",
+        env: Environment::new(EnvMap::Constant(Vec3A::new(1.0, 0.5, 0.2)), 1.0, 0.0),
+    }]
+}
+
+fn light_and_environment_cases() -> Vec<SetCase> {
+    vec![SetCase {
+        name: "quad light + constant environment",
+        scene: quad_light_above().constant_sky([0.5; 3]),
+        p: Vec3A::new(0.2, 0.0, 0.1),
+        grid: SphereGrid::about(Vec3A::Y, 1.0),
+    }]
+}
+
 #[test]
 fn chi2_latlong_importance_sampling() {
-    check_environment(
-        "latlong 64x32",
-        &Environment::new(EnvMap::LatLong(latlong_map(64, 32)), 1.0, 0.0),
-    );
-    check_environment(
-        "latlong 48x20 rotated 30 deg, scale 2",
-        &Environment::new(EnvMap::LatLong(latlong_map(48, 20)), 2.0, 30.0),
-    );
+    latlong_cases().iter().for_each(check_env_case);
 }
 
 #[test]
 fn chi2_cubemap_importance_sampling() {
-    check_environment(
-        "cubemap 6x16^2",
-        &Environment::new(EnvMap::Cubemap(cube_faces(16)), 1.0, 0.0),
-    );
-    check_environment(
-        "cubemap 6x7^2 rotated -75 deg",
-        &Environment::new(EnvMap::Cubemap(cube_faces(7)), 1.0, -75.0),
-    );
+    cubemap_cases().iter().for_each(check_env_case);
 }
 
 #[test]
 fn chi2_constant_environment() {
-    check_environment(
-        "constant environment",
-        &Environment::new(EnvMap::Constant(Vec3A::new(1.0, 0.5, 0.2)), 1.0, 0.0),
-    );
+    constant_environment_cases().iter().for_each(check_env_case);
 }
 
 #[test]
 fn chi2_area_lights_and_environment_together() {
-    let text = quad_light_above().constant_sky([0.5; 3]);
-    check_light_set(
-        "quad light + constant environment",
-        &text,
-        Vec3A::new(0.2, 0.0, 0.1),
-        SphereGrid::about(Vec3A::Y, 1.0),
-    );
+    light_and_environment_cases()
+        .iter()
+        .for_each(check_set_case);
+}
+
+/// The suite's Sidak count lists exactly the cases of this file
+/// ([`common::chi2::LIGHT_CASES`]).
+#[test]
+fn the_sidak_count_lists_every_light_case() {
+    let sets = [
+        triangle_light_cases(),
+        sphere_light_cases(),
+        light_and_environment_cases(),
+    ];
+    let envs = [
+        latlong_cases(),
+        cubemap_cases(),
+        constant_environment_cases(),
+    ];
+    let names: Vec<String> = (sets.iter().flatten().map(|c| c.name))
+        .chain(envs.iter().flatten().map(|c| c.name))
+        .chain([SMALL_CONE])
+        .map(String::from)
+        .collect();
+    common::chi2::assert_cases_listed(&names, common::chi2::LIGHT_CASES);
 }
