@@ -207,18 +207,22 @@ fn merge_errors_name_the_files() {
     copy_dir(&scene_path(""), &copy);
     let text = std::fs::read_to_string(copy.join("cornell.toml")).unwrap();
     std::fs::write(copy.join("cornell.toml"), format!("{text}\n# changed\n")).unwrap();
+    // samples 4..8 of the copied scene, to `out`
+    let render_copy = |out: &Path| {
+        rendeq_ok(&[
+            "render",
+            s(&copy.join("cornell.toml")),
+            "--samples",
+            "4..8",
+            "--resolution",
+            "24x20",
+            "--layers",
+            "-o",
+            s(out),
+        ])
+    };
     let moved = d.join("moved.exr");
-    rendeq_ok(&[
-        "render",
-        s(&copy.join("cornell.toml")),
-        "--samples",
-        "4..8",
-        "--resolution",
-        "24x20",
-        "--layers",
-        "-o",
-        s(&moved),
-    ]);
+    render_copy(&moved);
     let e = merge(&[&a, &moved.with_extension("state")], &[]);
     assert!(
         e.contains("moved.state") && e.contains("scene (hash"),
@@ -227,17 +231,7 @@ fn merge_errors_name_the_files() {
     // the same scene at another path is the same render
     let same = d.join("same.exr");
     std::fs::write(copy.join("cornell.toml"), &text).unwrap();
-    rendeq_ok(&[
-        "render",
-        s(&copy.join("cornell.toml")),
-        "--samples",
-        "4..8",
-        "--resolution",
-        "24x20",
-        "--layers",
-        "-o",
-        s(&same),
-    ]);
+    render_copy(&same);
     rendeq_ok(&[
         "merge",
         s(&a),

@@ -7,26 +7,35 @@ mod common;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-#[test]
-fn sigint_writes_the_partial_image() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("partial.exr");
-    let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_rendeq"))
-        .arg("render")
-        .arg(&scene)
-        .args(["--spp", "1000000", "--resolution", "32x32", "-o"])
-        .arg(&out)
+/// Starts `cmd` with piped output and sends it `signal` (`-INT`, `-TERM`)
+/// 1.5 s later.
+fn start_then_signal(cmd: &mut Command, signal: &str) -> std::process::Child {
+    let child = cmd
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
+    child
+}
+
+#[test]
+fn sigint_writes_the_partial_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("partial.exr");
+    let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
+    let mut render = Command::new(env!("CARGO_BIN_EXE_rendeq"));
+    render
+        .arg("render")
+        .arg(&scene)
+        .args(["--spp", "1000000", "--resolution", "32x32", "-o"])
+        .arg(&out);
+    let child = start_then_signal(&mut render, "-INT");
     let start = Instant::now();
     let output = child.wait_with_output().unwrap();
     assert!(
@@ -55,7 +64,8 @@ fn sigterm_writes_the_image_and_the_checkpoint_then_exits_143() {
     let out = dir.path().join("partial.exr");
     let state = dir.path().join("partial.state");
     let scene = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/cornell.toml");
-    let child = Command::new(env!("CARGO_BIN_EXE_rendeq"))
+    let mut render = Command::new(env!("CARGO_BIN_EXE_rendeq"));
+    render
         .arg("render")
         .arg(&scene)
         .args([
@@ -69,17 +79,8 @@ fn sigterm_writes_the_image_and_the_checkpoint_then_exits_143() {
         .arg("--checkpoint")
         .arg(&state)
         .arg("-o")
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
+        .arg(&out);
+    let child = start_then_signal(&mut render, "-TERM");
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(143), "{stderr}");

@@ -210,44 +210,33 @@ fn heavy_tails_are_inconclusive_not_failures() {
 fn a_wrong_pdf_fails_its_row() {
     let lambert = rendeq::bsdf::Bsdf::lambert(Vec3A::ONE);
     let wo = Vec3A::Z;
-    let wrong = chi2_test(
-        &SphereGrid::equal_area(),
-        4,
-        100_000,
-        1,
-        |u| {
-            lambert
-                .sample(
-                    wo,
-                    rendeq::validate::chi2::uc(u),
-                    rendeq::validate::chi2::u2(u),
-                )
-                .map(|s| s.wi)
-        },
-        |wi| {
-            if wi.z > 0.0 {
-                1.0 / (2.0 * std::f64::consts::PI)
-            } else {
-                0.0
-            }
-        },
-    );
-    let right = chi2_test(
-        &SphereGrid::equal_area(),
-        4,
-        100_000,
-        1,
-        |u| {
-            lambert
-                .sample(
-                    wo,
-                    rendeq::validate::chi2::uc(u),
-                    rendeq::validate::chi2::u2(u),
-                )
-                .map(|s| s.wi)
-        },
-        |wi| lambert.pdf(wo, wi) as f64,
-    );
+    // Lambert's cosine-weighted samples against the density `pdf`
+    let test = |pdf: &dyn Fn(Vec3A) -> f64| {
+        chi2_test(
+            &SphereGrid::equal_area(),
+            4,
+            100_000,
+            1,
+            |u| {
+                lambert
+                    .sample(
+                        wo,
+                        rendeq::validate::chi2::uc(u),
+                        rendeq::validate::chi2::u2(u),
+                    )
+                    .map(|s| s.wi)
+            },
+            pdf,
+        )
+    };
+    let wrong = test(&|wi| {
+        if wi.z > 0.0 {
+            1.0 / (2.0 * std::f64::consts::PI)
+        } else {
+            0.0
+        }
+    });
+    let right = test(&|wi| lambert.pdf(wo, wi) as f64);
     let mut rows = vec![
         Check::chi2("wrong pdf", wrong.statistic, wrong.dof, wrong.p_value, ""),
         Check::chi2("right pdf", right.statistic, right.dof, right.p_value, ""),
