@@ -3,37 +3,35 @@
 
 mod common;
 
+use common::builder::{Raw, SceneBuilder};
+use common::write_file;
 use glam::Vec3A;
 use rendeq::accel::Accel;
 use rendeq::bsdf::Bsdf;
 use rendeq::scene::load_scene;
 
-fn write(dir: &std::path::Path, name: &str, text: &str) -> std::path::PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+/// The camera of the loading tests (nothing renders).
+fn camera() -> SceneBuilder {
+    SceneBuilder::camera([0.0, 0.0, -5.0], [0.0; 3], 40.0, [8, 8])
 }
-
-const CAMERA: &str =
-    "[camera]\nposition = [0, 0, -5]\nlook_at = [0, 0, 0]\nfov = 40\nresolution = [8, 8]\n";
 
 #[test]
 fn obj_without_material_uses_its_mtl() {
     let dir = tempfile::tempdir().unwrap();
-    write(
+    write_file(
         dir.path(),
         "m.mtl",
         "newmtl paint\nKd 0.2 0.4 0.6\nnewmtl lamp\nKd 0 0 0\nKe 5 4 3\n",
     );
-    write(
+    write_file(
         dir.path(),
         "m.obj",
         "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl paint\nf 1 2 3\nusemtl lamp\nf 1 3 4\n",
     );
-    let scene = load_scene(write(
+    let scene = load_scene(write_file(
         dir.path(),
         "s.toml",
-        &format!("{CAMERA}[[shape]]\ntype = \"obj\"\nfile = \"m.obj\"\n"),
+        &camera().obj("m.obj", None).text(),
     ))
     .unwrap();
     let paint = scene
@@ -63,13 +61,16 @@ fn obj_without_material_uses_its_mtl() {
 #[test]
 fn transforms_apply_scale_then_rotate_then_translate() {
     let dir = tempfile::tempdir().unwrap();
-    write(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
-    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
-    let s = load_scene(write(
-        dir.path(),
-        "s.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ scale = [2, 1, 1], rotate = {{ axis = [0, 0, 1], angle = 90 }}, translate = [0, 0, 10] }}\n"),
-    ))
+    write_file(dir.path(), "t.obj", "v 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n");
+    let tri = || camera().material("lambert", "w").obj("t.obj", Some("w"));
+    let s = load_scene(
+        tri()
+            .set(
+                "transform",
+                Raw("{ scale = [2, 1, 1], rotate = { axis = [0, 0, 1], angle = 90 }, translate = [0, 0, 10] }"),
+            )
+            .write(dir.path(), "s.toml"),
+    )
     .unwrap();
     let p: Vec<Vec3A> = s.meshes[0].world_positions().collect();
     // (1,0,0) -> scale (2,0,0) -> rotate 90 deg about z (0,2,0) -> translate (0,2,10)
@@ -78,11 +79,14 @@ fn transforms_apply_scale_then_rotate_then_translate() {
         "{}",
         p[0]
     );
-    let m = load_scene(write(
-        dir.path(),
-        "m.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"t.obj\"\nmaterial = \"w\"\ntransform = {{ matrix = [1,0,0,5, 0,1,0,6, 0,0,1,7, 0,0,0,1] }}\n"),
-    ))
+    let m = load_scene(
+        tri()
+            .set(
+                "transform",
+                Raw("{ matrix = [1,0,0,5, 0,1,0,6, 0,0,1,7, 0,0,0,1] }"),
+            )
+            .write(dir.path(), "m.toml"),
+    )
     .unwrap();
     let q: Vec<Vec3A> = m.meshes[0].world_positions().collect();
     assert!(
@@ -95,17 +99,17 @@ fn transforms_apply_scale_then_rotate_then_translate() {
 #[test]
 fn vertex_normals_give_interpolated_shading_normals() {
     let dir = tempfile::tempdir().unwrap();
-    write(
+    write_file(
         dir.path(),
         "n.obj",
         "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn -1 0 -1\nvn 1 0 -1\nvn 0 0 -1\nf 1//1 2//2 3//3\n",
     );
-    let mat = "[[material]]\nname = \"w\"\ntype = \"lambert\"\n";
-    let s = load_scene(write(
-        dir.path(),
-        "s.toml",
-        &format!("{CAMERA}{mat}[[shape]]\ntype = \"obj\"\nfile = \"n.obj\"\nmaterial = \"w\"\n"),
-    ))
+    let s = load_scene(
+        camera()
+            .material("lambert", "w")
+            .obj("n.obj", Some("w"))
+            .write(dir.path(), "s.toml"),
+    )
     .unwrap();
     let accel = Accel::build(&s);
     let hit = accel
@@ -169,13 +173,13 @@ fn cli_overrides_render_settings_and_resolution() {
 fn render_section_sets_the_roulette_start_depth() {
     let base = std::path::Path::new(".");
     let src = std::path::Path::new("inline.toml");
-    let parse = |render: &str| {
-        rendeq::scene::parse_scene(&format!("{CAMERA}{render}"), src, base)
+    let parse = |scene: SceneBuilder| {
+        rendeq::scene::parse_scene(&scene.text(), src, base)
             .unwrap()
             .render
     };
-    assert_eq!(parse("").rr_depth, 3, "the default");
-    let r = parse("[render]\nrr_depth = 5\nmax_depth = 9\n");
+    assert_eq!(parse(camera()).rr_depth, 3, "the default");
+    let r = parse(camera().render("rr_depth", 5).render("max_depth", 9));
     assert_eq!((r.rr_depth, r.max_depth), (5, 9));
 }
 
@@ -186,20 +190,24 @@ fn render_section_sets_the_roulette_start_depth() {
 fn objects_are_named_after_their_shape_and_obj_object() {
     let dir = tempfile::tempdir().unwrap();
     let two = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no lid\nf 1 2 3\no box\nf 1 3 4\n";
-    write(dir.path(), "pot.obj", two);
-    write(
+    write_file(dir.path(), "pot.obj", two);
+    write_file(
         dir.path(),
         "tri.obj",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     );
-    let m = "[[material]]\nname = \"m\"\ntype = \"lambert\"\n";
-    let shapes = "[[shape]]\nname = \"pot\"\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"obj\"\nfile = \"pot.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"obj\"\nfile = \"tri.obj\"\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n\
-                  [[shape]]\nname = \"ball\"\ntype = \"sphere\"\ncenter = [0, 0, 3]\nradius = 1\nmaterial = \"m\"\n\
-                  [[shape]]\ntype = \"quad\"\ncorner = [0, 0, 0]\nedge_u = [1, 0, 0]\nedge_v = [0, 1, 0]\nmaterial = \"m\"\n";
-    let scene = load_scene(write(dir.path(), "s.toml", &format!("{CAMERA}{m}{shapes}"))).unwrap();
+    let scene = camera()
+        .material("lambert", "m")
+        .obj("pot.obj", Some("m"))
+        .set("name", "pot")
+        .obj("pot.obj", Some("m"))
+        .obj("tri.obj", Some("m"))
+        .sphere([0.0; 3], 1.0, "m")
+        .sphere([0.0, 0.0, 3.0], 1.0, "m")
+        .set("name", "ball")
+        .quad([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], "m")
+        .write(dir.path(), "s.toml");
+    let scene = load_scene(scene).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(
         meshes,
@@ -216,11 +224,11 @@ fn objects_are_named_after_their_shape_and_obj_object() {
     assert_eq!(spheres, ["shape #4 (sphere)", "ball"]);
     // objects of one name (an OBJ split by its materials) get their position
     let mtl = "newmtl a\nKd 0.5 0.5 0.5\nnewmtl b\nKd 0.2 0.2 0.2\n";
-    write(dir.path(), "split.mtl", mtl);
+    write_file(dir.path(), "split.mtl", mtl);
     let split = "mtllib split.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\no can\nusemtl a\nf 1 2 3\nusemtl b\nf 1 3 4\n";
-    write(dir.path(), "split.obj", split);
-    let shape = "[[shape]]\nname = \"can\"\ntype = \"obj\"\nfile = \"split.obj\"\n";
-    let scene = load_scene(write(dir.path(), "t.toml", &format!("{CAMERA}{shape}"))).unwrap();
+    write_file(dir.path(), "split.obj", split);
+    let can = camera().obj("split.obj", None).set("name", "can");
+    let scene = load_scene(can.write(dir.path(), "t.toml")).unwrap();
     let meshes: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(meshes, ["can:can #1", "can:can #2"]);
 }

@@ -6,8 +6,6 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
 use glam::Vec3A;
 use rendeq::integrator::Strategy;
@@ -15,10 +13,6 @@ use rendeq::render::{IntegratorKind, RenderOptions, path_trace_scene};
 use rendeq::validate::check::{Check, judge_all};
 use rendeq::validate::chi2::{SphereGrid, chi2_test};
 use rendeq::validate::scene::compare_films;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn render(
     scene: &rendeq::scene::Scene,
@@ -216,44 +210,33 @@ fn heavy_tails_are_inconclusive_not_failures() {
 fn a_wrong_pdf_fails_its_row() {
     let lambert = rendeq::bsdf::Bsdf::lambert(Vec3A::ONE);
     let wo = Vec3A::Z;
-    let wrong = chi2_test(
-        &SphereGrid::equal_area(),
-        4,
-        100_000,
-        1,
-        |u| {
-            lambert
-                .sample(
-                    wo,
-                    rendeq::validate::chi2::uc(u),
-                    rendeq::validate::chi2::u2(u),
-                )
-                .map(|s| s.wi)
-        },
-        |wi| {
-            if wi.z > 0.0 {
-                1.0 / (2.0 * std::f64::consts::PI)
-            } else {
-                0.0
-            }
-        },
-    );
-    let right = chi2_test(
-        &SphereGrid::equal_area(),
-        4,
-        100_000,
-        1,
-        |u| {
-            lambert
-                .sample(
-                    wo,
-                    rendeq::validate::chi2::uc(u),
-                    rendeq::validate::chi2::u2(u),
-                )
-                .map(|s| s.wi)
-        },
-        |wi| lambert.pdf(wo, wi) as f64,
-    );
+    // Lambert's cosine-weighted samples against the density `pdf`
+    let test = |pdf: &dyn Fn(Vec3A) -> f64| {
+        chi2_test(
+            &SphereGrid::equal_area(),
+            4,
+            100_000,
+            1,
+            |u| {
+                lambert
+                    .sample(
+                        wo,
+                        rendeq::validate::chi2::uc(u),
+                        rendeq::validate::chi2::u2(u),
+                    )
+                    .map(|s| s.wi)
+            },
+            pdf,
+        )
+    };
+    let wrong = test(&|wi| {
+        if wi.z > 0.0 {
+            1.0 / (2.0 * std::f64::consts::PI)
+        } else {
+            0.0
+        }
+    });
+    let right = test(&|wi| lambert.pdf(wo, wi) as f64);
     let mut rows = vec![
         Check::chi2("wrong pdf", wrong.statistic, wrong.dof, wrong.p_value, ""),
         Check::chi2("right pdf", right.statistic, right.dof, right.p_value, ""),
@@ -282,7 +265,7 @@ fn simple_and_tuned_integrators_agree() {
     // and the CLI flag renders
     let dir = tempfile::tempdir().unwrap();
     let exr = dir.path().join("s.exr");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "render",
         s(&scene_path("cornell.toml")),
         "--integrator",
@@ -294,11 +277,7 @@ fn simple_and_tuned_integrators_agree() {
         "-o",
         s(&exr),
     ]);
-    assert!(
-        out.status.success() && exr.is_file(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(exr.is_file());
 }
 
 /// `rendeq material`: the classic Phong gains energy (pi at normal incidence
@@ -306,15 +285,12 @@ fn simple_and_tuned_integrators_agree() {
 #[test]
 fn material_reports_albedo_reciprocity_energy_and_the_sampler() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = dir.path().join("m.toml");
-    std::fs::write(
-        &scene,
-        "[camera]\nposition = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 30\nresolution = [8, 8]\n\n\
-         [[material]]\nname = \"classic\"\ntype = \"phong_classic\"\nkd = [0, 0, 0]\nks = [1, 1, 1]\nshininess = 1\nallow_energy_gain = true\n\n\
-         [[material]]\nname = \"normalized\"\ntype = \"phong\"\nkd = [0.2, 0.2, 0.2]\nks = [0.7, 0.7, 0.7]\nshininess = 30\n\n\
-         [[shape]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"classic\"\n",
-    )
-    .unwrap();
+    let scene = SceneBuilder::camera([0.0, 0.0, 5.0], [0.0; 3], 30.0, [8, 8])
+        .phong("phong_classic", "classic", 0.0, 1.0, 1.0)
+        .set("allow_energy_gain", true)
+        .phong("phong", "normalized", 0.2, 0.7, 30.0)
+        .sphere([0.0; 3], 1.0, "classic")
+        .write(dir.path(), "m.toml");
     let j = dir.path().join("m.json");
     let out = rendeq(&[
         "material",
@@ -372,7 +348,7 @@ fn material_reports_albedo_reciprocity_energy_and_the_sampler() {
 fn converge_measures_the_slope_and_writes_its_files() {
     let dir = tempfile::tempdir().unwrap();
     let reference = dir.path().join("ref.exr");
-    let out = rendeq(&[
+    rendeq_ok(&[
         "render",
         s(&scene_path("rect_light.toml")),
         "--spp",
@@ -384,11 +360,6 @@ fn converge_measures_the_slope_and_writes_its_files() {
         "-o",
         s(&reference),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let j = dir.path().join("c.json");
     let out = rendeq(&[
         "converge",
