@@ -6,7 +6,6 @@
 
 mod support;
 
-use rendeq::integrator::Strategy;
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
 use support::{scene_path, subdivide};
@@ -36,11 +35,8 @@ fn bench(name: &str, scene: &Scene) {
     for threads in [1, 2] {
         let opts = RenderOptions {
             threads: Some(threads),
-            strategy: Strategy::Mis,
-            layers: false,
             progress: false,
             stop: None,
-            ..Default::default()
         };
         let mut runs: Vec<_> = (0..5)
             .map(|_| path_trace_scene(scene, &opts).expect("render").1)

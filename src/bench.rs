@@ -14,12 +14,12 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use crate::integrator::Strategy;
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
 use crate::render::{RenderOptions, path_trace};
 use crate::sampler::SamplerKind;
 use crate::scene::load_scene;
+use crate::settings::{IntegratorKind, Strategy};
 
 /// One scene of the suite: its file under `scenes/` and its samples per pixel.
 #[derive(Debug, Clone, Copy)]
@@ -160,6 +160,9 @@ pub fn run(
         scene.render.spp = if quick { s.quick_spp } else { s.spp };
         scene.render.seed = 0;
         scene.render.sampler = SamplerKind::Independent;
+        scene.render.strategy = Strategy::Mis;
+        scene.render.integrator = IntegratorKind::Path;
+        scene.render.layers = false;
         say(&format!(
             "{}: {} triangles, {} spp",
             s.name,
@@ -172,9 +175,6 @@ pub fn run(
         simd = prepared.accel.kind_name().to_string();
         let opts = RenderOptions {
             threads,
-            strategy: Strategy::Mis,
-            integrator: Default::default(),
-            layers: false,
             progress: false,
             stop: None,
         };

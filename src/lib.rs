@@ -39,6 +39,7 @@ pub mod render_state;
 pub mod repro_sum;
 pub mod sampler;
 pub mod scene;
+pub mod settings;
 pub mod shape;
 pub mod texture;
 pub mod validate;

@@ -16,39 +16,26 @@ use anyhow::Result;
 use rayon::prelude::*;
 
 use crate::film::{Accumulator, Film, LayerSums, PathSample};
+use crate::integrator::PathIntegrator;
 use crate::integrator::simple::SimplePathIntegrator;
-use crate::integrator::{PathIntegrator, Strategy};
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
 use crate::progress::Progress;
 use crate::sampler::{PixelSampler, SampleRange, Sampler};
 use crate::scene::Scene;
+use crate::settings::IntegratorKind;
 
+/// How a render runs, which changes no bit of the image; what it computes
+/// is the scene's [`crate::settings::RenderSettings`].
 #[derive(Debug, Clone, Default)]
 pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
-    pub strategy: Strategy,
-    /// The tuned path tracer (default) or the textbook one (`--integrator simple`).
-    pub integrator: IntegratorKind,
-    /// Also accumulate the emitted / direct / indirect light decomposition
-    /// (`--layers`); off, those film layers stay zero and cost nothing.
-    pub layers: bool,
     /// Show progress on stderr: a bar on a terminal, lines in a log
     /// ([`crate::progress`]).
     pub progress: bool,
     /// Set to stop early; the film keeps what was computed.
     pub stop: Option<Arc<AtomicBool>>,
-}
-
-/// Which implementation of the path tracing estimator renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum IntegratorKind {
-    /// [`PathIntegrator`], reordered to hide latency.
-    #[default]
-    Path,
-    /// [`SimplePathIntegrator`], in the order of the equations.
-    Simple,
 }
 
 /// One camera path's estimate, whichever integrator computes it.
@@ -150,14 +137,14 @@ fn pass_ends(from: u32, len: u32) -> impl Iterator<Item = u32> {
 }
 
 /// Prepares `scene` and path-traces it with its
-/// [`crate::scene::RenderSettings`], all on `opts.threads` worker threads.
+/// [`crate::settings::RenderSettings`], all on `opts.threads` worker threads.
 pub fn path_trace_scene(scene: &Scene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
     with_threads(opts.threads, || {
         path_trace_in_pool(&PreparedScene::new(scene), opts)
     })?
 }
 
-/// Path-traces a prepared scene with its [`crate::scene::RenderSettings`] on
+/// Path-traces a prepared scene with its [`crate::settings::RenderSettings`] on
 /// `opts.threads` worker threads.
 pub fn path_trace(prepared: &PreparedScene, opts: &RenderOptions) -> Result<(Film, RenderStats)> {
     with_threads(opts.threads, || path_trace_in_pool(prepared, opts))?
@@ -189,19 +176,9 @@ fn render_job_in_pool(
     opts: &RenderOptions,
     job: RenderJob<'_>,
 ) -> Result<(Accumulator, RenderStats)> {
-    match opts.integrator {
-        IntegratorKind::Path => trace(
-            prepared,
-            opts,
-            job,
-            &PathIntegrator::new(prepared, opts.strategy),
-        ),
-        IntegratorKind::Simple => trace(
-            prepared,
-            opts,
-            job,
-            &SimplePathIntegrator::new(prepared, opts.strategy),
-        ),
+    match prepared.scene.render.integrator {
+        IntegratorKind::Path => trace(prepared, opts, job, &PathIntegrator::new(prepared)),
+        IntegratorKind::Simple => trace(prepared, opts, job, &SimplePathIntegrator::new(prepared)),
     }
 }
 
@@ -224,7 +201,7 @@ fn trace(
     let mut film = match resume {
         Some(f) => {
             anyhow::ensure!(
-                (f.width, f.height, f.layers.is_some()) == (w, h, opts.layers),
+                (f.width, f.height, f.layers.is_some()) == (w, h, settings.layers),
                 "the film to resume is {}x{}{}, this render {w}x{h}{}",
                 f.width,
                 f.height,
@@ -233,11 +210,11 @@ fn trace(
                 } else {
                     ""
                 },
-                if opts.layers { " with layers" } else { "" }
+                if settings.layers { " with layers" } else { "" }
             );
             f
         }
-        None => Accumulator::new(w, h, opts.layers)?,
+        None => Accumulator::new(w, h, settings.layers)?,
     };
     let (done, most) = film.sample_range();
     anyhow::ensure!(

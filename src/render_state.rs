@@ -15,10 +15,9 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 
 use crate::film::{Accumulator, LayerSums, PixelSums};
 use crate::image_io::{Sniffed, sniff_file, write_atomically};
-use crate::integrator::Strategy;
-use crate::render::IntegratorKind;
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
 use crate::sampler::{SampleRange, SamplerKind};
+use crate::settings::{IntegratorKind, RenderSettings, Strategy};
 
 /// The version this build writes and reads.
 pub const FORMAT_VERSION: u32 = 1;
@@ -27,49 +26,34 @@ const MAGIC: &[u8; 8] = b"RDQSTATE";
 const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
 
 /// What must be equal for two parts to be one render: the scene (by the hash
-/// of its files), every setting that changes a sample, and the film's layout.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct RenderSettings {
+/// of its files), every setting that changes a sample, and the film's size.
+///
+/// `settings.spp` is no part of it (the parts of one render hold other
+/// sample ranges) and is not stored: a state read from a file has there the
+/// samples per pixel its ranges ask for.
+#[derive(Debug, Clone, Copy)]
+pub struct RenderIdentity {
     /// FNV-1a 64 of the scene file and every file it loads ([`scene_hash`]).
     pub scene_hash: u64,
-    pub seed: u64,
-    pub sampler: SamplerKind,
-    pub strategy: Strategy,
-    /// The tuned or the textbook path tracer: the same expectation, other
-    /// samples, so parts of the two do not merge.
-    pub integrator: IntegratorKind,
-    pub max_depth: i32,
-    pub rr_depth: u32,
+    /// The integrator too: the tuned and the textbook path tracer have the
+    /// same expectation but other samples, so parts of the two do not merge.
+    pub settings: RenderSettings,
     pub width: u32,
     pub height: u32,
-    /// The film keeps the emitted / direct / indirect layers (`--layers`).
-    pub layers: bool,
 }
 
-impl RenderSettings {
-    /// The settings of rendering `scene` (after CLI overrides).
-    pub fn of(
-        scene: &crate::scene::Scene,
-        strategy: Strategy,
-        integrator: IntegratorKind,
-        layers: bool,
-    ) -> Result<Self> {
-        let r = &scene.render;
+impl RenderIdentity {
+    /// The identity of rendering `scene` (after CLI overrides).
+    pub fn of(scene: &crate::scene::Scene) -> Result<Self> {
         Ok(Self {
             scene_hash: scene_hash(&scene.files)?,
-            seed: r.seed,
-            sampler: r.sampler,
-            strategy,
-            integrator,
-            max_depth: r.max_depth,
-            rr_depth: r.rr_depth,
+            settings: scene.render,
             width: scene.camera.width,
             height: scene.camera.height,
-            layers,
         })
     }
 
-    /// What differs between two settings, as "field a vs b" phrases.
+    /// What differs between two identities, as "field a vs b" phrases.
     pub fn differences(&self, other: &Self) -> Vec<String> {
         let mut d = Vec::new();
         let mut field = |name: &str, a: String, b: String| {
@@ -77,37 +61,41 @@ impl RenderSettings {
                 d.push(format!("{name} {a} vs {b}"));
             }
         };
+        // destructured, so that a new setting cannot be left out here
+        let RenderSettings {
+            spp: _,
+            max_depth,
+            rr_depth,
+            seed,
+            sampler,
+            strategy,
+            integrator,
+            layers,
+        } = self.settings;
+        let o = &other.settings;
         field(
             "scene (hash of the scene file and the files it loads)",
             format!("{:016x}", self.scene_hash),
             format!("{:016x}", other.scene_hash),
         );
-        field("seed", self.seed.to_string(), other.seed.to_string());
+        field("seed", seed.to_string(), o.seed.to_string());
         field(
             "sampler",
-            format!("{:?}", self.sampler),
-            format!("{:?}", other.sampler),
+            format!("{sampler:?}"),
+            format!("{:?}", o.sampler),
         );
         field(
             "strategy",
-            format!("{:?}", self.strategy),
-            format!("{:?}", other.strategy),
+            format!("{strategy:?}"),
+            format!("{:?}", o.strategy),
         );
         field(
             "integrator",
-            format!("{:?}", self.integrator),
-            format!("{:?}", other.integrator),
+            format!("{integrator:?}"),
+            format!("{:?}", o.integrator),
         );
-        field(
-            "max_depth",
-            self.max_depth.to_string(),
-            other.max_depth.to_string(),
-        );
-        field(
-            "rr_depth",
-            self.rr_depth.to_string(),
-            other.rr_depth.to_string(),
-        );
+        field("max_depth", max_depth.to_string(), o.max_depth.to_string());
+        field("rr_depth", rr_depth.to_string(), o.rr_depth.to_string());
         field(
             "resolution",
             format!("{}x{}", self.width, self.height),
@@ -115,8 +103,8 @@ impl RenderSettings {
         );
         field(
             "layers",
-            if self.layers { "on" } else { "off" }.into(),
-            if other.layers { "on" } else { "off" }.into(),
+            if layers { "on" } else { "off" }.into(),
+            if o.layers { "on" } else { "off" }.into(),
         );
         d
     }
@@ -150,7 +138,7 @@ pub fn scene_hash(files: &[PathBuf]) -> Result<u64> {
 /// A render's exact sums and what they are the sums of.
 #[derive(Debug, Clone)]
 pub struct RenderState {
-    pub settings: RenderSettings,
+    pub identity: RenderIdentity,
     /// The sample ranges this state was asked to hold, sorted and disjoint:
     /// one for a render, several for a merge of parts with gaps between.
     pub ranges: Vec<SampleRange>,
@@ -172,7 +160,7 @@ impl RenderState {
     /// Writes the state to `path`, whole or not at all (temporary file,
     /// flushed to disk, renamed over `path`).
     pub fn write(&self, path: &Path) -> Result<()> {
-        write_state(path, &self.settings, &self.ranges, &self.film)
+        write_state(path, &self.identity, &self.ranges, &self.film)
     }
 
     pub fn read(path: &Path) -> Result<Self> {
@@ -298,17 +286,20 @@ impl RenderState {
             );
         }
         Ok(Self {
-            settings: RenderSettings {
+            identity: RenderIdentity {
                 scene_hash,
-                seed,
-                sampler,
-                strategy,
-                integrator,
-                max_depth,
-                rr_depth,
+                settings: RenderSettings {
+                    spp: requested.min(u32::MAX as u64) as u32,
+                    max_depth,
+                    rr_depth,
+                    seed,
+                    sampler,
+                    strategy,
+                    integrator,
+                    layers,
+                },
                 width,
                 height,
-                layers,
             },
             ranges,
             film: Accumulator {
@@ -341,14 +332,14 @@ fn what_it_is(path: &Path) -> String {
 /// Writes a state from its parts (a checkpoint does not copy the film).
 pub fn write_state(
     path: &Path,
-    settings: &RenderSettings,
+    identity: &RenderIdentity,
     ranges: &[SampleRange],
     film: &Accumulator,
 ) -> Result<()> {
     write_atomically(path, |tmp| {
         let file = std::fs::File::create(tmp)?;
         let mut w = Checksummed::new(BufWriter::with_capacity(1 << 20, file));
-        encode(&mut w, settings, ranges, film)?;
+        encode(&mut w, identity, ranges, film)?;
         let crc = w.crc.clone().finalize();
         let mut inner = w.inner;
         inner.write_all(&crc.to_le_bytes())?;
@@ -361,13 +352,14 @@ pub fn write_state(
 
 fn encode(
     w: &mut impl Write,
-    s: &RenderSettings,
+    id: &RenderIdentity,
     ranges: &[SampleRange],
     film: &Accumulator,
 ) -> std::io::Result<()> {
+    let s = &id.settings;
     w.write_all(MAGIC)?;
     w.write_all(&FORMAT_VERSION.to_le_bytes())?;
-    w.write_all(&s.scene_hash.to_le_bytes())?;
+    w.write_all(&id.scene_hash.to_le_bytes())?;
     w.write_all(&s.seed.to_le_bytes())?;
     w.write_all(&[
         sampler_code(s.sampler),
@@ -377,8 +369,8 @@ fn encode(
     ])?;
     w.write_all(&s.max_depth.to_le_bytes())?;
     w.write_all(&s.rr_depth.to_le_bytes())?;
-    w.write_all(&s.width.to_le_bytes())?;
-    w.write_all(&s.height.to_le_bytes())?;
+    w.write_all(&id.width.to_le_bytes())?;
+    w.write_all(&id.height.to_le_bytes())?;
     w.write_all(&film.truncated.to_le_bytes())?;
     w.write_all(&film.nonfinite.to_le_bytes())?;
     w.write_all(&(ranges.len() as u32).to_le_bytes())?;
@@ -561,7 +553,7 @@ pub fn problems(parts: &[Part]) -> Vec<Problem> {
         return out;
     };
     for p in &parts[1..] {
-        let d = first.state.settings.differences(&p.state.settings);
+        let d = first.state.identity.differences(&p.state.identity);
         if !d.is_empty() {
             out.push(Problem::Mismatch(format!(
                 "{first} and {p} are parts of different renders: {}",

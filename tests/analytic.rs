@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use common::*;
 use glam::Vec3A;
 use rendeq::bsdf::Bsdf;
-use rendeq::integrator::Strategy;
+use rendeq::settings::Strategy;
 use rendeq::validate::analytic::form_factor_corner;
 
 /// Lo = rho L R^2 / d^2 at the foot point below a sphere light.

@@ -179,7 +179,7 @@ const LAYERS: &[&[&str]] = &[
         "plot",
         "falsecolor",
     ],
-    &["camera", "shape", "bsdf", "material", "light"],
+    &["camera", "shape", "bsdf", "material", "light", "settings"],
     &["scene", "export"],
     &["accel", "prepared", "film"],
     &["integrator", "render", "render_state"],

@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use glam::DVec3;
-use rendeq::integrator::Strategy;
+use rendeq::settings::Strategy;
 
 fn cornell(width: u32, spp: u32, max_depth: i32) -> rendeq::scene::Scene {
     let mut s = load("cornell.toml");

@@ -5,7 +5,7 @@ mod common;
 use std::process::Command;
 
 use common::*;
-use rendeq::integrator::Strategy;
+use rendeq::settings::Strategy;
 
 #[test]
 fn library_render_is_identical_on_1_and_2_threads() {

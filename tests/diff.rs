@@ -23,7 +23,7 @@ fn furnace_film(seed: u64) -> Film {
     scene.set_resolution(64, 64).unwrap();
     scene.render.spp = 256;
     scene.render.seed = scene.render.seed.wrapping_add(seed);
-    render_with(&scene, rendeq::integrator::Strategy::Mis, Some(2))
+    render_with(&scene, rendeq::settings::Strategy::Mis, Some(2))
 }
 
 /// `film`'s channels with the beauty (and its variance) scaled by `k`.

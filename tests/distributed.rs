@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use common::*;
 use rendeq::render::{RenderJob, RenderOptions, render_job};
-use rendeq::render_state::{RenderSettings, RenderState};
+use rendeq::render_state::{RenderIdentity, RenderState};
 use rendeq::sampler::SampleRange;
 
 const EXE: &str = env!("CARGO_BIN_EXE_rendeq");
@@ -57,9 +57,9 @@ fn range(a: u32, b: u32) -> SampleRange {
 fn library_ranges_merge_to_the_single_render_on_1_and_2_threads() {
     let mut scene = load("cornell.toml");
     scene.set_resolution(20, 16).unwrap();
+    scene.render.layers = true;
     let opts = |threads| RenderOptions {
         threads: Some(threads),
-        layers: true,
         ..Default::default()
     };
     let (whole, _) = render_job(&scene, &opts(2), RenderJob::whole(23)).unwrap();
@@ -331,9 +331,9 @@ fn incomplete_parts_and_status() {
     let d = dir.path();
     let mut scene = rendeq::scene::load_scene(cornell()).unwrap();
     scene.set_resolution(24, 20).unwrap();
+    scene.render.layers = true;
     // a part stopped before its first sample: a state that holds nothing yet
     let opts = RenderOptions {
-        layers: true,
         stop: Some(Arc::new(AtomicBool::new(true))),
         ..Default::default()
     };
@@ -342,11 +342,10 @@ fn incomplete_parts_and_status() {
         ..RenderJob::whole(1)
     };
     let (film, _) = render_job(&scene, &opts, job).unwrap();
-    let settings =
-        RenderSettings::of(&scene, Default::default(), Default::default(), true).unwrap();
+    let identity = RenderIdentity::of(&scene).unwrap();
     let unfinished = d.join("unfinished.state");
     RenderState {
-        settings,
+        identity,
         ranges: vec![range(4, 8)],
         film,
     }

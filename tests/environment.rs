@@ -405,7 +405,7 @@ fn latlong_and_cubemap_furnaces_with_light_sampling() {
     ] {
         let s = scene(&body.replace(constant, &env), dir.path());
         assert!(s.environment.is_some());
-        let film = common::render_with(&s, rendeq::integrator::Strategy::Nee, Some(2));
+        let film = common::render_with(&s, rendeq::settings::Strategy::Nee, Some(2));
         assert!(
             film.pixels.iter().all(|p| p.albedo.x == 1.0),
             "the sphere fills the frame"
@@ -551,7 +551,7 @@ radiance = [1, 1, 1]
 /// mean's standard error is 0.07 % (0.3 % with light sampling alone).
 #[test]
 fn phong_family_furnaces_with_vertex_normals() {
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     let dir = tempfile::tempdir().unwrap();
     write_rgb_exr(
         &dir.path().join("white.exr"),
@@ -824,14 +824,15 @@ file = "sky.exr"
 "#;
     let s = scene(text, dir.path());
     let film = |strategy| {
+        let mut s = s.clone();
+        s.render.strategy = strategy;
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),
-            strategy,
             ..Default::default()
         };
         rendeq::render::path_trace_scene(&s, &opts).unwrap().0
     };
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     let mis = film(Strategy::Mis);
     for (name, other) in [("nee", film(Strategy::Nee)), ("bsdf", film(Strategy::Bsdf))] {
         // two strategies against MIS
@@ -921,14 +922,14 @@ file = "sun.exr"
     let film = |strategy, spp| {
         let mut s = scene(text, dir.path());
         s.render.spp = spp;
+        s.render.strategy = strategy;
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),
-            strategy,
             ..Default::default()
         };
         rendeq::render::path_trace_scene(&s, &opts).unwrap().0
     };
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     // light samples mostly miss so sharp a lobe: four times the samples (the
     // blocks' standard errors are then 2 to 4 % for both)
     let (nee, bsdf) = (film(Strategy::Nee, 2048), film(Strategy::Bsdf, 512));

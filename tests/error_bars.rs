@@ -7,9 +7,9 @@
 mod common;
 
 use rendeq::film::Film;
-use rendeq::integrator::Strategy;
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::Scene;
+use rendeq::settings::Strategy;
 use rendeq::validate::Level;
 use rendeq::validate::check::Check;
 use rendeq::validate::error_bars::{render_films, rows_of};
@@ -18,9 +18,9 @@ fn render(scene: &Scene) -> anyhow::Result<Film> {
     let mut s = common::reseed(scene.clone());
     s.render.seed = s.render.seed.wrapping_add(scene.render.seed);
     s.render.sampler = rendeq::sampler::SamplerKind::Independent;
+    s.render.strategy = Strategy::Mis;
     let opts = RenderOptions {
         threads: Some(2),
-        strategy: Strategy::Mis,
         ..Default::default()
     };
     Ok(path_trace_scene(&s, &opts)?.0)

@@ -119,10 +119,8 @@ fn albedo_one_room_cuts_and_counts_every_path() {
     scene.render.spp = 1;
     scene.render.max_depth = -1;
     // BSDF sampling alone: every vertex finds the wall's Le with weight 1
-    let opts = RenderOptions {
-        strategy: rendeq::integrator::Strategy::Bsdf,
-        ..Default::default()
-    };
+    scene.render.strategy = rendeq::settings::Strategy::Bsdf;
+    let opts = RenderOptions::default();
     let (film, stats) = path_trace_scene(&scene, &opts).unwrap();
     assert_eq!(stats.truncated, 4, "every path is cut");
     assert_eq!(stats.nonfinite, 0);

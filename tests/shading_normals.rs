@@ -10,9 +10,10 @@ use std::f32::consts::PI;
 
 use common::scenes::scene;
 use glam::{DVec3, Vec3A};
-use rendeq::integrator::{PathIntegrator, Strategy};
+use rendeq::integrator::PathIntegrator;
 use rendeq::prepared::PreparedScene;
 use rendeq::sampler::Sampler;
+use rendeq::settings::Strategy;
 
 /// A UV sphere of radius 1 (`nu` segments around, `nv` from pole to pole)
 /// whose vertex normals are the exact sphere normals, wound outwards.
@@ -96,8 +97,9 @@ radiance = [1, 1, 1]
 "#,
         dir.path(),
     );
+    assert_eq!(s.render.strategy, Strategy::Mis);
     let prepared = PreparedScene::new(&s);
-    let integrator = PathIntegrator::new(&prepared, Strategy::Mis);
+    let integrator = PathIntegrator::new(&prepared);
     let cam = &s.camera;
     let (mut hits, mut silhouette, mut black) = (0, 0, Vec::new());
     for y in 0..cam.height {

@@ -11,10 +11,10 @@ use anyhow::Result;
 use common::*;
 use glam::DVec3;
 use rendeq::film::Film;
-use rendeq::integrator::Strategy;
 use rendeq::light::environment::{EnvMap, Environment};
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::Scene;
+use rendeq::settings::Strategy;
 use rendeq::validate::check::{Check, judge_all};
 use rendeq::validate::stats::sidak;
 use rendeq::validate::{Level, environment as env_rows, mis, shadows};
@@ -22,9 +22,9 @@ use rendeq::validate::{Level, environment as env_rows, mis, shadows};
 fn render(scene: &Scene, strategy: Strategy) -> Result<Film> {
     let mut s = reseed(scene.clone());
     s.render.sampler = rendeq::sampler::SamplerKind::Independent;
+    s.render.strategy = strategy;
     let opts = RenderOptions {
         threads: Some(2),
-        strategy,
         ..Default::default()
     };
     Ok(path_trace_scene(&s, &opts)?.0)

@@ -10,8 +10,9 @@ use std::path::Path;
 
 use common::*;
 use glam::Vec3A;
-use rendeq::integrator::Strategy;
-use rendeq::render::{IntegratorKind, RenderOptions, path_trace_scene};
+use rendeq::render::{RenderOptions, path_trace_scene};
+use rendeq::settings::IntegratorKind;
+use rendeq::settings::Strategy;
 use rendeq::validate::check::{Check, judge_all};
 use rendeq::validate::chi2::{SphereGrid, chi2_test};
 use rendeq::validate::scene::compare_films;
@@ -25,13 +26,14 @@ fn render(
     strategy: Strategy,
     integrator: IntegratorKind,
 ) -> (rendeq::film::Film, rendeq::render::RenderStats) {
+    let mut scene = scene.clone();
+    scene.render.strategy = strategy;
+    scene.render.integrator = integrator;
     let opts = RenderOptions {
         threads: Some(2),
-        strategy,
-        integrator,
         ..Default::default()
     };
-    path_trace_scene(scene, &opts).unwrap()
+    path_trace_scene(&scene, &opts).unwrap()
 }
 
 /// The quick suite from the CLI: its table, report.json with one object per

@@ -65,6 +65,8 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
     if let Some(s) = a.sampler {
         scene.render.sampler = s.into();
     }
+    scene.render.strategy = a.strategy.into();
+    scene.render.integrator = a.integrator.into();
     let (rw, rh, reference) = read_rgb(&a.reference)?;
     let (w, h) = scene.resolution();
     if (rw, rh) != (w, h) {
@@ -84,8 +86,6 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
     }
     let opts = RenderOptions {
         threads: a.threads,
-        strategy: a.strategy.into(),
-        integrator: a.integrator.into(),
         ..Default::default()
     };
     let c = measure(&scene, &Reference::Image(reference), &a.spp, a.seeds, &opts)?;

@@ -10,7 +10,7 @@ use anyhow::{Result, bail, ensure};
 
 use rendeq::film::Accumulator;
 use rendeq::render::{Checkpoint, RenderJob, RenderOptions, RenderStats, render_job};
-use rendeq::render_state::{RenderSettings, RenderState, write_state};
+use rendeq::render_state::{RenderIdentity, RenderState, write_state};
 use rendeq::sampler::SampleRange;
 use rendeq::scene::Scene;
 
@@ -79,7 +79,7 @@ fn ensure_nonempty(s: &str) -> Result<(), ()> {
 /// state, and where its state goes.
 pub struct Plan {
     pub range: SampleRange,
-    pub settings: RenderSettings,
+    pub identity: RenderIdentity,
     resume: Option<Accumulator>,
     state_path: Option<PathBuf>,
     periodic: Option<Duration>,
@@ -89,20 +89,14 @@ pub struct Plan {
 impl JobArgs {
     /// Checks the flags against each other and against the state to resume.
     /// `spp` is the `--spp` flag; the scene's own spp applies otherwise.
-    pub fn plan(
-        &self,
-        scene: &Scene,
-        spp: Option<u32>,
-        opts: &RenderOptions,
-        outputs: [&Path; 2],
-    ) -> Result<Plan> {
-        let settings = RenderSettings::of(scene, opts.strategy, opts.integrator, opts.layers)?;
+    pub fn plan(&self, scene: &Scene, spp: Option<u32>, outputs: [&Path; 2]) -> Result<Plan> {
+        let identity = RenderIdentity::of(scene)?;
         let resumed = self
             .resume
             .as_ref()
             .map(|p| -> Result<(PathBuf, RenderState)> {
                 let state = RenderState::read(p)?;
-                let d = state.settings.differences(&settings);
+                let d = state.identity.differences(&identity);
                 ensure!(
                     d.is_empty(),
                     "cannot resume {}: it is a state of another render ({}); resume with the \
@@ -182,7 +176,7 @@ impl JobArgs {
             (self.checkpoint.is_some() || self.resume.is_some()).then_some(self.checkpoint_every);
         Ok(Plan {
             range,
-            settings,
+            identity,
             resume,
             state_path,
             periodic,
@@ -202,7 +196,7 @@ impl Plan {
     ) -> Result<(Accumulator, RenderStats, SampleRange, Option<PathBuf>)> {
         let Plan {
             range,
-            settings,
+            identity,
             resume,
             state_path,
             periodic,
@@ -210,7 +204,7 @@ impl Plan {
         } = self;
         let mut write = |film: &Accumulator| -> Result<()> {
             let path = state_path.as_ref().expect("checkpoints have a path");
-            write_state(path, &settings, &[range], film)
+            write_state(path, &identity, &[range], film)
         };
         let checkpoint = periodic.map(|every| Checkpoint {
             every,
@@ -234,7 +228,7 @@ impl Plan {
             range
         };
         if let Some(path) = &state_path {
-            write_state(path, &settings, &[range], &film)?;
+            write_state(path, &identity, &[range], &film)?;
         }
         Ok((film, stats, range, state_path))
     }

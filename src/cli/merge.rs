@@ -102,7 +102,7 @@ pub fn run(a: MergeArgs) -> Result<()> {
         &exr_path,
         &png_path,
         &film,
-        merged.settings.layers,
+        merged.identity.settings.layers,
         a.exposure,
     )?;
     if let Some(s) = &a.state {

@@ -24,9 +24,9 @@ use clap::ValueEnum;
 
 use rendeq::film::{Film, film_channels};
 use rendeq::image_io::{write_exr, write_png};
-use rendeq::integrator::Strategy;
-use rendeq::render::IntegratorKind;
 use rendeq::scene::Scene;
+use rendeq::settings::IntegratorKind;
+use rendeq::settings::Strategy;
 
 /// The PNG path: `--png`, or the EXR's path with .png; never the EXR itself.
 pub fn png_path(exr: &Path, png: Option<&Path>) -> Result<PathBuf> {

@@ -103,6 +103,9 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
     if let Some(s) = a.sampler {
         scene.render.sampler = s.into();
     }
+    scene.render.strategy = a.strategy.into();
+    scene.render.integrator = a.integrator.into();
+    scene.render.layers = a.layers;
     Ok(())
 }
 
@@ -132,13 +135,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let interrupt = Interrupt::install()?;
     let opts = RenderOptions {
         threads: a.threads,
-        strategy: a.strategy.into(),
-        integrator: a.integrator.into(),
-        layers: a.layers,
         progress: true,
         stop: Some(interrupt.stop_flag()),
     };
-    let plan = a.job.plan(&scene, a.spp, &opts, [&exr_path, &png_path])?;
+    let plan = a.job.plan(&scene, a.spp, [&exr_path, &png_path])?;
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
     scene.render.spp = range.len();
     let film = sums.film()?;

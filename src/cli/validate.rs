@@ -137,11 +137,11 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
     let mut scene = load_scene(path)?;
     let seed = scene.render.seed.wrapping_add(a.seed);
     super::apply_common_overrides(&mut scene, None, Some(seed), a.resolution)?;
+    scene.render.integrator = a.integrator.into();
     let opts = SceneOptions {
         spp: a.spp,
         block: a.block,
         threads: a.threads,
-        integrator: a.integrator.into(),
         progress: true,
     };
     let (w, h) = scene.resolution();

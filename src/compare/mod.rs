@@ -37,7 +37,6 @@ use anyhow::Result;
 use glam::{DVec3, Vec3A};
 
 use crate::film::{Film, Moments, Pixel};
-use crate::integrator::Strategy;
 use crate::light::punctual::PunctualLight;
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
@@ -45,6 +44,7 @@ use crate::raster::area_lights::{self, proxy_lights};
 use crate::raster::{DrawOptions, RasterLight, RasterScene, no_environment};
 use crate::render::{RenderOptions, path_trace};
 use crate::scene::Scene;
+use crate::settings::{IntegratorKind, Strategy};
 use ambient::fit_ambient;
 use analysis::{
     EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
@@ -187,6 +187,13 @@ fn plain(lights: &[PunctualLight]) -> Vec<RasterLight> {
 }
 
 fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
+    // the decomposition needs the layers; MIS and the tuned path tracer
+    // whatever the scene's settings, so that reports of a scene agree
+    let mut scene = scene.clone();
+    scene.render.strategy = Strategy::Mis;
+    scene.render.integrator = IntegratorKind::Path;
+    scene.render.layers = true;
+    let scene = &scene;
     let say = |msg: &str| {
         if opts.progress {
             eprintln!("compare: {msg}");
@@ -195,11 +202,8 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let (w, h) = scene.resolution();
     let ro = RenderOptions {
         threads: opts.threads,
-        strategy: Strategy::Mis,
-        layers: true,
         progress: opts.progress,
         stop: None,
-        ..Default::default()
     };
     let has_env = scene.environment.is_some();
 

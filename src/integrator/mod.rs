@@ -33,22 +33,9 @@ use crate::light::LightSet;
 use crate::material::Material;
 use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
+use crate::settings::Strategy;
 use crate::shape::Hit;
 use crate::shape::offset_ray_origin;
-
-/// Which estimator of the light transport to use. All three are unbiased
-/// estimates of the same integral, which the tests use to cross-check each other.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Strategy {
-    /// Light sampling and BSDF sampling combined by MIS (the default).
-    #[default]
-    Mis,
-    /// Light sampling only; emitters hit by BSDF-sampled rays are ignored
-    /// (except when seen directly from the camera).
-    Nee,
-    /// BSDF sampling only; lights are found only by hitting them.
-    Bsdf,
-}
 
 /// The most vertices a path may have when `max_depth` is -1. Russian roulette
 /// ends a path only when its throughput falls, so in a closed room of albedo 1
@@ -142,7 +129,7 @@ impl VertexFrame {
 
 impl<'a> PathIntegrator<'a> {
     /// The path tracer of a prepared scene with its render settings.
-    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+    pub fn new(scene: &'a PreparedScene) -> Self {
         let settings = &scene.scene.render;
         Self {
             accel: &scene.accel,
@@ -150,7 +137,7 @@ impl<'a> PathIntegrator<'a> {
             materials: &scene.scene.materials,
             max_depth: settings.max_depth,
             rr_depth: settings.rr_depth,
-            strategy,
+            strategy: settings.strategy,
         }
     }
 

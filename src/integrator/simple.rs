@@ -17,10 +17,11 @@
 
 use glam::Vec3A;
 
-use super::{PathIntegrator, Strategy, VertexFrame, power_heuristic};
+use super::{PathIntegrator, VertexFrame, power_heuristic};
 use crate::film::PathSample;
 use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
+use crate::settings::Strategy;
 use crate::shape::offset_ray_origin;
 
 /// The textbook path tracer over the same scene and settings as a
@@ -30,9 +31,9 @@ pub struct SimplePathIntegrator<'a> {
 }
 
 impl<'a> SimplePathIntegrator<'a> {
-    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+    pub fn new(scene: &'a PreparedScene) -> Self {
         Self {
-            base: PathIntegrator::new(scene, strategy),
+            base: PathIntegrator::new(scene),
         }
     }
 

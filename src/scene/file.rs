@@ -12,6 +12,8 @@
 
 use serde::Deserialize;
 
+use crate::settings::RenderSettings;
+
 /// `[camera]`: a pinhole camera.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,7 +32,8 @@ fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 
-/// `[render]`: path tracer settings (CLI flags override them).
+/// `[render]`: the file's fields of the [`RenderSettings`] (CLI flags
+/// override them).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
@@ -61,13 +64,13 @@ pub enum SamplerName {
 }
 
 fn default_spp() -> u32 {
-    16
+    RenderSettings::default().spp
 }
 fn default_max_depth() -> i32 {
-    -1
+    RenderSettings::default().max_depth
 }
 fn default_rr_depth() -> u32 {
-    3
+    RenderSettings::default().rr_depth
 }
 
 impl Default for RenderDesc {

@@ -121,6 +121,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         rr_depth: r.rr_depth,
         seed: r.seed,
         sampler,
+        ..RenderSettings::default()
     };
 
     let mut textures = TextureCache::default();

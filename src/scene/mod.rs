@@ -17,6 +17,7 @@ use crate::camera::Camera;
 use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
+use crate::settings::RenderSettings;
 
 pub(crate) use load::transform;
 pub use load::{load_scene, parse_scene};
@@ -27,18 +28,6 @@ pub fn read_file(text: &str) -> anyhow::Result<file::SceneFile> {
     Ok(document::read(text)?.0)
 }
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
-
-/// Path tracer settings after CLI overrides.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RenderSettings {
-    pub spp: u32,
-    /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
-    pub max_depth: i32,
-    /// Path vertex from which Russian roulette may end a path (Mitsuba 3's `rr_depth`).
-    pub rr_depth: u32,
-    pub seed: u64,
-    pub sampler: crate::sampler::SamplerKind,
-}
 
 /// A triangle mesh in object space with its object-to-world transform.
 #[derive(Debug, Clone)]

@@ -14,9 +14,9 @@ use super::analytic::STRATEGIES;
 use super::check::Check;
 use super::stats::{BlockStats, Worst, ZTest, film_block_stats, image_mean_and_se};
 use crate::film::Film;
-use crate::integrator::Strategy;
-use crate::render::IntegratorKind;
 use crate::scene::{Scene, load_scene};
+use crate::settings::IntegratorKind;
+use crate::settings::Strategy;
 
 /// The row of two films of one scene: the worst of every block's and the
 /// image mean's channel z-tests (blocks x 3 + 3 sub-tests), with the block

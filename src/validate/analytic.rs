@@ -21,8 +21,8 @@ use super::check::Check;
 use super::furnace::mean_row;
 use crate::bsdf::Bsdf;
 use crate::film::Film;
-use crate::integrator::Strategy;
 use crate::scene::{Scene, load_scene};
+use crate::settings::Strategy;
 
 /// Differential area to a parallel rectangle with one corner on its normal.
 pub fn form_factor_corner(x: f64, y: f64, h: f64) -> f64 {

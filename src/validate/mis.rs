@@ -33,8 +33,8 @@ use super::analytic::{STRATEGIES, form_factor_corner};
 use super::check::Check;
 use super::furnace::mean_row;
 use crate::film::Film;
-use crate::integrator::Strategy;
 use crate::scene::{Scene, parse_scene};
+use crate::settings::Strategy;
 
 const RHO: f64 = 0.8;
 

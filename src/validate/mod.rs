@@ -33,10 +33,11 @@ use anyhow::{Context, Result};
 use glam::DVec3;
 
 use crate::film::Film;
-use crate::integrator::Strategy;
 use crate::parallel::with_threads;
-use crate::render::{IntegratorKind, RenderOptions, path_trace_scene};
+use crate::render::{RenderOptions, path_trace_scene};
 use crate::scene::{Scene, load_scene};
+use crate::settings::IntegratorKind;
+use crate::settings::Strategy;
 use check::Check;
 
 /// Family-wise false-alarm rate of a validation run.
@@ -96,10 +97,10 @@ fn render_with(
     s.render.seed = s.render.seed.wrapping_add(seed);
     // the statistical checks need independent samples (see docs/testing.md)
     s.render.sampler = crate::sampler::SamplerKind::Independent;
+    s.render.strategy = strategy;
+    s.render.integrator = integrator;
     let opts = RenderOptions {
         threads,
-        strategy,
-        integrator,
         ..Default::default()
     };
     Ok(path_trace_scene(&s, &opts)?.0)
@@ -187,6 +188,7 @@ fn convergence_check(
     scene.set_resolution(res, res)?;
     scene.render.seed = scene.render.seed.wrapping_add(seed);
     scene.render.sampler = crate::sampler::SamplerKind::Independent;
+    scene.render.strategy = Strategy::Nee;
     let (rho, l) = (0.8, 5.0);
     scene.materials[0].bsdf = crate::bsdf::Bsdf::lambert(glam::Vec3A::splat(rho as f32));
     scene.materials[1].emission = glam::Vec3A::splat(l as f32);
@@ -194,7 +196,6 @@ fn convergence_check(
     let spp: Vec<u32> = (0..=10).map(|k| 1 << k).collect();
     let opts = RenderOptions {
         threads,
-        strategy: Strategy::Nee,
         ..Default::default()
     };
     let c = convergence::measure(

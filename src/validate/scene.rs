@@ -29,16 +29,15 @@ use super::stats::{
     t_threshold,
 };
 use crate::film::Film;
-use crate::render::{IntegratorKind, RenderOptions, RenderStats, path_trace_scene};
+use crate::render::{RenderOptions, RenderStats, path_trace_scene};
 use crate::scene::Scene;
 
-/// Settings of a scene validation.
+/// Settings of a scene validation (the integrator is the scene's).
 #[derive(Debug, Clone)]
 pub struct SceneOptions {
     pub spp: u32,
     pub block: u32,
     pub threads: Option<usize>,
-    pub integrator: IntegratorKind,
     pub progress: bool,
 }
 
@@ -140,10 +139,9 @@ pub fn validate_scene(scene: &Scene, opts: &SceneOptions) -> Result<SceneReport>
         // independent samples with their own seeds: the z-tests assume both
         s.render.seed = s.render.seed.wrapping_add(i as u64);
         s.render.sampler = crate::sampler::SamplerKind::Independent;
+        s.render.strategy = *strategy;
         let ro = RenderOptions {
             threads: opts.threads,
-            strategy: *strategy,
-            integrator: opts.integrator,
             progress: opts.progress,
             ..Default::default()
         };

@@ -31,9 +31,9 @@ use super::analytic::STRATEGIES;
 use super::check::Check;
 use super::environment::latlong_uv_doc;
 use crate::film::Film;
-use crate::integrator::Strategy;
 use crate::light::environment::{EnvMap, Environment};
 use crate::scene::{Scene, parse_scene};
+use crate::settings::Strategy;
 use crate::texture::Texture;
 
 /// The camera of the leak rows: inside the box, looking at the x = 1 wall

@@ -10,9 +10,9 @@ use std::path::PathBuf;
 
 use glam::{DVec3, Vec3A};
 use rendeq::film::Film;
-use rendeq::integrator::Strategy;
 use rendeq::render::{RenderOptions, path_trace_scene};
 use rendeq::scene::{Scene, load_scene};
+use rendeq::settings::Strategy;
 
 /// Runs the `rendeq` binary with `args`.
 pub fn rendeq(args: &[&str]) -> std::process::Output {
@@ -43,15 +43,15 @@ pub fn reseed(mut scene: Scene) -> Scene {
 }
 
 pub fn render_with(scene: &Scene, strategy: Strategy, threads: Option<usize>) -> Film {
+    let mut scene = scene.clone();
+    scene.render.strategy = strategy;
+    scene.render.layers = true;
     let opts = RenderOptions {
         threads,
-        strategy,
-        layers: true,
         progress: false,
         stop: None,
-        ..Default::default()
     };
-    path_trace_scene(scene, &opts).expect("render").0
+    path_trace_scene(&scene, &opts).expect("render").0
 }
 
 pub fn render_mis(scene: &Scene) -> Film {

@@ -16,7 +16,7 @@ pub fn scene(text: &str, base: &Path) -> Scene {
 
 /// Renders with MIS on 2 threads (the image does not depend on the count).
 pub fn render_film(scene: &Scene) -> Film {
-    super::render_with(scene, rendeq::integrator::Strategy::Mis, Some(2))
+    super::render_with(scene, rendeq::settings::Strategy::Mis, Some(2))
 }
 
 /// Mean and standard error of pixel (x, y).

@@ -1,0 +1,70 @@
+//! The settings that change a path-traced sample, in one place: the scene
+//! file's `[render]` table fills the file's fields ([`crate::scene`]), the
+//! command line overrides any of them, and the path tracer and the render
+//! state read them from [`crate::scene::Scene::render`].
+//!
+//! How a render runs (threads, progress, a stop flag) is not a setting: it
+//! changes no bit of the image ([`crate::render::RenderOptions`]).
+
+use crate::sampler::SamplerKind;
+
+/// What a path-traced render computes, after the command line's overrides.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RenderSettings {
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
+    pub max_depth: i32,
+    /// Path vertex from which Russian roulette may end a path (Mitsuba 3's `rr_depth`).
+    pub rr_depth: u32,
+    pub seed: u64,
+    pub sampler: SamplerKind,
+    /// Not in the scene file: `--strategy`.
+    pub strategy: Strategy,
+    /// Not in the scene file: `--integrator`.
+    pub integrator: IntegratorKind,
+    /// Also accumulate the emitted / direct / indirect light decomposition
+    /// (`--layers`); off, those film layers stay zero and cost nothing.
+    pub layers: bool,
+}
+
+impl Default for RenderSettings {
+    /// The settings of an empty `[render]` table.
+    fn default() -> Self {
+        Self {
+            spp: 16,
+            max_depth: -1,
+            rr_depth: 3,
+            seed: 0,
+            sampler: SamplerKind::Independent,
+            strategy: Strategy::Mis,
+            integrator: IntegratorKind::Path,
+            layers: false,
+        }
+    }
+}
+
+/// Which estimator of the light transport to use. All three are unbiased
+/// estimates of the same integral, which the tests use to cross-check each other.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Strategy {
+    /// Light sampling and BSDF sampling combined by MIS (the default).
+    #[default]
+    Mis,
+    /// Light sampling only; emitters hit by BSDF-sampled rays are ignored
+    /// (except when seen directly from the camera).
+    Nee,
+    /// BSDF sampling only; lights are found only by hitting them.
+    Bsdf,
+}
+
+/// Which implementation of the path tracing estimator renders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum IntegratorKind {
+    /// [`crate::integrator::PathIntegrator`], reordered to hide latency.
+    #[default]
+    Path,
+    /// [`crate::integrator::simple::SimplePathIntegrator`], in the order of
+    /// the equations.
+    Simple,
+}
