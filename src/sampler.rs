@@ -32,7 +32,9 @@ use sobol_burley::parts::{
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
 pub const SOBOL_DIMS: usize = 16;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The scene file's `sampler = "independent"|"sobol"` and `--sampler`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
 pub enum SamplerKind {
     #[default]
     Independent,

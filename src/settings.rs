@@ -46,25 +46,33 @@ impl Default for RenderSettings {
 
 /// Which estimator of the light transport to use. All three are unbiased
 /// estimates of the same integral, which the tests use to cross-check each other.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+///
+/// `--strategy mis|nee|bsdf` (the `help` is the command line's, shorter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Strategy {
     /// Light sampling and BSDF sampling combined by MIS (the default).
     #[default]
+    #[value(help = "Light sampling and BSDF sampling combined by MIS")]
     Mis,
     /// Light sampling only; emitters hit by BSDF-sampled rays are ignored
     /// (except when seen directly from the camera).
+    #[value(help = "Light sampling (next-event estimation) only")]
     Nee,
     /// BSDF sampling only; lights are found only by hitting them.
+    #[value(help = "BSDF sampling only")]
     Bsdf,
 }
 
-/// Which implementation of the path tracing estimator renders.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which implementation of the path tracing estimator renders
+/// (`--integrator path|simple`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum IntegratorKind {
     /// [`crate::integrator::PathIntegrator`], reordered to hide latency.
     #[default]
+    #[value(help = "The tuned path tracer")]
     Path,
     /// [`crate::integrator::simple::SimplePathIntegrator`], in the order of
     /// the equations.
+    #[value(help = "The textbook path tracer, in the order of the equations")]
     Simple,
 }

@@ -11,7 +11,10 @@ use rendeq::render::RenderOptions;
 use rendeq::scene::load_scene;
 use rendeq::validate::convergence::{Reference, measure};
 
-use super::{CheckFailed, IntegratorArg, StrategyArg, parse_resolution, write_json};
+use rendeq::sampler::SamplerKind;
+use rendeq::settings::{IntegratorKind, Strategy};
+
+use super::{CheckFailed, parse_resolution, write_json};
 
 #[derive(clap::Args)]
 pub struct ConvergeArgs {
@@ -39,14 +42,14 @@ pub struct ConvergeArgs {
     #[arg(long)]
     json: Option<PathBuf>,
     /// Estimator: mis (default), nee or bsdf.
-    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
-    strategy: StrategyArg,
+    #[arg(long, value_enum, default_value_t = Strategy::Mis)]
+    strategy: Strategy,
     /// Path tracer: the tuned one (default) or the textbook one.
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
-    integrator: IntegratorArg,
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
+    integrator: IntegratorKind,
     /// Random numbers: independent (default) or sobol.
     #[arg(long, value_enum)]
-    sampler: Option<super::render::SamplerArg>,
+    sampler: Option<SamplerKind>,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
     threads: Option<usize>,
@@ -63,10 +66,10 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
         scene.set_resolution(w, h)?;
     }
     if let Some(s) = a.sampler {
-        scene.render.sampler = s.into();
+        scene.render.sampler = s;
     }
-    scene.render.strategy = a.strategy.into();
-    scene.render.integrator = a.integrator.into();
+    scene.render.strategy = a.strategy;
+    scene.render.integrator = a.integrator;
     let (rw, rh, reference) = read_rgb(&a.reference)?;
     let (w, h) = scene.resolution();
     if (rw, rh) != (w, h) {

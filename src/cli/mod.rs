@@ -20,13 +20,10 @@ use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use clap::ValueEnum;
 
 use rendeq::film::{Film, film_channels};
 use rendeq::image_io::{write_exr, write_png};
 use rendeq::scene::Scene;
-use rendeq::settings::IntegratorKind;
-use rendeq::settings::Strategy;
 
 /// The PNG path: `--png`, or the EXR's path with .png; never the EXR itself.
 pub fn png_path(exr: &Path, png: Option<&Path>) -> Result<PathBuf> {
@@ -53,45 +50,6 @@ pub fn write_images(
     write_exr(exr, film.width, film.height, film_channels(film, layers))?;
     write_png(png, film.width, film.height, &film.beauty(), exposure)
         .with_context(|| "writing the PNG")
-}
-
-/// `--strategy`: the estimator of the light transport.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum StrategyArg {
-    /// Light sampling and BSDF sampling combined by MIS.
-    Mis,
-    /// Light sampling (next-event estimation) only.
-    Nee,
-    /// BSDF sampling only.
-    Bsdf,
-}
-
-impl From<StrategyArg> for Strategy {
-    fn from(s: StrategyArg) -> Strategy {
-        match s {
-            StrategyArg::Mis => Strategy::Mis,
-            StrategyArg::Nee => Strategy::Nee,
-            StrategyArg::Bsdf => Strategy::Bsdf,
-        }
-    }
-}
-
-/// `--integrator`: which implementation of the path tracer.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum IntegratorArg {
-    /// The tuned path tracer.
-    Path,
-    /// The textbook path tracer, in the order of the equations.
-    Simple,
-}
-
-impl From<IntegratorArg> for IntegratorKind {
-    fn from(s: IntegratorArg) -> IntegratorKind {
-        match s {
-            IntegratorArg::Path => IntegratorKind::Path,
-            IntegratorArg::Simple => IntegratorKind::Simple,
-        }
-    }
 }
 
 /// A check that ran and failed: the command has printed its report, and

@@ -17,24 +17,6 @@ use rendeq::raster::{
 };
 use rendeq::scene::load_scene;
 
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ShadingArg {
-    /// Lit once per triangle with the face normal.
-    Flat,
-    /// Lit per vertex, colour interpolated.
-    Gouraud,
-    /// Normal interpolated, lit per pixel.
-    Phong,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ModelArg {
-    /// Specular max(v.r, 0)^shi.
-    Phong,
-    /// Specular max(n.h, 0)^shi.
-    BlinnPhong,
-}
-
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum AreaLightsArg {
     /// Area lights light nothing; only their own emission shows.
@@ -55,10 +37,10 @@ pub struct RasterArgs {
     output: Option<PathBuf>,
     /// Shading method (overrides [raster] shading).
     #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
+    shading: Option<ShadingMethod>,
     /// Specular term (overrides [raster] model).
     #[arg(long, value_enum)]
-    model: Option<ModelArg>,
+    model: Option<LightingModel>,
     /// Image size as WxH (overrides [camera] resolution).
     #[arg(long, value_parser = super::parse_resolution)]
     resolution: Option<(u32, u32)>,
@@ -112,17 +94,10 @@ pub fn run(a: RasterArgs) -> Result<()> {
     }
     let s = &mut scene.raster.settings;
     if let Some(sh) = a.shading {
-        s.shading = match sh {
-            ShadingArg::Flat => ShadingMethod::Flat,
-            ShadingArg::Gouraud => ShadingMethod::Gouraud,
-            ShadingArg::Phong => ShadingMethod::Phong,
-        };
+        s.shading = sh;
     }
     if let Some(m) = a.model {
-        s.model = match m {
-            ModelArg::Phong => LightingModel::Phong,
-            ModelArg::BlinnPhong => LightingModel::BlinnPhong,
-        };
+        s.model = m;
     }
     if let Some(c) = a.clamp {
         s.output = if c {

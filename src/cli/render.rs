@@ -4,16 +4,14 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use clap::ValueEnum;
 
 use rendeq::render::RenderOptions;
+use rendeq::sampler::SamplerKind;
 use rendeq::scene::{Scene, load_scene};
+use rendeq::settings::{IntegratorKind, Strategy};
 
 use super::job::JobArgs;
-use super::{
-    IntegratorArg, Interrupt, StrategyArg, apply_common_overrides, output, parse_resolution,
-    png_path, write_images,
-};
+use super::{Interrupt, apply_common_overrides, output, parse_resolution, png_path, write_images};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -50,37 +48,22 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     exposure: f32,
     /// Estimator: MIS (default), light sampling only, or BSDF sampling only.
-    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
-    strategy: StrategyArg,
+    #[arg(long, value_enum, default_value_t = Strategy::Mis)]
+    strategy: Strategy,
     /// Path tracer: the tuned one (default) or the textbook one, written in
     /// the order of the equations (same expectation, another noise).
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
-    integrator: IntegratorArg,
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
+    integrator: IntegratorKind,
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
     /// Random numbers: independent (default; honest per-pixel variance) or
     /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
     #[arg(long, value_enum)]
-    sampler: Option<SamplerArg>,
+    sampler: Option<SamplerKind>,
     /// Sample ranges, checkpoints, resumption and time budgets.
     #[command(flatten)]
     job: JobArgs,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum SamplerArg {
-    Independent,
-    Sobol,
-}
-
-impl From<SamplerArg> for rendeq::sampler::SamplerKind {
-    fn from(s: SamplerArg) -> Self {
-        match s {
-            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
-            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
-        }
-    }
 }
 
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
@@ -101,10 +84,10 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         scene.render.rr_depth = d as u32;
     }
     if let Some(s) = a.sampler {
-        scene.render.sampler = s.into();
+        scene.render.sampler = s;
     }
-    scene.render.strategy = a.strategy.into();
-    scene.render.integrator = a.integrator.into();
+    scene.render.strategy = a.strategy;
+    scene.render.integrator = a.integrator;
     scene.render.layers = a.layers;
     Ok(())
 }
@@ -179,7 +162,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     println!("wrote {} and {}", exr_path.display(), png_path.display());
     // the sobol sampler's pixel variance is not the variance of its mean
     // (docs/guide/command-line.md#rendeq-render), so no error bar is shown for it
-    let error_bar = if scene.render.sampler != rendeq::sampler::SamplerKind::Independent {
+    let error_bar = if scene.render.sampler != SamplerKind::Independent {
         " (no standard error: the sobol sampler's per-pixel variance is not that of its mean)"
             .to_string()
     } else if se.is_finite() {

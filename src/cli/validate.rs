@@ -14,7 +14,9 @@ use rendeq::validate::image_diff::block_z_map;
 use rendeq::validate::scene::{SceneOptions, validate_scene};
 use rendeq::validate::{Level, SuiteOptions, report, run_suite};
 
-use super::{CheckFailed, Inconclusive, IntegratorArg, write_json};
+use rendeq::settings::IntegratorKind;
+
+use super::{CheckFailed, Inconclusive, write_json};
 
 #[derive(clap::Args)]
 pub struct ValidateArgs {
@@ -52,8 +54,8 @@ pub struct ValidateArgs {
     #[arg(long, default_value_t = 16, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     block: u32,
     /// SCENE only: the path tracer that renders.
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
-    integrator: IntegratorArg,
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
+    integrator: IntegratorKind,
     /// SCENE only: also render the scene with this second renderer (Mitsuba 3,
     /// through Python: `pip install mitsuba`) and compare it with rendeq's mis
     /// render as `diff --reference-runs` does.
@@ -137,7 +139,7 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
     let mut scene = load_scene(path)?;
     let seed = scene.render.seed.wrapping_add(a.seed);
     super::apply_common_overrides(&mut scene, None, Some(seed), a.resolution)?;
-    scene.render.integrator = a.integrator.into();
+    scene.render.integrator = a.integrator;
     let opts = SceneOptions {
         spp: a.spp,
         block: a.block,

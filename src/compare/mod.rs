@@ -139,6 +139,12 @@ fn sub(a: &[DVec3], b: &[DVec3]) -> Vec<DVec3> {
     a.iter().zip(b).map(|(a, b)| *a - *b).collect()
 }
 
+/// A choice's name in the scene file and on the command line (`blinn-phong`).
+fn value_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map_or_else(String::new, |p| p.get_name().to_string())
+}
+
 /// The exposure (in half stops) that maps the 99th percentile of the
 /// beauty's luminance over reflecting surfaces (not emitters, not background)
 /// to 1, so the brightest lit surfaces are just not clipped.
@@ -452,12 +458,9 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         delta_light_spp: delta_spp,
         max_depth: scene.render.max_depth,
         seed: scene.render.seed,
-        raster_shading: format!("{:?}", base.settings.shading).to_lowercase(),
-        raster_model: match base.settings.model {
-            crate::raster::LightingModel::Phong => "phong",
-            crate::raster::LightingModel::BlinnPhong => "blinn-phong",
-        }
-        .into(),
+        // as the scene file and the command line spell them
+        raster_shading: value_name(base.settings.shading),
+        raster_model: value_name(base.settings.model),
         raster_supersampling: opts.supersampling,
         exposure,
         environment: has_env,

@@ -12,6 +12,8 @@
 
 use serde::Deserialize;
 
+use super::raster_inputs::{LightingModel, ShadingMethod};
+use crate::sampler::SamplerKind;
 use crate::settings::RenderSettings;
 
 /// `[camera]`: a pinhole camera.
@@ -51,16 +53,7 @@ pub struct RenderDesc {
     pub seed: u64,
     /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
     #[serde(default)]
-    pub sampler: SamplerName,
-}
-
-/// Scene-file name of a [`crate::sampler::SamplerKind`].
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum SamplerName {
-    #[default]
-    Independent,
-    Sobol,
+    pub sampler: SamplerKind,
 }
 
 fn default_spp() -> u32 {
@@ -80,7 +73,7 @@ impl Default for RenderDesc {
             max_depth: default_max_depth(),
             rr_depth: default_rr_depth(),
             seed: 0,
-            sampler: SamplerName::Independent,
+            sampler: SamplerKind::Independent,
         }
     }
 }
@@ -260,10 +253,12 @@ pub struct RasterDesc {
     /// The global ambient light a_glob.
     #[serde(default)]
     pub ambient: [f32; 3],
+    /// `"phong"` or `"blinn-phong"` (default).
     #[serde(default)]
-    pub model: ModelDesc,
+    pub model: LightingModel,
+    /// `"flat"`, `"gouraud"` or `"phong"` (default).
     #[serde(default)]
-    pub shading: ShadingDesc,
+    pub shading: ShadingMethod,
     /// true: clamp each channel to 1; false: scale colours above 1 down by their largest channel.
     #[serde(default = "default_true")]
     pub clamp: bool,
@@ -275,23 +270,6 @@ pub struct RasterDesc {
     /// Longitudinal segments of tessellated spheres.
     #[serde(default = "default_sphere_segments")]
     pub sphere_segments: u32,
-}
-
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ModelDesc {
-    Phong,
-    #[default]
-    BlinnPhong,
-}
-
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ShadingDesc {
-    Flat,
-    Gouraud,
-    #[default]
-    Phong,
 }
 
 fn default_true() -> bool {
@@ -309,8 +287,8 @@ impl Default for RasterDesc {
         Self {
             headlight: false,
             ambient: [0.0; 3],
-            model: ModelDesc::default(),
-            shading: ShadingDesc::default(),
+            model: LightingModel::default(),
+            shading: ShadingMethod::default(),
             clamp: true,
             backface_culling: false,
             supersampling: default_supersampling(),

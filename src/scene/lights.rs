@@ -3,8 +3,8 @@
 use anyhow::{Result, ensure};
 use glam::Vec3A;
 
-use super::file::{AmbientDesc, LightDesc, ModelDesc, RasterDesc, ShadingDesc};
-use super::raster_inputs::{LightingModel, OutputMode, RasterSettings, ShadingMethod};
+use super::file::{AmbientDesc, LightDesc, RasterDesc};
+use super::raster_inputs::{OutputMode, RasterSettings};
 use crate::light::punctual::{PunctualKind, PunctualLight};
 
 fn rgb(a: [f32; 3], what: &str) -> Result<Vec3A> {
@@ -157,15 +157,8 @@ pub(super) fn raster_settings(d: &RasterDesc) -> Result<RasterSettings> {
     Ok(RasterSettings {
         headlight: d.headlight,
         ambient: rgb(d.ambient, "[raster] ambient")?,
-        model: match d.model {
-            ModelDesc::Phong => LightingModel::Phong,
-            ModelDesc::BlinnPhong => LightingModel::BlinnPhong,
-        },
-        shading: match d.shading {
-            ShadingDesc::Flat => ShadingMethod::Flat,
-            ShadingDesc::Gouraud => ShadingMethod::Gouraud,
-            ShadingDesc::Phong => ShadingMethod::Phong,
-        },
+        model: d.model,
+        shading: d.shading,
         output: if d.clamp {
             OutputMode::Clamp
         } else {

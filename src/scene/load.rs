@@ -111,16 +111,12 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         "[render] rr_depth must be >= 1 (the path vertex from which Russian roulette may end a path), got {}",
         r.rr_depth
     );
-    let sampler = match r.sampler {
-        super::file::SamplerName::Independent => crate::sampler::SamplerKind::Independent,
-        super::file::SamplerName::Sobol => crate::sampler::SamplerKind::Sobol,
-    };
     let render = RenderSettings {
         spp: r.spp,
         max_depth: r.max_depth,
         rr_depth: r.rr_depth,
         seed: r.seed,
-        sampler,
+        sampler: r.sampler,
         ..RenderSettings::default()
     };
 

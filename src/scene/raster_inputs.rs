@@ -28,25 +28,34 @@ pub struct RasterMaterialInputs {
     pub normal_map: Option<NormalMap>,
 }
 
-/// Where the lighting equation is evaluated (slide "Flat-, Gouraud- & Phong-ShadingMethod").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Where the lighting equation is evaluated (slide "Flat-, Gouraud- &
+/// Phong-ShadingMethod"): `[raster] shading` and `--shading` (the `help` is
+/// the command line's, in plainer words).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
 pub enum ShadingMethod {
     /// Once per triangle, with the face normal, at the triangle's centroid.
+    #[value(help = "Lit once per triangle with the face normal")]
     Flat,
     /// Once per vertex with the vertex normal; the result is interpolated.
+    #[value(help = "Lit per vertex, colour interpolated")]
     Gouraud,
     /// Per pixel, with the interpolated (renormalized) normal.
     #[default]
+    #[value(help = "Normal interpolated, lit per pixel")]
     Phong,
 }
 
-/// The specular term of the lighting equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The specular term of the lighting equation: `[raster] model` and `--model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
 pub enum LightingModel {
     /// k_s (x) I_s max(v.r, 0)^shi with r = 2(n.l)n - l.
+    #[value(help = "Specular max(v.r, 0)^shi")]
     Phong,
     /// k_s (x) I_s max(n.h, 0)^shi with h = (l + v)/|l + v| (the slide's base equation).
     #[default]
+    #[value(help = "Specular max(n.h, 0)^shi")]
     BlinnPhong,
 }
 
