@@ -6,19 +6,19 @@ use anyhow::{Context, Result};
 
 use rendeq::bench::SUITE;
 use rendeq::bundled::BundledScenes;
-use rendeq::image_io::write_atomically;
+
+use super::flags::{Json, Threads};
 
 #[derive(clap::Args)]
+#[command(mut_arg("json", |a| a.help("Also write the report as JSON")))]
 pub struct BenchArgs {
     /// Fewer samples per pixel (a smoke run: the noise figures are rough).
     #[arg(long)]
     quick: bool,
-    /// Also write the report as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    json: Json,
+    #[command(flatten)]
+    threads: Threads,
     /// The `scenes/` directory of a rendeq checkout (default: the bundled
     /// scenes, built into the binary).
     #[arg(long)]
@@ -56,7 +56,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         print!("{}", rendeq::bench::list(&suite));
         return Ok(());
     }
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     // the scenes built into the binary, unless --scenes names others
     let bundled = match &a.scenes {
         Some(_) => None,
@@ -66,13 +66,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
         (Some(dir), _) => dir.clone(),
         (None, b) => b.as_ref().expect("extracted").path().to_path_buf(),
     };
-    let report = rendeq::bench::run(&dir, &suite, a.quick, a.threads, |m| {
+    let report = rendeq::bench::run(&dir, &suite, a.quick, a.threads.threads, |m| {
         eprintln!("bench: {m}")
     })?;
     print!("{}", report.table());
-    if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&report)?;
-        write_atomically(path, |tmp| Ok(std::fs::write(tmp, text + "\n")?))?;
-    }
-    Ok(())
+    a.json.write(&report)
 }

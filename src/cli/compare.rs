@@ -7,6 +7,8 @@ use anyhow::{Result, bail};
 use rendeq::compare::{CompareOptions, compare, report};
 use rendeq::scene::load_scene;
 
+use super::flags::{Resolution, Threads};
+
 #[derive(clap::Args)]
 pub struct CompareArgs {
     /// The scene file (TOML).
@@ -21,12 +23,10 @@ pub struct CompareArgs {
     /// Random seed (overrides [render] seed).
     #[arg(long, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
-    /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = super::parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    threads: Threads,
+    #[command(flatten)]
+    resolution: Resolution,
     /// Also approximate each area light by N virtual point lights.
     #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     vpls: Option<u32>,
@@ -59,10 +59,10 @@ pub fn run(a: CompareArgs) -> Result<()> {
         PathBuf::from(name)
     });
     let mut scene = load_scene(&a.scene)?;
-    super::apply_common_overrides(&mut scene, a.spp, a.seed, a.resolution)?;
+    super::apply_common_overrides(&mut scene, a.spp, a.seed, &a.resolution)?;
     super::output::prepare_dir(&out, "--out")?;
     let opts = CompareOptions {
-        threads: a.threads,
+        threads: a.threads.threads,
         vpls: a.vpls,
         supersampling: a.supersampling,
         exposure: a.exposure,

@@ -14,9 +14,14 @@ use rendeq::validate::convergence::{Reference, measure};
 use rendeq::sampler::SamplerKind;
 use rendeq::settings::{IntegratorKind, Strategy};
 
-use super::{CheckFailed, parse_resolution, write_json};
+use super::CheckFailed;
+use super::flags::{Json, Resolution, Threads};
 
 #[derive(clap::Args)]
+#[command(mut_arg("json", |a| a.help("Write the points and fits as JSON")))]
+#[command(mut_arg("resolution", |a| {
+    a.help("Image size as WxH (overrides [camera] resolution; must match the reference)")
+}))]
 pub struct ConvergeArgs {
     /// The scene file (TOML).
     scene: PathBuf,
@@ -38,9 +43,8 @@ pub struct ConvergeArgs {
     /// Write convergence.csv, convergence.svg (against spp) and convergence_time.svg.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write the points and fits as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    json: Json,
     /// Estimator: mis (default), nee or bsdf.
     #[arg(long, value_enum, default_value_t = Strategy::Mis)]
     strategy: Strategy,
@@ -50,21 +54,17 @@ pub struct ConvergeArgs {
     /// Random numbers: independent (default) or sobol.
     #[arg(long, value_enum)]
     sampler: Option<SamplerKind>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
-    /// Image size as WxH (overrides [camera] resolution; must match the reference).
-    #[arg(long, value_parser = parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    threads: Threads,
+    #[command(flatten)]
+    resolution: Resolution,
 }
 
 pub fn run(a: ConvergeArgs) -> Result<()> {
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     let mut scene = load_scene(&a.scene)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
-    if let Some((w, h)) = a.resolution {
-        scene.set_resolution(w, h)?;
-    }
+    a.resolution.apply(&mut scene)?;
     if let Some(s) = a.sampler {
         scene.render.sampler = s;
     }
@@ -88,7 +88,7 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
         );
     }
     let opts = RenderOptions {
-        threads: a.threads,
+        threads: a.threads.threads,
         ..Default::default()
     };
     let c = measure(&scene, &Reference::Image(reference), &a.spp, a.seeds, &opts)?;
@@ -105,9 +105,7 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
             Ok(std::fs::write(t, time_svg)?)
         })?;
     }
-    if let Some(p) = &a.json {
-        write_json(p, &c)?;
-    }
+    a.json.write(&c)?;
     // the error must fall: a biased render against a correct reference levels off
     let f = c
         .slope_spp

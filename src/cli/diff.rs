@@ -9,7 +9,8 @@ use anyhow::{Result, bail};
 use rendeq::image_io::write_rgb8_png;
 use rendeq::validate::image_diff::{DiffOptions, Side, diff};
 
-use super::{CheckFailed, write_json};
+use super::CheckFailed;
+use super::flags::Json;
 
 #[derive(clap::Args)]
 pub struct DiffArgs {
@@ -29,9 +30,8 @@ pub struct DiffArgs {
     /// Write the FLIP error map (magma scale) as a PNG.
     #[arg(long)]
     flip_map: Option<PathBuf>,
-    /// Write the report as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    json: Json,
     /// Independent renders of the image side (>= 2): their mean is the image,
     /// their spread its noise. For renderers without variance layers.
     #[arg(long, num_args = 2..)]
@@ -55,7 +55,7 @@ pub fn run(a: DiffArgs) -> Result<()> {
         };
         bail!("give {missing}");
     }
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     super::output::check_optional(a.z_map.as_deref(), "--z-map", &["png"])?;
     super::output::check_optional(a.flip_map.as_deref(), "--flip-map", &["png"])?;
     let mut positional = a.images.iter();
@@ -88,9 +88,7 @@ pub fn run(a: DiffArgs) -> Result<()> {
     };
     let report = diff(&image, &reference, &opts)?;
     print!("{}", report.table());
-    if let Some(path) = &a.json {
-        write_json(path, &report)?;
-    }
+    a.json.write(&report)?;
     if let Some(path) = &a.z_map {
         match report.z_map_rgb8() {
             Some((w, h, bytes)) => write_rgb8_png(path, w, h, &bytes)?,

@@ -9,7 +9,8 @@ use rendeq::image_io::write_atomically;
 use rendeq::scene::load_scene;
 use rendeq::validate::material::{find, lobe_svg, report};
 
-use super::{CheckFailed, write_json};
+use super::CheckFailed;
+use super::flags::Json;
 
 #[derive(clap::Args)]
 pub struct MaterialArgs {
@@ -17,9 +18,8 @@ pub struct MaterialArgs {
     scene: PathBuf,
     /// The material's name.
     name: String,
-    /// Write the report as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    json: Json,
     /// Write albedo.svg and lobe.svg (polar plots of the lobe) into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -32,15 +32,13 @@ pub struct MaterialArgs {
 }
 
 pub fn run(a: MaterialArgs) -> Result<()> {
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     let scene = load_scene(&a.scene)?;
     let m = find(&scene, &a.name)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     let r = report(&m.name, &m.bsdf, a.samples.max(1000), a.seed);
     print!("{}", r.table());
-    if let Some(p) = &a.json {
-        write_json(p, &r)?;
-    }
+    a.json.write(&r)?;
     if let Some(dir) = &a.out {
         let albedo = r.albedo_svg()?;
         let lobe = lobe_svg(&m.name, &m.bsdf)?;

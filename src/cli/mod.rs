@@ -1,11 +1,13 @@
-//! The subcommands, one module each, and what they share: scene overrides,
-//! the resolution syntax, output paths and the signals that stop a render.
+//! The subcommands, one module each, and what they share: the common flags
+//! ([`flags`]), scene overrides, output paths and the signals that stop a
+//! render.
 
 pub mod bench;
 pub mod compare;
 pub mod converge;
 pub mod diff;
 pub mod export;
+pub mod flags;
 pub mod job;
 pub mod material;
 pub mod merge;
@@ -84,31 +86,13 @@ pub fn write_json(path: &std::path::Path, value: &impl serde::Serialize) -> Resu
     rendeq::image_io::write_atomically(path, |tmp| Ok(std::fs::write(tmp, text + "\n")?))
 }
 
-/// Parses `WxH` (e.g. `256x256`).
-pub fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s
-        .split_once(['x', 'X'])
-        .ok_or_else(|| format!("expected WxH, e.g. 256x256, got \"{s}\""))?;
-    let w: u32 = w
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad width in \"{s}\""))?;
-    let h: u32 = h
-        .trim()
-        .parse()
-        .map_err(|_| format!("bad height in \"{s}\""))?;
-    if w == 0 || h == 0 {
-        return Err(format!("resolution must be at least 1x1, got \"{s}\""));
-    }
-    Ok((w, h))
-}
-
-/// `--spp`, `--seed` and `--resolution`, shared by `render` and `compare`.
+/// `--spp`, `--seed` and `--resolution`, shared by `render`, `compare` and
+/// `validate SCENE`.
 pub fn apply_common_overrides(
     scene: &mut Scene,
     spp: Option<u32>,
     seed: Option<u64>,
-    resolution: Option<(u32, u32)>,
+    resolution: &flags::Resolution,
 ) -> Result<()> {
     if let Some(spp) = spp {
         scene.render.spp = spp;
@@ -116,10 +100,7 @@ pub fn apply_common_overrides(
     if let Some(s) = seed {
         scene.render.seed = s;
     }
-    if let Some((w, h)) = resolution {
-        scene.set_resolution(w, h)?;
-    }
-    Ok(())
+    resolution.apply(scene)
 }
 
 /// SIGINT (Ctrl-C) and SIGTERM (what `timeout`, Slurm and Kubernetes send

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 
+use super::flags::{Resolution, Threads};
 use super::output;
 use clap::ValueEnum;
 
@@ -41,9 +42,8 @@ pub struct RasterArgs {
     /// Specular term (overrides [raster] model).
     #[arg(long, value_enum)]
     model: Option<LightingModel>,
-    /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = super::parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    resolution: Resolution,
     /// true: clamp colours to 1; false: scale them down by their largest channel
     /// (overrides [raster] clamp).
     #[arg(long)]
@@ -51,9 +51,8 @@ pub struct RasterArgs {
     /// n x n samples per pixel (overrides [raster] supersampling).
     #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     supersampling: Option<u32>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    threads: Threads,
     /// Radiometric mode: radiance comparable with the path tracer's direct
     /// light (diffuse and ambient / pi, normalized specular times n.l, no clamp).
     #[arg(long)]
@@ -89,9 +88,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     }
     let (png_path, exr_path) = output_paths(&a)?;
     let mut scene = load_scene(&a.scene)?;
-    if let Some((w, h)) = a.resolution {
-        scene.set_resolution(w, h)?;
-    }
+    a.resolution.apply(&mut scene)?;
     let s = &mut scene.raster.settings;
     if let Some(sh) = a.shading {
         s.shading = sh;
@@ -133,7 +130,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let t1 = Instant::now();
     let opts = DrawOptions::default();
     // environment mapping looks up the path tracer's [environment], if any
-    let img = with_threads(a.threads, || match &scene.environment {
+    let img = with_threads(a.threads.threads, || match &scene.environment {
         Some(env) => rasterize(&rs, &scene.camera, env.as_ref(), &opts),
         None => rasterize(&rs, &scene.camera, &no_environment, &opts),
     })?;

@@ -10,8 +10,9 @@ use rendeq::sampler::SamplerKind;
 use rendeq::scene::{Scene, load_scene};
 use rendeq::settings::{IntegratorKind, Strategy};
 
+use super::flags::{Resolution, Threads};
 use super::job::JobArgs;
-use super::{Interrupt, apply_common_overrides, output, parse_resolution, png_path, write_images};
+use super::{Interrupt, apply_common_overrides, output, png_path, write_images};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -38,12 +39,10 @@ pub struct RenderArgs {
     /// Random seed (overrides [render] seed).
     #[arg(long, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
-    /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    threads: Threads,
+    #[command(flatten)]
+    resolution: Resolution,
     /// PNG exposure in stops (the PNG shows radiance * 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     exposure: f32,
@@ -67,7 +66,7 @@ pub struct RenderArgs {
 }
 
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
-    apply_common_overrides(scene, a.spp, a.seed, a.resolution)?;
+    apply_common_overrides(scene, a.spp, a.seed, &a.resolution)?;
     if let Some(d) = a.max_depth {
         if d < -1 {
             bail!("--max-depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}");
@@ -117,7 +116,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     output::check_file(&png_path, "--png", &["png"])?;
     let interrupt = Interrupt::install()?;
     let opts = RenderOptions {
-        threads: a.threads,
+        threads: a.threads.threads,
         progress: true,
         stop: Some(interrupt.stop_flag()),
     };
@@ -136,7 +135,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
             film.sample_range().0
         );
     }
-    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    let threads = a.threads.threads.unwrap_or_else(rayon::current_num_threads);
     let (lo, hi) = film.sample_range();
     if stats.interrupted {
         eprintln!(

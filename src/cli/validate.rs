@@ -16,9 +16,13 @@ use rendeq::validate::{Level, SuiteOptions, report, run_suite};
 
 use rendeq::settings::IntegratorKind;
 
+use super::flags::{Json, Resolution, Threads};
 use super::{CheckFailed, Inconclusive, write_json};
 
 #[derive(clap::Args)]
+#[command(mut_arg("resolution", |a| {
+    a.help("SCENE only: image size as WxH (overrides [camera] resolution)")
+}))]
 pub struct ValidateArgs {
     /// Validate this scene (strategy agreement) instead of running the suite.
     scene: Option<PathBuf>,
@@ -31,15 +35,13 @@ pub struct ValidateArgs {
     /// Mixed into every seed, to rerun the checks on other samples.
     #[arg(long, default_value_t = 0, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: u64,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    threads: Threads,
     /// Write report.html and report.json (suite), or the z maps and report.json (scene).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write the report as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    json: Json,
     /// The scenes directory the suite renders (default: the bundled scenes,
     /// built into the binary).
     #[arg(long)]
@@ -47,9 +49,8 @@ pub struct ValidateArgs {
     /// SCENE only: samples per pixel of each strategy's render.
     #[arg(long, default_value_t = 64, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     spp: u32,
-    /// SCENE only: image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = super::parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    resolution: Resolution,
     /// SCENE only: block side in pixels of the z-tests.
     #[arg(long, default_value_t = 16, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     block: u32,
@@ -78,7 +79,7 @@ fn progress(name: &str) {
 }
 
 pub fn run(a: ValidateArgs) -> Result<()> {
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     if a.against.is_some() && a.scene.is_none() {
         bail!("--against compares a scene: give SCENE (rendeq validate SCENE --against mitsuba)");
@@ -98,7 +99,7 @@ fn run_suite_cmd(a: &ValidateArgs) -> Result<()> {
     let opts = SuiteOptions {
         level: if a.full { Level::Full } else { Level::Quick },
         seed: a.seed,
-        threads: a.threads,
+        threads: a.threads.threads,
         scenes: match (&a.scenes, &bundled) {
             (Some(dir), _) => dir.clone(),
             (None, b) => b.as_ref().expect("extracted").path().to_path_buf(),
@@ -116,7 +117,7 @@ fn run_suite_cmd(a: &ValidateArgs) -> Result<()> {
             dir.join("report.json").display()
         );
     }
-    if let Some(p) = &a.json {
+    if let Some(p) = &a.json.json {
         rendeq::image_io::write_atomically(p, |t| {
             Ok(std::fs::write(t, report::json(&r)? + "\n")?)
         })?;
@@ -138,12 +139,12 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
     }
     let mut scene = load_scene(path)?;
     let seed = scene.render.seed.wrapping_add(a.seed);
-    super::apply_common_overrides(&mut scene, None, Some(seed), a.resolution)?;
+    super::apply_common_overrides(&mut scene, None, Some(seed), &a.resolution)?;
     scene.render.integrator = a.integrator;
     let opts = SceneOptions {
         spp: a.spp,
         block: a.block,
-        threads: a.threads,
+        threads: a.threads.threads,
         progress: true,
     };
     let (w, h) = scene.resolution();
@@ -201,9 +202,7 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
             dir.display()
         );
     }
-    if let Some(p) = &a.json {
-        write_json(p, &r.checks)?;
-    }
+    a.json.write(&r.checks)?;
     if r.failed() > 0 {
         return Err(CheckFailed(format!(
             "{} of {} checks failed on {}",
