@@ -7,6 +7,7 @@ use glam::{DVec3, Vec3A};
 use serde::Serialize;
 
 use super::ambient::{AmbientFit, fit_ambient};
+use super::estimate::ImageEstimate;
 use super::pixels::PixelHit;
 use crate::color::luminance;
 use crate::image_io::Plane;
@@ -113,9 +114,8 @@ pub struct Planes<'a> {
     pub beauty: &'a [DVec3],
     pub direct: &'a [DVec3],
     pub indirect: &'a [DVec3],
-    /// What the ambient must fake.
-    pub target: &'a [DVec3],
-    pub target_variance: &'a [DVec3],
+    /// What the ambient must fake, with its noise (the probes' error bars).
+    pub target: &'a ImageEstimate,
     /// The ambient contributions of three raster images.
     pub ambient_scene: &'a [DVec3],
     pub ambient_fitted: &'a [DVec3],
@@ -132,7 +132,7 @@ impl Planes<'_> {
                 self.beauty[i],
                 self.direct[i] + self.indirect[i],
                 self.indirect[i],
-                self.target[i],
+                self.target.mean[i],
                 self.ambient_scene[i],
                 self.ambient_fitted[i],
                 self.ambient_region[i],
@@ -214,13 +214,13 @@ impl Planes<'_> {
             y: site.y,
             object,
             openness: site.openness,
-            target: rgb(self.target[i]),
-            target_stderr: rgb(self.target_variance[i].map(f64::sqrt)),
+            target: rgb(self.target.mean[i]),
+            target_stderr: rgb(self.target.variance[i].map(f64::sqrt)),
             ambient_scene: rgb(self.ambient_scene[i]),
             ambient_fitted: rgb(self.ambient_fitted[i]),
             ambient_region: rgb(self.ambient_region[i]),
             target_over_fitted: if ratio > 0.0 {
-                lum(self.target[i]) / ratio
+                lum(self.target.mean[i]) / ratio
             } else {
                 0.0
             },
@@ -234,7 +234,7 @@ impl Planes<'_> {
         Scanline {
             row,
             why: why.into(),
-            target: l(self.target),
+            target: l(&self.target.mean),
             ambient_scene: l(self.ambient_scene),
             ambient_fitted: l(self.ambient_fitted),
             ambient_region: l(self.ambient_region),
@@ -349,8 +349,10 @@ mod tests {
             beauty: &beauty,
             direct: &one,
             indirect: &half,
-            target: &half,
-            target_variance: &zero,
+            target: &ImageEstimate {
+                mean: half.clone(),
+                variance: zero.clone(),
+            },
             ambient_scene: &zero,
             ambient_fitted: &half,
             ambient_region: &one,

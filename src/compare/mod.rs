@@ -26,6 +26,7 @@
 pub mod ambient;
 pub mod analysis;
 pub mod coverage;
+pub mod estimate;
 pub mod pixels;
 pub mod probes;
 pub mod report;
@@ -36,7 +37,7 @@ use std::time::Instant;
 use anyhow::Result;
 use glam::{DVec3, Vec3A};
 
-use crate::film::{Film, Moments, Pixel};
+use crate::film::Film;
 use crate::light::punctual::PunctualLight;
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
@@ -50,6 +51,7 @@ use analysis::{
     EmitterInfo, Metrics, Planes, Timings, error_row, from_plane, lum, material_labels,
     object_labels, region_fits,
 };
+use estimate::ImageEstimate;
 
 /// Options of `rendeq compare` beyond the scene's own settings.
 #[derive(Debug, Clone)]
@@ -121,14 +123,6 @@ impl Comparison {
     pub fn image(&self, stem: &str) -> Option<&Image> {
         self.images.iter().find(|i| i.stem == stem)
     }
-}
-
-/// The mean and the variance of the mean of one film layer.
-fn layer(film: &Film, get: fn(&Pixel) -> &Moments) -> (Vec<DVec3>, Vec<DVec3>) {
-    film.pixels
-        .iter()
-        .map(|p| (get(p).mean, get(p).variance_of_mean(p.n)))
-        .unzip()
 }
 
 fn add(a: &[DVec3], b: &[DVec3]) -> Vec<DVec3> {
@@ -223,26 +217,30 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     // the scene without its emitters (whose punctual stand-ins they would shadow)
     let prepared = PreparedScene::new(scene);
     let (film, _) = path_trace(&prepared, &ro)?;
-    let (beauty, beauty_var) = layer(&film, |p| &p.beauty);
-    let (emitted, emitted_var) = layer(&film, |p| &p.emitted);
-    let (direct, direct_var) = layer(&film, |p| &p.direct);
-    let (indirect, indirect_var) = layer(&film, |p| &p.indirect);
-    let (direct_local, direct_local_var) = if has_env {
+    let beauty = ImageEstimate::of_layer(&film, |p| &p.beauty);
+    let emitted = ImageEstimate::of_layer(&film, |p| &p.emitted);
+    let direct = ImageEstimate::of_layer(&film, |p| &p.direct);
+    let indirect = ImageEstimate::of_layer(&film, |p| &p.indirect);
+    // the direct light of the scene's own lights, rendered apart under a sky
+    let direct_without_sky = if has_env {
         say("path tracing the direct light without the environment");
         let mut s = scene.clone();
         s.environment = None;
         s.render.max_depth = 2;
         let variant = PreparedScene::with_accel(&s, prepared.accel.clone());
-        layer(&path_trace(&variant, &ro)?.0, |p| &p.direct)
+        Some(ImageEstimate::of_layer(
+            &path_trace(&variant, &ro)?.0,
+            |p| &p.direct,
+        ))
     } else {
-        (direct.clone(), direct_var.clone())
+        None
     };
-    let target = add(&indirect, &sub(&direct, &direct_local));
-    let target_var = if has_env {
-        add(&indirect_var, &add(&direct_var, &direct_local_var))
-    } else {
-        indirect_var.clone()
+    // the indirect light, plus the sky's direct light when there is a sky
+    let target = match &direct_without_sky {
+        Some(local) => indirect.plus(&direct.minus(local)),
+        None => indirect.clone(),
     };
+    let direct_local = direct_without_sky.as_ref().unwrap_or(&direct);
     let path_traced = t.elapsed().as_secs_f64();
 
     // 2. the area lights' punctual stand-ins, path traced (hard shadows)
@@ -252,18 +250,20 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let vpl_lights = opts.vpls.map(|n| proxy_lights(&ems, Some(n)));
     let delta_spp = scene.render.spp.min(64);
     let mut delta_accel = None;
-    let mut delta_direct =
-        |lights: &[PunctualLight], what: &str| -> Result<(Vec<DVec3>, Vec<DVec3>)> {
-            say(&format!(
-                "path tracing the direct light of {what} ({delta_spp} spp)"
-            ));
-            let s = delta_light_scene(scene, lights, delta_spp);
-            let accel = delta_accel.get_or_insert_with(|| PreparedScene::new(&s).accel);
-            let variant = PreparedScene::with_accel(&s, accel.clone());
-            Ok(layer(&path_trace(&variant, &ro)?.0, |p| &p.direct))
-        };
-    let (direct_point, direct_point_var) = if ems.is_empty() {
-        (direct_local.clone(), direct_local_var.clone())
+    let mut delta_direct = |lights: &[PunctualLight], what: &str| -> Result<ImageEstimate> {
+        say(&format!(
+            "path tracing the direct light of {what} ({delta_spp} spp)"
+        ));
+        let s = delta_light_scene(scene, lights, delta_spp);
+        let accel = delta_accel.get_or_insert_with(|| PreparedScene::new(&s).accel);
+        let variant = PreparedScene::with_accel(&s, accel.clone());
+        Ok(ImageEstimate::of_layer(
+            &path_trace(&variant, &ro)?.0,
+            |p| &p.direct,
+        ))
+    };
+    let direct_point = if ems.is_empty() {
+        direct_local.clone()
     } else {
         delta_direct(&centroid, "the centroid point lights")?
     };
@@ -323,15 +323,15 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let materials = material_labels(&hits);
     let object_names = pixels::object_names(scene);
     let material_names: Vec<String> = scene.materials.iter().map(|m| m.name.clone()).collect();
-    let fitted = fit_ambient(&target, &k_over_pi, |i| hits[i].is_some());
+    let fitted = fit_ambient(&target.mean, &k_over_pi, |i| hits[i].is_some());
     let r_fit = raster(
         with_plain(&centroid),
         fitted.intensity.as_vec3a(),
         true,
         true,
     );
-    let by_object = region_fits(&object_names, &target, &k_over_pi, |i| objects[i]);
-    let by_material = region_fits(&material_names, &target, &k_over_pi, |i| materials[i]);
+    let by_object = region_fits(&object_names, &target.mean, &k_over_pi, |i| objects[i]);
+    let by_material = region_fits(&material_names, &target.mean, &k_over_pi, |i| materials[i]);
     // an object that no pixel centre sees has no fit of its own: it gets the global one
     let object_intensity = |o: usize| {
         by_object
@@ -360,54 +360,83 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     let t = Instant::now();
     say("measuring");
     let planes = Planes {
-        beauty: &beauty,
-        direct: &direct,
-        indirect: &indirect,
+        beauty: &beauty.mean,
+        direct: &direct.mean,
+        indirect: &indirect.mean,
         target: &target,
-        target_variance: &target_var,
         ambient_scene: &ambient_scene,
         ambient_fitted: &ambient_fitted,
         ambient_region: &ambient_region,
     };
     let mut errors = vec![
-        error_row("raster_no_ambient", &r_none, "path_traced", &beauty),
-        error_row("raster_ambient_scene", &r_scene, "path_traced", &beauty),
-        error_row("raster_ambient_fitted", &r_fit, "path_traced", &beauty),
-        error_row("raster_ambient_regions", &r_regions, "path_traced", &beauty),
+        error_row("raster_no_ambient", &r_none, "path_traced", &beauty.mean),
+        error_row(
+            "raster_ambient_scene",
+            &r_scene,
+            "path_traced",
+            &beauty.mean,
+        ),
+        error_row("raster_ambient_fitted", &r_fit, "path_traced", &beauty.mean),
+        error_row(
+            "raster_ambient_regions",
+            &r_regions,
+            "path_traced",
+            &beauty.mean,
+        ),
     ];
     let mut direct_errors = vec![
-        error_row("raster_direct", &r_direct, "direct_local", &direct_local),
+        error_row(
+            "raster_direct",
+            &r_direct,
+            "direct_local",
+            &direct_local.mean,
+        ),
         error_row(
             "direct_point_light",
-            &direct_point,
+            &direct_point.mean,
             "direct_local",
-            &direct_local,
+            &direct_local.mean,
         ),
         error_row(
             "raster_direct",
             &r_direct,
             "direct_point_light",
-            &direct_point,
+            &direct_point.mean,
         ),
     ];
-    if let (Some((rv, rvd)), Some((dv, _))) = (&vpl_images, &direct_vpl) {
-        errors.push(error_row("raster_vpl", rv, "path_traced", &beauty));
+    if let (Some((rv, rvd)), Some(dv)) = (&vpl_images, &direct_vpl) {
+        errors.push(error_row("raster_vpl", rv, "path_traced", &beauty.mean));
         direct_errors.push(error_row(
             "raster_vpl_direct",
             rvd,
             "direct_local",
-            &direct_local,
+            &direct_local.mean,
         ));
-        direct_errors.push(error_row("direct_vpl", dv, "direct_local", &direct_local));
+        direct_errors.push(error_row(
+            "direct_vpl",
+            &dv.mean,
+            "direct_local",
+            &direct_local.mean,
+        ));
     }
     let ambient_errors = vec![
-        error_row("ambient_scene", &ambient_scene, "ambient_target", &target),
-        error_row("ambient_fitted", &ambient_fitted, "ambient_target", &target),
+        error_row(
+            "ambient_scene",
+            &ambient_scene,
+            "ambient_target",
+            &target.mean,
+        ),
+        error_row(
+            "ambient_fitted",
+            &ambient_fitted,
+            "ambient_target",
+            &target.mean,
+        ),
         error_row(
             "ambient_regions",
             &ambient_region,
             "ambient_target",
-            &target,
+            &target.mean,
         ),
     ];
     let energy = planes.share("whole image", |_| true);
@@ -422,7 +451,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
 
     let interior = pixels::interior_mask(&hits, w);
     let radius = pixels::OPENNESS_RADIUS * pixels::scene_diagonal(scene);
-    let cands = probes::candidates(w, h, &interior, &target, &k_amb, |i| {
+    let cands = probes::candidates(w, h, &interior, &target.mean, &k_amb, |i| {
         hits[i].map_or(0.0, |hit| pixels::openness(accel, &hit, radius))
     });
     let sites = probes::choose(&cands, w, h, fitted.intensity);
@@ -442,13 +471,13 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
         |i: usize| hits[i].is_some_and(|hit| !scene.materials[hit.material as usize].is_emissive());
     let exposure = opts
         .exposure
-        .unwrap_or_else(|| auto_exposure(&beauty, reflecting));
+        .unwrap_or_else(|| auto_exposure(&beauty.mean, reflecting));
     let analysis_secs = t.elapsed().as_secs_f64();
 
-    let residual = sub(&target, &ambient_fitted);
-    let shadows_missing = sub(&direct_local, &r_direct);
-    let hard_shadows = sub(&direct_point, &r_direct);
-    let area_vs_point = sub(&direct_local, &direct_point);
+    let residual = sub(&target.mean, &ambient_fitted);
+    let shadows_missing = sub(&direct_local.mean, &r_direct);
+    let hard_shadows = sub(&direct_point.mean, &r_direct);
+    let area_vs_point = sub(&direct_local.mean, &direct_point.mean);
 
     let metrics = Metrics {
         scene: scene.source.display().to_string(),
@@ -500,13 +529,13 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
 
     let images = report::images(report::ImageSet {
         metrics: &metrics,
-        beauty: (beauty, beauty_var),
-        emitted: (emitted, emitted_var),
-        direct: (direct, direct_var),
-        indirect: (indirect, indirect_var),
-        direct_local: has_env.then_some((direct_local, direct_local_var)),
-        target: (target, target_var),
-        direct_point: (!ems.is_empty()).then_some((direct_point, direct_point_var)),
+        beauty,
+        emitted,
+        direct,
+        indirect,
+        direct_local: direct_without_sky,
+        target,
+        direct_point: (!ems.is_empty()).then_some(direct_point),
         direct_vpl,
         raster_none: r_none,
         raster_scene: r_scene,

@@ -11,27 +11,26 @@ use glam::DVec3;
 use plotters::style::RGBColor;
 
 use super::analysis::{ErrorRow, FitInfo, Metrics, lum, to_plane};
+use super::estimate::ImageEstimate;
 use super::{Comparison, Image, ImageKind};
 use crate::falsecolor::{robust_range, signed_map_with_bar};
 use crate::film::film_channels;
 use crate::image_io::{Channel, write_atomically, write_exr, write_png, write_rgb8_png};
 use crate::plot::{Series, bar_chart_svg, line_plot_svg};
 
-type Layer = (Vec<DVec3>, Vec<DVec3>);
-
 /// The planes [`images`] turns into the report's images.
 pub struct ImageSet<'a> {
     pub metrics: &'a Metrics,
-    pub beauty: Layer,
-    pub emitted: Layer,
-    pub direct: Layer,
-    pub indirect: Layer,
+    pub beauty: ImageEstimate,
+    pub emitted: ImageEstimate,
+    pub direct: ImageEstimate,
+    pub indirect: ImageEstimate,
     /// Direct light without the environment (scenes with one).
-    pub direct_local: Option<Layer>,
-    pub target: Layer,
+    pub direct_local: Option<ImageEstimate>,
+    pub target: ImageEstimate,
     /// Direct light of the centroid point lights (scenes with emitters).
-    pub direct_point: Option<Layer>,
-    pub direct_vpl: Option<Layer>,
+    pub direct_point: Option<ImageEstimate>,
+    pub direct_vpl: Option<ImageEstimate>,
     pub raster_none: Vec<DVec3>,
     pub raster_scene: Vec<DVec3>,
     pub raster_fitted: Vec<DVec3>,
@@ -61,13 +60,13 @@ pub fn images(s: ImageSet) -> Vec<Image> {
     } else {
         ""
     };
-    let pt = |stem, title, caption: String, (rgb, var): Layer| Image {
+    let pt = |stem, title, caption: String, e: ImageEstimate| Image {
         stem,
         title,
         caption,
         kind: ImageKind::Radiance,
-        rgb,
-        variance: Some(var),
+        rgb: e.mean,
+        variance: Some(e.variance),
         range: 0.0,
         main: false,
     };
