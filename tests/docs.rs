@@ -478,12 +478,38 @@ fn schema_names(src: &str) -> BTreeSet<String> {
     names
 }
 
+/// The source of the item `decl` (`enum SamplerKind`) in `src`: its
+/// attribute lines right above it, and its body.
+fn item_source(src: &str, decl: &str) -> String {
+    let lines: Vec<&str> = src.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.starts_with(&format!("pub {decl} {{")))
+        .unwrap_or_else(|| panic!("no `pub {decl}` found"));
+    let first = (0..start)
+        .rev()
+        .take_while(|&i| lines[i].starts_with("#["))
+        .last()
+        .unwrap_or(start);
+    let end = start + lines[start..].iter().position(|l| *l == "}").unwrap();
+    lines[first..=end].join("\n")
+}
+
 #[test]
 fn scene_format_documents_every_field() {
     let root = root();
     let src = fs::read_to_string(root.join("src/scene/file.rs")).unwrap();
     let doc = fs::read_to_string(root.join("docs/guide/scene-format.md")).unwrap();
-    let names = schema_names(&src);
+    let mut names = schema_names(&src);
+    // the choices the schema reads straight into the library's own enums
+    for (file, item) in [
+        ("src/sampler.rs", "enum SamplerKind"),
+        ("src/scene/raster_inputs.rs", "enum ShadingMethod"),
+        ("src/scene/raster_inputs.rs", "enum LightingModel"),
+    ] {
+        let text = fs::read_to_string(root.join(file)).unwrap();
+        names.extend(schema_names(&item_source(&text, item)));
+    }
     // guard against a parser that silently finds nothing
     for known in [
         "position",

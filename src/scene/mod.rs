@@ -106,6 +106,8 @@ pub struct Scene {
     /// files, textures and environment images (the render state hashes them).
     pub files: Vec<PathBuf>,
     pub camera: Camera,
+    /// The `[render]` table's settings, which the command line overrides;
+    /// the path tracer and the render state read them from here.
     pub render: RenderSettings,
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
