@@ -29,8 +29,8 @@ const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
 /// of its files), every setting that changes a sample, and the film's size.
 ///
 /// `settings.spp` is no part of it (the parts of one render hold other
-/// sample ranges) and is not stored: a state read from a file has there the
-/// samples per pixel its ranges ask for.
+/// sample ranges) and is not stored: a state read from a file or merged
+/// has there the samples per pixel its ranges ask for.
 #[derive(Debug, Clone, Copy)]
 pub struct RenderIdentity {
     /// FNV-1a 64 of the scene file and every file it loads ([`scene_hash`]).
@@ -630,6 +630,8 @@ pub fn merge(parts: Vec<Part>, allow_gaps: bool) -> Result<RenderState> {
         merged.ranges.extend(p.state.ranges);
     }
     merged.ranges = coalesce(merged.ranges);
+    // as a state read from a file has it
+    merged.identity.settings.spp = merged.requested().min(u32::MAX as u64) as u32;
     Ok(merged)
 }
 
