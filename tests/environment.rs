@@ -374,7 +374,7 @@ fn latlong_and_cubemap_furnaces_with_light_sampling() {
     ] {
         let s = sky.scene(dir.path());
         assert!(s.environment.is_some());
-        let film = common::render_with(&s, rendeq::integrator::Strategy::Nee, Some(2));
+        let film = common::render_with(&s, rendeq::settings::Strategy::Nee, Some(2));
         assert!(
             film.pixels.iter().all(|p| p.albedo.x == 1.0),
             "the sphere fills the frame"
@@ -496,7 +496,7 @@ fn phong_furnace_matches_directional_albedo() {
 /// mean's standard error is 0.07 % (0.3 % with light sampling alone).
 #[test]
 fn phong_family_furnaces_with_vertex_normals() {
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     let dir = tempfile::tempdir().unwrap();
     write_rgb_exr(
         &dir.path().join("white.exr"),
@@ -684,14 +684,15 @@ fn light_bsdf_and_mis_strategies_agree_under_an_environment() {
         .latlong_sky("sky.exr")
         .scene(dir.path());
     let film = |strategy| {
+        let mut s = s.clone();
+        s.render.strategy = strategy;
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),
-            strategy,
             ..Default::default()
         };
         rendeq::render::path_trace_scene(&s, &opts).unwrap().0
     };
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     let mis = film(Strategy::Mis);
     for (name, other) in [("nee", film(Strategy::Nee)), ("bsdf", film(Strategy::Bsdf))] {
         // two strategies against MIS
@@ -763,14 +764,14 @@ fn light_and_bsdf_sampling_agree_on_a_sun_seen_in_a_sharp_lobe() {
     let film = |strategy, spp| {
         let mut s = scene(&text, dir.path());
         s.render.spp = spp;
+        s.render.strategy = strategy;
         let opts = rendeq::render::RenderOptions {
             threads: Some(2),
-            strategy,
             ..Default::default()
         };
         rendeq::render::path_trace_scene(&s, &opts).unwrap().0
     };
-    use rendeq::integrator::Strategy;
+    use rendeq::settings::Strategy;
     // light samples mostly miss so sharp a lobe: four times the samples (the
     // blocks' standard errors are then 2 to 4 % for both)
     let (nee, bsdf) = (film(Strategy::Nee, 2048), film(Strategy::Bsdf, 512));

@@ -11,9 +11,17 @@ use rendeq::render::RenderOptions;
 use rendeq::scene::load_scene;
 use rendeq::validate::convergence::{Reference, measure};
 
-use super::{CheckFailed, IntegratorArg, StrategyArg, parse_resolution, write_json};
+use rendeq::sampler::SamplerKind;
+use rendeq::settings::{IntegratorKind, Strategy};
+
+use super::CheckFailed;
+use super::flags::{Json, Resolution, Threads};
 
 #[derive(clap::Args)]
+#[command(mut_arg("json", |a| a.help("Write the points and fits as JSON")))]
+#[command(mut_arg("resolution", |a| {
+    a.help("Image size as WxH (overrides [camera] resolution; must match the reference)")
+}))]
 pub struct ConvergeArgs {
     /// The scene file (TOML).
     scene: PathBuf,
@@ -35,36 +43,33 @@ pub struct ConvergeArgs {
     /// Write convergence.csv, convergence.svg (against spp) and convergence_time.svg.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Write the points and fits as JSON.
-    #[arg(long)]
-    json: Option<PathBuf>,
+    #[command(flatten)]
+    json: Json,
     /// Estimator: mis (default), nee or bsdf.
-    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
-    strategy: StrategyArg,
+    #[arg(long, value_enum, default_value_t = Strategy::Mis)]
+    strategy: Strategy,
     /// Path tracer: the tuned one (default) or the textbook one.
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
-    integrator: IntegratorArg,
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
+    integrator: IntegratorKind,
     /// Random numbers: independent (default) or sobol.
     #[arg(long, value_enum)]
-    sampler: Option<super::render::SamplerArg>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
-    /// Image size as WxH (overrides [camera] resolution; must match the reference).
-    #[arg(long, value_parser = parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    sampler: Option<SamplerKind>,
+    #[command(flatten)]
+    threads: Threads,
+    #[command(flatten)]
+    resolution: Resolution,
 }
 
 pub fn run(a: ConvergeArgs) -> Result<()> {
-    super::output::check_optional(a.json.as_deref(), "--json", &["json"])?;
+    a.json.check()?;
     let mut scene = load_scene(&a.scene)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
-    if let Some((w, h)) = a.resolution {
-        scene.set_resolution(w, h)?;
-    }
+    a.resolution.apply(&mut scene)?;
     if let Some(s) = a.sampler {
-        scene.render.sampler = s.into();
+        scene.render.sampler = s;
     }
+    scene.render.strategy = a.strategy;
+    scene.render.integrator = a.integrator;
     let (rw, rh, reference) = read_rgb(&a.reference)?;
     let (w, h) = scene.resolution();
     if (rw, rh) != (w, h) {
@@ -83,9 +88,7 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
         );
     }
     let opts = RenderOptions {
-        threads: a.threads,
-        strategy: a.strategy.into(),
-        integrator: a.integrator.into(),
+        threads: a.threads.threads,
         ..Default::default()
     };
     let c = measure(&scene, &Reference::Image(reference), &a.spp, a.seeds, &opts)?;
@@ -102,9 +105,7 @@ pub fn run(a: ConvergeArgs) -> Result<()> {
             Ok(std::fs::write(t, time_svg)?)
         })?;
     }
-    if let Some(p) = &a.json {
-        write_json(p, &c)?;
-    }
+    a.json.write(&c)?;
     // the error must fall: a biased render against a correct reference levels off
     let f = c
         .slope_spp

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 
+use super::flags::{Resolution, Threads};
 use super::output;
 use clap::ValueEnum;
 
@@ -16,24 +17,6 @@ use rendeq::raster::{
     no_environment, rasterize,
 };
 use rendeq::scene::load_scene;
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ShadingArg {
-    /// Lit once per triangle with the face normal.
-    Flat,
-    /// Lit per vertex, colour interpolated.
-    Gouraud,
-    /// Normal interpolated, lit per pixel.
-    Phong,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum ModelArg {
-    /// Specular max(v.r, 0)^shi.
-    Phong,
-    /// Specular max(n.h, 0)^shi.
-    BlinnPhong,
-}
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum AreaLightsArg {
@@ -55,13 +38,12 @@ pub struct RasterArgs {
     output: Option<PathBuf>,
     /// Shading method (overrides [raster] shading).
     #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
+    shading: Option<ShadingMethod>,
     /// Specular term (overrides [raster] model).
     #[arg(long, value_enum)]
-    model: Option<ModelArg>,
-    /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = super::parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    model: Option<LightingModel>,
+    #[command(flatten)]
+    resolution: Resolution,
     /// true: clamp colours to 1; false: scale them down by their largest channel
     /// (overrides [raster] clamp).
     #[arg(long)]
@@ -69,9 +51,8 @@ pub struct RasterArgs {
     /// n x n samples per pixel (overrides [raster] supersampling).
     #[arg(long, value_parser = super::parse_count::<u32>, allow_negative_numbers = true)]
     supersampling: Option<u32>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    threads: Threads,
     /// Radiometric mode: radiance comparable with the path tracer's direct
     /// light (diffuse and ambient / pi, normalized specular times n.l, no clamp).
     #[arg(long)]
@@ -107,22 +88,13 @@ pub fn run(a: RasterArgs) -> Result<()> {
     }
     let (png_path, exr_path) = output_paths(&a)?;
     let mut scene = load_scene(&a.scene)?;
-    if let Some((w, h)) = a.resolution {
-        scene.set_resolution(w, h)?;
-    }
+    a.resolution.apply(&mut scene)?;
     let s = &mut scene.raster.settings;
     if let Some(sh) = a.shading {
-        s.shading = match sh {
-            ShadingArg::Flat => ShadingMethod::Flat,
-            ShadingArg::Gouraud => ShadingMethod::Gouraud,
-            ShadingArg::Phong => ShadingMethod::Phong,
-        };
+        s.shading = sh;
     }
     if let Some(m) = a.model {
-        s.model = match m {
-            ModelArg::Phong => LightingModel::Phong,
-            ModelArg::BlinnPhong => LightingModel::BlinnPhong,
-        };
+        s.model = m;
     }
     if let Some(c) = a.clamp {
         s.output = if c {
@@ -158,7 +130,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let t1 = Instant::now();
     let opts = DrawOptions::default();
     // environment mapping looks up the path tracer's [environment], if any
-    let img = with_threads(a.threads, || match &scene.environment {
+    let img = with_threads(a.threads.threads, || match &scene.environment {
         Some(env) => rasterize(&rs, &scene.camera, env.as_ref(), &opts),
         None => rasterize(&rs, &scene.camera, &no_environment, &opts),
     })?;

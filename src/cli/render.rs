@@ -4,16 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use clap::ValueEnum;
 
 use rendeq::render::RenderOptions;
+use rendeq::sampler::SamplerKind;
 use rendeq::scene::{Scene, load_scene};
+use rendeq::settings::{IntegratorKind, Strategy};
 
+use super::flags::{Resolution, Threads};
 use super::job::JobArgs;
-use super::{
-    IntegratorArg, Interrupt, StrategyArg, apply_common_overrides, output, parse_resolution,
-    png_path, write_images,
-};
+use super::{Interrupt, apply_common_overrides, output, png_path, write_images};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -40,51 +39,34 @@ pub struct RenderArgs {
     /// Random seed (overrides [render] seed).
     #[arg(long, value_parser = super::parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_parser = super::parse_count::<usize>, allow_negative_numbers = true)]
-    threads: Option<usize>,
-    /// Image size as WxH (overrides [camera] resolution).
-    #[arg(long, value_parser = parse_resolution)]
-    resolution: Option<(u32, u32)>,
+    #[command(flatten)]
+    threads: Threads,
+    #[command(flatten)]
+    resolution: Resolution,
     /// PNG exposure in stops (the PNG shows radiance * 2^exposure).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     exposure: f32,
     /// Estimator: MIS (default), light sampling only, or BSDF sampling only.
-    #[arg(long, value_enum, default_value_t = StrategyArg::Mis)]
-    strategy: StrategyArg,
+    #[arg(long, value_enum, default_value_t = Strategy::Mis)]
+    strategy: Strategy,
     /// Path tracer: the tuned one (default) or the textbook one, written in
     /// the order of the equations (same expectation, another noise).
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Path)]
-    integrator: IntegratorArg,
+    #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
+    integrator: IntegratorKind,
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
     /// Random numbers: independent (default; honest per-pixel variance) or
     /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
     #[arg(long, value_enum)]
-    sampler: Option<SamplerArg>,
+    sampler: Option<SamplerKind>,
     /// Sample ranges, checkpoints, resumption and time budgets.
     #[command(flatten)]
     job: JobArgs,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-pub enum SamplerArg {
-    Independent,
-    Sobol,
-}
-
-impl From<SamplerArg> for rendeq::sampler::SamplerKind {
-    fn from(s: SamplerArg) -> Self {
-        match s {
-            SamplerArg::Independent => rendeq::sampler::SamplerKind::Independent,
-            SamplerArg::Sobol => rendeq::sampler::SamplerKind::Sobol,
-        }
-    }
-}
-
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
-    apply_common_overrides(scene, a.spp, a.seed, a.resolution)?;
+    apply_common_overrides(scene, a.spp, a.seed, &a.resolution)?;
     if let Some(d) = a.max_depth {
         if d < -1 {
             bail!("--max-depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}");
@@ -101,8 +83,11 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         scene.render.rr_depth = d as u32;
     }
     if let Some(s) = a.sampler {
-        scene.render.sampler = s.into();
+        scene.render.sampler = s;
     }
+    scene.render.strategy = a.strategy;
+    scene.render.integrator = a.integrator;
+    scene.render.layers = a.layers;
     Ok(())
 }
 
@@ -131,14 +116,11 @@ pub fn run(a: RenderArgs) -> Result<()> {
     output::check_file(&png_path, "--png", &["png"])?;
     let interrupt = Interrupt::install()?;
     let opts = RenderOptions {
-        threads: a.threads,
-        strategy: a.strategy.into(),
-        integrator: a.integrator.into(),
-        layers: a.layers,
+        threads: a.threads.threads,
         progress: true,
         stop: Some(interrupt.stop_flag()),
     };
-    let plan = a.job.plan(&scene, a.spp, &opts, [&exr_path, &png_path])?;
+    let plan = a.job.plan(&scene, a.spp, [&exr_path, &png_path])?;
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
     scene.render.spp = range.len();
     let film = sums.film()?;
@@ -153,7 +135,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
             film.sample_range().0
         );
     }
-    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    let threads = a.threads.threads.unwrap_or_else(rayon::current_num_threads);
     let (lo, hi) = film.sample_range();
     if stats.interrupted {
         eprintln!(
@@ -179,7 +161,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     println!("wrote {} and {}", exr_path.display(), png_path.display());
     // the sobol sampler's pixel variance is not the variance of its mean
     // (docs/guide/command-line.md#rendeq-render), so no error bar is shown for it
-    let error_bar = if scene.render.sampler != rendeq::sampler::SamplerKind::Independent {
+    let error_bar = if scene.render.sampler != SamplerKind::Independent {
         " (no standard error: the sobol sampler's per-pixel variance is not that of its mean)"
             .to_string()
     } else if se.is_finite() {

@@ -34,21 +34,8 @@ use crate::light::LightSet;
 use crate::material::Material;
 use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
+use crate::settings::Strategy;
 use crate::shape::{Hit, offset_ray_origin};
-
-/// Which estimator of the light transport to use. All three are unbiased
-/// estimates of the same integral, which the tests use to cross-check each other.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Strategy {
-    /// Light sampling and BSDF sampling combined by MIS (the default).
-    #[default]
-    Mis,
-    /// Light sampling only; emitters hit by BSDF-sampled rays are ignored
-    /// (except when seen directly from the camera).
-    Nee,
-    /// BSDF sampling only; lights are found only by hitting them.
-    Bsdf,
-}
 
 /// The most vertices a path may have when `max_depth` is -1. Russian roulette
 /// ends a path only when its throughput falls, so in a closed room of albedo 1
@@ -162,7 +149,7 @@ impl VertexFrame {
 
 impl<'a> PathContext<'a> {
     /// The scene and render settings a path tracer of `scene` reads.
-    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+    pub fn new(scene: &'a PreparedScene) -> Self {
         let settings = &scene.scene.render;
         Self {
             accel: &scene.accel,
@@ -170,7 +157,7 @@ impl<'a> PathContext<'a> {
             materials: &scene.scene.materials,
             max_depth: settings.max_depth,
             rr_depth: settings.rr_depth,
-            strategy,
+            strategy: settings.strategy,
         }
     }
 
@@ -204,9 +191,9 @@ impl<'a> PathContext<'a> {
 
 impl<'a> PathIntegrator<'a> {
     /// The tuned path tracer of a prepared scene with its render settings.
-    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+    pub fn new(scene: &'a PreparedScene) -> Self {
         Self {
-            ctx: PathContext::new(scene, strategy),
+            ctx: PathContext::new(scene),
         }
     }
 }

@@ -19,7 +19,7 @@
 use glam::Vec3A;
 
 use super::direct::ShadingPoint;
-use super::{Integrator, PathContext, Strategy, VertexFrame};
+use super::{Integrator, PathContext, VertexFrame};
 use crate::film::PathSample;
 use crate::prepared::PreparedScene;
 use crate::sampler::Sampler;
@@ -32,9 +32,9 @@ pub struct SimplePathIntegrator<'a> {
 
 impl<'a> SimplePathIntegrator<'a> {
     /// The textbook path tracer of a prepared scene with its render settings.
-    pub fn new(scene: &'a PreparedScene, strategy: Strategy) -> Self {
+    pub fn new(scene: &'a PreparedScene) -> Self {
         Self {
-            ctx: PathContext::new(scene, strategy),
+            ctx: PathContext::new(scene),
         }
     }
 }

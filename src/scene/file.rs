@@ -12,6 +12,10 @@
 
 use serde::Deserialize;
 
+use super::raster_inputs::{LightingModel, ShadingMethod};
+use crate::sampler::SamplerKind;
+use crate::settings::RenderSettings;
+
 /// `[camera]`: a pinhole camera.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -30,7 +34,8 @@ fn default_up() -> [f32; 3] {
     [0.0, 1.0, 0.0]
 }
 
-/// `[render]`: path tracer settings (CLI flags override them).
+/// `[render]`: the file's fields of the [`RenderSettings`] (CLI flags
+/// override them).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RenderDesc {
@@ -48,26 +53,17 @@ pub struct RenderDesc {
     pub seed: u64,
     /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
     #[serde(default)]
-    pub sampler: SamplerName,
-}
-
-/// Scene-file name of a [`crate::sampler::SamplerKind`].
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum SamplerName {
-    #[default]
-    Independent,
-    Sobol,
+    pub sampler: SamplerKind,
 }
 
 fn default_spp() -> u32 {
-    16
+    RenderSettings::default().spp
 }
 fn default_max_depth() -> i32 {
-    -1
+    RenderSettings::default().max_depth
 }
 fn default_rr_depth() -> u32 {
-    3
+    RenderSettings::default().rr_depth
 }
 
 impl Default for RenderDesc {
@@ -77,7 +73,7 @@ impl Default for RenderDesc {
             max_depth: default_max_depth(),
             rr_depth: default_rr_depth(),
             seed: 0,
-            sampler: SamplerName::Independent,
+            sampler: SamplerKind::Independent,
         }
     }
 }
@@ -266,10 +262,12 @@ pub struct RasterDesc {
     /// The global ambient light a_glob.
     #[serde(default)]
     pub ambient: [f32; 3],
+    /// `"phong"` or `"blinn-phong"` (default).
     #[serde(default)]
-    pub model: ModelDesc,
+    pub model: LightingModel,
+    /// `"flat"`, `"gouraud"` or `"phong"` (default).
     #[serde(default)]
-    pub shading: ShadingDesc,
+    pub shading: ShadingMethod,
     /// true: clamp each channel to 1; false: scale colours above 1 down by their largest channel.
     #[serde(default = "default_true")]
     pub clamp: bool,
@@ -281,23 +279,6 @@ pub struct RasterDesc {
     /// Longitudinal segments of tessellated spheres.
     #[serde(default = "default_sphere_segments")]
     pub sphere_segments: u32,
-}
-
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ModelDesc {
-    Phong,
-    #[default]
-    BlinnPhong,
-}
-
-#[derive(Debug, Clone, Copy, Default, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ShadingDesc {
-    Flat,
-    Gouraud,
-    #[default]
-    Phong,
 }
 
 fn default_true() -> bool {
@@ -315,8 +296,8 @@ impl Default for RasterDesc {
         Self {
             headlight: false,
             ambient: [0.0; 3],
-            model: ModelDesc::default(),
-            shading: ShadingDesc::default(),
+            model: LightingModel::default(),
+            shading: ShadingMethod::default(),
             clamp: true,
             backface_culling: false,
             supersampling: default_supersampling(),

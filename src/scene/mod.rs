@@ -25,6 +25,7 @@ use crate::camera::Camera;
 use crate::light::environment::Environment;
 use crate::light::punctual::PunctualLight;
 use crate::material::Material;
+use crate::settings::RenderSettings;
 
 pub use load::{load_scene, parse_scene};
 pub(crate) use transform::transform;
@@ -35,18 +36,6 @@ pub fn read_file(text: &str) -> anyhow::Result<file::SceneFile> {
     Ok(document::read(text)?.0)
 }
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
-
-/// Path tracer settings after CLI overrides.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RenderSettings {
-    pub spp: u32,
-    /// Mitsuba 3 convention: `1` = emitters seen directly, `2` = direct light, `-1` = unlimited.
-    pub max_depth: i32,
-    /// Path vertex from which Russian roulette may end a path (Mitsuba 3's `rr_depth`).
-    pub rr_depth: u32,
-    pub seed: u64,
-    pub sampler: crate::sampler::SamplerKind,
-}
 
 /// A triangle mesh in object space with its object-to-world transform.
 #[derive(Debug, Clone)]
@@ -125,6 +114,8 @@ pub struct Scene {
     /// files, textures and environment images (the render state hashes them).
     pub files: Vec<PathBuf>,
     pub camera: Camera,
+    /// The `[render]` table's settings, which the command line overrides;
+    /// the path tracer and the render state read them from here.
     pub render: RenderSettings,
     pub materials: Vec<Material>,
     pub meshes: Vec<Mesh>,
