@@ -150,8 +150,6 @@ pub struct Accumulator {
     pub nonfinite: u64,
 }
 
-/// `n` default values, or an error if their memory cannot be had (a
-/// resolution far too large for the machine must not abort the process).
 /// Fewest and most of the pixels' sample counts ((0, 0) for no pixels).
 fn count_range(counts: impl Iterator<Item = u32>) -> (u32, u32) {
     counts
@@ -161,6 +159,8 @@ fn count_range(counts: impl Iterator<Item = u32>) -> (u32, u32) {
         .unwrap_or((0, 0))
 }
 
+/// `n` default values, or an error if their memory cannot be had (a
+/// resolution far too large for the machine must not abort the process).
 fn grid<T: Clone + Default>(width: u32, height: u32) -> anyhow::Result<Vec<T>> {
     let n = width as usize * height as usize;
     let mut v = Vec::new();
@@ -368,6 +368,24 @@ mod tests {
             normal: Vec3A::Y,
             ..Default::default()
         }
+    }
+
+    /// The range of sample counts a film reports (after an interruption
+    /// the pixels differ), on the accumulator and on its film alike.
+    #[test]
+    fn sample_range_is_the_fewest_and_most_samples_of_any_pixel() {
+        let mut a = Accumulator::new(3, 1, false).unwrap();
+        for (px, n) in a.pixels.iter_mut().zip([3, 5, 4]) {
+            for _ in 0..n {
+                px.add(&sample(1.0), None);
+            }
+        }
+        assert_eq!(a.sample_range(), (3, 5));
+        assert_eq!(a.film().unwrap().sample_range(), (3, 5));
+        assert_eq!(
+            Accumulator::new(0, 0, false).unwrap().sample_range(),
+            (0, 0)
+        );
     }
 
     #[test]

@@ -114,7 +114,7 @@ fn albedo_aov_row(film: &Film, rho: f32) -> Check {
     Check::exact(
         "analytic",
         "albedo AOV of the rectangle light's patch",
-        "the patch's albedo",
+        "closed form: the patch's albedo",
         0.0,
         worst,
         format!(
