@@ -388,6 +388,18 @@ mod tests {
         );
     }
 
+    /// A merge adds the counts of cut and non-finite paths, as one render
+    /// of both parts would have counted them.
+    #[test]
+    fn merge_adds_the_path_counts() {
+        let mut a = Accumulator::new(1, 1, false).unwrap();
+        let mut b = a.clone();
+        (a.truncated, a.nonfinite) = (2, 7);
+        (b.truncated, b.nonfinite) = (3, 1);
+        a.merge(&b);
+        assert_eq!((a.truncated, a.nonfinite), (5, 8));
+    }
+
     #[test]
     fn one_sample_has_unknown_variance() {
         let mut a = Accumulator::new(1, 1, true).unwrap();
