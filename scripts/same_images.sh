@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Renders every bundled scene (scenes/*.toml) with two rendeq binaries, at
-# every strategy and both integrators, and reports any image that is not the
-# same bits. A restructuring that claims to change nothing must pass this.
+# Renders every bundled scene (scenes/*.toml, and the benchmark scenes of
+# scenes/bench/ but the million-triangle one) with two rendeq binaries, at
+# every strategy and both integrators, and rasterizes each with every
+# shading method, both lighting models and the radiometric mode; it reports
+# any image that is not the same bits. A restructuring that claims to change nothing must pass this.
 #
 #   scripts/same_images.sh OLD_BINARY NEW_BINARY [SPP] [RESOLUTION]
 #
@@ -13,8 +15,9 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 differ=0 total=0
-for scene in "$root"/scenes/*.toml; do
+for scene in "$root"/scenes/*.toml "$root"/scenes/bench/*.toml; do
   name=$(basename "$scene" .toml)
+  [[ $name == *million* ]] && continue
   for strategy in mis nee bsdf; do
     for integrator in path simple; do
       tag="$name-$strategy-$integrator"
@@ -32,6 +35,24 @@ for scene in "$root"/scenes/*.toml; do
       fi
     done
   done
+  for shading in flat gouraud phong; do
+    for extra in "--model phong" "--model blinn-phong --supersampling 2" \
+      "--radiometric --area-lights point"; do
+      tag="$name-raster-$shading-${extra// /_}"
+      for which in old new; do
+        bin=${!which}
+        # shellcheck disable=SC2086 # $extra is several flags
+        "$bin" raster "$scene" --shading "$shading" $extra --resolution "$res" \
+          -o "$out/$which-$tag.exr" >/dev/null 2>&1 ||
+          { echo "FAIL to rasterize: $which $tag"; differ=1; }
+      done
+      total=$((total + 1))
+      if ! cmp -s "$out/old-$tag.exr" "$out/new-$tag.exr"; then
+        echo "DIFFER: $tag"
+        differ=1
+      fi
+    done
+  done
 done
-echo "$total renders compared"
+echo "$total images compared"
 exit $differ
