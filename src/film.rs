@@ -388,6 +388,28 @@ mod tests {
         );
     }
 
+    /// The image mean's standard error is sqrt(sum of the pixels' variances
+    /// of the mean) / pixel count: two pixels of samples {0, 2} and
+    /// {1, 1, 4}: variances of the mean 2/2 = 1 and 3/3 = 1, so sqrt(2) / 2.
+    #[test]
+    fn image_mean_standard_error_adds_the_pixel_variances() {
+        let mut a = Accumulator::new(2, 1, false).unwrap();
+        for (px, xs) in a
+            .pixels
+            .iter_mut()
+            .zip([&[0.0f32, 2.0][..], &[1.0, 1.0, 4.0]])
+        {
+            for &x in xs {
+                px.add(&sample(x), None);
+            }
+        }
+        let se = a.film().unwrap().image_mean_standard_error();
+        assert!(
+            (se - DVec3::splat(2f64.sqrt() / 2.0)).abs().max_element() < 1e-12,
+            "{se}"
+        );
+    }
+
     /// A merge adds the counts of cut and non-finite paths, as one render
     /// of both parts would have counted them.
     #[test]
