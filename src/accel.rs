@@ -155,7 +155,7 @@ pub struct Accel {
     vertex_data: HugeArray<VertexData>,
     /// Time spent building the BVH (the core build as obvhs reports it for
     /// its trees; both candidate trees and their collapse for rendeq's wide BVH).
-    pub build_time: Duration,
+    pub(crate) build_time: Duration,
 }
 
 /// A ray ready for [`Accel::intersect_ray`]: origin, unit direction, the
@@ -163,7 +163,7 @@ pub struct Accel {
 /// makes it early, so the division is done before the query needs it (the
 /// integrator makes its bounce ray before next-event estimation).
 #[derive(Debug, Clone, Copy)]
-pub struct TraceRay(Ray);
+pub(crate) struct TraceRay(Ray);
 
 impl TraceRay {
     /// The ray `origin + t*dir`, t in [0, tmax]; `dir` must be unit length.
@@ -364,7 +364,7 @@ impl Accel {
     }
 
     /// What the tree is: its width and the instructions that test a node.
-    pub fn kind_name(&self) -> &'static str {
+    pub(crate) fn kind_name(&self) -> &'static str {
         match &self.bvh {
             Some(Tree::Oct(_)) if wide_bvh::avx_available() => "BVH8 (AVX)",
             Some(Tree::Oct(_)) => "BVH8 (2x SSE)",
@@ -375,7 +375,7 @@ impl Accel {
 
     /// Bytes the built structure holds (nodes, leaves, triangle packs,
     /// spheres, hit records and vertex data), for reports.
-    pub fn memory_bytes(&self) -> usize {
+    pub(crate) fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
         let tree = match &self.bvh {
             Some(Tree::Oct(b)) => b.memory_bytes(),
@@ -404,7 +404,7 @@ impl Accel {
 
     /// [`Accel::intersect`] of a ray made beforehand.
     #[inline]
-    pub fn intersect_ray(&self, ray: &TraceRay) -> Option<Hit> {
+    pub(crate) fn intersect_ray(&self, ray: &TraceRay) -> Option<Hit> {
         let bvh = self.bvh.as_ref()?;
         let ray = &ray.0;
         let found = match bvh {

@@ -22,7 +22,7 @@ use crate::warp::ONE_MINUS_EPSILON;
 /// A density proportional to the bilinear interpolation of non-negative node
 /// values, over `sheets` unit squares of `nx` x `ny` texels each.
 #[derive(Debug, Clone)]
-pub struct BilinearDistribution {
+pub(crate) struct BilinearDistribution {
     nx: usize,
     ny: usize,
     /// Node values, sheet-major, then row-major: (nx + 2) x (ny + 2) per sheet.
@@ -33,8 +33,8 @@ pub struct BilinearDistribution {
 
 /// A point drawn by [`BilinearDistribution::sample`].
 #[derive(Debug, Clone, Copy)]
-pub struct BilinearSample {
-    pub sheet: usize,
+pub(crate) struct BilinearSample {
+    pub(crate) sheet: usize,
     /// The point in the sheet's unit square.
     pub p: Vec2,
     /// Its density with respect to area on the sheet, times the probability

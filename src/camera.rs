@@ -64,7 +64,7 @@ impl Camera {
     }
 
     /// The same camera with another resolution and the same horizontal field of view.
-    pub fn with_resolution(&self, width: u32, height: u32) -> Self {
+    pub(crate) fn with_resolution(&self, width: u32, height: u32) -> Self {
         Self {
             width,
             height,
@@ -82,7 +82,7 @@ impl Camera {
     }
 
     /// Vertical field of view in radians (for a projection matrix).
-    pub fn fov_y_radians(&self) -> f32 {
+    pub(crate) fn fov_y_radians(&self) -> f32 {
         2.0 * self.tan_half_y.atan()
     }
 

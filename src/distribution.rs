@@ -29,7 +29,7 @@ const U32_VALUES: f64 = 4_294_967_296.0;
 /// so a draw searches a bin or two instead of log2(n), and chooses the same
 /// bin as a search of all the bounds would.
 #[derive(Debug, Clone)]
-pub struct Distribution1D {
+pub(crate) struct Distribution1D {
     /// n + 1 entries from 0 to 2^32.
     bounds: Vec<u64>,
     /// 2^k + 1 entries: `guide[g]` is the bin holding u = g 2^(32 - k), and
@@ -47,11 +47,11 @@ pub struct Distribution1D {
 /// A bin drawn by [`Distribution1D::sample`]: which one, its probability,
 /// and where the sample fell among the values that choose it.
 #[derive(Debug, Clone, Copy)]
-pub struct BinSample {
+pub(crate) struct BinSample {
     pub index: usize,
     pub pmf: f32,
     /// The sample's rank among the `count` values of u that choose the bin.
-    pub rank: u64,
+    pub(crate) rank: u64,
     pub count: u64,
 }
 
@@ -105,14 +105,6 @@ impl Distribution1D {
         })
     }
 
-    pub fn len(&self) -> usize {
-        self.pmf.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.pmf.is_empty()
-    }
-
     /// Sum of all weights.
     pub fn total(&self) -> f64 {
         self.total
@@ -159,7 +151,7 @@ impl Distribution1D {
 /// from w_i / sum w by at most about n 2^-32 relative (8e-6 with 32k bins).
 /// A positive weight keeps a positive share, however small.
 #[derive(Debug, Clone)]
-pub struct AliasTable {
+pub(crate) struct AliasTable {
     bins: Vec<AliasBin>,
 }
 
@@ -218,14 +210,6 @@ impl AliasTable {
         Some(Self { bins })
     }
 
-    pub fn len(&self) -> usize {
-        self.bins.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.bins.is_empty()
-    }
-
     /// Probability of choosing bin `i`.
     #[inline]
     pub fn pmf(&self, i: usize) -> f32 {
@@ -235,7 +219,7 @@ impl AliasTable {
     /// Chooses a bin with probability proportional to its weight, from a
     /// uniform 32-bit integer: the bin and its probability.
     #[inline]
-    pub fn pick(&self, u: u32) -> (usize, f32) {
+    pub(crate) fn pick(&self, u: u32) -> (usize, f32) {
         let scaled = u as u64 * self.bins.len() as u64;
         let bin = self.bins[(scaled >> 32) as usize];
         let i = if (scaled & 0xffff_ffff) < bin.q {
@@ -263,8 +247,7 @@ fn slot_counts(k: u64, n: u64, q: u64) -> (u64, u64) {
 /// conditional distribution over the columns of each row. Used to importance
 /// sample environment maps.
 #[derive(Debug, Clone)]
-pub struct Distribution2D {
-    width: usize,
+pub(crate) struct Distribution2D {
     rows: Distribution1D,
     /// Per row; `None` for rows whose weights are all zero (never chosen).
     columns: Vec<Option<Distribution1D>>,
@@ -272,7 +255,7 @@ pub struct Distribution2D {
 
 /// A cell drawn by [`Distribution2D::sample`].
 #[derive(Debug, Clone, Copy)]
-pub struct CellSample {
+pub(crate) struct CellSample {
     pub column: usize,
     pub row: usize,
     /// Probability of this cell.
@@ -296,19 +279,7 @@ impl Distribution2D {
             .map(|c| c.as_ref().map_or(0.0, |d| d.total() as f32))
             .collect();
         let rows = Distribution1D::new(&row_sums)?;
-        Some(Self {
-            width,
-            rows,
-            columns,
-        })
-    }
-
-    pub fn width(&self) -> usize {
-        self.width
-    }
-
-    pub fn height(&self) -> usize {
-        self.columns.len()
+        Some(Self { rows, columns })
     }
 
     /// Draws a cell with probability proportional to its weight: the row from
@@ -374,7 +345,7 @@ mod tests {
 
     /// The share of the 2^32 values of u that choose each bin, counted.
     fn realised_counts(d: &Distribution1D) -> Vec<u64> {
-        let lows: Vec<u64> = (0..=d.len()).map(|i| lowest_u(d, i)).collect();
+        let lows: Vec<u64> = (0..=d.pmf.len()).map(|i| lowest_u(d, i)).collect();
         lows.windows(2).map(|w| w[1] - w[0]).collect()
     }
 

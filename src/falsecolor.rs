@@ -12,7 +12,7 @@ const MID_BLUE: Vec3 = Vec3::new(0.263, 0.576, 0.765);
 const MID_RED: Vec3 = Vec3::new(0.839, 0.376, 0.302);
 
 /// Display colour (sRGB in [0, 1]) of `value` on a scale of +-`range`.
-pub fn diverging(value: f64, range: f64) -> Vec3 {
+pub(crate) fn diverging(value: f64, range: f64) -> Vec3 {
     let t = if range > 0.0 {
         (value / range).clamp(-1.0, 1.0) as f32
     } else {
@@ -32,7 +32,7 @@ pub fn diverging(value: f64, range: f64) -> Vec3 {
 
 /// An RGB8 image of `values` (row-major, `width` wide) in false colour, with a
 /// scale bar (the ramp from -range to +range, left to right) appended below.
-pub fn signed_map_with_bar(values: &[f64], width: u32, range: f64) -> (u32, u32, Vec<u8>) {
+pub(crate) fn signed_map_with_bar(values: &[f64], width: u32, range: f64) -> (u32, u32, Vec<u8>) {
     let height = (values.len() / width as usize) as u32;
     let bar_gap = 4u32.max(height / 40);
     let bar_h = 10u32.max(height / 16);
@@ -54,7 +54,7 @@ pub fn signed_map_with_bar(values: &[f64], width: u32, range: f64) -> (u32, u32,
 
 /// The symmetric range for a residual map: the 99th percentile of |value|, so
 /// a few extreme pixels (noise on edges) do not wash out the rest.
-pub fn robust_range(values: &[f64]) -> f64 {
+pub(crate) fn robust_range(values: &[f64]) -> f64 {
     let mut a: Vec<f64> = values
         .iter()
         .map(|v| v.abs())

@@ -20,11 +20,11 @@ pub struct Material {
     pub diffuse_texture: Option<Arc<Texture>>,
     /// `ks_texture`: the specular colour at a hit is the texture at its uv
     /// times the BSDF's (Phong family; path tracer only).
-    pub specular_texture: Option<Arc<Texture>>,
+    pub(crate) specular_texture: Option<Arc<Texture>>,
     /// `shininess_texture` (read linearly): the exponent at a hit is the
     /// texture's first channel at its uv times the BSDF's (Phong family;
     /// path tracer only).
-    pub shininess_texture: Option<Arc<Texture>>,
+    pub(crate) shininess_texture: Option<Arc<Texture>>,
     /// Emitted radiance (linear RGB), zero for non-emitters.
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.

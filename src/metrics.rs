@@ -7,10 +7,10 @@
 use anyhow::{Result, ensure};
 
 /// eps in the relative MSE denominator, so black reference pixels do not divide by zero.
-pub const REL_MSE_EPS: f64 = 1e-2;
+pub(crate) const REL_MSE_EPS: f64 = 1e-2;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ImageError {
+pub(crate) struct ImageError {
     pub rmse: f64,
     pub rel_mse: f64,
     pub mae: f64,
@@ -32,7 +32,7 @@ pub fn nonfinite_pixels(plane: &[[f32; 3]]) -> Vec<usize> {
 }
 
 /// Compares two RGB planes of the same size, over the pixels finite in both.
-pub fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<ImageError> {
+pub(crate) fn image_error(estimate: &[[f32; 3]], reference: &[[f32; 3]]) -> Result<ImageError> {
     ensure!(
         estimate.len() == reference.len() && !estimate.is_empty(),
         "images differ in size ({} vs {} pixels)",

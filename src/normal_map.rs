@@ -32,7 +32,7 @@ pub enum NormalMap {
 
 /// The unit tangent-space normal a normal-map texel encodes: normalize(2c - 1).
 #[inline]
-pub fn decode_tangent_normal(c: Vec3) -> Vec3A {
+pub(crate) fn decode_tangent_normal(c: Vec3) -> Vec3A {
     (2.0 * Vec3A::from(c) - Vec3A::ONE).normalize_or(Vec3A::Z)
 }
 

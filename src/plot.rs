@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One line of a plot.
-pub struct Series<'a> {
+pub(crate) struct Series<'a> {
     pub label: &'a str,
     pub values: &'a [f64],
     pub color: RGBColor,
@@ -114,7 +114,7 @@ fn top<X: Ranged, Y: Ranged>(chart: &Chart<X, Y>) -> i32 {
 }
 
 /// A line plot of several series over x = 0, 1, 2, ... (e.g. pixel columns of a scanline).
-pub fn line_plot_svg(
+pub(crate) fn line_plot_svg(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -159,11 +159,11 @@ pub fn line_plot_svg(
 }
 
 /// One line of an x-y plot, optionally with a marker at each point.
-pub struct XySeries<'a> {
+pub(crate) struct XySeries<'a> {
     pub label: &'a str,
     pub points: &'a [(f64, f64)],
     pub color: RGBColor,
-    pub markers: bool,
+    pub(crate) markers: bool,
 }
 
 /// Which points an x-y plot shows: finite ones, and on log axes positive ones.
@@ -183,7 +183,7 @@ fn extent(series: &[XySeries], shown: Shown, get: fn(&(f64, f64)) -> f64) -> Opt
 }
 
 /// A line plot of series of (x, y) points on linear axes.
-pub fn xy_plot_svg(
+pub(crate) fn xy_plot_svg(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -202,7 +202,7 @@ pub fn xy_plot_svg(
 /// A line plot of series of (x, y) points on logarithmic axes, labelled
 /// with the values themselves (1, 10, 100; 0.01, 0.02, 0.05, 0.1); points
 /// that are not positive are left out.
-pub fn log_log_plot_svg(
+pub(crate) fn log_log_plot_svg(
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -306,7 +306,7 @@ where
 }
 
 /// A grouped bar chart: one group per category, one bar per series in each.
-pub fn bar_chart_svg(
+pub(crate) fn bar_chart_svg(
     title: &str,
     y_label: &str,
     categories: &[String],

@@ -15,13 +15,13 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// The longest a batch log waits for a progress line.
-pub const LINE_INTERVAL: Duration = Duration::from_secs(10);
+pub(crate) const LINE_INTERVAL: Duration = Duration::from_secs(10);
 
 /// The shortest time between two lines.
-pub const MIN_GAP: Duration = Duration::from_secs(1);
+pub(crate) const MIN_GAP: Duration = Duration::from_secs(1);
 
 /// Where progress goes: nowhere, a bar on a terminal, or lines.
-pub struct Progress {
+pub(crate) struct Progress {
     bar: ProgressBar,
     lines: Option<Mutex<Lines>>,
 }
@@ -64,22 +64,22 @@ impl Progress {
     }
 
     /// A short note shown beside the bar and in each line, e.g. `spp 16/64`.
-    pub fn set_message(&self, message: String) {
+    pub(crate) fn set_message(&self, message: String) {
         self.bar.set_message(message);
     }
 
-    pub fn inc(&self, delta: u64) {
+    pub(crate) fn inc(&self, delta: u64) {
         self.bar.inc(delta);
         self.maybe_line();
     }
 
-    pub fn set_position(&self, position: u64) {
+    pub(crate) fn set_position(&self, position: u64) {
         self.bar.set_position(position);
         self.maybe_line();
     }
 
     /// Clears the bar, or writes the last line.
-    pub fn finish(&self) {
+    pub(crate) fn finish(&self) {
         self.bar.finish_and_clear();
         if let Some(lines) = &self.lines {
             let mut l = lines.lock().unwrap_or_else(|e| e.into_inner());

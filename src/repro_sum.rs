@@ -23,12 +23,12 @@
 use glam::{DVec3, Vec3A};
 
 /// Width of a bin, in bits.
-pub const BIN_BITS: u32 = 32;
+pub(crate) const BIN_BITS: u32 = 32;
 /// Bins kept below and including the largest term's top bin.
 pub const BINS: usize = 3;
 /// Terms one sum may hold (merged sums count all their terms): each bin then
 /// stays below 2^63.
-pub const MAX_TERMS: u64 = (1 << 31) - 1;
+pub(crate) const MAX_TERMS: u64 = (1 << 31) - 1;
 
 /// `top` of a sum with no finite non-zero term yet.
 const EMPTY: i32 = i32::MIN;
@@ -189,7 +189,7 @@ impl ReproSum3 {
 
     /// Adds an f32 triple, and to `squares` its square.
     #[inline]
-    pub fn add_f32(&mut self, v: Vec3A, squares: Option<&mut ReproSum3>) {
+    pub(crate) fn add_f32(&mut self, v: Vec3A, squares: Option<&mut ReproSum3>) {
         let a = v.to_array();
         let mut parts: Parts = [(0, 0); 3];
         for c in 0..3 {
@@ -256,7 +256,7 @@ impl ReproSum3 {
 
     /// The sum of channel `c` as an unevaluated pair `hi + lo` (106 bits),
     /// or the non-finite value its non-finite terms sum to.
-    pub fn channel_pair(&self, c: usize) -> (f64, f64) {
+    pub(crate) fn channel_pair(&self, c: usize) -> (f64, f64) {
         let s = self.special[c];
         if s != 0 {
             let v = if s & NAN != 0 || s == POS_INF | NEG_INF {
@@ -289,12 +289,12 @@ impl ReproSum3 {
     }
 
     /// The raw state, for serialization: (top, special, bins).
-    pub fn to_parts(&self) -> ([i32; 3], [u8; 3], [[i64; BINS]; 3]) {
+    pub(crate) fn to_parts(self) -> ([i32; 3], [u8; 3], [[i64; BINS]; 3]) {
         (self.top, self.special, self.bins)
     }
 
     /// A sum from [`Self::to_parts`], or why the parts cannot be one.
-    pub fn from_parts(
+    pub(crate) fn from_parts(
         top: [i32; 3],
         special: [u8; 3],
         bins: [[i64; BINS]; 3],

@@ -251,7 +251,7 @@ impl Sampler {
     /// The sampler of the given kind for one (pixel, sample) pair; a render
     /// loop makes the [`PixelSampler`] once per pixel instead.
     #[inline]
-    pub fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
+    pub(crate) fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
         PixelSampler::new(kind, seed, pixel).sample(sample_index)
     }
 
@@ -291,13 +291,13 @@ impl Sampler {
 /// A 32-bit fraction of [0, 1) as a float: its 24 high bits, which give every
 /// multiple of 2^-24 in [0, 1) exactly.
 #[inline]
-pub fn unit_f32(bits: u32) -> f32 {
+pub(crate) fn unit_f32(bits: u32) -> f32 {
     (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
 /// Two 32-bit fractions as a point of [0, 1)^2 ([`unit_f32`]).
 #[inline]
-pub fn unit_vec2(bits: [u32; 2]) -> Vec2 {
+pub(crate) fn unit_vec2(bits: [u32; 2]) -> Vec2 {
     Vec2::new(unit_f32(bits[0]), unit_f32(bits[1]))
 }
 

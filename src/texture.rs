@@ -30,7 +30,7 @@ pub enum Wrap {
 /// How the integer values of a PNG/JPEG become texel values. Float images
 /// (.hdr, .exr) are linear already and read the same either way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Encoding {
+pub(crate) enum Encoding {
     /// Colour: sRGB-encoded, decoded to linear (IEC 61966-2-1).
     Srgb,
     /// Data (normal maps, height maps, alpha masks): value / (2^bits - 1), as stored.
@@ -97,7 +97,7 @@ impl Texture {
 
     /// This texture with an alpha channel (row-major, top row first). Errors on
     /// a size mismatch or a value outside [0, 1].
-    pub fn with_alpha(self, alpha: Vec<f32>) -> Result<Self> {
+    pub(crate) fn with_alpha(self, alpha: Vec<f32>) -> Result<Self> {
         ensure!(
             alpha.len() == self.texels.len(),
             "alpha has {} values for a {}x{} image",
@@ -126,7 +126,7 @@ impl Texture {
     }
 
     /// Reads PNG/JPEG with the given `encoding`, .hdr or .exr (linear) by extension.
-    pub fn load_as(path: &Path, encoding: Encoding) -> Result<Self> {
+    pub(crate) fn load_as(path: &Path, encoding: Encoding) -> Result<Self> {
         ensure!(
             path.is_file(),
             "file {} not found{}",
@@ -245,12 +245,12 @@ impl Texture {
 
     /// The first (red, or grey) channel of every texel, row-major: what a
     /// scalar map (height map, alpha mask) reads.
-    pub fn first_channel(&self) -> Vec<f32> {
+    pub(crate) fn first_channel(&self) -> Vec<f32> {
         self.texels.iter().map(|t| t.x).collect()
     }
 
     /// Largest value of each channel (bounds every bilinear lookup).
-    pub fn max_value(&self) -> Vec3A {
+    pub(crate) fn max_value(&self) -> Vec3A {
         self.texels.iter().fold(Vec3::ZERO, |m, &t| m.max(t)).into()
     }
 }

@@ -8,7 +8,7 @@ use std::f32::consts::{FRAC_1_PI, FRAC_PI_4, PI};
 
 use glam::{Vec2, Vec3A, Vec4};
 
-pub const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
+pub(crate) const ONE_MINUS_EPSILON: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// (cos x, sin x) for |x| <= pi/4, from the minimax polynomials of Cephes
 /// `cosf`/`sinf` (Moshier 1989; about 1 ulp on this range). The concentric map
@@ -23,7 +23,7 @@ fn cos_sin_quarter(x: f32) -> (f32, f32) {
 
 /// Concentric square-to-disk map (Shirley and Chiu 1997).
 #[inline]
-pub fn square_to_disk_concentric(u: Vec2) -> Vec2 {
+pub(crate) fn square_to_disk_concentric(u: Vec2) -> Vec2 {
     let o = 2.0 * u - Vec2::ONE;
     if o.x == 0.0 && o.y == 0.0 {
         return Vec2::ZERO;
@@ -56,7 +56,7 @@ pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3A {
 }
 
 #[inline]
-pub fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
+pub(crate) fn cosine_hemisphere_pdf(cos_theta: f32) -> f32 {
     cos_theta.max(0.0) * FRAC_1_PI
 }
 
@@ -69,28 +69,13 @@ pub fn square_to_uniform_sphere(u: Vec2) -> Vec3A {
     Vec3A::new(r * phi.cos(), r * phi.sin(), z)
 }
 
-pub const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
-
-/// Uniform direction in the cone of half-angle acos(cos_max) about +z;
-/// pdf = 1 / (2 pi (1 - cos_max)).
-#[inline]
-pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3A {
-    let cos_t = 1.0 - u.x * (1.0 - cos_max);
-    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.y;
-    Vec3A::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
-}
-
-#[inline]
-pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
-    1.0 / (2.0 * PI * (1.0 - cos_max))
-}
+pub(crate) const UNIFORM_SPHERE_PDF: f32 = 1.0 / (4.0 * PI);
 
 /// Uniform barycentrics (b0, b1) on a triangle; the point is
 /// b0 v0 + b1 v1 + (1 - b0 - b1) v2. Low-distortion map of Heitz (2019),
 /// "A Low-Distortion Map Between Triangle and Square".
 #[inline]
-pub fn square_to_triangle(u: Vec2) -> Vec2 {
+pub(crate) fn square_to_triangle(u: Vec2) -> Vec2 {
     // Heitz's two cases, (u0/2, u1 - u0/2) if u0 < u1 and (u0 - u1/2, u1/2)
     // otherwise, are both u - min(u0, u1)/2 (x - x/2 = x/2 exactly): no branch
     // on a coin flip
@@ -125,8 +110,6 @@ mod tests {
                 let u = Vec2::new((i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0);
                 let w = square_to_cosine_hemisphere(u);
                 assert!(w.z >= 0.0 && (w.length() - 1.0).abs() < 1e-4);
-                let c = square_to_uniform_cone(u, 0.8);
-                assert!(c.z >= 0.8 - 1e-6 && (c.length() - 1.0).abs() < 1e-4);
                 let b = square_to_triangle(u);
                 assert!(b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 + 1e-6);
             }

@@ -19,7 +19,7 @@ use obvhs::bvh2::Bvh2;
 
 /// What a leaf made of a subtree holds: triangles and spheres.
 #[derive(Clone, Copy, Default)]
-pub struct Contents {
+pub(crate) struct Contents {
     pub triangles: u32,
     pub spheres: u32,
 }
@@ -128,13 +128,13 @@ impl Plan {
 
     /// Whether binary node `n`, as a child slot, becomes a leaf (a binary
     /// leaf always does).
-    pub fn is_leaf(&self, n: usize) -> bool {
+    pub(crate) fn is_leaf(&self, n: usize) -> bool {
         self.leaf[n]
     }
 
     /// The binary nodes that become the child slots of the wide node made
     /// of inner binary node `n`.
-    pub fn children(&self, bvh2: &Bvh2, n: usize, out: &mut Vec<usize>) {
+    pub(crate) fn children(&self, bvh2: &Bvh2, n: usize, out: &mut Vec<usize>) {
         out.clear();
         let node = &bvh2.nodes[n];
         if node.is_leaf() {
@@ -168,7 +168,7 @@ impl Plan {
     /// to the root's area: what `Bvh::expected_cost` of the tree built from
     /// this plan must give.
     #[cfg(test)]
-    pub fn root_cost(&self, bvh2: &Bvh2) -> f64 {
+    pub(crate) fn root_cost(&self, bvh2: &Bvh2) -> f64 {
         let root = &bvh2.nodes[0];
         let area = half_area(root.aabb());
         let c = if root.is_leaf() {
@@ -211,7 +211,7 @@ fn post_order(bvh2: &Bvh2) -> Vec<usize> {
 }
 
 /// Every primitive under binary node `n`, in tree order.
-pub fn primitives_under(bvh2: &Bvh2, n: usize, out: &mut Vec<u32>) {
+pub(crate) fn primitives_under(bvh2: &Bvh2, n: usize, out: &mut Vec<u32>) {
     out.clear();
     let mut stack = vec![n];
     while let Some(n) = stack.pop() {

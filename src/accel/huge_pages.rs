@@ -21,7 +21,7 @@ const HUGE_PAGE: usize = 2 << 20;
 /// huge pages: less than 2 MB unused per array).
 const MAPPED_FROM: usize = HUGE_PAGE / 4;
 
-pub struct HugeArray<T> {
+pub(crate) struct HugeArray<T> {
     ptr: *mut T,
     len: usize,
     #[allow(dead_code, reason = "owned for its memory, read through `ptr`")]

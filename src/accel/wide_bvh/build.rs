@@ -165,7 +165,7 @@ impl<const H: usize> Bvh<H> {
     /// Copies each triangle's hit-record data into its pack: `info[i]` is that
     /// of the primitive at position i of the tree's order (the final records,
     /// whatever their owner renumbered after the build).
-    pub fn set_hit_records(&mut self, info: &[PrimInfo]) {
+    pub(crate) fn set_hit_records(&mut self, info: &[PrimInfo]) {
         for p in self.packs.iter_mut() {
             p.info = p.id.map(|i| info[i as usize]);
         }
@@ -176,7 +176,7 @@ impl<const H: usize> Bvh<H> {
     /// box weighted by its half area over the root's, a pack test counted as
     /// [`PACK_COST`] node tests and a sphere test as one. NaN for a root box
     /// of infinite area (no comparison then prefers this tree).
-    pub fn expected_cost(&self) -> f32 {
+    pub(crate) fn expected_cost(&self) -> f32 {
         let slot = |n: &Node<H>, i: usize| {
             let b = |k: usize| n.bounds[k][i / 4][i % 4];
             Aabb::new(Vec3A::new(b(0), b(2), b(4)), Vec3A::new(b(1), b(3), b(5)))

@@ -153,7 +153,7 @@ pub(super) struct Sphere {
 }
 
 /// A BVH of 4 H-wide nodes: [`Bvh4`] (H = 1) or [`Bvh8`] (H = 2).
-pub struct Bvh<const H: usize> {
+pub(crate) struct Bvh<const H: usize> {
     pub(super) nodes: HugeArray<Node<H>>,
     pub(super) leaves: Vec<Leaf>,
     pub(super) packs: HugeArray<Tri4>,
@@ -164,8 +164,8 @@ pub struct Bvh<const H: usize> {
     pub(super) avx: bool,
 }
 
-pub type Bvh4 = Bvh<1>;
-pub type Bvh8 = Bvh<2>;
+pub(crate) type Bvh4 = Bvh<1>;
+pub(crate) type Bvh8 = Bvh<2>;
 
 impl<const H: usize> Bvh<H> {
     /// Child slots of a node.
@@ -198,7 +198,7 @@ impl<const H: usize> Bvh<H> {
     }
 
     /// Bytes of the tree's arrays.
-    pub fn memory_bytes(&self) -> usize {
+    pub(crate) fn memory_bytes(&self) -> usize {
         use std::mem::size_of_val;
         size_of_val(&self.nodes[..])
             + size_of_val(&self.leaves[..])

@@ -20,8 +20,8 @@ mod stack;
 mod traverse;
 
 pub(super) use build::MAX_LEAF;
-pub use layout::{Bvh, Bvh4, Bvh8};
-pub use traverse::Found;
+pub(crate) use layout::{Bvh, Bvh4, Bvh8};
+pub(crate) use traverse::Found;
 pub(super) use traverse::avx_available;
 
 #[cfg(test)]

@@ -24,12 +24,12 @@ const FAR_SCALE: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32
 /// data where the tree has them at hand (None: the caller looks them up by
 /// position).
 #[derive(Clone, Copy)]
-pub struct Found {
+pub(crate) struct Found {
     pub id: u32,
     pub t: f32,
     pub b: Vec2,
     pub tri: Option<TriGeom>,
-    pub info: Option<PrimInfo>,
+    pub(crate) info: Option<PrimInfo>,
 }
 
 /// The ray in broadcast form, with the near and far planes per axis.
