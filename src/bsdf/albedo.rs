@@ -113,7 +113,7 @@ pub fn glossy_albedo(model: PhongModel, n: f64, cos_theta_o: f64, steps: usize) 
 /// over the whole cap about the mirror direction, which the hemisphere cuts
 /// unless theta_o = 0); 8 pi (1 - 2^(-(n+2)/2)) / (n + 2) for
 /// `blinn_phong_classic` (cos^n(theta_i / 2) over the hemisphere).
-pub fn max_glossy_albedo(model: PhongModel, n: f64) -> f64 {
+pub(crate) fn max_glossy_albedo(model: PhongModel, n: f64) -> f64 {
     match model {
         PhongModel::Phong | PhongModel::BlinnPhong => 1.0,
         PhongModel::PhongClassic => 2.0 * PI / (n + 1.0),
@@ -123,7 +123,7 @@ pub fn max_glossy_albedo(model: PhongModel, n: f64) -> f64 {
 
 /// The largest directional albedo per channel, kd + ks max a_s: the most a
 /// material reflects of uniform incident light, in any direction.
-pub fn max_directional_albedo(kd: Vec3A, ks: Vec3A, n: f32, model: PhongModel) -> Vec3A {
+pub(crate) fn max_directional_albedo(kd: Vec3A, ks: Vec3A, n: f32, model: PhongModel) -> Vec3A {
     kd + ks * max_glossy_albedo(model, n as f64) as f32
 }
 
@@ -139,7 +139,7 @@ fn giesen_normalization(n: f64) -> f64 {
 /// the surface: kd / pi + ks N(n) cos^n(lobe), divided by cos(theta_i) for
 /// the classic models (the table of `bsdf/phong.rs`). Independent of
 /// [`crate::bsdf::PhongBrdf`]'s code.
-pub fn phong_formula(
+pub(crate) fn phong_formula(
     kd: DVec3,
     ks: DVec3,
     n: f64,
@@ -165,7 +165,7 @@ pub fn phong_formula(
 
 /// f(wo, wi) of `bsdf` from its formula ([`phong_formula`]; albedo / pi for
 /// Lambert), read off the material's parameters, not its `eval`.
-pub fn formula_f(bsdf: &Bsdf, wo: DVec3, wi: DVec3) -> DVec3 {
+pub(crate) fn formula_f(bsdf: &Bsdf, wo: DVec3, wi: DVec3) -> DVec3 {
     match bsdf {
         Bsdf::Lambert(l) => {
             if wo.z <= 0.0 || wi.z <= 0.0 {
@@ -188,7 +188,7 @@ pub fn formula_f(bsdf: &Bsdf, wo: DVec3, wi: DVec3) -> DVec3 {
 /// The directional albedo of `bsdf` from its formula: the albedo itself for
 /// Lambert (closed form), kd + ks a_s(theta_o) for the Phong family
 /// ([`glossy_albedo`], 1024 steps, about 1e-7).
-pub fn formula_directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
+pub(crate) fn formula_directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
     match bsdf {
         Bsdf::Lambert(l) => l.albedo.as_dvec3().to_array(),
         Bsdf::Phong(p) => {
@@ -199,7 +199,7 @@ pub fn formula_directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
 }
 
 /// [`reflectance_clipped`] of the formula ([`formula_f`]) instead of `eval`.
-pub fn formula_reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
+pub(crate) fn formula_reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
     reflectance_clipped_of(&|wo, wi| formula_f(bsdf, wo, wi), wo, clip)
 }
 
@@ -240,7 +240,7 @@ const IRES_EDGE: usize = 24;
 
 /// Directional albedo of `bsdf` (RGB) at cos(theta_o) = `cos_theta_o`, wo in
 /// the local xz plane.
-pub fn directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
+pub(crate) fn directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
     let c = cos_theta_o.clamp(0.0, 1.0);
     let wo = DVec3::new((1.0 - c * c).max(0.0).sqrt(), 0.0, c);
     reflectance_clipped(bsdf, wo, DVec3::Z)
@@ -252,13 +252,13 @@ pub fn directional_albedo(bsdf: &Bsdf, cos_theta_o: f64) -> [f64; 3] {
 /// normal it is what the path tracer integrates at a vertex whose shading
 /// normal differs from its geometric one (light below the geometric surface
 /// is rejected: `docs/theory/rendering-equation.md#shading-normals`).
-pub fn reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
+pub(crate) fn reflectance_clipped(bsdf: &Bsdf, wo: DVec3, clip: DVec3) -> [f64; 3] {
     let eval = |wo: DVec3, wi: DVec3| bsdf.eval(wo.as_vec3a(), wi.as_vec3a()).as_dvec3();
     reflectance_clipped_of(&eval, wo, clip)
 }
 
 /// The quadrature of [`reflectance_clipped`] for any f(wo, wi) (without the cosine).
-pub fn reflectance_clipped_of(
+pub(crate) fn reflectance_clipped_of(
     f: &dyn Fn(DVec3, DVec3) -> DVec3,
     wo: DVec3,
     clip: DVec3,

@@ -60,7 +60,7 @@ impl PhongModel {
 
     /// True for the two models that are normalized, reciprocal and energy
     /// conserving when kd + ks <= 1.
-    pub fn is_physical(self) -> bool {
+    pub(crate) fn is_physical(self) -> bool {
         matches!(self, PhongModel::Phong | PhongModel::BlinnPhong)
     }
 
@@ -69,7 +69,7 @@ impl PhongModel {
     }
 
     /// Normalization factor of the glossy lobe for exponent n.
-    pub fn normalization(self, n: f32) -> f32 {
+    pub(crate) fn normalization(self, n: f32) -> f32 {
         match self {
             // (n+2)/(2 pi): integral of cos^n(theta) cos(theta) over the hemisphere is 2 pi/(n+2)
             PhongModel::Phong => (n + 2.0) / (2.0 * PI),
@@ -83,12 +83,12 @@ impl PhongModel {
 /// factors": (n+2)(n+4) / (8 pi (2^(-n/2) + n)) makes the normal-incidence
 /// albedo of cos^n(theta_h) exactly 1. Unlike the common (n+8)/(8 pi), it never
 /// overshoots (that one gives 1.075 at n = 10).
-pub fn blinn_phong_normalization(n: f32) -> f32 {
+pub(crate) fn blinn_phong_normalization(n: f32) -> f32 {
     blinn_phong_normalization_f64(n as f64) as f32
 }
 
 /// [`blinn_phong_normalization`] in f64 (for the albedo quadrature).
-pub fn blinn_phong_normalization_f64(n: f64) -> f64 {
+pub(crate) fn blinn_phong_normalization_f64(n: f64) -> f64 {
     (n + 2.0) * (n + 4.0) / (8.0 * std::f64::consts::PI * ((-n / 2.0).exp2() + n))
 }
 

@@ -50,7 +50,7 @@ pub const MAX_VERTICES: u32 = 1 << 16;
 /// p_a^2 / (p_a^2 + p_b^2); an infinite density gets weight 1 (1/2 if both
 /// are), two zero densities 0.
 #[inline]
-pub fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
+pub(crate) fn power_heuristic(pdf_a: f32, pdf_b: f32) -> f32 {
     let a = pdf_a * pdf_a;
     let sum = a + pdf_b * pdf_b;
     // both squares normal f32 numbers: densities in [1.1e-19, 1.8e19]
@@ -94,7 +94,7 @@ pub trait Integrator: Sync {
 /// the settings that shape a path. Each integrator owns one; the parts of
 /// the estimator they share (the depth rule, the MIS weight of light found
 /// by a ray, direct lighting in `direct.rs`) are its methods.
-pub struct PathContext<'a> {
+pub(crate) struct PathContext<'a> {
     pub accel: &'a Accel,
     pub lights: &'a LightSet,
     pub materials: &'a [Material],

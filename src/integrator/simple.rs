@@ -26,7 +26,7 @@ use crate::sampler::Sampler;
 use crate::shape::offset_ray_origin;
 
 /// The textbook path tracer.
-pub struct SimplePathIntegrator<'a> {
+pub(crate) struct SimplePathIntegrator<'a> {
     ctx: PathContext<'a>,
 }
 

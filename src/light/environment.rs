@@ -122,15 +122,9 @@ fn cube_rect_solid_angle(x0: f64, y0: f64, x1: f64, y1: f64) -> f64 {
 }
 
 impl EnvMap {
-    /// Radiance in the map's frame along unit direction `d`.
-    #[inline]
-    pub fn lookup_local(&self, d: Vec3A) -> Vec3A {
-        self.radiance_at(&self.locate(d))
-    }
-
     /// Where the unit direction `d` of the map's frame falls on the map.
     #[inline]
-    pub fn locate(&self, d: Vec3A) -> EnvPoint {
+    pub(crate) fn locate(&self, d: Vec3A) -> EnvPoint {
         match self {
             EnvMap::Constant(_) => EnvPoint::Constant,
             EnvMap::LatLong(_) => EnvPoint::LatLong {
@@ -148,7 +142,7 @@ impl EnvMap {
     /// centres, wrapping in u and clamping in v (lat-long), clamped at the
     /// edges of a cube face.
     #[inline]
-    pub fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
+    pub(crate) fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
         match (self, *at) {
             (EnvMap::Constant(c), _) => *c,
             (EnvMap::LatLong(t), EnvPoint::LatLong { uv, .. }) => t.bilinear(
@@ -257,7 +251,7 @@ impl Environment {
     }
 
     /// Mean luminance of the radiance over all directions (scale included).
-    pub fn mean_luminance(&self) -> f32 {
+    pub(crate) fn mean_luminance(&self) -> f32 {
         self.mean_luminance
     }
 
@@ -272,7 +266,7 @@ impl Environment {
     /// The world direction `dir` in the map's frame (where the lat-long
     /// seam and the cube faces are).
     #[inline]
-    pub fn to_map(&self, dir: Vec3A) -> Vec3A {
+    pub(crate) fn to_map(&self, dir: Vec3A) -> Vec3A {
         self.to_world.transpose() * dir
     }
 
@@ -280,20 +274,20 @@ impl Environment {
     /// (its inverse trigonometry is most of the cost) for both
     /// [`Environment::radiance_at`] and [`Environment::pdf_at`].
     #[inline]
-    pub fn locate(&self, dir: Vec3A) -> EnvPoint {
+    pub(crate) fn locate(&self, dir: Vec3A) -> EnvPoint {
         self.map.locate(self.to_map(dir))
     }
 
     /// Radiance at a located point (scale included).
     #[inline]
-    pub fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
+    pub(crate) fn radiance_at(&self, at: &EnvPoint) -> Vec3A {
         self.map.radiance_at(at) * self.scale
     }
 
     /// Solid-angle density with which [`Environment::sample`] produces the
     /// direction at a located point.
     #[inline]
-    pub fn pdf_at(&self, at: &EnvPoint) -> f32 {
+    pub(crate) fn pdf_at(&self, at: &EnvPoint) -> f32 {
         match (&self.map, &self.distribution, *at) {
             (EnvMap::Constant(c), _, _) => {
                 if *c == Vec3A::ZERO {
@@ -389,7 +383,7 @@ impl Environment {
 pub struct EnvironmentLight {
     pub env: Arc<Environment>,
     /// Centre and radius of the scene's bounding sphere.
-    pub bounds: (Vec3A, f32),
+    pub(crate) bounds: (Vec3A, f32),
 }
 
 impl EnvironmentLight {
@@ -397,7 +391,7 @@ impl EnvironmentLight {
     /// shadow ray ends at a point beyond the scene's bounding sphere, so it
     /// is an ordinary finite segment that any geometry blocks.
     #[inline]
-    pub fn sample_li(&self, p_ref: Vec3A, u: [u32; 2]) -> Option<LightSample> {
+    pub(crate) fn sample_li(&self, p_ref: Vec3A, u: [u32; 2]) -> Option<LightSample> {
         let s = self.env.sample(u)?;
         let (c, r) = self.bounds;
         let far = 2.0 * r + (p_ref - c).length() + 1.0;

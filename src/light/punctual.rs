@@ -155,7 +155,7 @@ impl PunctualLight {
     /// The light as a sample seen from `p` (its only one: a delta light),
     /// for the path tracer's shadow ray; `None` where it sends nothing.
     #[inline]
-    pub fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
+    pub(crate) fn sample_li(&self, p: Vec3A) -> Option<LightSample> {
         let inc = self.incidence(p)?;
         Some(LightSample {
             wi: inc.l,

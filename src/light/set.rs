@@ -82,7 +82,7 @@ impl LightSet {
 
     /// [`LightSet::environment_pdf`] at a direction already located on the map.
     #[inline]
-    pub fn environment_pdf_at(&self, at: &EnvPoint) -> f32 {
+    pub(crate) fn environment_pdf_at(&self, at: &EnvPoint) -> f32 {
         match (self.environment, &self.environment_map, &self.select) {
             (Some(i), Some(env), Some(select)) => select.pmf(i) * env.pdf_at(at),
             _ => 0.0,
@@ -102,7 +102,7 @@ impl LightSet {
 
     /// The area light a primitive belongs to, if it emits.
     #[inline]
-    pub fn area_light(&self, prim: u32) -> Option<&AreaLight> {
+    pub(crate) fn area_light(&self, prim: u32) -> Option<&AreaLight> {
         match self
             .lights
             .get(*self.light_of_prim.get(prim as usize)? as usize)
