@@ -28,7 +28,7 @@ impl<'s> PreparedScene<'s> {
     /// Prepares `scene` over an `accel` built from a scene with the same
     /// meshes and spheres (a variant with other lights, environment or
     /// settings), so the BVH is not built again.
-    pub fn with_accel(scene: &'s Scene, accel: Arc<Accel>) -> Self {
+    pub(crate) fn with_accel(scene: &'s Scene, accel: Arc<Accel>) -> Self {
         assert_eq!(
             accel.len(),
             scene.triangle_count() + scene.spheres.len(),

@@ -20,7 +20,7 @@ use crate::sampler::{SampleRange, SamplerKind};
 use crate::settings::{IntegratorKind, RenderSettings, Strategy};
 
 /// The version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub(crate) const FORMAT_VERSION: u32 = 1;
 const MAGIC: &[u8; 8] = b"RDQSTATE";
 /// Bytes of one serialized [`ReproSum3`].
 const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
@@ -34,7 +34,7 @@ const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
 #[derive(Debug, Clone, Copy)]
 pub struct RenderIdentity {
     /// FNV-1a 64 of the scene file and every file it loads ([`scene_hash`]).
-    pub scene_hash: u64,
+    pub(crate) scene_hash: u64,
     /// The integrator too: the tuned and the textbook path tracer have the
     /// same expectation but other samples, so parts of the two do not merge.
     pub settings: RenderSettings,
@@ -114,7 +114,7 @@ impl RenderIdentity {
 /// framed by its length: it detects a changed scene, OBJ, MTL or image file,
 /// not a deliberate collision. Paths themselves are not hashed, so the same
 /// scene checked out at different places on different machines agrees.
-pub fn scene_hash(files: &[PathBuf]) -> Result<u64> {
+pub(crate) fn scene_hash(files: &[PathBuf]) -> Result<u64> {
     const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
     const PRIME: u64 = 0x0000_0100_0000_01b3;
     let mut files: Vec<&PathBuf> = files.iter().collect();
@@ -533,7 +533,7 @@ pub enum Problem {
 
 impl Problem {
     /// Whether `--allow-gaps` lets a merge go on despite it.
-    pub fn is_gap(&self) -> bool {
+    pub(crate) fn is_gap(&self) -> bool {
         matches!(self, Problem::Gap(_) | Problem::Incomplete(_))
     }
 }

@@ -148,7 +148,7 @@ fn radical_inverse_2(k: u32) -> f32 {
 
 impl Emitter {
     /// The lecture's approximation: the emitter as point light(s) at its centroid.
-    pub fn centroid_lights(&self) -> Vec<PunctualLight> {
+    pub(crate) fn centroid_lights(&self) -> Vec<PunctualLight> {
         match (&self.geometry, self.normal) {
             (Geometry::Sphere { center, radius }, _) => vec![PunctualLight {
                 kind: PunctualKind::Point {
@@ -171,7 +171,7 @@ impl Emitter {
     }
 
     /// `n` virtual point lights of intensity L A / n at stratified points of the emitter.
-    pub fn virtual_point_lights(&self, n: u32) -> Vec<PunctualLight> {
+    pub(crate) fn virtual_point_lights(&self, n: u32) -> Vec<PunctualLight> {
         let n = n.max(1);
         let intensity = self.radiance * (self.area / n as f32);
         let u = |k: u32| Vec2::new((k as f32 + 0.5) / n as f32, radical_inverse_2(k));

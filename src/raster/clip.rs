@@ -10,7 +10,7 @@ use smallvec::SmallVec;
 /// A clip-space vertex carrying `N` attributes that are interpolated linearly
 /// in clip space (which is correct: clip coordinates are affine in eye space).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ClipVertex<const N: usize> {
+pub(crate) struct ClipVertex<const N: usize> {
     pub pos: Vec4,
     pub attrs: [f32; N],
 }
@@ -45,7 +45,7 @@ fn plane_distances(p: Vec4) -> [f32; 6] {
 
 /// Bit k set if the point is outside plane k.
 #[inline]
-pub fn outcode(p: Vec4) -> u8 {
+pub(crate) fn outcode(p: Vec4) -> u8 {
     plane_distances(p)
         .iter()
         .enumerate()
@@ -53,11 +53,11 @@ pub fn outcode(p: Vec4) -> u8 {
 }
 
 /// A clipped polygon (a triangle gains at most one vertex per plane).
-pub type Polygon<const N: usize> = SmallVec<[ClipVertex<N>; 9]>;
+pub(crate) type Polygon<const N: usize> = SmallVec<[ClipVertex<N>; 9]>;
 
 /// Clips triangle `tri` against the view volume; returns the polygon (empty
 /// if nothing is visible). The vertex order, hence the winding, is kept.
-pub fn clip_triangle<const N: usize>(tri: [ClipVertex<N>; 3]) -> Polygon<N> {
+pub(crate) fn clip_triangle<const N: usize>(tri: [ClipVertex<N>; 3]) -> Polygon<N> {
     let codes = tri.map(|v| outcode(v.pos));
     let mut poly: Polygon<N> = tri.into_iter().collect();
     if codes[0] & codes[1] & codes[2] != 0 {

@@ -19,7 +19,7 @@ pub struct RasterMesh {
     pub uvs: Vec<Vec2>,
     /// Per-vertex tangents (xyz, unit, perpendicular to the normal) with the
     /// bitangent's handedness in w: B = w (N x T). Empty without uvs.
-    pub tangents: Vec<Vec4>,
+    pub(crate) tangents: Vec<Vec4>,
     pub indices: Vec<[u32; 3]>,
     pub material: u32,
     pub to_world: Affine3A,
@@ -52,7 +52,7 @@ impl RasterMesh {
     }
 
     /// The rasterizer's copy of a scene mesh.
-    pub fn from_scene_mesh(m: &Mesh) -> Self {
+    pub(crate) fn from_scene_mesh(m: &Mesh) -> Self {
         let v = |p: &Vec<Vec3>| p.iter().map(|&x| Vec3A::from(x)).collect();
         Self::new(
             v(&m.positions),
@@ -121,7 +121,7 @@ impl RasterMesh {
 /// Tangent Space Basis Vectors for an Arbitrary Mesh", 2001): per triangle,
 /// T = (e1 dv2 - e2 dv1) / det and B = (e2 du1 - e1 du2) / det, summed per
 /// vertex, T made perpendicular to N (Gram-Schmidt), handedness in w.
-pub fn tangents_from_uvs(
+pub(crate) fn tangents_from_uvs(
     positions: &[Vec3A],
     normals: &[Vec3A],
     uvs: &[Vec2],

@@ -95,9 +95,9 @@ impl LitTerms {
 /// The specular term of the equation: `scale * lobe^shininess`, with lobe =
 /// max(n.h, 0) or max(v.r, 0), optionally times max(n.l, 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SpecularTerm {
+pub(crate) struct SpecularTerm {
     /// n.h (Blinn-Phong) instead of v.r (Phong).
-    pub half_vector: bool,
+    pub(crate) half_vector: bool,
     pub shininess: f32,
     /// 1 for the lecture's term; the BRDF normalization in radiometric mode.
     pub scale: f32,
@@ -137,7 +137,7 @@ impl SpecularTerm {
     /// skips the specular sum). In radiometric mode the lobe is the
     /// material's path-tracer BRDF, or the normalized model matching
     /// `[raster] model` for materials without one.
-    pub fn for_material(m: &RasterMaterial, settings: &RasterSettings) -> Option<Self> {
+    pub(crate) fn for_material(m: &RasterMaterial, settings: &RasterSettings) -> Option<Self> {
         if m.ks == Vec3A::ZERO {
             return None;
         }
@@ -176,7 +176,7 @@ pub fn light_terms(
 /// `k_diff (x) diffuse + k_spec (x) specular` is sum_k f(v, l_k) E_k cos(theta_k),
 /// the path tracer's unshadowed direct light from punctual lights.
 #[inline]
-pub fn light_terms_with(
+pub(crate) fn light_terms_with(
     p: Vec3A,
     n: Vec3A,
     v: Vec3A,
@@ -248,7 +248,7 @@ pub fn lighting(
 /// or scale proportionally). Negative channels (never produced by the
 /// equation) are clamped to 0 in both modes.
 #[inline]
-pub fn output_color(c: Vec3A, mode: OutputMode) -> Vec3A {
+pub(crate) fn output_color(c: Vec3A, mode: OutputMode) -> Vec3A {
     let c = c.max(Vec3A::ZERO);
     match mode {
         OutputMode::Clamp => c.min(Vec3A::ONE),

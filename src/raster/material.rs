@@ -64,7 +64,10 @@ impl RasterMaterial {
     ///
     /// `k_refl` stays 0; [`super::RasterScene::from_scene`] sets it when the
     /// scene has an environment.
-    pub fn from_material(m: &Material, inputs: &RasterMaterialInputs) -> anyhow::Result<Self> {
+    pub(crate) fn from_material(
+        m: &Material,
+        inputs: &RasterMaterialInputs,
+    ) -> anyhow::Result<Self> {
         // the lecture's model has constant k_spec and shininess: refuse
         // rather than draw the material without its maps
         anyhow::ensure!(

@@ -12,7 +12,6 @@
 use anyhow::{Result, ensure};
 use glam::{Vec2, Vec3A, Vec4};
 
-use crate::color::srgb_to_linear;
 use crate::normal_map::{NormalMap, decode_tangent_normal};
 
 /// One mipmap level, rows top to bottom.
@@ -138,24 +137,9 @@ impl MipMap {
         })
     }
 
-    /// A colour map from an 8-bit image: RGB decoded from sRGB to linear,
-    /// alpha kept linear.
-    pub fn from_srgb_image(img: &image::DynamicImage) -> Result<Self> {
-        let rgba = img.to_rgba8();
-        let (w, h) = rgba.dimensions();
-        let texels = rgba
-            .pixels()
-            .map(|p| {
-                let c = |i: usize| srgb_to_linear(p.0[i] as f32 / 255.0);
-                Vec4::new(c(0), c(1), c(2), p.0[3] as f32 / 255.0)
-            })
-            .collect();
-        Self::from_linear_rgba(w as usize, h as usize, texels)
-    }
-
     /// The pyramid of a scene texture ([`crate::texture::Texture`]: linear RGB,
     /// the same uv addressing), with the texture's alpha if it has one.
-    pub fn from_texture(t: &crate::texture::Texture) -> Result<Self> {
+    pub(crate) fn from_texture(t: &crate::texture::Texture) -> Result<Self> {
         let texels = match &t.alpha {
             Some(alpha) => t
                 .texels
@@ -171,7 +155,7 @@ impl MipMap {
     /// The tangent-space normal map of a scene material's `normal_map` (each
     /// texel decoded by [`decode_tangent_normal`]) or `bump_map`
     /// ([`Self::normal_map_from_height`] of its first channel).
-    pub fn from_normal_map(m: &NormalMap) -> Result<Self> {
+    pub(crate) fn from_normal_map(m: &NormalMap) -> Result<Self> {
         match m {
             NormalMap::Tangent(t) => {
                 let texels = t
@@ -249,7 +233,7 @@ impl MipMap {
     /// The mipmap level of detail for the screen-space derivatives of uv:
     /// lambda = log2(rho), rho the longer of the two pixel footprints in texels.
     #[inline]
-    pub fn lod(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
+    pub(crate) fn lod(&self, duv_dx: Vec2, duv_dy: Vec2) -> f32 {
         let (w, h) = self.size();
         let s = Vec2::new(w as f32, h as f32);
         let rho = (duv_dx * s).length().max((duv_dy * s).length());
@@ -263,7 +247,7 @@ impl MipMap {
     /// Trilinear lookup: bilinear in the two levels around the level of detail,
     /// blended linearly. Returns straight RGB and alpha.
     #[inline]
-    pub fn trilinear(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
+    pub(crate) fn trilinear(&self, uv: Vec2, duv_dx: Vec2, duv_dy: Vec2) -> Vec4 {
         let lod = self.lod(duv_dx, duv_dy).min((self.levels.len() - 1) as f32);
         let l0 = lod.floor() as usize;
         let t = lod - l0 as f32;
@@ -287,6 +271,21 @@ fn unpremultiply(c: Vec4) -> Vec4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A colour map from an 8-bit image: RGB decoded from sRGB to linear,
+    /// alpha kept linear.
+    fn from_srgb_image(img: &image::DynamicImage) -> Result<MipMap> {
+        let rgba = img.to_rgba8();
+        let (w, h) = rgba.dimensions();
+        let texels = rgba
+            .pixels()
+            .map(|p| {
+                let c = |i: usize| crate::color::srgb_to_linear(p.0[i] as f32 / 255.0);
+                Vec4::new(c(0), c(1), c(2), p.0[3] as f32 / 255.0)
+            })
+            .collect();
+        MipMap::from_linear_rgba(w as usize, h as usize, texels)
+    }
 
     fn checker(n: usize) -> MipMap {
         let texels = (0..n * n)
@@ -353,7 +352,7 @@ mod tests {
         let mut img = image::RgbaImage::new(2, 1);
         img.put_pixel(0, 0, image::Rgba([128, 128, 128, 255]));
         img.put_pixel(1, 0, image::Rgba([255, 0, 0, 0]));
-        let t = MipMap::from_srgb_image(&image::DynamicImage::ImageRgba8(img)).unwrap();
+        let t = from_srgb_image(&image::DynamicImage::ImageRgba8(img)).unwrap();
         assert!(t.is_transparent());
         let grey = t.trilinear(Vec2::new(0.25, 0.5), Vec2::ZERO, Vec2::ZERO);
         assert!((grey.x - 0.21586).abs() < 1e-4 && grey.w == 1.0);

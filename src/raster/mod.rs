@@ -9,13 +9,13 @@
 
 pub mod area_lights;
 mod attributes;
-pub mod clip;
+pub(crate) mod clip;
 mod environment;
 mod fragment;
 pub mod geometry;
 pub mod lighting;
 pub mod material;
-pub mod mipmap;
+pub(crate) mod mipmap;
 pub mod pipeline;
 mod scene;
 mod setup;
