@@ -20,7 +20,7 @@ pub struct AmbientFit {
     /// Pixels used.
     pub pixels: usize,
     /// Root-mean-square residual per channel over those pixels.
-    pub rms_residual: DVec3,
+    pub(crate) rms_residual: DVec3,
 }
 
 /// Least-squares fit over the pixels where `include(p)` holds.

@@ -18,11 +18,11 @@ pub fn lum(c: DVec3) -> f64 {
     luminance(Vec3A::from(c.as_vec3())) as f64
 }
 
-pub fn to_plane(v: &[DVec3]) -> Plane {
+pub(crate) fn to_plane(v: &[DVec3]) -> Plane {
     v.iter().map(|c| c.as_vec3().to_array()).collect()
 }
 
-pub fn from_plane(p: &Plane) -> Vec<DVec3> {
+pub(crate) fn from_plane(p: &Plane) -> Vec<DVec3> {
     p.iter()
         .map(|c| DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64))
         .collect()
@@ -42,7 +42,7 @@ pub struct FitInfo {
     pub radiance: [f64; 3],
     pub pixels: usize,
     /// RMS of the residual (target - k_amb/pi (x) I_amb) over the region's pixels.
-    pub rms_residual: [f64; 3],
+    pub(crate) rms_residual: [f64; 3],
 }
 
 impl From<AmbientFit> for FitInfo {
@@ -77,7 +77,7 @@ pub struct ErrorRow {
     pub reference_mean: f64,
 }
 
-pub fn error_row(image: &str, est: &[DVec3], reference: &str, r: &[DVec3]) -> ErrorRow {
+pub(crate) fn error_row(image: &str, est: &[DVec3], reference: &str, r: &[DVec3]) -> ErrorRow {
     let e = image_error(&to_plane(est), &to_plane(r)).expect("images of one size");
     ErrorRow {
         image: image.into(),
@@ -96,21 +96,21 @@ pub struct EnergyShare {
     pub name: String,
     pub pixels: usize,
     /// sum indirect / sum beauty (emitters seen directly included).
-    pub indirect_of_total: f64,
+    pub(crate) indirect_of_total: f64,
     /// sum indirect / sum (direct + indirect): the reflected light that is indirect.
     pub indirect_of_reflected: f64,
     /// sum target / sum (direct + indirect): the reflected light local lighting
     /// cannot produce (indirect, plus sky light when there is an environment).
-    pub target_of_reflected: f64,
+    pub(crate) target_of_reflected: f64,
     /// Means of the luminance over the region: target, and the ambient terms.
-    pub mean_target: f64,
-    pub mean_ambient_scene: f64,
-    pub mean_ambient_fitted: f64,
-    pub mean_ambient_region: f64,
+    pub(crate) mean_target: f64,
+    pub(crate) mean_ambient_scene: f64,
+    pub(crate) mean_ambient_fitted: f64,
+    pub(crate) mean_ambient_region: f64,
 }
 
 /// The per-pixel planes the shares and probes are read from.
-pub struct Planes<'a> {
+pub(crate) struct Planes<'a> {
     pub beauty: &'a [DVec3],
     pub direct: &'a [DVec3],
     pub indirect: &'a [DVec3],
@@ -119,7 +119,7 @@ pub struct Planes<'a> {
     /// The ambient contributions of three raster images.
     pub ambient_scene: &'a [DVec3],
     pub ambient_fitted: &'a [DVec3],
-    pub ambient_region: &'a [DVec3],
+    pub(crate) ambient_region: &'a [DVec3],
 }
 
 impl Planes<'_> {
@@ -158,7 +158,7 @@ impl Planes<'_> {
 }
 
 /// Fits per region: `label(p)` is the region of pixel p.
-pub fn region_fits(
+pub(crate) fn region_fits(
     names: &[String],
     target: &[DVec3],
     k_over_pi: &[DVec3],
@@ -192,19 +192,19 @@ pub struct Probe {
     pub y: u32,
     pub object: String,
     /// Fraction of the cosine-weighted hemisphere free within the openness radius.
-    pub openness: f32,
+    pub(crate) openness: f32,
     /// Path-traced target (indirect [+ sky]) radiance and its standard error.
     pub target: [f64; 3],
-    pub target_stderr: [f64; 3],
+    pub(crate) target_stderr: [f64; 3],
     pub ambient_scene: [f64; 3],
     pub ambient_fitted: [f64; 3],
-    pub ambient_region: [f64; 3],
+    pub(crate) ambient_region: [f64; 3],
     /// lum(target) / lum(fitted global ambient): > 1 where the ambient is too dark.
-    pub target_over_fitted: f64,
+    pub(crate) target_over_fitted: f64,
 }
 
 impl Planes<'_> {
-    pub fn probe(&self, site: &ProbeSite, width: u32, object: String) -> Probe {
+    pub(crate) fn probe(&self, site: &ProbeSite, width: u32, object: String) -> Probe {
         let i = (site.y * width + site.x) as usize;
         let ratio = lum(self.ambient_fitted[i]);
         Probe {
@@ -244,12 +244,12 @@ impl Planes<'_> {
 
 /// A chosen probe pixel (see [`super::probes`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ProbeSite {
+pub(crate) struct ProbeSite {
     pub kind: &'static str,
     pub rule: &'static str,
     pub x: u32,
     pub y: u32,
-    pub openness: f32,
+    pub(crate) openness: f32,
 }
 
 /// Luminance along one image row.
@@ -260,7 +260,7 @@ pub struct Scanline {
     pub target: Vec<f64>,
     pub ambient_scene: Vec<f64>,
     pub ambient_fitted: Vec<f64>,
-    pub ambient_region: Vec<f64>,
+    pub(crate) ambient_region: Vec<f64>,
 }
 
 /// The emitters and their punctual stand-ins.
@@ -284,35 +284,35 @@ pub struct Metrics {
     pub height: u32,
     pub spp: u32,
     /// Samples per pixel of the delta-light (point light, VPL) direct renders.
-    pub delta_light_spp: u32,
+    pub(crate) delta_light_spp: u32,
     pub max_depth: i32,
     pub seed: u64,
-    pub raster_shading: String,
-    pub raster_model: String,
-    pub raster_supersampling: u32,
+    pub(crate) raster_shading: String,
+    pub(crate) raster_model: String,
+    pub(crate) raster_supersampling: u32,
     /// PNG exposure of the radiance images, in stops.
     pub exposure: f32,
     pub environment: bool,
     pub emitters: Vec<EmitterInfo>,
     pub vpls: Option<u32>,
     /// `[raster] ambient` of the scene (a_glob).
-    pub scene_ambient: [f64; 3],
+    pub(crate) scene_ambient: [f64; 3],
     /// Whether any `[[light]]` has an `ambient` term.
-    pub scene_light_ambients: bool,
+    pub(crate) scene_light_ambients: bool,
     pub fitted_ambient: FitInfo,
     pub fitted_by_object: Vec<RegionFit>,
-    pub fitted_by_material: Vec<RegionFit>,
+    pub(crate) fitted_by_material: Vec<RegionFit>,
     /// Raster images against the path-traced beauty.
     pub errors: Vec<ErrorRow>,
     /// Direct light of the approximations against the path tracer's.
-    pub direct_errors: Vec<ErrorRow>,
+    pub(crate) direct_errors: Vec<ErrorRow>,
     /// Ambient terms against the target they fake.
-    pub ambient_errors: Vec<ErrorRow>,
+    pub(crate) ambient_errors: Vec<ErrorRow>,
     pub energy: EnergyShare,
-    pub energy_by_object: Vec<EnergyShare>,
-    pub energy_by_material: Vec<EnergyShare>,
+    pub(crate) energy_by_object: Vec<EnergyShare>,
+    pub(crate) energy_by_material: Vec<EnergyShare>,
     pub probes: Vec<Probe>,
-    pub openness_radius: f32,
+    pub(crate) openness_radius: f32,
     pub scanline: Scanline,
     pub seconds: Timings,
 }
@@ -320,18 +320,18 @@ pub struct Metrics {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Timings {
     pub path_traced: f64,
-    pub delta_light_renders: f64,
+    pub(crate) delta_light_renders: f64,
     pub raster: f64,
-    pub analysis: f64,
+    pub(crate) analysis: f64,
 }
 
 /// The object label of every pixel.
-pub fn object_labels(hits: &[Option<PixelHit>]) -> Vec<Option<u32>> {
+pub(crate) fn object_labels(hits: &[Option<PixelHit>]) -> Vec<Option<u32>> {
     hits.iter().map(|h| h.map(|h| h.object)).collect()
 }
 
 /// The material label of every pixel.
-pub fn material_labels(hits: &[Option<PixelHit>]) -> Vec<Option<u32>> {
+pub(crate) fn material_labels(hits: &[Option<PixelHit>]) -> Vec<Option<u32>> {
     hits.iter().map(|h| h.map(|h| h.material)).collect()
 }
 

@@ -19,7 +19,7 @@ use crate::raster::{RasterMaterial, RasterScene};
 /// sum_o K_o (x) `intensity(o)` over the objects (meshes) of `base`, where
 /// `k_over_pi(scene)` draws the k_amb / pi image of a raster scene (`pixels`
 /// pixels). One frame per object.
-pub fn ambient_by_object(
+pub(crate) fn ambient_by_object(
     base: &RasterScene,
     pixels: usize,
     intensity: impl Fn(usize) -> DVec3,

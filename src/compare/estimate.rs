@@ -9,14 +9,14 @@ use crate::film::{Film, Moments, Pixel};
 /// Per pixel, an estimate and the variance of the estimate (not of one
 /// sample), rows top to bottom.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ImageEstimate {
+pub(crate) struct ImageEstimate {
     pub mean: Vec<DVec3>,
     pub variance: Vec<DVec3>,
 }
 
 impl ImageEstimate {
     /// One layer of a film: each pixel's mean and the variance of its mean.
-    pub fn of_layer(film: &Film, layer: fn(&Pixel) -> &Moments) -> Self {
+    pub(crate) fn of_layer(film: &Film, layer: fn(&Pixel) -> &Moments) -> Self {
         let (mean, variance) = film
             .pixels
             .iter()
@@ -34,18 +34,10 @@ impl ImageEstimate {
     }
 
     /// The difference of two independent estimates: their variances add too.
-    pub fn minus(&self, other: &Self) -> Self {
+    pub(crate) fn minus(&self, other: &Self) -> Self {
         Self {
             mean: zip(&self.mean, &other.mean, |a, b| a - b),
             variance: zip(&self.variance, &other.variance, |a, b| a + b),
-        }
-    }
-
-    /// `k` times the estimate: the variance scales by k^2.
-    pub fn scaled(&self, k: f64) -> Self {
-        Self {
-            mean: self.mean.iter().map(|m| *m * k).collect(),
-            variance: self.variance.iter().map(|v| *v * (k * k)).collect(),
         }
     }
 }
@@ -68,6 +60,5 @@ mod tests {
         let (a, b) = (e(3.0, 0.5), e(1.0, 0.25));
         assert_eq!(a.plus(&b), e(4.0, 0.75));
         assert_eq!(a.minus(&b), e(2.0, 0.75));
-        assert_eq!(a.scaled(-2.0), e(-6.0, 2.0));
     }
 }

@@ -24,7 +24,7 @@
 //!   raster's ambient term multiplies, textures and coverage included.
 
 pub mod ambient;
-pub mod analysis;
+pub(crate) mod analysis;
 pub mod coverage;
 pub mod estimate;
 pub mod pixels;
@@ -99,7 +99,7 @@ pub struct Image {
     pub stem: &'static str,
     pub title: &'static str,
     /// What it shows, in plain words.
-    pub caption: String,
+    pub(crate) caption: String,
     pub kind: ImageKind,
     pub rgb: Vec<DVec3>,
     /// Variance of each pixel's mean, for path-traced images.
@@ -142,7 +142,7 @@ fn value_name(v: impl clap::ValueEnum) -> String {
 /// The exposure (in half stops) that maps the 99th percentile of the
 /// beauty's luminance over reflecting surfaces (not emitters, not background)
 /// to 1, so the brightest lit surfaces are just not clipped.
-pub fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f32 {
+pub(crate) fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f32 {
     let mut l: Vec<f64> = (0..beauty.len())
         .filter(|&i| reflecting(i))
         .map(|i| lum(beauty[i]))

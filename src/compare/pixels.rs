@@ -26,7 +26,7 @@ pub struct PixelHit {
 }
 
 /// Names of the objects, indexed like [`PixelHit::object`].
-pub fn object_names(scene: &Scene) -> Vec<String> {
+pub(crate) fn object_names(scene: &Scene) -> Vec<String> {
     scene
         .meshes
         .iter()
@@ -93,12 +93,12 @@ pub fn interior_mask(hits: &[Option<PixelHit>], width: u32) -> Vec<bool> {
 }
 
 /// Rays per point for [`openness`].
-pub const OPENNESS_RAYS: u32 = 64;
+pub(crate) const OPENNESS_RAYS: u32 = 64;
 /// Radius of [`openness`] as a fraction of the scene's bounding-box diagonal.
-pub const OPENNESS_RADIUS: f32 = 0.1;
+pub(crate) const OPENNESS_RADIUS: f32 = 0.1;
 
 /// The scene's bounding-box diagonal (meshes and spheres).
-pub fn scene_diagonal(scene: &Scene) -> f32 {
+pub(crate) fn scene_diagonal(scene: &Scene) -> f32 {
     let mut lo = Vec3A::splat(f32::INFINITY);
     let mut hi = Vec3A::splat(f32::NEG_INFINITY);
     for p in scene.meshes.iter().flat_map(|m| m.world_positions()) {
@@ -117,7 +117,7 @@ pub fn scene_diagonal(scene: &Scene) -> f32 {
 /// at the bottom of a right-angled corner's edge, less in a crevice. Estimated
 /// with a fixed Hammersley set of [`OPENNESS_RAYS`] directions, so the value
 /// is deterministic.
-pub fn openness(accel: &Accel, hit: &PixelHit, radius: f32) -> f32 {
+pub(crate) fn openness(accel: &Accel, hit: &PixelHit, radius: f32) -> f32 {
     let frame = Frame::from_normal(hit.n);
     let origin = offset_ray_origin(hit.p, hit.ng);
     let free = (0..OPENNESS_RAYS)

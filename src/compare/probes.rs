@@ -20,20 +20,20 @@ use glam::DVec3;
 use super::analysis::{ProbeSite, lum};
 
 /// Stride of the candidate grid for an image of `w` x `h` pixels.
-pub fn stride(w: u32, h: u32) -> u32 {
+pub(crate) fn stride(w: u32, h: u32) -> u32 {
     (w.max(h) / 64).max(1)
 }
 
 /// One candidate pixel and what was measured there.
 #[derive(Debug, Clone, Copy)]
-pub struct Candidate {
+pub(crate) struct Candidate {
     pub x: u32,
     pub y: u32,
-    pub openness: f32,
+    pub(crate) openness: f32,
     /// Incident indirect light (I_amb units).
-    pub incident: DVec3,
+    pub(crate) incident: DVec3,
     /// Smallest channel of k_amb.
-    pub k_min: f64,
+    pub(crate) k_min: f64,
 }
 
 /// The mean of `v` over the 3x3 block around (x, y), clipped to the image.
@@ -50,7 +50,7 @@ fn block_mean(v: &[DVec3], width: u32, height: u32, x: u32, y: u32) -> DVec3 {
 }
 
 /// The candidates of an image, with `openness(i)` measured only for them.
-pub fn candidates(
+pub(crate) fn candidates(
     width: u32,
     height: u32,
     interior: &[bool],
@@ -96,7 +96,12 @@ fn hue_angle(a: DVec3, b: DVec3) -> f64 {
 }
 
 /// Picks the probes (see the module docs); `fitted` is the global ambient.
-pub fn choose(cands: &[Candidate], width: u32, height: u32, fitted: DVec3) -> Vec<ProbeSite> {
+pub(crate) fn choose(
+    cands: &[Candidate],
+    width: u32,
+    height: u32,
+    fitted: DVec3,
+) -> Vec<ProbeSite> {
     let (cx, cy) = (width as f64 / 2.0, height as f64 / 2.0);
     let centre = |c: &Candidate| (c.x as f64 + 0.5 - cx).hypot(c.y as f64 + 0.5 - cy);
     let mut out: Vec<ProbeSite> = Vec::new();

@@ -88,7 +88,7 @@ pub fn rectangle_to_world(corner: Vec3, u: Vec3, v: Vec3) -> Affine3A {
 
 /// Mitsuba's lat-long texel (i, r) of a `w` x `h` map: column centres as
 /// rendeq's, rows on the poles.
-pub fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
+pub(crate) fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
     latlong_direction(Vec2::new(
         (i as f32 + 0.5) / w as f32,
         r as f32 / (h - 1) as f32,
@@ -368,7 +368,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
 /// even, the poles included) is a row of Mitsuba's, so between two of its
 /// rows rendeq's bilinear lookup is linear, and Mitsuba's bilinear
 /// interpolation of these values gives the same function.
-pub fn latlong_for_mitsuba(t: &Texture) -> (u32, u32, Vec<[f32; 3]>) {
+pub(crate) fn latlong_for_mitsuba(t: &Texture) -> (u32, u32, Vec<[f32; 3]>) {
     let (w, h) = (t.width, 2 * t.height + 1);
     let mut p = Vec::with_capacity((w * h) as usize);
     for r in 0..h {

@@ -34,7 +34,7 @@ impl std::fmt::Display for Entry {
 
 /// The entries of the arrays of tables and of `[environment]`, in file order.
 #[derive(Debug, Clone, Default)]
-pub struct Entries {
+pub(crate) struct Entries {
     pub materials: Vec<Entry>,
     pub shapes: Vec<Entry>,
     pub lights: Vec<Entry>,

@@ -46,7 +46,7 @@ pub fn python() -> String {
 const INSTALL: &str = "install Mitsuba 3 with `pip install mitsuba` (in a virtual environment: `python3 -m venv venv && venv/bin/pip install mitsuba`, then run with RENDEQ_PYTHON=venv/bin/python), or set RENDEQ_PYTHON to a Python that has it";
 
 /// The variants of the importable `mitsuba` package, or an error saying how to install it.
-pub fn mitsuba_variants(python: &str) -> Result<Vec<String>> {
+pub(crate) fn mitsuba_variants(python: &str) -> Result<Vec<String>> {
     let out = Command::new(python)
         .args(["-c", "import mitsuba as mi; print(' '.join(mi.variants()))"])
         .output();
@@ -161,7 +161,7 @@ pub fn prepare(scene_path: &Path, keep: Option<&Path>) -> Result<Prepared> {
 
 /// The K Mitsuba renders `mitsuba0.exr`, ... beside the exported scene, and
 /// the variant that made them.
-pub fn render_mitsuba(p: &Prepared, o: &AgainstOptions) -> Result<(Vec<PathBuf>, String)> {
+pub(crate) fn render_mitsuba(p: &Prepared, o: &AgainstOptions) -> Result<(Vec<PathBuf>, String)> {
     if o.runs < 2 {
         bail!("--runs must be >= 2 (the spread of the runs is their noise)");
     }

@@ -37,7 +37,7 @@ pub fn pair_row(
 /// `trusted(block, channel)` accepts counted for the row's verdict (block
 /// index `stats.count()` is the image mean); the row's Šidák count stays
 /// all sub-tests, so leaving tests out never makes the rest less strict.
-pub fn pair_row_of(
+pub(crate) fn pair_row_of(
     family: &'static str,
     name: &str,
     a: &Film,
@@ -169,7 +169,7 @@ pub fn strategies(
 }
 
 /// The tuned integrator against the textbook one on every bundled scene.
-pub fn integrators(
+pub(crate) fn integrators(
     scenes: &Path,
     level: Level,
     render: &dyn Fn(&Scene, Strategy, IntegratorKind) -> Result<Film>,

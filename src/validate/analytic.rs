@@ -31,7 +31,7 @@ pub fn form_factor_corner(x: f64, y: f64, h: f64) -> f64 {
     (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * std::f64::consts::PI)
 }
 
-pub const STRATEGIES: [(Strategy, &str); 3] = [
+pub(crate) const STRATEGIES: [(Strategy, &str); 3] = [
     (Strategy::Mis, "mis"),
     (Strategy::Nee, "nee"),
     (Strategy::Bsdf, "bsdf"),

@@ -85,7 +85,7 @@ impl Check {
     }
 
     /// The same row with Student's t at `dof` degrees of freedom.
-    pub fn with_dof(mut self, d: f64) -> Check {
+    pub(crate) fn with_dof(mut self, d: f64) -> Check {
         if let Statistic::Z { tests, .. } = self.statistic {
             self.statistic = Statistic::Z { tests, dof: d };
         }

@@ -90,7 +90,7 @@ impl SphereGrid {
     }
 
     /// The cell a direction falls into.
-    pub fn cell_of(&self, d: Vec3A) -> usize {
+    pub(crate) fn cell_of(&self, d: Vec3A) -> usize {
         let l = self.frame.to_local(d.normalize());
         let cos_t = (l.z as f64).clamp(-1.0, 1.0);
         let x = ((1.0 - cos_t) / 2.0).max(0.0).powf(1.0 / self.power);
@@ -107,7 +107,12 @@ impl SphereGrid {
     /// cell that straddles the edge of f's support (some points zero, some
     /// not: a light's silhouette, a surface horizon) is integrated again on an
     /// 8x finer sub-grid, since there the midpoint rule is only first-order.
-    pub fn integrate_cell(&self, cell: usize, ires: usize, f: &impl Fn(Vec3A) -> f64) -> f64 {
+    pub(crate) fn integrate_cell(
+        &self,
+        cell: usize,
+        ires: usize,
+        f: &impl Fn(Vec3A) -> f64,
+    ) -> f64 {
         let (sum, zeros, lo, hi) = self.midpoint(cell, ires, f);
         let jump = self.jump_ratio.is_some_and(|r| hi > r * lo);
         if (zeros > 0 && zeros < ires * ires) || jump {
@@ -180,7 +185,7 @@ pub struct Chi2Outcome {
     /// The first cell with samples but zero density, if any.
     pub impossible: Option<ImpossibleSample>,
     /// Observed and expected counts per cell (for histograms).
-    pub observed: Vec<u64>,
+    pub(crate) observed: Vec<u64>,
     pub expected: Vec<f64>,
 }
 
@@ -188,7 +193,7 @@ impl Chi2Outcome {
     /// False when the routine produced something its pdf rules out (a sample
     /// in a zero-density cell, a non-unit direction, or a pdf of mass > 1):
     /// no p-value can excuse that.
-    pub fn is_consistent(&self) -> bool {
+    pub(crate) fn is_consistent(&self) -> bool {
         self.impossible.is_none() && self.not_unit == 0 && self.pdf_mass < 1.0 + 1e-2
     }
 
@@ -216,7 +221,7 @@ impl Chi2Outcome {
 
     /// Observed and expected counts summed over phi, per theta bin (a 1D
     /// histogram along the grid's axis).
-    pub fn theta_histogram(&self, res_phi: usize) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn theta_histogram(&self, res_phi: usize) -> (Vec<f64>, Vec<f64>) {
         let bins = self.observed.len() / res_phi.max(1);
         let mut o = vec![0.0; bins];
         let mut e = vec![0.0; bins];
@@ -290,7 +295,7 @@ pub fn chi2_test(
 
 /// Pearson's statistic with cells of expected count < 5 pooled (Mitsuba 3
 /// `math.chi2`), and its degrees of freedom (terms - 1).
-pub fn pearson(observed: &[u64], expected: &[f64]) -> (f64, usize) {
+pub(crate) fn pearson(observed: &[u64], expected: &[f64]) -> (f64, usize) {
     let mut order: Vec<usize> = (0..observed.len()).collect();
     order.sort_by(|&a, &b| expected[a].total_cmp(&expected[b]));
     let mut terms: Vec<(f64, f64)> = Vec::new();

@@ -47,7 +47,7 @@ pub struct Convergence {
     pub points: Vec<Point>,
     /// log RMSE against log spp, and against log seconds.
     pub slope_spp: Option<Slope>,
-    pub slope_time: Option<Slope>,
+    pub(crate) slope_time: Option<Slope>,
 }
 
 /// A fitted log-log slope with its 95 % confidence interval.
@@ -58,7 +58,7 @@ pub struct Slope {
     pub dof: usize,
     pub ci95: [f64; 2],
     #[serde(skip)]
-    pub intercept: f64,
+    pub(crate) intercept: f64,
 }
 
 impl Slope {

@@ -64,7 +64,7 @@ pub fn latlong_uv_doc(d: DVec3) -> (f64, f64) {
 /// The table of `docs/guide/environments.md#cubemap-convention`: per face
 /// (+X, -X, +Y, -Y, +Z, -Z), its centre direction, where image right (+s)
 /// and image down (+t) point.
-pub const CUBE_TABLE: [[DVec3; 3]; 6] = [
+pub(crate) const CUBE_TABLE: [[DVec3; 3]; 6] = [
     [DVec3::X, DVec3::NEG_Z, DVec3::NEG_Y],
     [DVec3::NEG_X, DVec3::Z, DVec3::NEG_Y],
     [DVec3::Y, DVec3::X, DVec3::Z],
@@ -73,7 +73,7 @@ pub const CUBE_TABLE: [[DVec3; 3]; 6] = [
     [DVec3::NEG_Z, DVec3::NEG_X, DVec3::NEG_Y],
 ];
 
-pub const FACE_NAMES: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
+pub(crate) const FACE_NAMES: [&str; 6] = ["+X", "-X", "+Y", "-Y", "+Z", "-Z"];
 
 /// The documented (not normalized) direction through (s, t) of a face:
 /// centre + (2s - 1) right + (2t - 1) down.
@@ -107,11 +107,11 @@ pub fn lookup(env: &Environment, d: DVec3) -> DVec3 {
 
 /// A lookup under test: the environment's own ([`lookup`]) or, in the test
 /// suite, a deliberately wrong one.
-pub type Lookup<'a> = &'a dyn Fn(&Environment, DVec3) -> DVec3;
+pub(crate) type Lookup<'a> = &'a dyn Fn(&Environment, DVec3) -> DVec3;
 
 /// A density under test: the environment's own (`Environment::pdf`) or a
 /// deliberately wrong one.
-pub type Pdf<'a> = &'a dyn Fn(&Environment, DVec3) -> f64;
+pub(crate) type Pdf<'a> = &'a dyn Fn(&Environment, DVec3) -> f64;
 
 /// The environment's own density at a unit direction.
 pub fn pdf(env: &Environment, d: DVec3) -> f64 {

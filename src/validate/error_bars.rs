@@ -53,7 +53,7 @@ use crate::film::Film;
 use crate::scene::{Scene, load_scene};
 
 /// Sample counts of the renders.
-pub const SPP: [u32; 3] = [2, 4, 64];
+pub(crate) const SPP: [u32; 3] = [2, 4, 64];
 
 /// Resolution (square) and renders per sample count of a level.
 pub fn settings(level: Level) -> (u32, usize) {
@@ -75,7 +75,7 @@ pub fn render_films(
 }
 
 /// [`render_films`] at `res` x `res` pixels with `k` renders per sample count.
-pub fn render_films_at(
+pub(crate) fn render_films_at(
     scenes: &Path,
     res: u32,
     k: usize,
@@ -134,7 +134,7 @@ pub struct Spread {
     pub pixels: usize,
     /// The standard error of `ratio` for normal samples and independent
     /// channels (chi-square variances), for comparison.
-    pub stderr_normal: f64,
+    pub(crate) stderr_normal: f64,
 }
 
 /// The stored variance of the mean of the renders `groups[j]` against their
@@ -223,7 +223,7 @@ pub fn spread(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Spread> {
 
 /// The stored variance of the mean against the spread of the renders of
 /// `groups[j]` (one sample count) as a row ([`spread`]).
-pub fn spread_row(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Check> {
+pub(crate) fn spread_row(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Check> {
     let (spp, k) = (groups[j].0, groups[j].1.len());
     let m = spread(groups, j)?;
     Ok(Check::z(
@@ -247,7 +247,7 @@ pub fn spread_row(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Check> {
 }
 
 /// `rendeq diff`'s z^2 between pairs of independent renders against E\[t^2\].
-pub fn diff_row(spp: u32, films: &[Film]) -> Result<Check> {
+pub(crate) fn diff_row(spp: u32, films: &[Film]) -> Result<Check> {
     let block = 4;
     let opts = DiffOptions {
         block,

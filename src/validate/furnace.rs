@@ -33,7 +33,7 @@ use crate::scene::{Scene, load_scene, parse_scene};
 
 /// The rows of a film that must equal `expected` everywhere: its image mean
 /// (3 channel tests) and its worst pixel (3 per pixel).
-pub fn film_rows(
+pub(crate) fn film_rows(
     family: &'static str,
     name: &str,
     expected_from: &str,
@@ -74,7 +74,7 @@ pub fn film_rows(
 }
 
 /// The image mean row alone (all pixels share one expected value).
-pub fn mean_row(
+pub(crate) fn mean_row(
     family: &'static str,
     name: &str,
     expected_from: &str,
@@ -313,7 +313,7 @@ fn sky_furnace_expected(
 }
 
 /// Material label, measured and expected albedo: the report's bar plot.
-pub type FurnaceBar = (String, f64, f64);
+pub(crate) type FurnaceBar = (String, f64, f64);
 
 /// Sky furnaces: every material at two view angles, and a few with vertex normals.
 pub fn sky(

@@ -127,7 +127,7 @@ impl Side {
     }
 
     /// A film, with each pixel's variance of the mean (n - 1 degrees of freedom).
-    pub fn from_film(film: &Film, label: &str) -> Side {
+    pub(crate) fn from_film(film: &Film, label: &str) -> Side {
         Side {
             label: label.to_string(),
             width: film.width,
@@ -181,7 +181,7 @@ pub struct NonFinite {
 
 /// The worst block: where it is and how far beyond its threshold.
 #[derive(Debug, Clone, Copy, Serialize)]
-pub struct WorstBlock {
+pub(crate) struct WorstBlock {
     /// Top-left pixel of the block.
     pub x: u32,
     pub y: u32,
@@ -212,19 +212,19 @@ pub struct DiffReport {
     pub block: u32,
     pub alpha: f64,
     /// The image mean's thresholds, per channel.
-    pub image_z_threshold: Option<[f64; 3]>,
-    pub worst_block: Option<WorstBlock>,
+    pub(crate) image_z_threshold: Option<[f64; 3]>,
+    pub(crate) worst_block: Option<WorstBlock>,
     /// Pixels compared (finite in both).
     pub pixels: usize,
     pub image_nonfinite: NonFinite,
-    pub reference_nonfinite: NonFinite,
+    pub(crate) reference_nonfinite: NonFinite,
     /// Where the noise came from, per side.
-    pub image_noise: String,
-    pub reference_noise: String,
+    pub(crate) image_noise: String,
+    pub(crate) reference_noise: String,
     #[serde(skip)]
     pub flip_map: Option<Flip>,
     #[serde(skip)]
-    pub block_stats: Option<BlockStats>,
+    pub(crate) block_stats: Option<BlockStats>,
     #[serde(skip)]
     pub width: u32,
     #[serde(skip)]

@@ -41,20 +41,20 @@ pub struct MaterialReport {
     pub albedo: Vec<[f64; 4]>,
     pub reciprocity_max: f64,
     /// The same, relative to the larger of the two values.
-    pub reciprocity_max_relative: f64,
+    pub(crate) reciprocity_max_relative: f64,
     pub energy_conserving: bool,
     /// The largest albedo and where.
-    pub albedo_max: f64,
-    pub albedo_max_theta_deg: f64,
+    pub(crate) albedo_max: f64,
+    pub(crate) albedo_max_theta_deg: f64,
     pub chi2_p: f64,
     /// The per-angle chi-square p-values at 0, 45 and 80 degrees.
-    pub chi2_p_per_angle: Vec<[f64; 2]>,
-    pub chi2_alpha: f64,
+    pub(crate) chi2_p_per_angle: Vec<[f64; 2]>,
+    pub(crate) chi2_alpha: f64,
     pub pass: bool,
 }
 
 /// Significance of the sampler's chi-square test.
-pub const CHI2_ALPHA: f64 = 0.01;
+pub(crate) const CHI2_ALPHA: f64 = 0.01;
 const CHI2_ANGLES: [f32; 3] = [0.0, 45.0, 80.0];
 
 fn model_name(b: &Bsdf) -> (String, bool) {

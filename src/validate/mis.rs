@@ -39,7 +39,7 @@ use crate::settings::Strategy;
 const RHO: f64 = 0.8;
 
 /// The quad light: x and z in [-1, 1] at height 0.8, emitting down.
-pub const QUAD: &str = r#"
+pub(crate) const QUAD: &str = r#"
 [camera]
 position = [3, 0.2, 0.4]
 look_at = [0, 0, 0]
@@ -80,7 +80,7 @@ const QUAD_X: [f64; 2] = [-1.0, 1.0];
 const QUAD_Z: [f64; 2] = [-1.0, 1.0];
 
 /// The sphere light: radius 0.5, centre at height 0.6.
-pub const SPHERE: &str = r#"
+pub(crate) const SPHERE: &str = r#"
 [camera]
 position = [3, 0.4, 0]
 look_at = [0, 0, 0]
@@ -121,7 +121,7 @@ const SPHERE_C: DVec3 = DVec3::new(0.0, 0.6, 0.0);
 /// The point-to-rectangle form factor from (x, 0, z) to the parallel
 /// rectangle [x0, x1] x [z0, z1] at height h: the corner form factor is odd
 /// in each extent, so any foot point is a signed sum of four corners.
-pub fn form_factor_rect(x: f64, z: f64, xs: [f64; 2], zs: [f64; 2], h: f64) -> f64 {
+pub(crate) fn form_factor_rect(x: f64, z: f64, xs: [f64; 2], zs: [f64; 2], h: f64) -> f64 {
     let fc = |a: f64, b: f64| form_factor_corner(a, b, h);
     let (a0, a1, b0, b1) = (xs[0] - x, xs[1] - x, zs[0] - z, zs[1] - z);
     fc(a1, b1) - fc(a0, b1) - fc(a1, b0) + fc(a0, b0)

@@ -73,10 +73,10 @@ pub struct SuiteReport {
     pub alpha_row: f64,
     pub seconds: f64,
     /// CPU seconds of the process (user + system), where the OS tells.
-    pub cpu_seconds: Option<f64>,
-    pub chi2_histograms: Vec<(String, Vec<f64>, Vec<f64>)>,
+    pub(crate) cpu_seconds: Option<f64>,
+    pub(crate) chi2_histograms: Vec<(String, Vec<f64>, Vec<f64>)>,
     /// Material label, measured, expected (the sky furnace at 30 degrees).
-    pub furnace_bars: Vec<(String, f64, f64)>,
+    pub(crate) furnace_bars: Vec<(String, f64, f64)>,
     pub convergence: Option<convergence::Convergence>,
 }
 
@@ -254,7 +254,7 @@ fn determinism(scenes: &Path, seed: u64) -> Result<Check> {
 }
 
 /// User + system CPU time of this process, from /proc (Linux), in seconds.
-pub fn cpu_seconds() -> Option<f64> {
+pub(crate) fn cpu_seconds() -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
     // fields after the parenthesised command name: utime and stime are 14 and 15
     let rest = stat.rsplit_once(')')?.1;

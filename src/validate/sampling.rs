@@ -23,7 +23,7 @@ use crate::scene::{Scene, load_scene, parse_scene};
 pub struct Chi2Row {
     pub check: Check,
     /// Observed and expected counts per theta bin.
-    pub histogram: (Vec<f64>, Vec<f64>),
+    pub(crate) histogram: (Vec<f64>, Vec<f64>),
 }
 
 fn row(name: &str, grid: &SphereGrid, out: &Chi2Outcome) -> Chi2Row {
@@ -71,7 +71,7 @@ fn sizes(level: Level) -> (usize, usize) {
 }
 
 /// A BSDF case: `bsdf.sample` against `bsdf.pdf` for one wo.
-pub fn bsdf_case(
+pub(crate) fn bsdf_case(
     name: &str,
     bsdf: &Bsdf,
     wo: Vec3A,
@@ -93,7 +93,7 @@ pub fn bsdf_case(
 
 /// A light-set case: `LightSet::sample` from `p` against the density the set
 /// reports for the direction (the emitter it hits plus the environment).
-pub fn light_case(
+pub(crate) fn light_case(
     name: &str,
     scene: &Scene,
     p: Vec3A,
@@ -121,7 +121,12 @@ pub fn light_case(
 }
 
 /// An environment case: `Environment::sample` against `Environment::pdf`.
-pub fn environment_case(name: &str, env: &Environment, samples: usize, seed: u64) -> Chi2Row {
+pub(crate) fn environment_case(
+    name: &str,
+    env: &Environment,
+    samples: usize,
+    seed: u64,
+) -> Chi2Row {
     // the pdf is constant per texel and jumps between texels: a fine
     // sub-grid, and a finer one where it jumps by more than 4x (a small sun)
     let grid = SphereGrid {

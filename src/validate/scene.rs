@@ -56,7 +56,7 @@ pub struct Pair {
 /// mean and of the whole image's mean, per channel
 /// ([`stats::mean_skewness`]).
 #[derive(Debug, Clone)]
-pub struct Tail {
+pub(crate) struct Tail {
     blocks_x: usize,
     blocks_y: usize,
     blocks: Vec<DVec3>,
@@ -87,7 +87,7 @@ impl Tail {
     /// eight neighbours, since a tail seen in one block is a tail its
     /// neighbour may have missed altogether (its mean and variance then
     /// both too small, and nothing in its own samples showing it).
-    pub fn skewness(&self, b: usize, c: usize) -> f64 {
+    pub(crate) fn skewness(&self, b: usize, c: usize) -> f64 {
         if b == self.blocks.len() {
             return self.image[c];
         }
@@ -106,7 +106,7 @@ impl Tail {
     }
 
     /// Whether the test of block `b`, channel `c` can be trusted.
-    pub fn trusted(&self, b: usize, c: usize) -> bool {
+    pub(crate) fn trusted(&self, b: usize, c: usize) -> bool {
         self.skewness(b, c) <= MAX_SKEWNESS
     }
 }

@@ -49,7 +49,7 @@ resolution = [16, 16]
 /// The camera of the far-end row: on the box's diagonal, looking into the
 /// corner (-1, -1, -1) from 1.4 away, so it sees the walls within about
 /// 0.05 of the corner.
-pub const CORNER_CAMERA: &str = r#"
+pub(crate) const CORNER_CAMERA: &str = r#"
 [camera]
 position = [-0.2, -0.2, -0.2]
 look_at = [-1, -1, -1]
@@ -141,7 +141,7 @@ pub fn leak_cases() -> [(&'static str, &'static str); 3] {
 
 /// A Lambert floor under a 2 x 1 quad light at height 1 (the bundled
 /// `rect_light.toml`), with a black quad 5e-5 below the light, larger than it.
-pub const BLOCKED_QUAD: &str = r#"
+pub(crate) const BLOCKED_QUAD: &str = r#"
 [camera]
 position = [3, 0.3, 0.4]
 look_at = [0, 0, 0]
@@ -192,7 +192,7 @@ material = "black"
 
 /// A Lambert floor under an emitting sphere (radius 0.5, centre at height 1)
 /// inside a black sphere 5e-5 larger.
-pub const SHADED_SPHERE: &str = r#"
+pub(crate) const SHADED_SPHERE: &str = r#"
 [camera]
 position = [3, 0.3, 0]
 look_at = [0, 0, 0]
@@ -268,14 +268,14 @@ pub fn parse(text: &str, dir: &Path) -> Result<Scene> {
 }
 
 /// The closed box seen by [`ROOM_CAMERA`] with `light` (scene text) outside.
-pub fn leak_scene(light: &str, dir: &Path) -> Result<Scene> {
+pub(crate) fn leak_scene(light: &str, dir: &Path) -> Result<Scene> {
     parse(&format!("{ROOM_CAMERA}\n{CLOSED_BOX}\n{light}"), dir)
 }
 
 /// A 256 x 128 lat-long sky, black but for the 2 x 2 texels whose centres
 /// surround the direction (1, 1, 1)/sqrt 3 (by the documented convention,
 /// [`super::environment::latlong_uv_doc`]), radiance 100.
-pub fn diagonal_sky() -> Environment {
+pub(crate) fn diagonal_sky() -> Environment {
     let (w, h) = (256u32, 128u32);
     let (u, v) = latlong_uv_doc(DVec3::ONE.normalize());
     // the texel centres on either side of (u W, v H)
@@ -306,7 +306,7 @@ pub fn far_end_scene(box_text: &str, dir: &Path) -> Result<Scene> {
 
 /// The factor on the scenes' sample counts at a level (the rows cost 0.1 s
 /// of wall time per unit on 2 cores).
-pub fn spp_scale(level: Level) -> u32 {
+pub(crate) fn spp_scale(level: Level) -> u32 {
     match level {
         Level::Quick => 4,
         Level::Full => 16,

@@ -18,7 +18,7 @@ pub fn sidak(alpha: f64, m: usize) -> f64 {
 }
 
 /// Two-sided normal p-value of `z`: P(|Z| > |z|).
-pub fn normal_p_value(z: f64) -> f64 {
+pub(crate) fn normal_p_value(z: f64) -> f64 {
     statrs::function::erf::erfc(z.abs() / std::f64::consts::SQRT_2)
 }
 
@@ -53,13 +53,13 @@ pub fn t_threshold(alpha: f64, m: usize, dof: f64) -> f64 {
 
 /// Upper-tail p-value of a chi-square statistic: Q(dof/2, x^2/2), the
 /// regularized upper incomplete gamma function.
-pub fn chi2_p_value(statistic: f64, dof: usize) -> f64 {
+pub(crate) fn chi2_p_value(statistic: f64, dof: usize) -> f64 {
     statrs::function::gamma::gamma_ur(dof.max(1) as f64 / 2.0, statistic.max(0.0) / 2.0)
 }
 
 /// The z (one-sided normal quantile) of an upper-tail p-value, so chi-square
 /// rows can be read on the same scale as the others.
-pub fn z_of_upper_p(p: f64) -> f64 {
+pub(crate) fn z_of_upper_p(p: f64) -> f64 {
     if !(p < 1.0) {
         return f64::NEG_INFINITY;
     }
@@ -111,7 +111,7 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
 /// rare samples, however many ordinary samples surround them, and stays
 /// small for a block of smooth pixels of very different brightness. 0 for a
 /// channel without variance (docs/guide/validation.md#heavy-tails-and-inconclusive-blocks).
-pub fn mean_skewness<'a>(pixels: impl IntoIterator<Item = &'a crate::film::Pixel>) -> DVec3 {
+pub(crate) fn mean_skewness<'a>(pixels: impl IntoIterator<Item = &'a crate::film::Pixel>) -> DVec3 {
     let (mut k3, mut var) = (DVec3::ZERO, DVec3::ZERO);
     for p in pixels {
         if p.n < 2 {
@@ -145,7 +145,7 @@ pub fn mean_skewness<'a>(pixels: impl IntoIterator<Item = &'a crate::film::Pixel
 /// Šidák thresholds of an image (|z| ≈ 4 to 5) that stays within a third for
 /// γ ≤ 0.1, so a correct renderer's false-alarm rate stays near alpha. It is
 /// the skewness of a Poisson count of 100 events.
-pub const MAX_SKEWNESS: f64 = 0.1;
+pub(crate) const MAX_SKEWNESS: f64 = 0.1;
 
 /// One z-test of an estimate against an expected value.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -280,7 +280,7 @@ pub fn film_equals(film: &Film, expected: DVec3, rel_floor: f64, alpha: f64) -> 
 /// estimate (n - 1 for a pixel's own Welford variance over n samples, K - 1
 /// for a spread over K independent renders; infinite if the variance is known).
 #[derive(Debug, Clone, Copy)]
-pub struct PixelDiff {
+pub(crate) struct PixelDiff {
     pub diff: DVec3,
     pub var: DVec3,
     pub dof: f64,
@@ -293,8 +293,8 @@ pub struct PixelDiff {
 #[derive(Debug, Clone)]
 pub struct BlockStats {
     pub block: u32,
-    pub blocks_x: u32,
-    pub blocks_y: u32,
+    pub(crate) blocks_x: u32,
+    pub(crate) blocks_y: u32,
     /// Per block: mean difference, its variance and degrees of freedom, per channel.
     pub diff: Vec<DVec3>,
     pub var: Vec<DVec3>,
@@ -322,7 +322,7 @@ impl BlockTest {
 /// leave the pixel out, e.g. not finite). The last row and column of blocks
 /// take the remainder (they are `block` to 2 `block` - 1 pixels wide), so no
 /// block is a sliver with too few samples for the central limit theorem.
-pub fn block_stats(
+pub(crate) fn block_stats(
     width: u32,
     height: u32,
     block: u32,
@@ -368,7 +368,7 @@ pub fn block_stats(
 
 /// Block z-tests of two films of one scene rendered independently (e.g. two
 /// estimators): per block and channel, z = (mean_a - mean_b) / sqrt(var_a + var_b).
-pub fn film_block_stats(a: &Film, b: &Film, block: u32) -> BlockStats {
+pub(crate) fn film_block_stats(a: &Film, b: &Film, block: u32) -> BlockStats {
     block_stats(a.width, a.height, block, |i| {
         let (p, q) = (&a.pixels[i], &b.pixels[i]);
         Some(PixelDiff {
@@ -449,13 +449,13 @@ impl BlockStats {
     }
 
     /// The top-left pixel of block `b`.
-    pub fn block_origin(&self, b: usize) -> (u32, u32) {
+    pub(crate) fn block_origin(&self, b: usize) -> (u32, u32) {
         let (bx, by) = (b as u32 % self.blocks_x, b as u32 / self.blocks_x);
         (bx * self.block, by * self.block)
     }
 
     /// The block pixel (x, y) falls into.
-    pub fn block_of(&self, x: u32, y: u32) -> usize {
+    pub(crate) fn block_of(&self, x: u32, y: u32) -> usize {
         ((y / self.block).min(self.blocks_y - 1) * self.blocks_x
             + (x / self.block).min(self.blocks_x - 1)) as usize
     }
@@ -464,10 +464,10 @@ impl BlockStats {
 /// A least-squares line y = intercept + slope x with the standard error of
 /// the slope from the residuals (n - 2 degrees of freedom).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LineFit {
+pub(crate) struct LineFit {
     pub slope: f64,
-    pub intercept: f64,
-    pub slope_se: f64,
+    pub(crate) intercept: f64,
+    pub(crate) slope_se: f64,
     pub dof: usize,
 }
 
@@ -501,7 +501,7 @@ impl LineFit {
 
     /// Half-width of the two-sided confidence interval of the slope at level
     /// 1 - alpha (Student t with n - 2 degrees of freedom).
-    pub fn slope_half_width(&self, alpha: f64) -> f64 {
+    pub(crate) fn slope_half_width(&self, alpha: f64) -> f64 {
         t_threshold(alpha, 1, self.dof as f64) * self.slope_se
     }
 }

@@ -11,7 +11,7 @@ use crate::falsecolor::robust_range;
 
 /// The planes [`images`] turns into the report's images, grouped as the
 /// report shows them.
-pub struct ImageSet<'a> {
+pub(crate) struct ImageSet<'a> {
     pub metrics: &'a Metrics,
     pub main: MainImages,
     pub lights: LightImages,
@@ -19,13 +19,13 @@ pub struct ImageSet<'a> {
 }
 
 /// The eight images of the main grid.
-pub struct MainImages {
+pub(crate) struct MainImages {
     pub beauty: ImageEstimate,
     pub direct: ImageEstimate,
     pub indirect: ImageEstimate,
-    pub raster_scene: Vec<DVec3>,
-    pub raster_none: Vec<DVec3>,
-    pub raster_fitted: Vec<DVec3>,
+    pub(crate) raster_scene: Vec<DVec3>,
+    pub(crate) raster_none: Vec<DVec3>,
+    pub(crate) raster_fitted: Vec<DVec3>,
     /// The target minus the fitted ambient.
     pub residual: Vec<DVec3>,
     /// The path tracer's direct light minus the rasterizer's.
@@ -33,14 +33,14 @@ pub struct MainImages {
 }
 
 /// Where the light comes from, one part at a time.
-pub struct LightImages {
+pub(crate) struct LightImages {
     /// Direct light without the environment (scenes with one).
-    pub direct_local: Option<ImageEstimate>,
+    pub(crate) direct_local: Option<ImageEstimate>,
     pub target: ImageEstimate,
     pub emitted: ImageEstimate,
     pub raster_direct: Vec<DVec3>,
     /// Direct light of the centroid point lights (scenes with emitters).
-    pub direct_point: Option<ImageEstimate>,
+    pub(crate) direct_point: Option<ImageEstimate>,
     pub hard_shadows: Option<Vec<DVec3>>,
     pub area_vs_point: Option<Vec<DVec3>>,
     pub direct_vpl: Option<ImageEstimate>,
@@ -49,10 +49,10 @@ pub struct LightImages {
 }
 
 /// The ambient terms and what they multiply.
-pub struct AmbientImages {
-    pub raster_regions: Vec<DVec3>,
+pub(crate) struct AmbientImages {
+    pub(crate) raster_regions: Vec<DVec3>,
     pub fitted: Vec<DVec3>,
-    pub region: Vec<DVec3>,
+    pub(crate) region: Vec<DVec3>,
     pub scene: Vec<DVec3>,
     pub k_amb: Vec<DVec3>,
 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow};
 use glam::DVec3;
 
-pub use images::{AmbientImages, ImageSet, LightImages, MainImages, images};
+pub(crate) use images::{AmbientImages, ImageSet, LightImages, MainImages, images};
 
 use super::analysis::{lum, to_plane};
 use super::{Comparison, Image, ImageKind};
