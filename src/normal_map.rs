@@ -1,7 +1,7 @@
 //! A material's normal perturbation, as the scene file gives it: a
 //! tangent-space normal map (`normal_map`) or a height map for bump mapping
 //! (`bump_map` with `bump_scale`). The rasterizer applies it per pixel in
-//! Phong shading ([`crate::raster::MipMap::from_normal_map`]); the path
+//! Phong shading (`crate::raster::MipMap::from_normal_map`); the path
 //! tracer does not read it.
 //!
 //! Tangent space follows the OpenGL convention ("+Y up", as glTF 2.0 and

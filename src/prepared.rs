@@ -2,7 +2,7 @@
 //! (the BVH over every triangle and sphere, and the light set) and shared by
 //! every render of it. `rendeq compare` renders variants of one scene that
 //! differ only in their lights or settings over the same BVH
-//! ([`PreparedScene::with_accel`]).
+//! (`PreparedScene::with_accel`).
 
 use std::sync::Arc;
 

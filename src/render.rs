@@ -32,7 +32,7 @@ pub struct RenderOptions {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     /// Show progress on stderr: a bar on a terminal, lines in a log
-    /// ([`crate::progress`]).
+    /// (`crate::progress`).
     pub progress: bool,
     /// Set to stop early; the film keeps what was computed.
     pub stop: Option<Arc<AtomicBool>>,

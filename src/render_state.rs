@@ -5,7 +5,7 @@
 //!
 //! The format (little-endian, versioned, CRC-32 at the end) is documented in
 //! [the render state page](../docs/guide/render-state.md#the-file-format);
-//! keep the two in step, and bump [`FORMAT_VERSION`] on any change.
+//! keep the two in step, and bump `FORMAT_VERSION` on any change.
 
 use std::fmt;
 use std::io::{BufReader, BufWriter, Read, Write};

@@ -8,7 +8,7 @@
 //! that are accumulated apart and merged. This sum is the binned
 //! ("indexed") summation of Demmel & Nguyen ("Parallel Reproducible
 //! Summation", IEEE Trans. Computers 64(7), 2015), in integers: every finite
-//! f64 term is cut at fixed bit positions (multiples of [`BIN_BITS`], counted
+//! f64 term is cut at fixed bit positions (multiples of `BIN_BITS`, counted
 //! from 2^-1074, the smallest f64) into slices, and bin j holds the exact
 //! integer sum of every term's slice j. Only the [`BINS`] bins from the one
 //! holding the largest term's leading bit downwards are kept: what lies below
@@ -18,7 +18,7 @@
 //! See [render state, why exact sums](../docs/guide/render-state.md#why-exact-sums).
 //!
 //! Bounds: a slice is below 2^32 and an i64 bin holds 2^31 of them, so a sum
-//! takes at most [`MAX_TERMS`] terms.
+//! takes at most `MAX_TERMS` terms.
 
 use glam::{DVec3, Vec3A};
 

@@ -16,7 +16,7 @@
 //!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
 //!   independent sampler.
 //!
-//! Both kinds turn a 32-bit draw into a float the same way ([`unit_f32`]), so a
+//! Both kinds turn a 32-bit draw into a float the same way (`unit_f32`), so a
 //! routine that takes the 32 bits ([`Sampler::next_u32`],
 //! [`Sampler::next_2d_u32`]) and one that takes floats see the same numbers.
 
@@ -152,7 +152,7 @@ pub struct SampleRange {
 
 impl SampleRange {
     /// The largest sample index + 1 a range may reach (the film's sums hold
-    /// at most [`crate::repro_sum::MAX_TERMS`] samples per pixel).
+    /// at most `crate::repro_sum::MAX_TERMS` samples per pixel).
     pub const LIMIT: u32 = (1 << 31) - 1;
 
     /// `[start, end)`, or why it is not a range of samples.

@@ -71,7 +71,7 @@ pub enum IntegratorKind {
     #[default]
     #[value(help = "The tuned path tracer")]
     Path,
-    /// [`crate::integrator::simple::SimplePathIntegrator`], in the order of
+    /// `crate::integrator::simple::SimplePathIntegrator`, in the order of
     /// the equations.
     #[value(help = "The textbook path tracer, in the order of the equations")]
     Simple,

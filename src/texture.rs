@@ -1,5 +1,5 @@
 //! Images as linear RGB texel grids, read from PNG/JPEG (sRGB-encoded colour
-//! decoded to linear, or non-colour data read as stored, [`Encoding`]),
+//! decoded to linear, or non-colour data read as stored, `Encoding`),
 //! Radiance .hdr and float OpenEXR (already linear), with bilinear filtering
 //! between texel centres. A PNG's alpha channel is kept beside the RGB
 //! ([`Texture::alpha`]); only the rasterizer reads it.

@@ -8,11 +8,11 @@
 //!   `eval`): a(theta_o) = kd + ks a_s(theta_o) ([`glossy_albedo`]), and its
 //!   maximum over incidence angles, which the scene loader's energy check
 //!   compares with 1 ([docs/theory/phong.md](../../docs/theory/phong.md#energy-conservation));
-//! - of any [`Bsdf`] by quadrature of its own `eval` ([`directional_albedo`]),
+//! - of any [`Bsdf`] by quadrature of its own `eval` (`directional_albedo`),
 //!   so that `rendeq material` measures the implementation, not its formula;
 //! - of any [`Bsdf`] by the same quadrature of its *formula* in f64
-//!   ([`formula_f`], [`formula_reflectance_clipped`]), written apart from the
-//!   BSDF code, and [`formula_directional_albedo`] (the closed form for
+//!   (`formula_f`, `formula_reflectance_clipped`), written apart from the
+//!   BSDF code, and `formula_directional_albedo` (the closed form for
 //!   Lambert, [`glossy_albedo`] for the Phong family): the expected values of
 //!   `rendeq validate`'s furnace rows, which must not come from the `eval`
 //!   they check (a wrong normalization in `eval` would move both). A material conserves energy iff

@@ -24,7 +24,7 @@
 //! silhouette where wo is below the shading normal's plane); the rule is in
 //! [docs/theory/rendering-equation.md](../../docs/theory/rendering-equation.md#shading-normals).
 //!
-//! Models: [`lambert`] (f = albedo / pi) and [`phong`] (the Phong family:
+//! Models: `lambert` (f = albedo / pi) and `phong` (the Phong family:
 //! normalized Phong and Blinn-Phong, and the lecture's classic models);
 //! [`albedo`] computes directional albedo (the fraction of light a BSDF
 //! reflects, not its diffuse colour, which [`Bsdf::diffuse`] returns).
@@ -36,8 +36,8 @@
 //! `eval` and `sample`.
 
 pub mod albedo;
-pub mod lambert;
-pub mod phong;
+pub(crate) mod lambert;
+pub(crate) mod phong;
 
 use std::ops::BitOr;
 
@@ -149,10 +149,10 @@ pub struct BsdfSample {
 /// A BSDF evaluated at one surface point (textures already looked up).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Bsdf {
-    /// Lambert: f = albedo / pi, sampled cosine-weighted ([`lambert`]).
+    /// Lambert: f = albedo / pi, sampled cosine-weighted (`lambert`).
     Lambert(Lambert),
     /// Diffuse + glossy lobe of the Phong family (normalized Phong, normalized
-    /// Blinn-Phong, and the lecture's classic models); see [`phong`].
+    /// Blinn-Phong, and the lecture's classic models); see `phong`.
     Phong(PhongBrdf),
 }
 

@@ -2,7 +2,7 @@
 //! wrong against the full solution of the rendering equation.
 //!
 //! Data flows one way: scene -> path-traced film (light decomposition) and
-//! delta-light direct renders -> radiometric raster images -> [`analysis`]
+//! delta-light direct renders -> radiometric raster images -> `analysis`
 //! (fits, errors, shares, probes) -> [`report`] (PNG, EXR, HTML, markdown, JSON).
 //!
 //! The conventions that make the two renderers comparable (derived in
@@ -25,10 +25,10 @@
 
 pub mod ambient;
 pub(crate) mod analysis;
-pub mod coverage;
-pub mod estimate;
+pub(crate) mod coverage;
+pub(crate) mod estimate;
 pub mod pixels;
-pub mod probes;
+pub(crate) mod probes;
 pub mod report;
 
 use std::f64::consts::PI;
@@ -63,7 +63,7 @@ pub struct CompareOptions {
     /// The raster's samples per pixel along each axis.
     pub supersampling: u32,
     /// PNG exposure of the radiance images in stops; `None` picks one
-    /// ([`auto_exposure`]).
+    /// (`auto_exposure`).
     pub exposure: Option<f32>,
     /// Progress messages and bars on stderr.
     pub progress: bool,

@@ -15,7 +15,7 @@ use crate::warp::square_to_cosine_hemisphere;
 /// The surface a pixel centre sees.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PixelHit {
-    /// Object index: meshes in scene order, then spheres ([`object_names`]).
+    /// Object index: meshes in scene order, then spheres (`object_names`).
     pub object: u32,
     pub material: u32,
     pub p: Vec3A,

@@ -23,7 +23,7 @@
 //!   rendeq's, but its rows sit on the poles (row r at theta = pi r / (H - 1))
 //!   where rendeq's are texel-centred, so the map is written with 2H + 1 rows
 //!   on which both bilinear interpolations agree exactly
-//!   ([`latlong_for_mitsuba`]); `scale` and `rotate_y` stay parameters
+//!   (`latlong_for_mitsuba`); `scale` and `rotate_y` stay parameters
 //!   (`scale`, a `to_world` rotation about +Y, right-handed in both). A
 //!   cubemap is resampled from the lookup at 8W x (4W + 1), which is close
 //!   but not exact.

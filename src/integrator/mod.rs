@@ -23,7 +23,7 @@
 
 mod direct;
 use direct::ShadingPoint;
-pub mod simple;
+pub(crate) mod simple;
 
 use glam::Vec3A;
 

@@ -22,7 +22,7 @@
 //! Importance sampling: directions are drawn in proportion to what the
 //! lookup returns times the Jacobian of the map's parameterization (sin theta
 //! for lat-long, the texel's solid angle for cubemaps), a piecewise-bilinear
-//! density with its nodes at the texel centres ([`BilinearDistribution`], the
+//! density with its nodes at the texel centres (`BilinearDistribution`, the
 //! density of Mitsuba 3's `envmap`); see
 //! `docs/theory/environment-sampling.md#the-density-is-the-bilinear-lookup`.
 
@@ -420,7 +420,7 @@ impl EnvironmentLight {
     }
 }
 
-/// Where a direction falls on an environment map ([`Environment::locate`]).
+/// Where a direction falls on an environment map (`Environment::locate`).
 #[derive(Debug, Clone, Copy)]
 pub enum EnvPoint {
     Constant,

@@ -2,12 +2,12 @@
 //! `Type`; Mitsuba 3's `Emitter`): one type, [`Light`], whose methods every
 //! kind of light implements, so that the integrator samples, weighs and
 //! evaluates lights without knowing which kind it holds. One family per file:
-//! - [`area`]: emissive triangles ([`triangle`]: sampled uniformly by area)
-//!   and spheres ([`sphere`]: by the solid angle they subtend);
+//! - `area`: emissive triangles (`triangle`: sampled uniformly by area)
+//!   and spheres (`sphere`: by the solid angle they subtend);
 //! - [`environment`]: the environment map, an infinite light;
 //! - [`punctual`]: point, spot and directional lights, delta lights.
 //!
-//! [`set`] holds a scene's lights and is its light sampler: among the area
+//! `set` holds a scene's lights and is its light sampler: among the area
 //! lights and the environment, one light is chosen per estimate with
 //! probability proportional to its power (an alias table: O(1) whatever the
 //! number of emissive triangles). Delta lights are not part of that
@@ -24,12 +24,12 @@
 //! [`Light`] that dispatches to it, and its construction in `prepared.rs`
 //! (see `docs/architecture.md#where-things-go`).
 
-pub mod area;
+pub(crate) mod area;
 pub mod environment;
 pub mod punctual;
-pub mod set;
-pub mod sphere;
-pub mod triangle;
+pub(crate) mod set;
+pub(crate) mod sphere;
+pub(crate) mod triangle;
 
 use glam::Vec3A;
 
@@ -131,7 +131,7 @@ impl Light {
 
     /// Samples the light as seen from `p_ref` from two uniform 32-bit
     /// numbers (the environment chooses a texel from all their bits, area
-    /// lights use them as floats, [`unit_vec2`]; delta lights need none).
+    /// lights use them as floats, `unit_vec2`; delta lights need none).
     /// The density does not include the light's selection probability.
     /// `None` if the light sends nothing towards `p_ref` from this sample.
     // always inlined: at the integrator's delta-light loop the match then

@@ -114,7 +114,7 @@ impl LightSet {
 
     /// Light found by a ray that escapes the scene along the unit world
     /// direction `dir`: the environment's radiance, and where `dir` falls on
-    /// its map (for [`LightSet::environment_pdf_at`]). `None` without an
+    /// its map (for `LightSet::environment_pdf_at`). `None` without an
     /// environment or where it is black.
     #[inline]
     pub fn escaped(&self, dir: Vec3A) -> Option<(Vec3A, EnvPoint)> {

@@ -93,7 +93,7 @@ pub struct RasterSettings {
     /// specular term is the material's normalized glossy lobe times n.l (the
     /// path tracer's f_s cos(theta_i)), every term needs n.l > 0, and there is
     /// no output stage (no clamp, no scaling). See
-    /// [`crate::raster::lighting::SpecularTerm::radiometric`].
+    /// `crate::raster::lighting::SpecularTerm::radiometric`.
     pub radiometric: bool,
 }
 

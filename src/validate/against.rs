@@ -120,7 +120,7 @@ pub struct Prepared {
     _tmp: Option<tempfile::TempDir>,
 }
 
-/// Finds Mitsuba ([`python`], [`mitsuba_variants`]) and exports `scene_path`
+/// Finds Mitsuba ([`python`], `mitsuba_variants`) and exports `scene_path`
 /// into `keep` (or a temporary directory), where the runs will go.
 pub fn prepare(scene_path: &Path, keep: Option<&Path>) -> Result<Prepared> {
     let python = python();

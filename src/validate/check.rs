@@ -43,7 +43,7 @@ pub struct Check {
     pub pass: bool,
     /// Some sub-test beyond its threshold could not be trusted (a
     /// heavy-tailed estimate at this sample count, see
-    /// [`super::stats::mean_skewness`]): no evidence either way, so the
+    /// `super::stats::mean_skewness`): no evidence either way, so the
     /// row neither fails nor passes; `detail` names the spp that decides it.
     pub inconclusive: bool,
     /// Where the worst sub-test is, and anything else a reader needs.

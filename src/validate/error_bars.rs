@@ -3,7 +3,7 @@
 //! of independent renders, and `rendeq diff`'s z against its distribution.
 //!
 //! K renders of the Cornell box with the independent sampler and K seeds, at
-//! 2, 4 and 64 spp ([`SPP`]). For one sample count, split the K renders in
+//! 2, 4 and 64 spp (`SPP`). For one sample count, split the K renders in
 //! two halves; per pixel i, channel c and half h:
 //!
 //! - S, the sample variance of the half's K/2 pixel means (K/2 - 1 dof):
@@ -63,7 +63,7 @@ pub fn settings(level: Level) -> (u32, usize) {
     }
 }
 
-/// The renders: for each of [`SPP`], K films of the Cornell box at the
+/// The renders: for each of `SPP`, K films of the Cornell box at the
 /// level's resolution, each with its own seed (`render` adds the suite's).
 pub fn render_films(
     scenes: &Path,

@@ -10,9 +10,9 @@
 //! compares. BSDF sampling of a small bright light is heavy-tailed: at a
 //! finite spp a block's mean and its estimated variance are both too small,
 //! and a correct renderer would fail. So each film's tail is measured first
-//! (the skewness of each block's mean, [`stats::mean_skewness`]); a block's
+//! (the skewness of each block's mean, `stats::mean_skewness`); a block's
 //! test is not trusted where it or a neighbour is more skewed than
-//! [`MAX_SKEWNESS`], and a disagreement that only such sub-tests show makes
+//! `MAX_SKEWNESS`, and a disagreement that only such sub-tests show makes
 //! the row *inconclusive*, with the spp at which that film would be trusted
 //! ([docs](../../docs/guide/validation.md#heavy-tails-and-inconclusive-blocks)).
 

@@ -60,7 +60,7 @@ resolution = [16, 16]
 
 /// A closed box [-1, 1]^3 of grey Lambert walls, each wall 1 % wider than
 /// the box so that neighbouring walls overlap (no camera: see
-/// [`ROOM_CAMERA`], [`CORNER_CAMERA`]).
+/// [`ROOM_CAMERA`], `CORNER_CAMERA`).
 pub const CLOSED_BOX: &str = r#"
 [render]
 spp = 64
@@ -297,7 +297,7 @@ pub(crate) fn diagonal_sky() -> Environment {
 }
 
 /// The closed box (`box_text`: [`CLOSED_BOX`] or a variant) seen by
-/// [`CORNER_CAMERA`] under [`diagonal_sky`].
+/// `CORNER_CAMERA` under `diagonal_sky`.
 pub fn far_end_scene(box_text: &str, dir: &Path) -> Result<Scene> {
     let mut scene = parse(&format!("{CORNER_CAMERA}\n{box_text}"), dir)?;
     scene.environment = Some(Arc::new(diagonal_sky()));

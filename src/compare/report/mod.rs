@@ -3,7 +3,7 @@
 //! a self-contained `report.html` (no scripts, no external resources; images
 //! beside it, plots inline), all written atomically.
 //!
-//! [`images`] makes the images of the planes `compare` computed, `plots.rs`
+//! `images` makes the images of the planes `compare` computed, `plots.rs`
 //! the plots, `pages.rs` the two pages; this module writes the files.
 
 mod images;
