@@ -16,7 +16,7 @@
 //!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
 //!   independent sampler.
 //!
-//! Both kinds turn a 32-bit draw into a float the same way ([`unit_f32`]), so a
+//! Both kinds turn a 32-bit draw into a float the same way (`unit_f32`), so a
 //! routine that takes the 32 bits ([`Sampler::next_u32`],
 //! [`Sampler::next_2d_u32`]) and one that takes floats see the same numbers.
 
@@ -152,7 +152,7 @@ pub struct SampleRange {
 
 impl SampleRange {
     /// The largest sample index + 1 a range may reach (the film's sums hold
-    /// at most [`crate::repro_sum::MAX_TERMS`] samples per pixel).
+    /// at most `crate::repro_sum::MAX_TERMS` samples per pixel).
     pub const LIMIT: u32 = (1 << 31) - 1;
 
     /// `[start, end)`, or why it is not a range of samples.
@@ -251,7 +251,7 @@ impl Sampler {
     /// The sampler of the given kind for one (pixel, sample) pair; a render
     /// loop makes the [`PixelSampler`] once per pixel instead.
     #[inline]
-    pub fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
+    pub(crate) fn with_kind(kind: SamplerKind, seed: u64, pixel: u64, sample_index: u64) -> Self {
         PixelSampler::new(kind, seed, pixel).sample(sample_index)
     }
 
@@ -291,13 +291,13 @@ impl Sampler {
 /// A 32-bit fraction of [0, 1) as a float: its 24 high bits, which give every
 /// multiple of 2^-24 in [0, 1) exactly.
 #[inline]
-pub fn unit_f32(bits: u32) -> f32 {
+pub(crate) fn unit_f32(bits: u32) -> f32 {
     (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
 }
 
 /// Two 32-bit fractions as a point of [0, 1)^2 ([`unit_f32`]).
 #[inline]
-pub fn unit_vec2(bits: [u32; 2]) -> Vec2 {
+pub(crate) fn unit_vec2(bits: [u32; 2]) -> Vec2 {
     Vec2::new(unit_f32(bits[0]), unit_f32(bits[1]))
 }
 

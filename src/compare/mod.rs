@@ -2,7 +2,7 @@
 //! wrong against the full solution of the rendering equation.
 //!
 //! Data flows one way: scene -> path-traced film (light decomposition) and
-//! delta-light direct renders -> radiometric raster images -> [`analysis`]
+//! delta-light direct renders -> radiometric raster images -> `analysis`
 //! (fits, errors, shares, probes) -> [`report`] (PNG, EXR, HTML, markdown, JSON).
 //!
 //! The conventions that make the two renderers comparable (derived in
@@ -24,11 +24,11 @@
 //!   raster's ambient term multiplies, textures and coverage included.
 
 pub mod ambient;
-pub mod analysis;
-pub mod coverage;
-pub mod estimate;
+pub(crate) mod analysis;
+pub(crate) mod coverage;
+pub(crate) mod estimate;
 pub mod pixels;
-pub mod probes;
+pub(crate) mod probes;
 pub mod report;
 
 use std::f64::consts::PI;
@@ -63,7 +63,7 @@ pub struct CompareOptions {
     /// The raster's samples per pixel along each axis.
     pub supersampling: u32,
     /// PNG exposure of the radiance images in stops; `None` picks one
-    /// ([`auto_exposure`]).
+    /// (`auto_exposure`).
     pub exposure: Option<f32>,
     /// Progress messages and bars on stderr.
     pub progress: bool,
@@ -99,7 +99,7 @@ pub struct Image {
     pub stem: &'static str,
     pub title: &'static str,
     /// What it shows, in plain words.
-    pub caption: String,
+    pub(crate) caption: String,
     pub kind: ImageKind,
     pub rgb: Vec<DVec3>,
     /// Variance of each pixel's mean, for path-traced images.
@@ -142,7 +142,7 @@ fn value_name(v: impl clap::ValueEnum) -> String {
 /// The exposure (in half stops) that maps the 99th percentile of the
 /// beauty's luminance over reflecting surfaces (not emitters, not background)
 /// to 1, so the brightest lit surfaces are just not clipped.
-pub fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f32 {
+pub(crate) fn auto_exposure(beauty: &[DVec3], reflecting: impl Fn(usize) -> bool) -> f32 {
     let mut l: Vec<f64> = (0..beauty.len())
         .filter(|&i| reflecting(i))
         .map(|i| lum(beauty[i]))

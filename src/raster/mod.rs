@@ -9,14 +9,14 @@
 
 pub mod area_lights;
 mod attributes;
-pub mod clip;
+pub(crate) mod clip;
 mod environment;
 mod fragment;
-pub mod geometry;
+pub(crate) mod geometry;
 pub mod lighting;
-pub mod material;
-pub mod mipmap;
-pub mod pipeline;
+pub(crate) mod material;
+pub(crate) mod mipmap;
+pub(crate) mod pipeline;
 mod scene;
 mod setup;
 mod tiles;

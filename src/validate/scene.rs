@@ -10,9 +10,9 @@
 //! compares. BSDF sampling of a small bright light is heavy-tailed: at a
 //! finite spp a block's mean and its estimated variance are both too small,
 //! and a correct renderer would fail. So each film's tail is measured first
-//! (the skewness of each block's mean, [`stats::mean_skewness`]); a block's
+//! (the skewness of each block's mean, `stats::mean_skewness`); a block's
 //! test is not trusted where it or a neighbour is more skewed than
-//! [`MAX_SKEWNESS`], and a disagreement that only such sub-tests show makes
+//! `MAX_SKEWNESS`, and a disagreement that only such sub-tests show makes
 //! the row *inconclusive*, with the spp at which that film would be trusted
 //! ([docs](../../docs/guide/validation.md#heavy-tails-and-inconclusive-blocks)).
 
@@ -56,7 +56,7 @@ pub struct Pair {
 /// mean and of the whole image's mean, per channel
 /// ([`stats::mean_skewness`]).
 #[derive(Debug, Clone)]
-pub struct Tail {
+pub(crate) struct Tail {
     blocks_x: usize,
     blocks_y: usize,
     blocks: Vec<DVec3>,
@@ -87,7 +87,7 @@ impl Tail {
     /// eight neighbours, since a tail seen in one block is a tail its
     /// neighbour may have missed altogether (its mean and variance then
     /// both too small, and nothing in its own samples showing it).
-    pub fn skewness(&self, b: usize, c: usize) -> f64 {
+    pub(crate) fn skewness(&self, b: usize, c: usize) -> f64 {
         if b == self.blocks.len() {
             return self.image[c];
         }
@@ -106,7 +106,7 @@ impl Tail {
     }
 
     /// Whether the test of block `b`, channel `c` can be trusted.
-    pub fn trusted(&self, b: usize, c: usize) -> bool {
+    pub(crate) fn trusted(&self, b: usize, c: usize) -> bool {
         self.skewness(b, c) <= MAX_SKEWNESS
     }
 }

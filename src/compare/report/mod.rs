@@ -3,7 +3,7 @@
 //! a self-contained `report.html` (no scripts, no external resources; images
 //! beside it, plots inline), all written atomically.
 //!
-//! [`images`] makes the images of the planes `compare` computed, `plots.rs`
+//! `images` makes the images of the planes `compare` computed, `plots.rs`
 //! the plots, `pages.rs` the two pages; this module writes the files.
 
 mod images;
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, anyhow};
 use glam::DVec3;
 
-pub use images::{AmbientImages, ImageSet, LightImages, MainImages, images};
+pub(crate) use images::{AmbientImages, ImageSet, LightImages, MainImages, images};
 
 use super::analysis::{lum, to_plane};
 use super::{Comparison, Image, ImageKind};
