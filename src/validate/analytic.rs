@@ -21,6 +21,7 @@ use super::check::Check;
 use super::furnace::mean_row;
 use crate::bsdf::Bsdf;
 use crate::film::Film;
+use crate::light::punctual::{PunctualKind, PunctualLight};
 use crate::scene::{Scene, load_scene};
 use crate::settings::Strategy;
 
@@ -97,6 +98,32 @@ pub fn lights(
             rows.push(albedo_aov_row(&film, rho));
         }
     }
+    // a point light under the (now dark) rectangle, 0.9 above the patch:
+    // direct light only, Lo = rho/pi I cos(theta) / r^2 with theta = 0
+    let (i, h) = (5.0f32, 0.9f32);
+    scene.materials[1].emission = Vec3A::ZERO;
+    scene.punctual_lights.push(PunctualLight {
+        kind: PunctualKind::Point {
+            position: Vec3A::new(0.0, h, 0.0),
+            attenuation: [0.0, 0.0, 1.0],
+        },
+        intensity: Vec3A::splat(i),
+    });
+    scene.render.max_depth = 2;
+    scene.render.spp = 64 * scale;
+    let film = render(&scene, Strategy::Mis)?;
+    let expected = rho as f64 * std::f64::consts::FRAC_1_PI * i as f64 / (h as f64).powi(2);
+    // the camera sees the patch at 6 degrees, so the view spans up to
+    // delta = 0.027 along the plane, where cos / r^2 falls by
+    // (3/2) delta^2 / h^2 = 1.4e-3: that, not the noise, bounds the agreement
+    rows.push(mean_row(
+        "analytic",
+        "point light above the patch",
+        "closed form rho/pi I / r^2",
+        &film,
+        DVec3::splat(expected),
+        1.5e-3,
+    ));
     Ok(rows)
 }
 

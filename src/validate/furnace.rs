@@ -127,6 +127,33 @@ pub fn closed(
             ));
         }
     }
+    // a path cut at max_depth = d vertices sums the first d bounces:
+    // Le (1 + rho + ... + rho^(d-1)), so the depth rule shows in the value
+    let (rho, le, depth) = (0.5f32, 0.5f32, 3);
+    let mut scene = load_scene(scenes.join("furnace_sphere.toml"))?;
+    for m in &mut scene.materials {
+        m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
+        m.emission = Vec3A::splat(le);
+    }
+    scene.set_resolution(8, 8)?;
+    scene.render.spp = match level {
+        Level::Quick => 256,
+        Level::Full => 1024,
+    };
+    scene.render.max_depth = depth;
+    let film = render(&scene)?;
+    let l = le as f64 * (1.0 - (rho as f64).powi(depth)) / (1.0 - rho as f64);
+    rows.extend(film_rows(
+        "furnace",
+        &format!("furnace_sphere.toml rho {rho} Le {le}, max_depth {depth}"),
+        "closed form Le (1 - rho^d)/(1 - rho)",
+        &film,
+        DVec3::splat(l),
+        // without roulette the noise is small enough (stderr 1e-6) to show
+        // the f32 rounding of the path's products, 1e-5 here; the analytic
+        // rows allow the same
+        3e-5,
+    ));
     // a point light 5e-5 outside the box's x = 1 wall: a closed room stays
     // dark, however close to its wall the light outside is
     let mut scene = load_scene(scenes.join("furnace_box.toml"))?;
@@ -350,6 +377,11 @@ pub fn sky(
                     m.label
                 ),
             };
+            if m.label.starts_with("lambert") && tilt.is_none() && view == 30.0 {
+                let mut layered = scene.clone();
+                layered.render.layers = true;
+                rows.push(sky_layers_row(&render(&layered)?, &m.label));
+            }
             let row = mean_row("furnace", &name, expected_from, &film, expected, 2e-4);
             if tilt.is_none() && view == 30.0 {
                 bars.push((m.label.clone(), row.measured, row.expected));
@@ -358,4 +390,30 @@ pub fn sky(
         }
     }
     Ok((rows, bars))
+}
+
+/// The light decomposition of a sky furnace: a plane under the sky sees
+/// nothing but the sky, one bounce away, so all of its light is direct
+/// (light vertex 2) and its emitted and indirect layers are exactly 0.
+fn sky_layers_row(film: &Film, label: &str) -> Check {
+    let (worst, at) = film
+        .pixels
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let off = p.emitted.mean.abs() + p.indirect.mean.abs();
+            (off.max_element(), i)
+        })
+        .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
+    Check::exact(
+        "furnace",
+        format!("sky furnace {label} at 30 deg: emitted and indirect layers"),
+        "closed form: 0 (the sky is one bounce away)",
+        0.0,
+        worst,
+        format!(
+            "largest |emitted| + |indirect| over {} pixels, at pixel {at}",
+            film.pixels.len()
+        ),
+    )
 }
