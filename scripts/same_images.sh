@@ -15,6 +15,14 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 differ=0 total=0
+# compares the pair of images tagged $1
+same() {
+  total=$((total + 1))
+  if ! cmp -s "$out/old-$1.exr" "$out/new-$1.exr"; then
+    echo "DIFFER: $1"
+    differ=1
+  fi
+}
 for scene in "$root"/scenes/*.toml "$root"/scenes/bench/*.toml; do
   name=$(basename "$scene" .toml)
   [[ $name == *million* ]] && continue
@@ -28,11 +36,7 @@ for scene in "$root"/scenes/*.toml "$root"/scenes/bench/*.toml; do
           -o "$out/$which-$tag.exr" --png "$out/$which-$tag.png" >/dev/null 2>&1 ||
           { echo "FAIL to render: $which $tag"; differ=1; }
       done
-      total=$((total + 1))
-      if ! cmp -s "$out/old-$tag.exr" "$out/new-$tag.exr"; then
-        echo "DIFFER: $tag"
-        differ=1
-      fi
+      same "$tag"
     done
   done
   for shading in flat gouraud phong; do
@@ -46,11 +50,7 @@ for scene in "$root"/scenes/*.toml "$root"/scenes/bench/*.toml; do
           -o "$out/$which-$tag.exr" >/dev/null 2>&1 ||
           { echo "FAIL to rasterize: $which $tag"; differ=1; }
       done
-      total=$((total + 1))
-      if ! cmp -s "$out/old-$tag.exr" "$out/new-$tag.exr"; then
-        echo "DIFFER: $tag"
-        differ=1
-      fi
+      same "$tag"
     done
   done
 done

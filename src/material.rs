@@ -54,14 +54,4 @@ impl Material {
     pub fn is_emissive(&self) -> bool {
         self.emission.max_element() > 0.0
     }
-
-    /// Radiance emitted towards `wo` from a surface with geometric normal `ng`.
-    #[inline]
-    pub fn emitted(&self, ng: Vec3A, wo: Vec3A) -> Vec3A {
-        if self.two_sided || ng.dot(wo) > 0.0 {
-            self.emission
-        } else {
-            Vec3A::ZERO
-        }
-    }
 }

@@ -102,12 +102,7 @@ pub fn closed(
     };
     for file in ["furnace_sphere.toml", "furnace_box.toml"] {
         for &(rho, le) in cases {
-            let mut scene = load_scene(scenes.join(file))?;
-            for m in &mut scene.materials {
-                m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
-                m.emission = Vec3A::splat(le);
-            }
-            scene.set_resolution(8, 8)?;
+            let mut scene = lambert_furnace(scenes, file, rho, le)?;
             // Russian roulette skews the per-sample distribution: a few
             // hundred spp per pixel before a per-pixel z-test is fair
             scene.render.spp = match level {
@@ -130,12 +125,7 @@ pub fn closed(
     // a path cut at max_depth = d vertices sums the first d bounces:
     // Le (1 + rho + ... + rho^(d-1)), so the depth rule shows in the value
     let (rho, le, depth) = (0.5f32, 0.5f32, 3);
-    let mut scene = load_scene(scenes.join("furnace_sphere.toml"))?;
-    for m in &mut scene.materials {
-        m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
-        m.emission = Vec3A::splat(le);
-    }
-    scene.set_resolution(8, 8)?;
+    let mut scene = lambert_furnace(scenes, "furnace_sphere.toml", rho, le)?;
     scene.render.spp = match level {
         Level::Quick => 256,
         Level::Full => 1024,
@@ -156,15 +146,10 @@ pub fn closed(
     ));
     // a point light 5e-5 outside the box's x = 1 wall: a closed room stays
     // dark, however close to its wall the light outside is
-    let mut scene = load_scene(scenes.join("furnace_box.toml"))?;
-    for m in &mut scene.materials {
-        m.bsdf = Bsdf::lambert(Vec3A::splat(0.5));
-        m.emission = Vec3A::ZERO;
-    }
+    let mut scene = lambert_furnace(scenes, "furnace_box.toml", 0.5, 0.0)?;
     scene
         .punctual_lights
         .push(point_light(Vec3A::new(1.0 + 5e-5, 0.1, -0.2), 10.0));
-    scene.set_resolution(8, 8)?;
     scene.render.spp = 64;
     scene.render.max_depth = -1;
     let film = render(&scene)?;
@@ -177,6 +162,18 @@ pub fn closed(
         0.0,
     ));
     Ok(rows)
+}
+
+/// The bundled furnace `file` with every surface Lambertian of albedo
+/// `rho` and emitting `le`, at 8x8 pixels.
+fn lambert_furnace(scenes: &Path, file: &str, rho: f32, le: f32) -> Result<Scene> {
+    let mut scene = load_scene(scenes.join(file))?;
+    for m in &mut scene.materials {
+        m.bsdf = Bsdf::lambert(Vec3A::splat(rho));
+        m.emission = Vec3A::splat(le);
+    }
+    scene.set_resolution(8, 8)?;
+    Ok(scene)
 }
 
 /// An isotropic white point light of intensity `i` (inverse-square falloff).
