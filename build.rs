@@ -36,8 +36,8 @@ fn main() {
     write_bundled_scenes();
 }
 
-/// `bundled_scenes.rs` in cargo's output directory: every file under `scenes/`, by its path
-/// relative to it, as `include_bytes!`.
+/// Writes the generated source into cargo's output directory (`OUT_DIR`):
+/// every file under `scenes/`, by its path relative to it, as `include_bytes!`.
 fn write_bundled_scenes() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let mut files = Vec::new();

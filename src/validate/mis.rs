@@ -32,6 +32,7 @@ use super::Level;
 use super::analytic::{STRATEGIES, form_factor_corner};
 use super::check::Check;
 use super::furnace::mean_row;
+use super::shadows::lit_floor;
 use crate::film::Film;
 use crate::scene::{Scene, parse_scene};
 use crate::settings::Strategy;
@@ -39,81 +40,41 @@ use crate::settings::Strategy;
 const RHO: f64 = 0.8;
 
 /// The quad light: x and z in [-1, 1] at height 0.8, emitting down.
-pub(crate) const QUAD: &str = r#"
-[camera]
-position = [3, 0.2, 0.4]
-look_at = [0, 0, 0]
-fov = 0.02
-resolution = [4, 4]
-
-[render]
-max_depth = -1
-
-[[material]]
-name = "plane"
-type = "lambert"
-albedo = [0.8, 0.8, 0.8]
-
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [2, 2, 2]
-
-[[shape]]
-type = "quad"
-corner = [-5, 0, -5]
-edge_u = [0, 0, 10]
-edge_v = [10, 0, 0]
-material = "plane"
-
+fn quad() -> String {
+    lit_floor(
+        [3.0, 0.2, 0.4],
+        0.02,
+        QUAD_L as f32,
+        r#"
 [[shape]]
 type = "quad"
 corner = [-1, 0.8, -1]
 edge_u = [2, 0, 0]
 edge_v = [0, 0, 2]
 material = "light"
-"#;
+"#,
+    )
+}
 const QUAD_L: f64 = 2.0;
 const QUAD_H: f64 = 0.8;
 const QUAD_X: [f64; 2] = [-1.0, 1.0];
 const QUAD_Z: [f64; 2] = [-1.0, 1.0];
 
 /// The sphere light: radius 0.5, centre at height 0.6.
-pub(crate) const SPHERE: &str = r#"
-[camera]
-position = [3, 0.4, 0]
-look_at = [0, 0, 0]
-fov = 0.02
-resolution = [4, 4]
-
-[render]
-max_depth = -1
-
-[[material]]
-name = "plane"
-type = "lambert"
-albedo = [0.8, 0.8, 0.8]
-
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [2, 2, 2]
-
-[[shape]]
-type = "quad"
-corner = [-5, 0, -5]
-edge_u = [0, 0, 10]
-edge_v = [10, 0, 0]
-material = "plane"
-
+fn sphere() -> String {
+    lit_floor(
+        [3.0, 0.4, 0.0],
+        0.02,
+        SPHERE_L as f32,
+        r#"
 [[shape]]
 type = "sphere"
 center = [0, 0.6, 0]
 radius = 0.5
 material = "light"
-"#;
+"#,
+    )
+}
 const SPHERE_L: f64 = 2.0;
 const SPHERE_R: f64 = 0.5;
 const SPHERE_C: DVec3 = DVec3::new(0.0, 0.6, 0.0);
@@ -177,11 +138,11 @@ pub struct Case {
 
 /// The two scenes at the level's sample count.
 pub fn cases(dir: &Path, level: Level) -> Result<Vec<Case>> {
-    let mut quad = parse(QUAD, dir)?;
+    let mut quad = parse(&quad(), dir)?;
     quad.render.spp = spp(level);
     let (fq, quad_spread) =
         over_foot_points(&quad, |x, z| form_factor_rect(x, z, QUAD_X, QUAD_Z, QUAD_H));
-    let mut sphere = parse(SPHERE, dir)?;
+    let mut sphere = parse(&sphere(), dir)?;
     sphere.render.spp = spp(level);
     let (gs, sphere_spread) = over_foot_points(&sphere, |x, z| {
         let v = SPHERE_C - DVec3::new(x, 0.0, z);

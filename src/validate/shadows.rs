@@ -139,42 +139,32 @@ pub fn leak_cases() -> [(&'static str, &'static str); 3] {
     ]
 }
 
+/// A 4 x 4 view from `position` (`fov` in degrees) of a Lambert floor of
+/// albedo 0.8 (y = 0, 10 x 10), with a black material `light` emitting `le`
+/// and a black one `black`, at 256 spp; `shapes` are the scene's other
+/// `[[shape]]` entries (the light and whatever blocks it).
+pub(crate) fn lit_floor(position: [f32; 3], fov: f32, le: f32, shapes: &str) -> String {
+    let [x, y, z] = position;
+    format!(
+        "[camera]\nposition = [{x}, {y}, {z}]\nlook_at = [0, 0, 0]\nfov = {fov}\n\
+         resolution = [4, 4]\n\n[render]\nspp = 256\nmax_depth = -1\n\n\
+         [[material]]\nname = \"plane\"\ntype = \"lambert\"\nalbedo = [0.8, 0.8, 0.8]\n\n\
+         [[material]]\nname = \"light\"\ntype = \"lambert\"\nalbedo = [0, 0, 0]\n\
+         emission = [{le}, {le}, {le}]\n\n\
+         [[material]]\nname = \"black\"\ntype = \"lambert\"\nalbedo = [0, 0, 0]\n\n\
+         [[shape]]\ntype = \"quad\"\ncorner = [-5, 0, -5]\nedge_u = [0, 0, 10]\n\
+         edge_v = [10, 0, 0]\nmaterial = \"plane\"\n{shapes}"
+    )
+}
+
 /// A Lambert floor under a 2 x 1 quad light at height 1 (the bundled
 /// `rect_light.toml`), with a black quad 5e-5 below the light, larger than it.
-pub(crate) const BLOCKED_QUAD: &str = r#"
-[camera]
-position = [3, 0.3, 0.4]
-look_at = [0, 0, 0]
-fov = 0.1
-resolution = [4, 4]
-
-[render]
-spp = 256
-max_depth = -1
-
-[[material]]
-name = "plane"
-type = "lambert"
-albedo = [0.8, 0.8, 0.8]
-
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [5, 5, 5]
-
-[[material]]
-name = "black"
-type = "lambert"
-albedo = [0, 0, 0]
-
-[[shape]]
-type = "quad"
-corner = [-5, 0, -5]
-edge_u = [0, 0, 10]
-edge_v = [10, 0, 0]
-material = "plane"
-
+pub(crate) fn blocked_quad() -> String {
+    lit_floor(
+        [3.0, 0.3, 0.4],
+        0.1,
+        5.0,
+        r#"
 [[shape]]
 type = "quad"
 corner = [-1, 1, -0.5]
@@ -188,44 +178,18 @@ corner = [-1.5, 0.99995, -1]
 edge_u = [3, 0, 0]
 edge_v = [0, 0, 2]
 material = "black"
-"#;
+"#,
+    )
+}
 
 /// A Lambert floor under an emitting sphere (radius 0.5, centre at height 1)
 /// inside a black sphere 5e-5 larger.
-pub(crate) const SHADED_SPHERE: &str = r#"
-[camera]
-position = [3, 0.3, 0]
-look_at = [0, 0, 0]
-fov = 0.1
-resolution = [4, 4]
-
-[render]
-spp = 256
-max_depth = -1
-
-[[material]]
-name = "plane"
-type = "lambert"
-albedo = [0.8, 0.8, 0.8]
-
-[[material]]
-name = "light"
-type = "lambert"
-albedo = [0, 0, 0]
-emission = [10, 10, 10]
-
-[[material]]
-name = "black"
-type = "lambert"
-albedo = [0, 0, 0]
-
-[[shape]]
-type = "quad"
-corner = [-5, 0, -5]
-edge_u = [0, 0, 10]
-edge_v = [10, 0, 0]
-material = "plane"
-
+pub(crate) fn shaded_sphere() -> String {
+    lit_floor(
+        [3.0, 0.3, 0.0],
+        0.1,
+        10.0,
+        r#"
 [[shape]]
 type = "sphere"
 center = [0, 1, 0]
@@ -237,7 +201,9 @@ type = "sphere"
 center = [0, 1, 0]
 radius = 0.50005
 material = "black"
-"#;
+"#,
+    )
+}
 
 /// The exact row of a film that must be black.
 pub fn black_row(name: String, expected_from: &str, film: &Film) -> Check {
@@ -339,13 +305,13 @@ pub fn rows(
         &film,
     ));
     for (label, text) in [
-        ("quad light with a black quad 5e-5 below it", BLOCKED_QUAD),
+        ("quad light with a black quad 5e-5 below it", blocked_quad()),
         (
             "sphere light inside a black sphere 5e-5 larger",
-            SHADED_SPHERE,
+            shaded_sphere(),
         ),
     ] {
-        let mut scene = parse(text, dir.path())?;
+        let mut scene = parse(&text, dir.path())?;
         scene.render.spp *= spp_scale;
         for (strategy, sname) in STRATEGIES {
             let film = render(&scene, strategy)?;
