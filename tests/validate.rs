@@ -97,6 +97,24 @@ fn the_quick_suite_writes_its_reports() {
     assert!(html.matches("<svg").count() > 10 && html.contains("Convergence"));
 }
 
+/// The oracle of the mutation score (docs/testing.md#mutation-score): every
+/// row of `validate --full` passes at seed 0 on a correct build. The quick
+/// suite runs first, so that a mutant it catches costs 5 s, not 35.
+/// Opt-in (`-- --ignored`): `the_quick_suite_writes_its_reports` already
+/// runs the quick rows in CI, and the full suite is 35 s of 2 cores.
+#[test]
+#[ignore]
+fn the_full_suite_passes() {
+    for level in ["--quick", "--full"] {
+        let out = rendeq(&["validate", level, "--threads", "2"]);
+        assert!(
+            out.status.success(),
+            "validate {level} failed:\n{}",
+            String::from_utf8_lossy(&out.stdout)
+        );
+    }
+}
+
 /// The statistics of `rendeq validate SCENE` see a biased strategy: light
 /// sampling with the lamp 5 % too bright is what a light pdf 5 % too small
 /// would give (about 7 standard errors of the image means' difference here).
