@@ -21,6 +21,7 @@ pub(crate) mod distribution;
 pub mod export;
 pub(crate) mod falsecolor;
 pub mod film;
+pub mod filter;
 pub mod flip;
 pub mod frame;
 pub mod image_io;

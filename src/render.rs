@@ -13,6 +13,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
+use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::film::{Accumulator, Film, LayerSums};
@@ -287,8 +288,10 @@ fn trace(
                         starts.clear();
                         starts.extend((first..range.start + pass_end).map(|s| {
                             let mut sampler = pixel_sampler.sample(s as u64);
-                            let jitter = sampler.next_2d();
-                            let dir = cam.direction(x as f32 + jitter.x, y as f32 + jitter.y);
+                            let film = settings
+                                .filter
+                                .film_position(Vec2::new(x as f32, y as f32), sampler.next_2d());
+                            let dir = cam.direction(film.x, film.y);
                             (sampler, dir)
                         }));
                         let mut layers = layer_row.as_mut().map(|l| &mut l[x]);

@@ -14,13 +14,15 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, anyhow, bail, ensure};
 
 use crate::film::{Accumulator, LayerSums, PixelSums};
+use crate::filter::Filter;
 use crate::image_io::{Sniffed, sniff_file, write_atomically};
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
 use crate::sampler::{SampleRange, SamplerKind};
 use crate::settings::{IntegratorKind, RenderSettings, Strategy};
 
-/// The version this build writes and reads.
-pub(crate) const FORMAT_VERSION: u32 = 1;
+/// The version this build writes and reads. Version 2 added the filter;
+/// version 1 files, which predate filters, read as the box.
+pub(crate) const FORMAT_VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"RDQSTATE";
 /// Bytes of one serialized [`ReproSum3`].
 const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
@@ -68,6 +70,7 @@ impl RenderIdentity {
             rr_depth,
             seed,
             sampler,
+            filter,
             strategy,
             integrator,
             layers,
@@ -94,6 +97,7 @@ impl RenderIdentity {
             format!("{integrator:?}"),
             format!("{:?}", o.integrator),
         );
+        field("filter", filter.describe(), o.filter.describe());
         field("max_depth", max_depth.to_string(), o.max_depth.to_string());
         field("rr_depth", rr_depth.to_string(), o.rr_depth.to_string());
         field(
@@ -177,13 +181,18 @@ impl RenderState {
         }
         let version = r.u32()?;
         ensure!(
-            version == FORMAT_VERSION,
-            "format version {version}, but this rendeq reads version {FORMAT_VERSION}"
+            version == 1 || version == FORMAT_VERSION,
+            "format version {version}, but this rendeq reads versions 1 and {FORMAT_VERSION}"
         );
         let scene_hash = r.u64()?;
         let seed = r.u64()?;
         let mut codes = [0u8; 4];
         r.read_exact(&mut codes)?;
+        let (filter_code, filter_parameter) = if version >= 2 {
+            (r.u32()?, f32::from_bits(r.u32()?))
+        } else {
+            (0, 0.0)
+        };
         let max_depth = r.u32()? as i32;
         let rr_depth = r.u32()?;
         let width = r.u32()?;
@@ -191,7 +200,8 @@ impl RenderState {
         let truncated = r.u64()?;
         let nonfinite = r.u64()?;
         let range_count = r.u32()?;
-        let header = 8 + 4 + 8 + 8 + 4 + 4 * 4 + 8 + 8 + 4 + 8 * range_count as u64;
+        let filter_bytes = if version >= 2 { 8 } else { 0 };
+        let header = 8 + 4 + 8 + 8 + 4 + filter_bytes + 4 * 4 + 8 + 8 + 4 + 8 * range_count as u64;
         let layers = codes[2] == 1;
         let record = 4 + SUM_BYTES as u64 * if layers { 10 } else { 4 };
         let expected = header + width as u64 * height as u64 * record + 4;
@@ -264,6 +274,9 @@ impl RenderState {
         ensure!(codes[2] <= 1, "invalid layers flag {}", codes[2]);
         let integrator = integrator_from(codes[3])
             .ok_or_else(|| anyhow!("unknown integrator code {}", codes[3]))?;
+        let filter = filter_from(filter_code, filter_parameter).ok_or_else(|| {
+            anyhow!("unknown filter code {filter_code} or invalid parameter {filter_parameter}")
+        })?;
         let ranges = ranges
             .into_iter()
             .map(|(s, e)| SampleRange::new(s, e).map_err(|e| anyhow!("invalid range: {e}")))
@@ -294,6 +307,7 @@ impl RenderState {
                     rr_depth,
                     seed,
                     sampler,
+                    filter,
                     strategy,
                     integrator,
                     layers,
@@ -367,6 +381,9 @@ fn encode(
         s.layers as u8,
         integrator_code(s.integrator),
     ])?;
+    let (filter_code, filter_parameter) = filter_code(s.filter);
+    w.write_all(&filter_code.to_le_bytes())?;
+    w.write_all(&filter_parameter.to_bits().to_le_bytes())?;
     w.write_all(&s.max_depth.to_le_bytes())?;
     w.write_all(&s.rr_depth.to_le_bytes())?;
     w.write_all(&id.width.to_le_bytes())?;
@@ -417,6 +434,25 @@ fn read_sum(r: &mut impl Read) -> Result<SumParts> {
     let special = [buf[12], buf[13], buf[14]];
     let bins = std::array::from_fn(|c| std::array::from_fn(|b| word(c * BINS + b)));
     Ok((top, special, bins))
+}
+
+/// The filter's code and its one parameter (0 for the box).
+fn filter_code(f: Filter) -> (u32, f32) {
+    match f {
+        Filter::Box => (0, 0.0),
+        Filter::Tent { radius } => (1, radius),
+        Filter::Gaussian { stddev } => (2, stddev),
+    }
+}
+
+fn filter_from(code: u32, parameter: f32) -> Option<Filter> {
+    let valid = parameter.is_finite() && parameter > 0.0;
+    match code {
+        0 => Some(Filter::Box),
+        1 if valid => Some(Filter::Tent { radius: parameter }),
+        2 if valid => Some(Filter::Gaussian { stddev: parameter }),
+        _ => None,
+    }
 }
 
 fn sampler_code(s: SamplerKind) -> u8 {

@@ -6,6 +6,7 @@
 //! How a render runs (threads, progress, a stop flag) is not a setting: it
 //! changes no bit of the image ([`crate::render::RenderOptions`]).
 
+use crate::filter::Filter;
 use crate::sampler::SamplerKind;
 
 /// What a path-traced render computes, after the command line's overrides.
@@ -19,6 +20,8 @@ pub struct RenderSettings {
     pub rr_depth: u32,
     pub seed: u64,
     pub sampler: SamplerKind,
+    /// The pixel reconstruction filter, sampled by importance.
+    pub filter: Filter,
     /// Not in the scene file: `--strategy`.
     pub strategy: Strategy,
     /// Not in the scene file: `--integrator`.
@@ -37,6 +40,7 @@ impl Default for RenderSettings {
             rr_depth: 3,
             seed: 0,
             sampler: SamplerKind::Independent,
+            filter: Filter::Box,
             strategy: Strategy::Mis,
             integrator: IntegratorKind::Path,
             layers: false,

@@ -165,6 +165,7 @@ const LAYERS: &[&[&str]] = &[
         "distribution",
         "bilinear_distribution",
         "sampler",
+        "filter",
         "parallel",
         "repro_sum",
         "progress",

@@ -3,8 +3,10 @@
 //! `docs/guide/validation.md`). Conventions, matched one by one:
 //!
 //! - camera: `perspective` with `fov_axis` x, `lookat` from the same
-//!   position, target and up; film `hdrfilm` with a `box` filter (each pixel
-//!   the plain mean of its samples, as rendeq's film), RGB float32;
+//!   position, target and up; film `hdrfilm` with the scene's filter (`box`,
+//!   `tent` with its `radius`, `gaussian` with its `stddev`: Mitsuba splats
+//!   each sample with the filter's weights, rendeq draws its position from
+//!   the filter, and both converge to the same filtered image), RGB float32;
 //! - integrator: `path` with the same `max_depth` (both count path vertices,
 //!   -1 unlimited) and `rr_depth`; sampler `independent` with the scene's spp
 //!   and seed, as `$spp` and `$seed` defaults (`mitsuba -Dseed=3 scene.xml`;
@@ -39,6 +41,7 @@ use anyhow::{Context, Result, bail};
 use glam::{Affine3A, Vec2, Vec3, Vec3A};
 
 use crate::bsdf::Bsdf;
+use crate::filter::Filter;
 use crate::image_io::{rgb_channels, write_exr};
 use crate::light::environment::{EnvMap, latlong_direction};
 use crate::scene::file::{EnvironmentDesc, SceneFile, ShapeDesc};
@@ -168,7 +171,17 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
         x,
         "            <string name=\"component_format\" value=\"float32\"/>"
     )?;
-    writeln!(x, "            <rfilter type=\"box\"/>")?;
+    match r.filter {
+        Filter::Box => writeln!(x, "            <rfilter type=\"box\"/>")?,
+        Filter::Tent { radius } => writeln!(
+            x,
+            "            <rfilter type=\"tent\"><float name=\"radius\" value=\"{radius}\"/></rfilter>"
+        )?,
+        Filter::Gaussian { stddev } => writeln!(
+            x,
+            "            <rfilter type=\"gaussian\"><float name=\"stddev\" value=\"{stddev}\"/></rfilter>"
+        )?,
+    }
     writeln!(x, "        </film>")?;
     writeln!(x, "    </sensor>")?;
 

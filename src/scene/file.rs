@@ -54,6 +54,27 @@ pub struct RenderDesc {
     /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
     #[serde(default)]
     pub sampler: SamplerKind,
+    /// `"box"` (default), `"tent"` or `"gaussian"`: Mitsuba 3's filters,
+    /// sampled by importance ([`crate::filter`]).
+    #[serde(default)]
+    pub filter: FilterName,
+    /// The tent's radius in pixels (default 1); only with `filter = "tent"`.
+    #[serde(default)]
+    pub filter_radius: Option<f32>,
+    /// The Gaussian's standard deviation in pixels (default 0.5); only with
+    /// `filter = "gaussian"`.
+    #[serde(default)]
+    pub filter_stddev: Option<f32>,
+}
+
+/// `[render] filter`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterName {
+    #[default]
+    Box,
+    Tent,
+    Gaussian,
 }
 
 fn default_spp() -> u32 {
@@ -74,6 +95,9 @@ impl Default for RenderDesc {
             rr_depth: default_rr_depth(),
             seed: 0,
             sampler: SamplerKind::Independent,
+            filter: FilterName::Box,
+            filter_radius: None,
+            filter_stddev: None,
         }
     }
 }

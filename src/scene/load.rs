@@ -17,7 +17,7 @@ use glam::{Vec2, Vec3A};
 
 use super::document::{self, Entries};
 use super::environment::environment;
-use super::file::{SceneFile, ShapeDesc};
+use super::file::{FilterName, RenderDesc, SceneFile, ShapeDesc};
 use super::lights::{punctual_light, raster_settings};
 use super::materials::material;
 use super::obj::{ObjCache, ObjShape, load_obj, mtllib_files};
@@ -26,6 +26,7 @@ use super::transform::transform;
 use super::values::finite3;
 use super::{Mesh, RasterInputs, RenderSettings, Scene, SphereDesc};
 use crate::camera::Camera;
+use crate::filter::Filter;
 
 /// Reads and validates the scene at `path`.
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
@@ -95,6 +96,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
         rr_depth: r.rr_depth,
         seed: r.seed,
         sampler: r.sampler,
+        filter: render_filter(r)?,
         ..RenderSettings::default()
     };
 
@@ -300,4 +302,56 @@ fn check_emitters(scene: &Scene) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `[render] filter` with its one parameter: `filter_radius` belongs to the
+/// tent and `filter_stddev` to the Gaussian, each finite and positive.
+fn render_filter(r: &RenderDesc) -> Result<Filter> {
+    let positive = |v: Option<f32>, field: &str, default: f32| -> Result<f32> {
+        let v = v.unwrap_or(default);
+        ensure!(
+            v.is_finite() && v > 0.0,
+            "[render] {field} must be a finite number > 0 (pixels), got {v}"
+        );
+        Ok(v)
+    };
+    let stray = |field: &str, v: Option<f32>| -> Result<()> {
+        ensure!(
+            v.is_none(),
+            "[render] {field} does not apply to filter = \"{}\" (filter_radius is the tent's, filter_stddev the gaussian's)",
+            match r.filter {
+                FilterName::Box => "box",
+                FilterName::Tent => "tent",
+                FilterName::Gaussian => "gaussian",
+            }
+        );
+        Ok(())
+    };
+    Ok(match r.filter {
+        FilterName::Box => {
+            stray("filter_radius", r.filter_radius)?;
+            stray("filter_stddev", r.filter_stddev)?;
+            Filter::Box
+        }
+        FilterName::Tent => {
+            stray("filter_stddev", r.filter_stddev)?;
+            Filter::Tent {
+                radius: positive(
+                    r.filter_radius,
+                    "filter_radius",
+                    Filter::DEFAULT_TENT_RADIUS,
+                )?,
+            }
+        }
+        FilterName::Gaussian => {
+            stray("filter_radius", r.filter_radius)?;
+            Filter::Gaussian {
+                stddev: positive(
+                    r.filter_stddev,
+                    "filter_stddev",
+                    Filter::DEFAULT_GAUSSIAN_STDDEV,
+                )?,
+            }
+        }
+    })
 }

@@ -1,0 +1,279 @@
+//! Pixel reconstruction filters, by filter importance sampling (Ernst et al.
+//! 2006, as pbrt-v4's `FilterSampler`): each camera sample's offset from
+//! the pixel centre is drawn from the filter itself, with weight 1, and goes
+//! to that pixel alone. A pixel stays the plain mean of independent samples,
+//! so its variance layer stays the variance of that mean, and its
+//! expectation is the filter-weighted integral of the image plane that a
+//! splatting film (Mitsuba 3's) converges to:
+//!
+//!   I(p) = ∫ f(x - p) L(x) dx / ∫ f.
+//!
+//! The filters are Mitsuba 3's `box`, `tent` and `gaussian`, with its
+//! parameters and defaults; all are separable, f(x, y) = f(x) f(y), and
+//! non-negative, so exact inversion of each axis' CDF gives weight 1.
+//! Filters with negative lobes (Mitsuba's `mitchell`, `catmullrom`,
+//! `lanczos`) are not offered: their importance sampling needs signed
+//! weights, and then a pixel is no longer a mean of its samples.
+//! The derivation: [docs/theory/filters.md](../docs/theory/filters.md).
+
+use glam::Vec2;
+
+/// The scene file's `[render] filter` with its parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Filter {
+    /// Mitsuba's `box` (radius 0.5): a uniform offset in the pixel.
+    #[default]
+    Box,
+    /// Mitsuba's `tent`: f(x) = max(0, 1 - |x| / radius), radius 1 by default.
+    Tent { radius: f32 },
+    /// Mitsuba's `gaussian`: f(x) = max(0, exp(-x² / (2 σ²)) - exp(-8)),
+    /// windowed at 4 σ, σ = `stddev` (0.5 by default).
+    Gaussian { stddev: f32 },
+}
+
+/// The parameters are finite and positive (checked where a filter is read),
+/// so equality is reflexive.
+impl Eq for Filter {}
+
+impl Filter {
+    pub const DEFAULT_TENT_RADIUS: f32 = 1.0;
+    pub const DEFAULT_GAUSSIAN_STDDEV: f32 = 0.5;
+
+    /// Mitsuba's plugin name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::Box => "box",
+            Filter::Tent { .. } => "tent",
+            Filter::Gaussian { .. } => "gaussian",
+        }
+    }
+
+    /// The name with its parameter, as reports print it: `tent(radius=1)`.
+    pub fn describe(self) -> String {
+        match self {
+            Filter::Box => "box".into(),
+            Filter::Tent { radius } => format!("tent(radius={radius})"),
+            Filter::Gaussian { stddev } => format!("gaussian(stddev={stddev})"),
+        }
+    }
+
+    /// Half the width of the filter's support, in pixels.
+    pub fn radius(self) -> f32 {
+        match self {
+            Filter::Box => 0.5,
+            Filter::Tent { radius } => radius,
+            Filter::Gaussian { stddev } => 4.0 * stddev,
+        }
+    }
+
+    /// The unnormalized 1D profile f(x), as Mitsuba evaluates it.
+    pub fn eval_1d(self, x: f64) -> f64 {
+        match self {
+            Filter::Box => (x.abs() <= 0.5) as u32 as f64,
+            Filter::Tent { radius } => (1.0 - x.abs() / radius as f64).max(0.0),
+            Filter::Gaussian { stddev } => {
+                let s = stddev as f64;
+                let r = 4.0 * s;
+                let alpha = -1.0 / (2.0 * s * s);
+                ((alpha * x * x).exp() - (alpha * r * r).exp()).max(0.0)
+            }
+        }
+    }
+
+    /// The sample position in the image plane, in pixels, of the pixel whose
+    /// top-left corner is `corner`, for the uniform point `u` in [0, 1)²: the
+    /// corner plus `u` for the box (as before filters existed, to the bit),
+    /// the centre plus an offset drawn from the filter otherwise.
+    #[inline]
+    pub fn film_position(self, corner: Vec2, u: Vec2) -> Vec2 {
+        match self {
+            Filter::Box => corner + u,
+            _ => {
+                corner
+                    + Vec2::splat(0.5)
+                    + Vec2::new(self.sample_1d(u.x as f64), self.sample_1d(u.y as f64))
+            }
+        }
+    }
+
+    /// The inverse of the normalized CDF of [`Self::eval_1d`] at `u` in [0, 1].
+    pub fn sample_1d(self, u: f64) -> f32 {
+        match self {
+            Filter::Box => (u - 0.5) as f32,
+            Filter::Tent { radius } => {
+                // the CDF is 2u = (1 - |t|/r)² mirrored about 0
+                let r = radius as f64;
+                if u < 0.5 {
+                    (-r * (1.0 - (2.0 * u).sqrt())) as f32
+                } else {
+                    (r * (1.0 - (2.0 * (1.0 - u)).sqrt())) as f32
+                }
+            }
+            Filter::Gaussian { stddev } => gaussian_inverse_cdf(stddev as f64, u) as f32,
+        }
+    }
+
+    /// The normalized density of one axis' offset, f(x) / ∫ f.
+    pub fn pdf_1d(self, x: f64) -> f64 {
+        let total = match self {
+            Filter::Box => 1.0,
+            Filter::Tent { radius } => radius as f64,
+            Filter::Gaussian { stddev } => gaussian_cdf(stddev as f64, 4.0 * stddev as f64),
+        };
+        self.eval_1d(x) / total
+    }
+}
+
+/// ∫_{-r}^{t} (exp(-x²/(2σ²)) - exp(-r²/(2σ²))) dx with r = 4σ: the
+/// Gaussian's CDF (through erf) minus the window's constant.
+fn gaussian_cdf(s: f64, t: f64) -> f64 {
+    use statrs::function::erf::erf;
+    let r = 4.0 * s;
+    let k = s * std::f64::consts::SQRT_2;
+    let bias = (-8.0f64).exp(); // exp(-r²/(2σ²)) with r = 4σ
+    s * (std::f64::consts::PI / 2.0).sqrt() * (erf(t / k) + erf(r / k)) - bias * (t + r)
+}
+
+/// Solves gaussian_cdf(t) = u gaussian_cdf(r) by Newton's method safeguarded
+/// by bisection: the CDF is increasing on [-r, r], so the bracket [lo, hi]
+/// always holds the root, and a Newton step that leaves it is replaced by
+/// the bracket's midpoint. It stops when a step is below 10^-10 σ (far
+/// below an f32 pixel offset), about five steps; the bits depend on `u` alone.
+fn gaussian_inverse_cdf(s: f64, u: f64) -> f64 {
+    let r = 4.0 * s;
+    let target = u.clamp(0.0, 1.0) * gaussian_cdf(s, r);
+    let bias = (-8.0f64).exp();
+    let (mut lo, mut hi) = (-r, r);
+    let mut t = 0.0;
+    for _ in 0..64 {
+        let f = gaussian_cdf(s, t) - target;
+        if f > 0.0 {
+            hi = t;
+        } else {
+            lo = t;
+        }
+        let density = (-(t * t) / (2.0 * s * s)).exp() - bias;
+        let step = f / density;
+        let next = t - step;
+        if density > 0.0 && next > lo && next < hi {
+            t = next;
+            if step.abs() < 1e-10 * s {
+                break;
+            }
+        } else {
+            t = 0.5 * (lo + hi);
+        }
+        if hi - lo < 1e-10 * s {
+            break;
+        }
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FILTERS: [Filter; 5] = [
+        Filter::Box,
+        Filter::Tent { radius: 1.0 },
+        Filter::Tent { radius: 1.5 },
+        Filter::Gaussian { stddev: 0.5 },
+        Filter::Gaussian { stddev: 0.3 },
+    ];
+
+    /// The inverse CDF inverts the CDF: the integral of the pdf up to
+    /// sample_1d(u) is u, by midpoint quadrature of the formula.
+    #[test]
+    fn sample_1d_inverts_the_cdf_of_pdf_1d() {
+        for f in FILTERS {
+            let r = f.radius() as f64;
+            for i in 1..20 {
+                let u = i as f64 / 20.0;
+                let t = f.sample_1d(u) as f64;
+                assert!(t.abs() <= r, "{f:?} u {u}: {t}");
+                let n = 20_000;
+                let h = (t + r) / n as f64;
+                let cdf: f64 = (0..n)
+                    .map(|k| f.pdf_1d(-r + (k as f64 + 0.5) * h) * h)
+                    .sum();
+                assert!((cdf - u).abs() < 2e-6, "{f:?} u {u}: cdf {cdf}");
+            }
+        }
+    }
+
+    /// The pdf integrates to 1 and is symmetric.
+    #[test]
+    fn pdf_1d_is_normalized_and_even() {
+        for f in FILTERS {
+            let r = f.radius() as f64;
+            let n = 100_000;
+            let h = 2.0 * r / n as f64;
+            let total: f64 = (0..n)
+                .map(|k| f.pdf_1d(-r + (k as f64 + 0.5) * h) * h)
+                .sum();
+            assert!((total - 1.0).abs() < 1e-6, "{f:?}: {total}");
+            assert_eq!(f.pdf_1d(0.3), f.pdf_1d(-0.3));
+        }
+    }
+
+    /// Pearson's chi-square of 10^5 offsets in 32 bins of [-r, r] against
+    /// the pdf's integral over each bin (adjacent bins pooled until each
+    /// expects at least 5), at alpha 0.01 Sidak-corrected over the filters.
+    #[test]
+    fn sample_1d_follows_pdf_1d_by_chi_square() {
+        use rand_core::Rng;
+        use statrs::distribution::{ChiSquared, ContinuousCDF};
+        let alpha = -((-0.01f64).ln_1p() / FILTERS.len() as f64).exp_m1();
+        for (i, f) in FILTERS.into_iter().enumerate() {
+            let r = f.radius() as f64;
+            let (bins, n) = (32usize, 100_000usize);
+            let mut rng =
+                rand_pcg::Pcg32::new(0x853c_49e6_748f_ea9b + i as u64, 0xda3e_39cb_94b9_5bdb);
+            let mut observed = vec![0u64; bins];
+            for _ in 0..n {
+                let u = (rng.next_u32() >> 8) as f64 / (1u32 << 24) as f64;
+                let t = f.sample_1d(u) as f64;
+                let b = (((t + r) / (2.0 * r)) * bins as f64).floor() as usize;
+                observed[b.min(bins - 1)] += 1;
+            }
+            let width = 2.0 * r / bins as f64;
+            let expected: Vec<f64> = (0..bins)
+                .map(|b| {
+                    let steps = 200;
+                    let h = width / steps as f64;
+                    let lo = -r + b as f64 * width;
+                    n as f64
+                        * (0..steps)
+                            .map(|k| f.pdf_1d(lo + (k as f64 + 0.5) * h) * h)
+                            .sum::<f64>()
+                })
+                .collect();
+            let (mut statistic, mut cells, mut o, mut e) = (0.0, 0usize, 0.0, 0.0);
+            for b in 0..bins {
+                o += observed[b] as f64;
+                e += expected[b];
+                if e >= 5.0 || b == bins - 1 {
+                    statistic += (o - e) * (o - e) / e.max(1e-300);
+                    cells += 1;
+                    (o, e) = (0.0, 0.0);
+                }
+            }
+            let p = 1.0 - ChiSquared::new((cells - 1) as f64).unwrap().cdf(statistic);
+            assert!(
+                p > alpha,
+                "{f:?}: chi-square {statistic:.1} in {cells} cells, p {p:.2e}"
+            );
+        }
+    }
+
+    /// The box keeps the position it had before filters: corner + u, to the bit.
+    #[test]
+    fn box_is_the_corner_plus_u() {
+        let u = Vec2::new(0.123_456_7, 0.987_654_3);
+        assert_eq!(
+            Filter::Box.film_position(Vec2::new(7.0, 3.0), u),
+            Vec2::new(7.0, 3.0) + u
+        );
+    }
+}
