@@ -63,6 +63,7 @@ fn write_rgb(path: &Path, w: u32, h: u32, px: &[Vec3]) {
             ("G".into(), ch(1)),
             ("B".into(), ch(2)),
         ],
+        &[],
     )
     .expect("write EXR");
 }

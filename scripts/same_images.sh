@@ -8,7 +8,9 @@
 #   scripts/same_images.sh OLD_BINARY NEW_BINARY [SPP] [RESOLUTION]
 #
 # SPP defaults to 4 and RESOLUTION to 64x48 (small, so the run takes a minute
-# or two); exit 0 when every pair is identical, 1 otherwise.
+# or two); exit 0 when every pair is identical, 1 otherwise. "The same bits"
+# is the pixels of every channel, as NEW's `rendeq info` hashes them (the
+# headers differ: they name the build that wrote them).
 set -euo pipefail
 old=$1 new=$2 spp=${3:-4} res=${4:-64x48}
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -18,7 +20,8 @@ differ=0 total=0
 # compares the pair of images tagged $1
 same() {
   total=$((total + 1))
-  if ! cmp -s "$out/old-$1.exr" "$out/new-$1.exr"; then
+  if [[ "$("$new" info "$out/old-$1.exr" | grep '^pixels')" != \
+        "$("$new" info "$out/new-$1.exr" | grep '^pixels')" ]]; then
     echo "DIFFER: $1"
     differ=1
   fi

@@ -11,7 +11,11 @@
 //!
 //! EXR layout (one part, f32): an image's plain `R`, `G`, `B` (every viewer
 //! shows them), further layers as `<layer>.<channel>`; the path tracer's
-//! channels are listed at `crate::film::film_channels`.
+//! channels are listed at `crate::film::film_channels`. The header carries
+//! text pairs (what made the image, [`crate::provenance`]) as one string
+//! attribute, `provenance`, of `key=value` lines in order: the exr crate
+//! writes custom attributes from a hash map, in no fixed order, and one
+//! attribute keeps the file's bytes a function of its contents.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -42,8 +46,19 @@ pub fn rgb_channels(prefix: &str, plane: &Plane, names: [&str; 3]) -> [Channel; 
     })
 }
 
-/// Writes named f32 channels as a single-part EXR (ZIP compression), atomically.
-pub fn write_exr(path: &Path, width: u32, height: u32, channels: Vec<Channel>) -> Result<()> {
+/// The header attribute that holds the text pairs.
+const PROVENANCE_ATTRIBUTE: &str = "provenance";
+
+/// Writes named f32 channels as a single-part EXR (ZIP compression),
+/// atomically, with the text pairs `header` in its header (see the module
+/// documentation).
+pub fn write_exr(
+    path: &Path,
+    width: u32,
+    height: u32,
+    channels: Vec<Channel>,
+    header: &[(String, String)],
+) -> Result<()> {
     let n = width as usize * height as usize;
     ensure!(
         channels.iter().all(|(_, v)| v.len() == n),
@@ -53,15 +68,69 @@ pub fn write_exr(path: &Path, width: u32, height: u32, channels: Vec<Channel>) -
         .into_iter()
         .map(|(name, v)| AnyChannel::new(name.as_str(), FlatSamples::F32(v)))
         .collect();
+    let mut attributes = LayerAttributes::default();
+    if !header.is_empty() {
+        let lines: String = header.iter().map(|(k, v)| format!("{k}={v}\n")).collect();
+        // EXR strings are bytes: UTF-8 is kept as it is
+        attributes.other.insert(
+            Text::from(PROVENANCE_ATTRIBUTE),
+            AttributeValue::Text(Text::from_slice_unchecked(lines.as_bytes())),
+        );
+    }
     let layer = Layer::new(
         (width as usize, height as usize),
-        LayerAttributes::default(),
+        attributes,
         Encoding::SMALL_LOSSLESS,
         AnyChannels::sort(list),
     );
     let image = Image::from_layer(layer);
     write_atomically(path, |tmp| {
         image.write().to_file(tmp).map_err(|e| anyhow!("{e}"))
+    })
+}
+
+/// What an EXR's first part holds, read from its header alone.
+#[derive(Debug, Clone)]
+pub struct ExrHeader {
+    pub width: u32,
+    pub height: u32,
+    pub channels: Vec<String>,
+    /// The text pairs [`write_exr`] wrote, in order; empty for an EXR
+    /// another program wrote.
+    pub text: Vec<(String, String)>,
+}
+
+/// Reads an EXR's header (not its pixels).
+pub fn read_exr_header(path: &Path) -> Result<ExrHeader> {
+    check_format(path, ImageFormat::OpenExr)?;
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| anyhow!("cannot read EXR {}: {e}", path.display()))?;
+    let header = meta
+        .headers
+        .first()
+        .ok_or_else(|| anyhow!("EXR {} has no image part", path.display()))?;
+    let text = match header
+        .own_attributes
+        .other
+        .get(&Text::from(PROVENANCE_ATTRIBUTE))
+    {
+        Some(AttributeValue::Text(t)) => String::from_utf8_lossy(t.as_slice())
+            .lines()
+            .filter_map(|l| l.split_once('='))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+        _ => Vec::new(),
+    };
+    Ok(ExrHeader {
+        width: header.layer_size.0 as u32,
+        height: header.layer_size.1 as u32,
+        channels: header
+            .channels
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect(),
+        text,
     })
 }
 

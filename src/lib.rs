@@ -34,6 +34,7 @@ pub mod parallel;
 pub(crate) mod plot;
 pub mod prepared;
 pub(crate) mod progress;
+pub mod provenance;
 pub mod raster;
 pub mod render;
 pub mod render_state;

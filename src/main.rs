@@ -47,6 +47,8 @@ enum Command {
     Material(cli::material::MaterialArgs),
     /// Write the scene for another renderer (Mitsuba 3).
     Export(cli::export::ExportArgs),
+    /// What made an EXR: the build, scene files, settings and command in its header.
+    Info(cli::info::InfoArgs),
 }
 
 fn main() -> ExitCode {
@@ -81,6 +83,7 @@ fn main() -> ExitCode {
         Command::Converge(a) => cli::converge::run(a),
         Command::Material(a) => cli::material::run(a),
         Command::Export(a) => cli::export::run(a),
+        Command::Info(a) => cli::info::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

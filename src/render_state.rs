@@ -16,6 +16,7 @@ use anyhow::{Context, Result, anyhow, bail, ensure};
 use crate::film::{Accumulator, LayerSums, PixelSums};
 use crate::filter::Filter;
 use crate::image_io::{Sniffed, sniff_file, write_atomically};
+use crate::provenance::Provenance;
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
 use crate::sampler::{SampleRange, SamplerKind};
 use crate::settings::{IntegratorKind, RenderSettings, Strategy};
@@ -33,10 +34,15 @@ const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
 /// `settings.spp` is no part of it (the parts of one render hold other
 /// sample ranges) and is not stored: a state read from a file or merged
 /// has there the samples per pixel its ranges ask for.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct RenderIdentity {
-    /// FNV-1a 64 of the scene file and every file it loads ([`scene_hash`]).
+    /// FNV-1a 64 of the scene file and every file it loads
+    /// ([`crate::provenance::scene_hash`]).
     pub(crate) scene_hash: u64,
+    /// The build and the scene's files ([`Provenance::of_scene`]), carried
+    /// into the EXR header; not compared (the hash is), and empty for a
+    /// version-1 state.
+    pub origin: Provenance,
     /// The integrator too: the tuned and the textbook path tracer have the
     /// same expectation but other samples, so parts of the two do not merge.
     pub settings: RenderSettings,
@@ -47,12 +53,23 @@ pub struct RenderIdentity {
 impl RenderIdentity {
     /// The identity of rendering `scene` (after CLI overrides).
     pub fn of(scene: &crate::scene::Scene) -> Result<Self> {
+        let (origin, scene_hash) = Provenance::of_scene(scene)?;
         Ok(Self {
-            scene_hash: scene_hash(&scene.files)?,
+            scene_hash,
+            origin,
             settings: scene.render,
             width: scene.camera.width,
             height: scene.camera.height,
         })
+    }
+
+    /// The header of an image of `ranges` of this render: the origin, the
+    /// settings, the samples and this process's command line.
+    pub fn provenance(&self, ranges: &[SampleRange]) -> Provenance {
+        self.origin
+            .clone()
+            .with_render(&self.settings, (self.width, self.height), ranges)
+            .with_command()
     }
 
     /// What differs between two identities, as "field a vs b" phrases.
@@ -114,31 +131,6 @@ impl RenderIdentity {
     }
 }
 
-/// FNV-1a 64 (Fowler, Noll, Vo) of the files' contents, in path order, each
-/// framed by its length: it detects a changed scene, OBJ, MTL or image file,
-/// not a deliberate collision. Paths themselves are not hashed, so the same
-/// scene checked out at different places on different machines agrees.
-pub(crate) fn scene_hash(files: &[PathBuf]) -> Result<u64> {
-    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut files: Vec<&PathBuf> = files.iter().collect();
-    files.sort();
-    files.dedup();
-    let mut h = OFFSET;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            h = (h ^ b as u64).wrapping_mul(PRIME);
-        }
-    };
-    for f in files {
-        let bytes =
-            std::fs::read(f).with_context(|| format!("cannot read {} to hash it", f.display()))?;
-        eat(&(bytes.len() as u64).to_le_bytes());
-        eat(&bytes);
-    }
-    Ok(h)
-}
-
 /// A render's exact sums and what they are the sums of.
 #[derive(Debug, Clone)]
 pub struct RenderState {
@@ -193,6 +185,13 @@ impl RenderState {
         } else {
             (0, 0.0)
         };
+        let origin_len = if version >= 2 { r.u32()? } else { 0 };
+        ensure!(
+            (origin_len as u64) < len,
+            "truncated or corrupt: its provenance announces {origin_len} bytes, the file has {len}"
+        );
+        let mut origin = vec![0u8; origin_len as usize];
+        r.read_exact(&mut origin)?;
         let max_depth = r.u32()? as i32;
         let rr_depth = r.u32()?;
         let width = r.u32()?;
@@ -200,7 +199,11 @@ impl RenderState {
         let truncated = r.u64()?;
         let nonfinite = r.u64()?;
         let range_count = r.u32()?;
-        let filter_bytes = if version >= 2 { 8 } else { 0 };
+        let filter_bytes = if version >= 2 {
+            8 + 4 + origin_len as u64
+        } else {
+            0
+        };
         let header = 8 + 4 + 8 + 8 + 4 + filter_bytes + 4 * 4 + 8 + 8 + 4 + 8 * range_count as u64;
         let layers = codes[2] == 1;
         let record = 4 + SUM_BYTES as u64 * if layers { 10 } else { 4 };
@@ -277,6 +280,10 @@ impl RenderState {
         let filter = filter_from(filter_code, filter_parameter).ok_or_else(|| {
             anyhow!("unknown filter code {filter_code} or invalid parameter {filter_parameter}")
         })?;
+        let origin = std::str::from_utf8(&origin)
+            .ok()
+            .and_then(Provenance::from_lines)
+            .ok_or_else(|| anyhow!("invalid provenance lines"))?;
         let ranges = ranges
             .into_iter()
             .map(|(s, e)| SampleRange::new(s, e).map_err(|e| anyhow!("invalid range: {e}")))
@@ -301,6 +308,7 @@ impl RenderState {
         Ok(Self {
             identity: RenderIdentity {
                 scene_hash,
+                origin,
                 settings: RenderSettings {
                     spp: requested.min(u32::MAX as u64) as u32,
                     max_depth,
@@ -384,6 +392,9 @@ fn encode(
     let (filter_code, filter_parameter) = filter_code(s.filter);
     w.write_all(&filter_code.to_le_bytes())?;
     w.write_all(&filter_parameter.to_bits().to_le_bytes())?;
+    let origin = id.origin.to_lines();
+    w.write_all(&(origin.len() as u32).to_le_bytes())?;
+    w.write_all(origin.as_bytes())?;
     w.write_all(&s.max_depth.to_le_bytes())?;
     w.write_all(&s.rr_depth.to_le_bytes())?;
     w.write_all(&id.width.to_le_bytes())?;
@@ -659,8 +670,17 @@ pub fn merge(parts: Vec<Part>, allow_gaps: bool) -> Result<RenderState> {
         total <= MAX_TERMS,
         "the parts hold {total} samples per pixel, more than the {MAX_TERMS} one state can hold"
     );
+    let commits = distinct(
+        parts
+            .iter()
+            .filter_map(|p| p.state.identity.origin.get("rendeq.commit")),
+    );
     let mut parts = parts.into_iter();
     let mut merged = parts.next().expect("one part").state;
+    if commits.contains(',') {
+        // parts of one render from several builds: the header names them all
+        merged.identity.origin = merged.identity.origin.with("commit", commits);
+    }
     for p in parts {
         merged.film.merge(&p.state.film);
         merged.ranges.extend(p.state.ranges);
@@ -669,6 +689,17 @@ pub fn merge(parts: Vec<Part>, allow_gaps: bool) -> Result<RenderState> {
     // as a state read from a file has it
     merged.identity.settings.spp = merged.requested().min(u32::MAX as u64) as u32;
     Ok(merged)
+}
+
+/// The distinct values, in first-seen order, joined by ", ".
+fn distinct<'a>(values: impl Iterator<Item = &'a str>) -> String {
+    let mut seen: Vec<&str> = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen.join(", ")
 }
 
 /// Sorted disjoint ranges with touching ones joined.

@@ -181,7 +181,7 @@ const LAYERS: &[&[&str]] = &[
         "falsecolor",
     ],
     &["camera", "shape", "bsdf", "material", "light", "settings"],
-    &["scene", "export"],
+    &["scene", "export", "provenance"],
     &["accel", "prepared", "film"],
     &["integrator", "render", "render_state"],
     &["raster"],

@@ -45,7 +45,7 @@ fn cli_writes_identical_exr_bits_for_threads_1_and_2() {
                 .arg(&out),
         );
         assert!(out.with_extension("png").is_file(), "PNG beside the EXR");
-        files.push(std::fs::read(&out).unwrap());
+        files.push(exr_contents(&out));
     }
     assert_eq!(files[0], files[1]);
 }

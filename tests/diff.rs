@@ -42,7 +42,7 @@ fn write(path: &Path, film: &Film, k: f32, variance: bool) {
         .into_iter()
         .filter(|(n, _)| variance || matches!(n.as_str(), "R" | "G" | "B"))
         .collect();
-    write_exr(path, film.width, film.height, ch).unwrap();
+    write_exr(path, film.width, film.height, ch, &[]).unwrap();
 }
 
 fn json(path: &Path) -> serde_json::Value {
@@ -215,8 +215,8 @@ fn non_finite_pixels_are_counted_located_and_fail() {
             .collect()
     };
     let (img, reference) = (dir.path().join("nan.exr"), dir.path().join("ref.exr"));
-    write_exr(&img, w, h, plane(true)).unwrap();
-    write_exr(&reference, w, h, plane(false)).unwrap();
+    write_exr(&img, w, h, plane(true), &[]).unwrap();
+    write_exr(&reference, w, h, plane(false), &[]).unwrap();
     let out = rendeq(&["diff", s(&img), s(&reference)]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
@@ -265,6 +265,7 @@ fn images_without_noise_get_metrics_but_no_verdict() {
         ["R", "G", "B"]
             .map(|c| (c.to_string(), vec![1.0f32; 4]))
             .to_vec(),
+        &[],
     )
     .unwrap();
     let out = rendeq(&["diff", s(&pa), s(&small)]);

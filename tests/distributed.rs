@@ -120,7 +120,7 @@ fn single(dir: &Path, spp: u32, extra: &[&str]) -> PathBuf {
 fn cli_merge_of_ranges_is_bit_identical_to_one_render() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let want = std::fs::read(single(d, 19, &["--threads", "2"])).unwrap();
+    let want = exr_contents(&single(d, 19, &["--threads", "2"]));
     let parts = [
         part(d, 0, 5, &["--threads", "1"]),
         part(d, 5, 6, &["--threads", "2"]),
@@ -139,7 +139,7 @@ fn cli_merge_of_ranges_is_bit_identical_to_one_render() {
         "--state",
         s(&state),
     ]);
-    assert!(std::fs::read(&out).unwrap() == want, "merged EXR differs");
+    assert!(exr_contents(&out) == want, "merged EXR differs");
     assert!(out.with_extension("png").is_file());
     // a merged state merges further, and a part's own EXR is its range alone
     let m = RenderState::read(&state).unwrap();
@@ -362,7 +362,7 @@ fn incomplete_parts_and_status() {
         s(&resumed),
     ]);
     rendeq_ok(&["merge", s(&a), s(&unfinished), "-o", s(&o)]);
-    assert!(std::fs::read(&o).unwrap() == std::fs::read(single(d, 8, &[])).unwrap());
+    assert!(exr_contents(&o) == exr_contents(&single(d, 8, &[])));
     // resuming with other settings is refused
     let e = fails(&[
         "render",
@@ -437,7 +437,7 @@ fn sigkill_then_resume_is_bit_identical_to_an_uninterrupted_render() {
     );
     let whole = d.join("whole.exr");
     rendeq_ok(&args(&whole).iter().map(String::as_str).collect::<Vec<_>>());
-    assert!(std::fs::read(&killed_exr).unwrap() == std::fs::read(&whole).unwrap());
+    assert!(exr_contents(&killed_exr) == exr_contents(&whole));
     assert!(RenderState::read(&state).unwrap().is_complete());
 }
 
@@ -481,7 +481,7 @@ fn time_budget_renders_whole_passes_and_reports_the_spp() {
         "-o",
         s(&fixed),
     ]);
-    assert!(std::fs::read(&exr).unwrap() == std::fs::read(&fixed).unwrap());
+    assert!(exr_contents(&exr) == exr_contents(&fixed));
 }
 
 #[test]

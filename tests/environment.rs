@@ -160,6 +160,7 @@ fn write_rgb_exr(path: &Path, t: &Texture) {
             ("G".into(), ch(1)),
             ("B".into(), ch(2)),
         ],
+        &[],
     )
     .unwrap();
 }

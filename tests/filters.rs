@@ -168,7 +168,7 @@ fn filtered_parts_merge_exactly() {
         "-o",
         s(&merged),
     ]);
-    assert!(std::fs::read(&merged).unwrap() == std::fs::read(d.join("one.exr")).unwrap());
+    assert!(exr_contents(&merged) == exr_contents(&d.join("one.exr")));
 
     let tent = edge_scene(&[("filter", "\"tent\"")])
         .render("spp", 8)

@@ -274,6 +274,7 @@ fn an_image_of_another_format_than_its_name_says_is_named_as_what_it_is() {
             ("G".into(), vec![0.5]),
             ("B".into(), vec![0.5]),
         ],
+        &[],
     )
     .unwrap();
     std::fs::copy(d.join("real.exr"), d.join("wood.png")).unwrap();

@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::exr_contents;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -44,12 +46,9 @@ fn gnu_parallel_script_merges_to_the_single_render() {
         .output()
         .unwrap();
     assert!(status.status.success());
-    let merged = std::fs::read(out.join("merged.exr")).unwrap();
-    assert!(
-        merged == std::fs::read(&single).unwrap(),
-        "merged EXR differs"
-    );
+    let merged = exr_contents(&out.join("merged.exr"));
+    assert!(merged == exr_contents(&single), "merged EXR differs");
     // run again: finished parts resume with nothing left to do, same bits
     run(&[]);
-    assert!(std::fs::read(out.join("merged.exr")).unwrap() == merged);
+    assert!(exr_contents(&out.join("merged.exr")) == merged);
 }

@@ -135,6 +135,7 @@ fn a_flat_normal_map_renders_as_no_map() {
             ("G".into(), half(16)),
             ("B".into(), vec![1.0; 16]),
         ],
+        &[],
     )
     .unwrap();
     // and the nearest 16- and 8-bit values: 2c - 1 = eps = 1/65535 or 1/255 in

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 
-use rendeq::image_io::write_rgb8_png;
+use rendeq::image_io::{read_exr_header, write_rgb8_png};
+use rendeq::provenance::Provenance;
 use rendeq::validate::image_diff::{DiffOptions, Side, diff};
 
 use super::CheckFailed;
@@ -81,6 +82,7 @@ pub fn run(a: DiffArgs) -> Result<()> {
             extra.display()
         );
     }
+    warn_unlike(&a);
     let opts = DiffOptions {
         block: a.block,
         alpha: a.alpha,
@@ -102,4 +104,38 @@ pub fn run(a: DiffArgs) -> Result<()> {
         return Err(CheckFailed("the images differ".into()).into());
     }
     Ok(())
+}
+
+/// Warns on stderr when the files' headers say they are images of different
+/// things: another scene (by its files' hash), `max_depth`, filter or
+/// resolution. Seeds, sample counts, samplers and strategies change the
+/// noise, not the expectation, and are what a comparison varies. Files
+/// without rendeq's provenance (another renderer's) are not compared.
+fn warn_unlike(a: &DiffArgs) {
+    let files = a
+        .images
+        .iter()
+        .chain(&a.image_runs)
+        .chain(&a.reference_runs);
+    let known: Vec<(&PathBuf, Provenance)> = files
+        .filter_map(|f| {
+            let h = read_exr_header(f).ok()?;
+            let p = Provenance::from_attributes(&h.text);
+            (!p.entries.is_empty()).then_some((f, p))
+        })
+        .collect();
+    let Some((first, base)) = known.first() else {
+        return;
+    };
+    for (f, p) in &known[1..] {
+        let d = base.expectation_differences(p);
+        if !d.is_empty() {
+            eprintln!(
+                "warning: {} and {} are not images of the same thing ({}): a difference is expected",
+                first.display(),
+                f.display(),
+                d.join(", ")
+            );
+        }
+    }
 }

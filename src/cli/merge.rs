@@ -102,7 +102,7 @@ pub fn run(a: MergeArgs) -> Result<()> {
         &exr_path,
         &png_path,
         &film,
-        merged.identity.settings.layers,
+        (&merged.identity, &merged.ranges),
         a.exposure,
     )?;
     if let Some(s) = &a.state {

@@ -8,6 +8,7 @@ pub mod converge;
 pub mod diff;
 pub mod export;
 pub mod flags;
+pub mod info;
 pub mod job;
 pub mod material;
 pub mod merge;
@@ -25,6 +26,8 @@ use anyhow::{Context, Result, bail};
 
 use rendeq::film::{Film, film_channels};
 use rendeq::image_io::{write_exr, write_png};
+use rendeq::render_state::RenderIdentity;
+use rendeq::sampler::SampleRange;
 use rendeq::scene::Scene;
 
 /// The PNG path: `--png`, or the EXR's path with .png; never the EXR itself.
@@ -41,15 +44,23 @@ pub fn png_path(exr: &Path, png: Option<&Path>) -> Result<PathBuf> {
     Ok(png)
 }
 
-/// A path-traced film as the EXR (every channel of `film_channels`) and the PNG.
+/// A path-traced film of `ranges` of the render `identity` as the EXR
+/// (every channel of `film_channels`, and the provenance in its header) and
+/// the PNG.
 pub fn write_images(
     exr: &Path,
     png: &Path,
     film: &Film,
-    layers: bool,
+    (identity, ranges): (&RenderIdentity, &[SampleRange]),
     exposure: f32,
 ) -> Result<()> {
-    write_exr(exr, film.width, film.height, film_channels(film, layers))?;
+    write_exr(
+        exr,
+        film.width,
+        film.height,
+        film_channels(film, identity.settings.layers),
+        &identity.provenance(ranges).entries,
+    )?;
     write_png(png, film.width, film.height, &film.beauty(), exposure)
         .with_context(|| "writing the PNG")
 }

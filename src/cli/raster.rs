@@ -11,6 +11,7 @@ use clap::ValueEnum;
 
 use rendeq::image_io::{Channel, rgb_channels, write_exr, write_png};
 use rendeq::parallel::with_threads;
+use rendeq::provenance::Provenance;
 use rendeq::raster::area_lights::{emitters, proxy_lights};
 use rendeq::raster::{
     DrawOptions, LightingModel, OutputMode, RasterLight, RasterScene, ShadingMethod,
@@ -139,7 +140,12 @@ pub fn run(a: RasterArgs) -> Result<()> {
     let (w, h) = (img.width, img.height);
     let mut channels: Vec<Channel> = rgb_channels("", &img.color, ["R", "G", "B"]).into();
     channels.extend(rgb_channels("raw", &img.raw, ["R", "G", "B"]));
-    write_exr(&exr_path, w, h, channels)?;
+    let provenance = Provenance::of_scene(&scene)?
+        .0
+        .with("raster", format!("{:?}", scene.raster.settings))
+        .with("resolution", format!("{w}x{h}"))
+        .with_command();
+    write_exr(&exr_path, w, h, channels, &provenance.entries)?;
     write_png(&png_path, w, h, &img.color, 0.0).context("writing the PNG")?;
     let s = &scene.raster.settings;
     println!("wrote {} and {}", png_path.display(), exr_path.display());

@@ -121,11 +121,18 @@ pub fn run(a: RenderArgs) -> Result<()> {
         stop: Some(interrupt.stop_flag()),
     };
     let plan = a.job.plan(&scene, a.spp, [&exr_path, &png_path])?;
+    let identity = plan.identity.clone();
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
     scene.render.spp = range.len();
     let film = sums.film()?;
     let (w, h) = scene.resolution();
-    write_images(&exr_path, &png_path, &film, a.layers, a.exposure)?;
+    write_images(
+        &exr_path,
+        &png_path,
+        &film,
+        (&identity, &[range]),
+        a.exposure,
+    )?;
     if let Some(p) = &state_path {
         eprintln!("wrote render state {} (samples {range})", p.display());
     }

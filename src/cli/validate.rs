@@ -8,10 +8,12 @@ use anyhow::{Result, bail};
 
 use rendeq::bundled::BundledScenes;
 use rendeq::image_io::{write_exr, write_rgb8_png};
+use rendeq::provenance::Provenance;
+use rendeq::sampler::SampleRange;
 use rendeq::scene::load_scene;
 use rendeq::validate::against;
 use rendeq::validate::image_diff::block_z_map;
-use rendeq::validate::scene::{SceneOptions, validate_scene};
+use rendeq::validate::scene::{SceneOptions, strategy_settings, validate_scene};
 use rendeq::validate::{Level, SuiteOptions, report, run_suite};
 
 use rendeq::settings::IntegratorKind;
@@ -188,12 +190,23 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
             let (mw, mh, bytes) = block_z_map(&p.stats, &zb, w, h, range);
             write_rgb8_png(&dir.join(format!("z_{}_{}.png", p.a, p.b)), mw, mh, &bytes)?;
         }
-        for (name, film, _) in &r.films {
+        let (origin, _) = Provenance::of_scene(&scene)?;
+        for (i, (name, film, _)) in r.films.iter().enumerate() {
+            let settings = strategy_settings(&scene, &opts, i);
+            let samples = SampleRange {
+                start: 0,
+                end: settings.spp,
+            };
+            let provenance = origin
+                .clone()
+                .with_render(&settings, (w, h), &[samples])
+                .with_command();
             write_exr(
                 &dir.join(format!("{name}.exr")),
                 w,
                 h,
                 rendeq::film::film_channels(film, false),
+                &provenance.entries,
             )?;
         }
         write_json(&dir.join("report.json"), &r.checks)?;

@@ -41,9 +41,11 @@ use crate::film::Film;
 use crate::light::punctual::PunctualLight;
 use crate::parallel::with_threads;
 use crate::prepared::PreparedScene;
+use crate::provenance::Provenance;
 use crate::raster::area_lights::{self, proxy_lights};
 use crate::raster::{DrawOptions, RasterLight, RasterScene, no_environment};
 use crate::render::{RenderOptions, path_trace};
+use crate::sampler::SampleRange;
 use crate::scene::Scene;
 use crate::settings::{IntegratorKind, Strategy};
 use ambient::fit_ambient;
@@ -117,6 +119,9 @@ pub struct Comparison {
     pub film: Film,
     /// In report order.
     pub images: Vec<Image>,
+    /// What made the report: the scene and the path tracer's settings
+    /// (every EXR of the report carries it).
+    pub provenance: Provenance,
 }
 
 impl Comparison {
@@ -561,9 +566,21 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
             k_amb,
         },
     });
+    let provenance = Provenance::of_scene(scene)?
+        .0
+        .with_render(
+            &scene.render,
+            scene.resolution(),
+            &[SampleRange {
+                start: 0,
+                end: scene.render.spp,
+            }],
+        )
+        .with_command();
     Ok(Comparison {
         metrics,
         film,
         images,
+        provenance,
     })
 }

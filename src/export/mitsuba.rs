@@ -44,6 +44,7 @@ use crate::bsdf::Bsdf;
 use crate::filter::Filter;
 use crate::image_io::{rgb_channels, write_exr};
 use crate::light::environment::{EnvMap, latlong_direction};
+use crate::provenance::Provenance;
 use crate::scene::file::{EnvironmentDesc, SceneFile, ShapeDesc};
 use crate::scene::{load_scene, transform};
 use crate::texture::{Texture, Wrap};
@@ -431,6 +432,10 @@ pub fn write(scene_path: &Path, xml_path: &Path) -> Result<()> {
             *w,
             *h,
             rgb_channels("", p, ["R", "G", "B"]).to_vec(),
+            &Provenance::build()
+                .with("exported_from", scene_path.display())
+                .with_command()
+                .entries,
         )?;
     }
     crate::image_io::write_atomically(xml_path, |t| Ok(std::fs::write(t, &e.xml)?))

@@ -31,6 +31,7 @@ use super::stats::{
 use crate::film::Film;
 use crate::render::{RenderOptions, RenderStats, path_trace_scene};
 use crate::scene::Scene;
+use crate::settings::RenderSettings;
 
 /// Settings of a scene validation (the integrator is the scene's).
 #[derive(Debug, Clone)]
@@ -130,16 +131,25 @@ pub struct SceneReport {
     pub alpha_row: f64,
 }
 
+/// The settings of `scene`'s render with strategy number `i` of
+/// `STRATEGIES` (mis, nee, bsdf): independent samples with their own seeds, as the
+/// z-tests assume.
+pub fn strategy_settings(scene: &Scene, opts: &SceneOptions, i: usize) -> RenderSettings {
+    RenderSettings {
+        spp: opts.spp,
+        seed: scene.render.seed.wrapping_add(i as u64),
+        sampler: crate::sampler::SamplerKind::Independent,
+        strategy: STRATEGIES[i].0,
+        ..scene.render
+    }
+}
+
 /// Renders `scene` with each strategy and compares them.
 pub fn validate_scene(scene: &Scene, opts: &SceneOptions) -> Result<SceneReport> {
     let mut films = Vec::new();
-    for (i, (strategy, name)) in STRATEGIES.iter().enumerate() {
+    for (i, (_, name)) in STRATEGIES.iter().enumerate() {
         let mut s = scene.clone();
-        s.render.spp = opts.spp;
-        // independent samples with their own seeds: the z-tests assume both
-        s.render.seed = s.render.seed.wrapping_add(i as u64);
-        s.render.sampler = crate::sampler::SamplerKind::Independent;
-        s.render.strategy = *strategy;
+        s.render = strategy_settings(scene, opts, i);
         let ro = RenderOptions {
             threads: opts.threads,
             progress: opts.progress,

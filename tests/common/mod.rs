@@ -178,3 +178,27 @@ pub fn assert_films_agree(a: &Film, b: &Film, tol: f64, family: usize, what: &st
         );
     }
 }
+
+/// What an EXR holds, to compare one render with the same samples split,
+/// merged, resumed or run on other threads: every channel's bits, and the
+/// header's provenance but its command line (which alone differs).
+pub fn exr_contents(
+    path: &std::path::Path,
+) -> (
+    std::collections::BTreeMap<String, Vec<u32>>,
+    rendeq::provenance::Provenance,
+) {
+    let (_, _, channels) = rendeq::image_io::read_exr(path).unwrap();
+    let bits = channels
+        .into_iter()
+        .map(|(k, v)| (k, v.iter().map(|x| x.to_bits()).collect()))
+        .collect();
+    let header = rendeq::image_io::read_exr_header(path).unwrap();
+    let provenance = rendeq::provenance::Provenance::from_attributes(&header.text);
+    assert!(
+        !provenance.entries.is_empty(),
+        "{} has no provenance",
+        path.display()
+    );
+    (bits, provenance.without_command())
+}

@@ -69,7 +69,7 @@ fn write_image(dir: &Path, c: &Comparison, img: &Image) -> Result<[PathBuf; 2]> 
             write_rgb8_png(&png, bw, bh, &bytes)?;
         }
     }
-    write_exr(&exr, w, h, channels)?;
+    write_exr(&exr, w, h, channels, &c.provenance.entries)?;
     Ok([png, exr])
 }
 
