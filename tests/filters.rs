@@ -196,7 +196,8 @@ fn filtered_parts_merge_exactly() {
     );
 }
 
-/// `export mitsuba` writes the scene's filter with Mitsuba's parameter name.
+/// `export mitsuba` writes the scene's filter with Mitsuba's parameter name,
+/// and `sample_border` with a tent or Gaussian.
 #[test]
 fn export_writes_the_filter() {
     let dir = tempfile::tempdir().unwrap();
@@ -216,5 +217,11 @@ fn export_writes_the_filter() {
         rendeq_ok(&["export", "mitsuba", s(&path), "-o", s(&xml)]);
         let text = std::fs::read_to_string(&xml).unwrap();
         assert!(text.contains(want), "{fields:?}: {text}");
+        // rendeq's border pixels take samples beyond the frame; so must Mitsuba's
+        assert_eq!(
+            text.contains("<boolean name=\"sample_border\" value=\"true\"/>"),
+            !fields.is_empty(),
+            "{fields:?}: {text}"
+        );
     }
 }

@@ -5,12 +5,13 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 
 use rendeq::compare::{CompareOptions, compare, report};
-use rendeq::scene::load_scene;
 
 use super::flags::{Resolution, Threads};
 
 #[derive(clap::Args)]
 pub struct CompareArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// The scene file (TOML).
     scene: PathBuf,
     /// Directory for the report, its images and numbers (created if needed;
@@ -58,7 +59,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         name.push("_compare");
         PathBuf::from(name)
     });
-    let mut scene = load_scene(&a.scene)?;
+    let mut scene = a.defines.load(&a.scene)?;
     super::apply_common_overrides(&mut scene, a.spp, a.seed, &a.resolution)?;
     super::output::prepare_dir(&out, "--out")?;
     let opts = CompareOptions {

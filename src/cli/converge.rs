@@ -8,7 +8,6 @@ use anyhow::{Context, Result, bail};
 use rendeq::image_io::write_atomically;
 use rendeq::metrics::read_rgb;
 use rendeq::render::RenderOptions;
-use rendeq::scene::load_scene;
 use rendeq::validate::convergence::{Reference, measure};
 
 use rendeq::sampler::SamplerKind;
@@ -23,6 +22,8 @@ use super::flags::{Json, Resolution, Threads};
     a.help("Image size as WxH (overrides [camera] resolution; must match the reference)")
 }))]
 pub struct ConvergeArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// The scene file (TOML).
     scene: PathBuf,
     /// A converged render of the scene (EXR, same size).
@@ -62,7 +63,7 @@ pub struct ConvergeArgs {
 
 pub fn run(a: ConvergeArgs) -> Result<()> {
     a.json.check()?;
-    let mut scene = load_scene(&a.scene)?;
+    let mut scene = a.defines.load(&a.scene)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     a.resolution.apply(&mut scene)?;
     if let Some(s) = a.sampler {

@@ -19,6 +19,34 @@ pub struct Threads {
     pub threads: Option<usize>,
 }
 
+/// `-D NAME=VALUE`, repeatable: a Mitsuba XML scene's `<default>`
+/// parameter, as Mitsuba's own `-D`.
+#[derive(clap::Args)]
+pub struct Defines {
+    /// Set the <default> parameter NAME of a Mitsuba XML scene (repeatable).
+    #[arg(short = 'D', value_name = "NAME=VALUE", value_parser = parse_define)]
+    pub define: Vec<(String, String)>,
+}
+
+impl Defines {
+    /// Loads the scene at `path` (TOML, or Mitsuba XML with these parameters).
+    pub fn load(&self, path: &std::path::Path) -> Result<Scene> {
+        rendeq::scene::load_scene_with(path, &self.define)
+    }
+}
+
+fn parse_define(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got \"{s}\""))?;
+    if k.is_empty() || !k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(format!(
+            "\"{k}\" is not a parameter name (letters, digits, _)"
+        ));
+    }
+    Ok((k.to_string(), v.to_string()))
+}
+
 /// `--resolution WxH`.
 #[derive(clap::Args)]
 pub struct Resolution {

@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use rendeq::image_io::write_atomically;
-use rendeq::scene::load_scene;
 use rendeq::validate::material::{find, lobe_svg, report};
 
 use super::CheckFailed;
@@ -14,6 +13,8 @@ use super::flags::Json;
 
 #[derive(clap::Args)]
 pub struct MaterialArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// The scene file (TOML) that defines the material.
     scene: PathBuf,
     /// The material's name.
@@ -33,7 +34,7 @@ pub struct MaterialArgs {
 
 pub fn run(a: MaterialArgs) -> Result<()> {
     a.json.check()?;
-    let scene = load_scene(&a.scene)?;
+    let scene = a.defines.load(&a.scene)?;
     let m = find(&scene, &a.name)?;
     super::output::prepare_optional_dir(a.out.as_deref(), "--out")?;
     let r = report(&m.name, &m.bsdf, a.samples.max(1000), a.seed);

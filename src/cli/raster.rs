@@ -17,7 +17,6 @@ use rendeq::raster::{
     DrawOptions, LightingModel, OutputMode, RasterLight, RasterScene, ShadingMethod,
     no_environment, rasterize,
 };
-use rendeq::scene::load_scene;
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum AreaLightsArg {
@@ -30,6 +29,8 @@ pub enum AreaLightsArg {
 
 #[derive(clap::Args)]
 pub struct RasterArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// The scene file (TOML).
     scene: PathBuf,
     /// Output image, .png or .exr; the other format is written beside it
@@ -88,7 +89,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
         bail!("--supersampling must be in 1..=16, got {n}");
     }
     let (png_path, exr_path) = output_paths(&a)?;
-    let mut scene = load_scene(&a.scene)?;
+    let mut scene = a.defines.load(&a.scene)?;
     a.resolution.apply(&mut scene)?;
     let s = &mut scene.raster.settings;
     if let Some(sh) = a.shading {

@@ -7,7 +7,7 @@ use anyhow::{Result, bail};
 
 use rendeq::render::RenderOptions;
 use rendeq::sampler::SamplerKind;
-use rendeq::scene::{Scene, load_scene};
+use rendeq::scene::Scene;
 use rendeq::settings::{IntegratorKind, Strategy};
 
 use super::flags::{Resolution, Threads};
@@ -16,6 +16,8 @@ use super::{Interrupt, apply_common_overrides, output, png_path, write_images};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// The scene file (TOML).
     scene: PathBuf,
     /// Output EXR (default: the scene's name with .exr, in the current
@@ -102,7 +104,7 @@ fn default_output(scene: &Path) -> PathBuf {
 }
 
 pub fn run(a: RenderArgs) -> Result<()> {
-    let mut scene = load_scene(&a.scene)?;
+    let mut scene = a.defines.load(&a.scene)?;
     apply_overrides(&mut scene, &a)?;
     if !scene.has_light() {
         eprintln!(

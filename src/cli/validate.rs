@@ -10,7 +10,6 @@ use rendeq::bundled::BundledScenes;
 use rendeq::image_io::{write_exr, write_rgb8_png};
 use rendeq::provenance::Provenance;
 use rendeq::sampler::SampleRange;
-use rendeq::scene::load_scene;
 use rendeq::validate::against;
 use rendeq::validate::image_diff::block_z_map;
 use rendeq::validate::scene::{SceneOptions, strategy_settings, validate_scene};
@@ -26,6 +25,8 @@ use super::{CheckFailed, Inconclusive, write_json};
     a.help("SCENE only: image size as WxH (overrides [camera] resolution)")
 }))]
 pub struct ValidateArgs {
+    #[command(flatten)]
+    defines: super::flags::Defines,
     /// Validate this scene (strategy agreement) instead of running the suite.
     scene: Option<PathBuf>,
     /// The quick suite (the default): at most a minute on 2 cores.
@@ -139,7 +140,7 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
     if a.spp < 2 {
         bail!("--spp must be >= 2 (a pixel's variance needs two samples)");
     }
-    let mut scene = load_scene(path)?;
+    let mut scene = a.defines.load(path)?;
     let seed = scene.render.seed.wrapping_add(a.seed);
     super::apply_common_overrides(&mut scene, None, Some(seed), &a.resolution)?;
     scene.render.integrator = a.integrator;

@@ -102,6 +102,15 @@ pub(crate) fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
 /// Builds the export of the scene file `path`; `envmap_name` is the file the
 /// XML names for a lat-long sky (written beside it by [`write()`]).
 pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+    {
+        bail!(
+            "{}: is a Mitsuba XML scene already (export mitsuba reads rendeq's TOML scenes)",
+            path.display()
+        );
+    }
     let scene = load_scene(path)?;
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -172,6 +181,15 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
         x,
         "            <string name=\"component_format\" value=\"float32\"/>"
     )?;
+    if r.filter != Filter::Box {
+        // rendeq's border pixels take samples beyond the frame, as the
+        // filter asks; without this Mitsuba renormalizes them over the
+        // samples inside it, another expectation there
+        writeln!(
+            x,
+            "            <boolean name=\"sample_border\" value=\"true\"/>"
+        )?;
+    }
     match r.filter {
         Filter::Box => writeln!(x, "            <rfilter type=\"box\"/>")?,
         Filter::Tent { radius } => writeln!(

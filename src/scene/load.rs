@@ -28,12 +28,38 @@ use super::{Mesh, RasterInputs, RenderSettings, Scene, SphereDesc};
 use crate::camera::Camera;
 use crate::filter::Filter;
 
-/// Reads and validates the scene at `path`.
+/// Reads and validates the scene at `path`: rendeq's TOML, or Mitsuba 3
+/// XML when the name ends in `.xml` (`scene/mitsuba/`, with its
+/// `<default>` parameters).
 pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
+    load_scene_with(path, &[])
+}
+
+/// [`load_scene`] with `-D name=value` overrides of a Mitsuba XML scene's
+/// `<default>` parameters (an error for a TOML scene, which has none).
+pub fn load_scene_with(path: impl AsRef<Path>, defines: &[(String, String)]) -> Result<Scene> {
     let path = path.as_ref();
+    let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let is_xml = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+    if is_xml {
+        let (file, entries, xml_files) = super::mitsuba::read(path, defines)?;
+        let mut scene = build(file, &entries, path, &base)
+            .map_err(|e| anyhow!("{}: {:#}", path.display(), e))?;
+        // the XML files first: the scene file, then its includes
+        for (i, f) in xml_files.into_iter().enumerate() {
+            scene.files.insert(i, f);
+        }
+        return Ok(scene);
+    }
+    ensure!(
+        defines.is_empty(),
+        "{}: -D sets a Mitsuba XML scene's <default> parameters; a TOML scene has none",
+        path.display()
+    );
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read scene file {}", path.display()))?;
-    let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut scene = parse_scene(&text, path, &base)?;
     scene.files.insert(0, path.to_path_buf());
     Ok(scene)

@@ -9,6 +9,7 @@ pub mod file;
 mod lights;
 mod load;
 mod materials;
+mod mitsuba;
 mod mtl;
 mod obj;
 pub mod raster_inputs;
@@ -27,7 +28,7 @@ use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 use crate::settings::RenderSettings;
 
-pub use load::{load_scene, parse_scene};
+pub use load::{load_scene, load_scene_with, parse_scene};
 pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that

@@ -96,6 +96,67 @@ check() { # name scene.toml WxH
     fi
 }
 check cornell "$here/scenes/cornell.toml" "${CORNELL_RES:-128x128}"
+# the tent and Gaussian filters at a size where they blur edges visibly
+cp -r "$here/scenes/cornell" "$out/"
+for f in tent gaussian; do
+    sed "/^\[render\]/a filter = \"$f\"" "$here/scenes/cornell.toml" > "$out/cornell_$f.toml"
+    check "cornell_$f" "$out/cornell_$f.toml" "${FILTER_RES:-48x48}"
+done
 check sky "$out/sky.toml" "${SKY_RES:-180x100}"
+# a Mitsuba XML scene written by hand, read by both renderers as it is:
+# rotated cube, sphere, rectangle lamp (flipped to face down), constant sky,
+# tent filter, the camera's fov along y
+cat > "$out/by_hand.xml" <<XML
+<scene version="3.0.0">
+    <default name="spp" value="$spp"/>
+    <default name="seed" value="0"/>
+    <default name="width" value="64"/>
+    <default name="height" value="48"/>
+    <integrator type="path"><integer name="max_depth" value="6"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="35"/>
+        <string name="fov_axis" value="y"/>
+        <transform name="to_world"><lookat origin="0, 2, 7" target="0, 0.7, 0" up="0, 1, 0"/></transform>
+        <sampler type="multijitter"><integer name="sample_count" value="\$spp"/><integer name="seed" value="\$seed"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="\$width"/><integer name="height" value="\$height"/>
+            <boolean name="sample_border" value="true"/>
+            <rfilter type="tent"><float name="radius" value="1.25"/></rfilter>
+        </film>
+    </sensor>
+    <bsdf type="twosided" id="grey"><bsdf type="diffuse"><rgb name="reflectance" value="0.6, 0.6, 0.55"/></bsdf></bsdf>
+    <bsdf type="twosided" id="red"><bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.15, 0.1"/></bsdf></bsdf>
+    <shape type="rectangle">
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="5"/></transform>
+        <ref id="grey"/>
+    </shape>
+    <shape type="cube">
+        <transform name="to_world"><scale value="0.5"/><rotate y="1" angle="30"/><translate x="-0.9" y="0.5"/></transform>
+        <ref id="red"/>
+    </shape>
+    <shape type="sphere"><point name="center" x="0.9" y="0.6" z="0.3"/><float name="radius" value="0.6"/><ref id="grey"/></shape>
+    <shape type="rectangle">
+        <boolean name="flip_normals" value="true"/>
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="0.6"/><translate y="3"/></transform>
+        <ref id="grey"/>
+        <emitter type="area"><rgb name="radiance" value="12, 11, 10"/></emitter>
+    </shape>
+    <emitter type="constant"><rgb name="radiance" value="0.15, 0.2, 0.3"/></emitter>
+</scene>
+XML
+echo "== by_hand.xml ($spp spp, $runs Mitsuba runs, $variant): the same file for both"
+"$rendeq" render "$out/by_hand.xml" -o "$out/by_hand.rendeq.exr" >/dev/null 2>&1
+refs=()
+for k in $(seq 1 "$runs"); do
+    mitsuba -m "$variant" -Dseed="$k" -o "$out/by_hand.mitsuba$k.exr" "$out/by_hand.xml" >/dev/null
+    refs+=("$out/by_hand.mitsuba$k.exr")
+done
+if "$rendeq" diff "$out/by_hand.rendeq.exr" --reference-runs "${refs[@]}" \
+    --json "$out/by_hand.diff.json" --z-map "$out/by_hand.z.png"; then
+    echo "== by_hand.xml: agree"
+else
+    echo "== by_hand.xml: DIFFER (see $out/by_hand.z.png)"
+    status=1
+fi
 echo "outputs in $out"
 exit $status

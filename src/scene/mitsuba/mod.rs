@@ -1,0 +1,534 @@
+//! Mitsuba 3 scene XML in: a `.xml` scene becomes the same description a
+//! TOML scene file gives ([`super::file::SceneFile`]), which the loader then
+//! checks and builds as any other. Each plugin and property is mapped onto
+//! rendeq's with Mitsuba's defaults and units; whatever has no exact
+//! counterpart is an error naming the plugin or property, the file and the
+//! line, so that an imported scene is the scene Mitsuba renders. The mapping
+//! table: [docs/guide/importing-scenes.md](../../../docs/guide/importing-scenes.md).
+
+mod to_world;
+mod xml;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, anyhow, bail};
+use glam::{Affine3A, Vec3, Vec3A};
+
+use super::document::{Entries, Entry};
+use super::file::{
+    CameraDesc, EnvironmentDesc, FilterName, MaterialDesc, RasterDesc, RenderDesc, SceneFile,
+    ShapeDesc, TransformDesc,
+};
+use to_world::to_world;
+use xml::{Node, Object};
+
+/// The scene at `path` with the `-D name=value` overrides, as a scene file's
+/// description, its entries (for messages) and every XML file read.
+pub(crate) fn read(
+    path: &Path,
+    defines: &[(String, String)],
+) -> Result<(SceneFile, Entries, Vec<PathBuf>)> {
+    let doc = xml::read(path, defines)?;
+    let mut s = Importer::default();
+    let mut sensor = None;
+    for c in &doc.root.children {
+        match c.tag.as_str() {
+            // objects referenced by id are read where they are used
+            "bsdf" | "texture" if c.attr("id").is_some() => {}
+            "integrator" => s.integrator(&Object::new(c, &doc))?,
+            "sensor" => {
+                if sensor.replace(c).is_some() {
+                    bail!("{}: a second <sensor>: rendeq renders one camera", c.place);
+                }
+            }
+            "shape" => s.shape(&Object::new(c, &doc))?,
+            "emitter" => s.emitter(&Object::new(c, &doc))?,
+            _ => bail!(
+                "{}: {} is not one rendeq imports (see the guide's list of plugins)",
+                c.place,
+                c.label()
+            ),
+        }
+    }
+    let sensor = sensor.ok_or_else(|| anyhow!("{}: the scene has no <sensor>", doc.root.place))?;
+    let camera = s.sensor(&Object::new(sensor, &doc))?;
+    let file = SceneFile {
+        camera,
+        render: s.render,
+        materials: s.materials,
+        shapes: s.shapes,
+        lights: Vec::new(),
+        raster: RasterDesc::default(),
+        environment: s.environment,
+    };
+    let entries = Entries {
+        materials: s.material_entries,
+        shapes: s.shape_entries,
+        lights: Vec::new(),
+        environment: s.environment_entry,
+    };
+    Ok((file, entries, doc.files))
+}
+
+#[derive(Default)]
+struct Importer {
+    render: RenderDesc,
+    materials: Vec<MaterialDesc>,
+    material_entries: Vec<Entry>,
+    shapes: Vec<ShapeDesc>,
+    shape_entries: Vec<Entry>,
+    environment: Option<EnvironmentDesc>,
+    environment_entry: Option<Entry>,
+    /// Each emitting shape gets its own material: emission is the shape's
+    /// in Mitsuba, the material's in rendeq.
+    emitters: usize,
+}
+
+fn entry(label: String, n: &Node) -> Entry {
+    Entry {
+        label: format!("{label} ({})", n.at()),
+        line: n.place.line,
+    }
+}
+
+impl Importer {
+    /// `path`: `max_depth` and `rr_depth` (Mitsuba's defaults -1 and 5).
+    fn integrator(&mut self, o: &Object) -> Result<()> {
+        if o.kind() != "path" {
+            bail!(
+                "{}: only the path integrator is imported (rendeq renders the rendering equation with a path tracer)",
+                o.node.at()
+            );
+        }
+        self.render.max_depth = o.integer("max_depth")?.unwrap_or(-1) as i32;
+        self.render.rr_depth = o.integer("rr_depth")?.unwrap_or(5).max(0) as u32;
+        if o.boolean("hide_emitters")? == Some(true) {
+            bail!(
+                "{}: hide_emitters = true has no counterpart in rendeq",
+                o.node.at()
+            );
+        }
+        o.finish()
+    }
+
+    /// `perspective` with its film and sampler.
+    fn sensor(&mut self, o: &Object) -> Result<CameraDesc> {
+        if o.kind() != "perspective" {
+            bail!("{}: only the perspective sensor is imported", o.node.at());
+        }
+        let film = o.children("film")?;
+        let (width, height) = match film.as_slice() {
+            [] => (768, 576),
+            [f] => self.film(&Object::new(f, o_doc(o)))?,
+            _ => bail!("{}: more than one <film>", o.node.at()),
+        };
+        for s in o.children("sampler")? {
+            let so = Object::new(s, o_doc(o));
+            // every sampler estimates the same image; rendeq draws its own
+            // points (the sampler changes the noise, not the expectation)
+            if ![
+                "independent",
+                "stratified",
+                "multijitter",
+                "orthogonal",
+                "ldsampler",
+            ]
+            .contains(&so.kind())
+            {
+                bail!("{}: an unknown sampler", s.at());
+            }
+            if let Some(n) = so.integer("sample_count")? {
+                self.render.spp = n.max(1) as u32;
+            } else {
+                self.render.spp = 4;
+            }
+            self.render.seed = so.integer("seed")?.unwrap_or(0) as u64;
+            so.boolean("jitter")?;
+            so.integer("strength")?;
+            so.finish()?;
+        }
+        let fov = o.float("fov")?.unwrap_or(0.0);
+        if !(fov > 0.0 && fov < 180.0) {
+            bail!(
+                "{}: fov must be in (0, 180) degrees (rendeq does not read focal_length)",
+                o.node.at()
+            );
+        }
+        let (w, h) = (width as f64, height as f64);
+        let axis = o.string("fov_axis").unwrap_or("x");
+        let scale = match axis {
+            "x" => 1.0,
+            "y" => w / h,
+            "diagonal" => w / (w * w + h * h).sqrt(),
+            "smaller" if w <= h => 1.0,
+            "smaller" => w / h,
+            "larger" if w >= h => 1.0,
+            "larger" => w / h,
+            other => bail!(
+                "{}: fov_axis \"{other}\" is not x, y, diagonal, smaller or larger",
+                o.node.at()
+            ),
+        };
+        let fov_x = 2.0
+            * (((fov as f64).to_radians() / 2.0).tan() * scale)
+                .atan()
+                .to_degrees();
+        for p in ["near_clip", "far_clip"] {
+            if o.float(p)?.is_some() {
+                bail!(
+                    "{}: {p}: rendeq does not clip (it would render what Mitsuba clips)",
+                    o.node.at()
+                );
+            }
+        }
+        let m = match o.transform("to_world") {
+            Some(t) => to_world(t)?,
+            None => Affine3A::IDENTITY,
+        };
+        let (left, up, dir) = (
+            Vec3::from(m.matrix3.x_axis),
+            Vec3::from(m.matrix3.y_axis),
+            Vec3::from(m.matrix3.z_axis),
+        );
+        // a rigid frame with left = up x dir, as look_at gives: rendeq's
+        // camera has right = forward x up, the same image
+        let rigid = (left.length() - 1.0).abs() < 1e-4
+            && (up.length() - 1.0).abs() < 1e-4
+            && (dir.length() - 1.0).abs() < 1e-4
+            && left.dot(up).abs() < 1e-4
+            && up.dot(dir).abs() < 1e-4
+            && left.dot(dir).abs() < 1e-4;
+        if !rigid || left.dot(up.cross(dir)) < 0.0 {
+            bail!(
+                "{}: the camera's to_world is not a rotation and translation (a scale or mirror changes Mitsuba's image in ways rendeq's camera does not)",
+                o.node.at()
+            );
+        }
+        let position = Vec3::from(m.translation);
+        // a to_world that is one lookat is rendeq's camera as it stands: its
+        // own points, not the frame recomputed from them (the same bits)
+        let (look_at, up) = match o.transform("to_world").map(|t| t.children.as_slice()) {
+            Some([l]) if l.tag == "lookat" => (
+                to_world::lookat_point(l, "target")?.unwrap_or(position + dir),
+                to_world::lookat_point(l, "up")?.unwrap_or(Vec3::Y),
+            ),
+            _ => (position + dir, up),
+        };
+        o.finish()?;
+        Ok(CameraDesc {
+            position: position.to_array(),
+            look_at: look_at.to_array(),
+            up: up.to_array(),
+            fov: fov_x as f32,
+            resolution: [width, height],
+        })
+    }
+
+    /// `hdrfilm`: `width`, `height` and its `rfilter`.
+    fn film(&mut self, o: &Object) -> Result<(u32, u32)> {
+        if o.kind() != "hdrfilm" {
+            bail!("{}: only hdrfilm is imported", o.node.at());
+        }
+        let width = o.integer("width")?.unwrap_or(768);
+        let height = o.integer("height")?.unwrap_or(576);
+        if width < 1 || height < 1 {
+            bail!("{}: width and height must be >= 1", o.node.at());
+        }
+        for p in ["pixel_format", "component_format", "file_format"] {
+            let _ = o.string(p);
+        }
+        let sample_border = o.boolean("sample_border")?.unwrap_or(false);
+        let filters = o.children("rfilter")?;
+        // Mitsuba's default filter is the Gaussian
+        let (kind, param) = match filters.as_slice() {
+            [] => ("gaussian", None),
+            [f] => {
+                let fo = Object::new(f, o_doc(o));
+                let k = match fo.kind() {
+                    "box" => ("box", None),
+                    "tent" => ("tent", fo.float("radius")?),
+                    "gaussian" => ("gaussian", fo.float("stddev")?),
+                    other => bail!(
+                        "{}: the {other} filter is not imported (rendeq samples box, tent and gaussian; filters with negative lobes are refused)",
+                        f.at()
+                    ),
+                };
+                fo.finish()?;
+                k
+            }
+            _ => bail!("{}: more than one <rfilter>", o.node.at()),
+        };
+        if kind != "box" && !sample_border {
+            bail!(
+                "{}: a {kind} filter without sample_border = true: Mitsuba then renormalizes the border pixels over samples inside the frame, which rendeq's filter sampling does not; add <boolean name=\"sample_border\" value=\"true\"/> to the film",
+                o.node.at()
+            );
+        }
+        self.render.filter = match kind {
+            "box" => FilterName::Box,
+            "tent" => FilterName::Tent,
+            _ => FilterName::Gaussian,
+        };
+        match kind {
+            "tent" => self.render.filter_radius = param,
+            "gaussian" => self.render.filter_stddev = param,
+            _ => {}
+        }
+        o.finish()?;
+        Ok((width as u32, height as u32))
+    }
+
+    /// The material of a shape: its `twosided` `diffuse` and, if the shape
+    /// has an `area` emitter, that emission.
+    fn material(&mut self, o: &Object, shape: &Node) -> Result<String> {
+        let bsdfs = o.children("bsdf")?;
+        let emitters = o.children("emitter")?;
+        let bsdf = match bsdfs.as_slice() {
+            [b] => *b,
+            [] => bail!(
+                "{}: a shape without a <bsdf> has Mitsuba's default, a one-sided diffuse, and rendeq's Lambert scatters on both sides: give it a twosided diffuse",
+                shape.at()
+            ),
+            _ => bail!("{}: more than one <bsdf>", shape.at()),
+        };
+        let albedo = twosided_diffuse(bsdf, o_doc(o))?;
+        let emission = match emitters.as_slice() {
+            [] => None,
+            [e] => {
+                let eo = Object::new(e, o_doc(o));
+                if eo.kind() != "area" {
+                    bail!("{}: a shape's emitter must be area", e.at());
+                }
+                let r = eo
+                    .color("radiance")?
+                    .ok_or_else(|| anyhow!("{}: an area emitter needs its radiance", e.at()))?;
+                eo.finish()?;
+                Some(r)
+            }
+            _ => bail!("{}: more than one <emitter>", shape.at()),
+        };
+        let name = match (bsdf.attr("id"), emission) {
+            (Some(id), None) => id.to_string(),
+            (id, _) => {
+                self.emitters += 1;
+                format!("{}#{}", id.unwrap_or("emitter"), self.emitters)
+            }
+        };
+        if !self.materials.iter().any(|m| m.name() == name) {
+            self.materials.push(MaterialDesc::Lambert {
+                name: name.clone(),
+                albedo: Some(albedo),
+                albedo_texture: None,
+                emission,
+                two_sided: false,
+                k_amb: None,
+                alpha_texture: None,
+                normal_map: None,
+                bump_map: None,
+                bump_scale: None,
+            });
+            self.material_entries
+                .push(entry(format!("material \"{name}\""), bsdf));
+        }
+        Ok(name)
+    }
+
+    fn shape(&mut self, o: &Object) -> Result<()> {
+        let n = o.node;
+        let m = o.transform("to_world").map(to_world).transpose()?;
+        if o.boolean("flip_normals")? == Some(true) && o.kind() != "rectangle" {
+            bail!("{}: flip_normals is imported for rectangles only", n.at());
+        }
+        let material = self.material(o, n)?;
+        let label = format!("shape #{} ({})", self.shapes.len() + 1, o.kind());
+        match o.kind() {
+            "obj" => {
+                let file = o
+                    .string("filename")
+                    .ok_or_else(|| anyhow!("{}: an obj needs its filename", n.at()))?;
+                let face_normals = o.boolean("face_normals")?.unwrap_or(false);
+                let path = n.place.file.parent().unwrap_or(Path::new(".")).join(file);
+                let has_normals = std::fs::read_to_string(&path)
+                    .map_err(|e| anyhow!("{}: cannot read {}: {e}", n.at(), path.display()))?
+                    .lines()
+                    .any(|l| l.trim_start().starts_with("vn "));
+                if face_normals && has_normals {
+                    bail!(
+                        "{}: face_normals = true on an OBJ with its own vn: rendeq shades with the file's normals",
+                        n.at()
+                    );
+                }
+                self.shapes.push(ShapeDesc::Obj {
+                    name: None,
+                    file: path.display().to_string(),
+                    material: Some(material),
+                    transform: m.map(matrix_desc),
+                    // Mitsuba computes the angle-weighted normals of a mesh
+                    // without any, unless face_normals asks for flat facets
+                    smooth_normals: !has_normals && !face_normals,
+                });
+            }
+            "rectangle" => {
+                let m = m.unwrap_or(Affine3A::IDENTITY);
+                let flip = o.boolean("flip_normals")?.unwrap_or(false);
+                self.shapes.push(quad(
+                    m,
+                    [-1.0, -1.0, 0.0],
+                    [2.0, 0.0, 0.0],
+                    [0.0, 2.0, 0.0],
+                    flip,
+                    material,
+                ));
+            }
+            "cube" => {
+                let m = m.unwrap_or(Affine3A::IDENTITY);
+                // the six faces of [-1, 1]^3, each with its normal outward
+                for (corner, u, v) in CUBE_FACES {
+                    self.shapes
+                        .push(quad(m, corner, u, v, false, material.clone()));
+                    self.shape_entries.push(entry(label.clone(), n));
+                }
+                o.finish()?;
+                return Ok(());
+            }
+            "sphere" => {
+                let mut center = Vec3::from(o.point("center")?.unwrap_or([0.0; 3]));
+                let mut radius = o.float("radius")?.unwrap_or(1.0);
+                if let Some(m) = m {
+                    let s = Vec3::from(m.matrix3.x_axis).length();
+                    let conformal = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis]
+                        .iter()
+                        .all(|a| (Vec3::from(*a).length() - s).abs() < 1e-5 * s.max(1.0));
+                    if !conformal {
+                        bail!("{}: a sphere's to_world must scale uniformly", n.at());
+                    }
+                    center = m.transform_point3(center);
+                    radius *= s;
+                }
+                self.shapes.push(ShapeDesc::Sphere {
+                    name: None,
+                    center: center.to_array(),
+                    radius,
+                    material,
+                });
+            }
+            other => bail!(
+                "{}: the {other} shape is not imported (rendeq reads obj, rectangle, cube and sphere)",
+                n.at()
+            ),
+        }
+        self.shape_entries.push(entry(label, n));
+        o.finish()
+    }
+
+    /// `constant` (the only environment imported so far by this mapping).
+    fn emitter(&mut self, o: &Object) -> Result<()> {
+        if self.environment.is_some() {
+            bail!("{}: a second environment emitter", o.node.at());
+        }
+        match o.kind() {
+            "constant" => {
+                let radiance = o.color("radiance")?.unwrap_or([1.0; 3]);
+                self.environment = Some(EnvironmentDesc::Constant {
+                    radiance,
+                    scale: 1.0,
+                    rotate_y: 0.0,
+                });
+                self.environment_entry = Some(entry("[environment]".into(), o.node));
+            }
+            other => bail!(
+                "{}: the {other} emitter is not imported (rendeq imports area emitters on shapes and the constant environment)",
+                o.node.at()
+            ),
+        }
+        o.finish()
+    }
+}
+
+fn o_doc<'a>(o: &Object<'a>) -> &'a xml::Document {
+    o.doc()
+}
+
+/// The reflectance of `twosided` around a `diffuse` (Mitsuba's default 0.5).
+fn twosided_diffuse(b: &Node, doc: &xml::Document) -> Result<[f32; 3]> {
+    let o = Object::new(b, doc);
+    match o.kind() {
+        "twosided" => {
+            let inner = o.children("bsdf")?;
+            let [d] = inner.as_slice() else {
+                bail!("{}: twosided with other than one <bsdf> inside", b.at());
+            };
+            let d_o = Object::new(d, doc);
+            if d_o.kind() != "diffuse" {
+                bail!(
+                    "{}: the {} BSDF is not imported (rendeq imports twosided diffuse)",
+                    d.at(),
+                    d_o.kind()
+                );
+            }
+            let r = d_o.color("reflectance")?.unwrap_or([0.5; 3]);
+            d_o.finish()?;
+            o.finish()?;
+            Ok(r)
+        }
+        "diffuse" => bail!(
+            "{}: a one-sided diffuse (black from behind in Mitsuba) has no exact counterpart: rendeq's Lambert scatters on both sides; wrap it in twosided if its back is never seen",
+            b.at()
+        ),
+        other => bail!(
+            "{}: the {other} BSDF is not imported (rendeq imports twosided diffuse)",
+            b.at()
+        ),
+    }
+}
+
+/// The faces of Mitsuba's cube [-1, 1]^3 as (corner, edge_u, edge_v) with
+/// edge_u x edge_v outward.
+const CUBE_FACES: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
+    ([1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]),
+    ([-1.0, -1.0, -1.0], [0.0, 0.0, 2.0], [0.0, 2.0, 0.0]),
+    ([-1.0, 1.0, -1.0], [0.0, 0.0, 2.0], [2.0, 0.0, 0.0]),
+    ([-1.0, -1.0, -1.0], [2.0, 0.0, 0.0], [0.0, 0.0, 2.0]),
+    ([-1.0, -1.0, 1.0], [2.0, 0.0, 0.0], [0.0, 2.0, 0.0]),
+    ([-1.0, -1.0, -1.0], [0.0, 2.0, 0.0], [2.0, 0.0, 0.0]),
+];
+
+/// The parallelogram `corner + s u + t v` of local space, moved by `m`,
+/// with its normal (u x v, or v x u with `flip`) moved as Mitsuba moves
+/// normals (by the inverse transpose; a mirroring `m` keeps the normal's
+/// side, so the edges are swapped when it reverses u x v).
+fn quad(
+    m: Affine3A,
+    corner: [f32; 3],
+    u: [f32; 3],
+    v: [f32; 3],
+    flip: bool,
+    material: String,
+) -> ShapeDesc {
+    let c = m.transform_point3(corner.into());
+    let mut eu = m.transform_vector3(u.into());
+    let mut ev = m.transform_vector3(v.into());
+    let local_n = Vec3::from(u).cross(v.into()) * if flip { -1.0 } else { 1.0 };
+    let n = m.matrix3.inverse().transpose() * Vec3A::from(local_n);
+    if Vec3A::from(eu.cross(ev)).dot(n) < 0.0 {
+        std::mem::swap(&mut eu, &mut ev);
+    }
+    ShapeDesc::Quad {
+        name: None,
+        corner: c.to_array(),
+        edge_u: eu.to_array(),
+        edge_v: ev.to_array(),
+        material,
+        transform: None,
+    }
+}
+
+/// An object transform as the scene file's row-major `matrix`.
+fn matrix_desc(m: Affine3A) -> TransformDesc {
+    TransformDesc {
+        matrix: Some(glam::Mat4::from(m).transpose().to_cols_array()),
+        scale: None,
+        rotate: None,
+        translate: None,
+    }
+}

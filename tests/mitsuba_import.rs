@@ -1,0 +1,239 @@
+//! Mitsuba 3 XML scenes in: rendeq's own export of the Cornell box and of a
+//! scene of quads, a sphere, a constant sky and a tent filter renders to the
+//! pixels of the TOML scene it came from; `<default>`, `-D`, `$name`,
+//! `<include>`, `<ref>`, the transform steps in order and `fov_axis` mean
+//! what they mean in Mitsuba; and what rendeq cannot render exactly (another
+//! plugin, a misspelt or unused property, a one-sided diffuse, a spectrum,
+//! a filter without `sample_border`) is an error naming the file and line.
+
+mod common;
+
+use std::path::Path;
+
+use common::builder::SceneBuilder;
+use common::*;
+use rendeq::scene::load_scene_with;
+
+/// Renders `scene` (TOML or XML) at 4 spp, 32x24, and returns the EXR's path.
+fn render(scene: &Path, out: &Path) -> std::path::PathBuf {
+    rendeq_ok(&[
+        "render",
+        s(scene),
+        "--spp",
+        "4",
+        "--resolution",
+        "32x24",
+        "-o",
+        s(out),
+    ]);
+    out.to_path_buf()
+}
+
+/// The channel bits of an EXR (its header names another scene file).
+fn pixels(p: &Path) -> std::collections::BTreeMap<String, Vec<u32>> {
+    exr_contents(p).0
+}
+
+#[test]
+fn exported_scenes_import_to_the_same_pixels() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let room = SceneBuilder::camera([0.0, 1.0, 4.0], [0.0, 0.8, 0.0], 50.0, [32, 24])
+        .render("filter", common::builder::Raw("\"tent\""))
+        .render("filter_radius", 1.5)
+        .lambert("floor", [0.6, 0.5, 0.4])
+        .lambert("ball", [0.2, 0.7, 0.3])
+        .emitter("lamp", [4.0, 4.0, 4.0])
+        .quad([-3.0, 0.0, 3.0], [6.0, 0.0, 0.0], [0.0, 0.0, -6.0], "floor")
+        .sphere([0.3, 0.7, 0.0], 0.7, "ball")
+        .quad([-0.5, 2.5, -0.5], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], "lamp")
+        .constant_sky([0.2, 0.3, 0.5])
+        .write(d, "room.toml");
+    for toml in [scene_path("cornell.toml"), room] {
+        let stem = toml.file_stem().unwrap().to_string_lossy().to_string();
+        let xml = d.join(format!("{stem}.xml"));
+        rendeq_ok(&["export", "mitsuba", s(&toml), "-o", s(&xml)]);
+        let a = render(&toml, &d.join(format!("{stem}_toml.exr")));
+        let b = render(&xml, &d.join(format!("{stem}_xml.exr")));
+        assert!(
+            pixels(&a) == pixels(&b),
+            "{stem}: the imported scene renders other pixels"
+        );
+        let info = text(&rendeq_ok(&["info", s(&b)]).stdout);
+        assert!(info.contains(&format!("scene       {stem}.xml")), "{info}");
+    }
+}
+
+const HEAD: &str = r#"<scene version="3.0.0">
+    <default name="spp" value="8"/>
+    <default name="r" value="0.25"/>
+    <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="40"/>
+        <string name="fov_axis" value="y"/>
+        <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+        <sampler type="multijitter"><integer name="sample_count" value="$spp"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="40"/><integer name="height" value="20"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+"#;
+
+fn write_xml(dir: &Path, name: &str, body: &str) -> std::path::PathBuf {
+    write_file(dir, name, &format!("{HEAD}{body}</scene>\n"))
+}
+
+/// Defaults, -D, substitution, include, ref, transform order and fov_axis.
+#[test]
+fn xml_means_what_it_means_in_mitsuba() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_file(
+        d,
+        "materials.xml",
+        r#"<scene version="3.0.0">
+    <bsdf type="twosided" id="grey"><bsdf type="diffuse"><rgb name="reflectance" value="$r"/></bsdf></bsdf>
+</scene>
+"#,
+    );
+    let path = write_xml(
+        d,
+        "s.xml",
+        r#"    <include filename="materials.xml"/>
+    <shape type="rectangle">
+        <transform name="to_world">
+            <scale value="2"/>
+            <rotate x="1" angle="90"/>
+            <translate y="-1"/>
+        </transform>
+        <ref id="grey"/>
+    </shape>
+    <shape type="sphere"><float name="radius" value="0.5"/><ref id="grey"/></shape>
+    <emitter type="constant"><rgb name="radiance" value="1, 2, 3"/></emitter>
+"#,
+    );
+    let scene = load_scene_with(&path, &[]).unwrap();
+    assert_eq!(scene.render.spp, 8);
+    assert_eq!(scene.render.max_depth, 3);
+    assert_eq!((scene.camera.width, scene.camera.height), (40, 20));
+    // fov 40 along y of a 2:1 film: tan(x/2) = 2 tan(20 deg)
+    let fov_x = 2.0 * (2.0 * 20f32.to_radians().tan()).atan();
+    assert!((scene.camera.fov_x.to_radians() - fov_x).abs() < 1e-5);
+    assert_eq!(scene.materials[0].name, "grey");
+    assert_eq!(
+        scene.files.len(),
+        2,
+        "the scene and its include: {:?}",
+        scene.files
+    );
+    // -D overrides a default; the albedo follows $r
+    let scene = load_scene_with(
+        &path,
+        &[("r".into(), "0.5".into()), ("spp".into(), "2".into())],
+    )
+    .unwrap();
+    assert_eq!(scene.render.spp, 2);
+    let albedo = match scene.materials[0].bsdf {
+        rendeq::bsdf::Bsdf::Lambert(l) => l.albedo,
+        _ => panic!("lambert"),
+    };
+    assert_eq!(albedo, glam::Vec3A::splat(0.5));
+    // the same through the CLI; and the transform's steps in order: scale
+    // by 2, rotate +90 degrees about x (right-handed: +z to -y, +y to +z),
+    // then down by 1: the rectangle spans x, z in [-2, 2] at y = -1
+    let out = rendeq_ok(&["render", s(&path), "-D", "spp=2", "-o", s(&d.join("s.exr"))]);
+    assert!(text(&out.stdout).contains("2 spp"), "{}", text(&out.stdout));
+    let scene = load_scene_with(&path, &[]).unwrap();
+    let prim = scene
+        .meshes
+        .iter()
+        .flat_map(|m| m.positions.iter().map(|p| m.to_world.transform_point3(*p)))
+        .fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+            (lo.min(p.y), hi.max(p.y))
+        });
+    assert!(
+        (prim.0 + 1.0).abs() < 1e-5 && (prim.1 + 1.0).abs() < 1e-5,
+        "{prim:?}"
+    );
+}
+
+/// What would be ignored or approximated is refused, with file and line.
+#[test]
+fn what_rendeq_cannot_render_exactly_is_refused_by_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let lamp = r#"<bsdf type="twosided"><bsdf type="diffuse"/></bsdf>"#;
+    for (body, line, message) in [
+        (
+            r#"    <shape type="sphere"><bsdf type="conductor"/></shape>"#.to_string(),
+            15,
+            "the conductor BSDF is not imported",
+        ),
+        (
+            format!(r#"    <shape type="sphere"><float name="raduis" value="2"/>{lamp}</shape>"#),
+            15,
+            "property \"raduis\" of <shape type=\"sphere\"> is not one rendeq reads",
+        ),
+        (
+            r#"    <shape type="sphere"><bsdf type="diffuse"/></shape>"#.to_string(),
+            15,
+            "a one-sided diffuse",
+        ),
+        (
+            r#"    <shape type="sphere"><bsdf type="twosided"><bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 700:0.9"/></bsdf></bsdf></shape>"#.to_string(),
+            15,
+            "a spectrum of wavelengths is not rendered exactly",
+        ),
+        (
+            format!(r#"    <shape type="disk">{lamp}</shape>"#),
+            15,
+            "the disk shape is not imported",
+        ),
+        (
+            r#"    <medium type="homogeneous"/>"#.to_string(),
+            15,
+            "<medium type=\"homogeneous\"> is not one rendeq imports",
+        ),
+        (
+            format!(
+                r#"    <shape type="sphere"><float name="radius" value="$size"/>{lamp}</shape>"#
+            ),
+            15,
+            "names the parameter $size, which no <default> or -D gives",
+        ),
+    ] {
+        let path = write_xml(d, "bad.xml", &format!("{body}\n"));
+        let out = rendeq(&["render", s(&path), "-o", s(&d.join("bad.exr"))]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{body}: {err}");
+        assert!(err.contains(message), "{body}: {err}");
+        assert!(
+            err.contains(&format!("bad.xml: line {line}")),
+            "{body}: {err}"
+        );
+        assert!(!d.join("bad.exr").exists());
+    }
+    // Mitsuba's default filter (a Gaussian) without sample_border
+    let text_ = HEAD.replace(r#"<rfilter type="box"/>"#, "");
+    let path = write_file(d, "gauss.xml", &format!("{text_}</scene>\n"));
+    let err = text(&rendeq(&["render", s(&path), "-o", s(&d.join("g.exr"))]).stderr);
+    assert!(
+        err.contains("a gaussian filter without sample_border = true"),
+        "{err}"
+    );
+    assert!(err.contains("gauss.xml: line 10"), "{err}");
+    // not XML at all
+    let path = write_file(d, "broken.xml", "<scene><shape></scene>");
+    let err = text(&rendeq(&["render", s(&path)]).stderr);
+    assert!(
+        err.contains("broken.xml: line 1") && err.contains("not well-formed XML"),
+        "{err}"
+    );
+    // -D on a TOML scene
+    let err = text(&rendeq(&["render", s(&scene_path("cornell.toml")), "-D", "a=1"]).stderr);
+    assert!(
+        err.contains("-D sets a Mitsuba XML scene's <default> parameters"),
+        "{err}"
+    );
+}
