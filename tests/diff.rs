@@ -281,3 +281,36 @@ fn images_without_noise_get_metrics_but_no_verdict() {
     ]);
     assert_eq!(out.status.code(), Some(1));
 }
+
+/// Pixels without noise on either side (a constant sky seen directly)
+/// differ by the rounding of f32 sums alone: a few ulps are no difference,
+/// a part in a thousand is. Without the rounding floor the first is an
+/// infinite z.
+#[test]
+fn exact_pixels_differ_by_rounding_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let exr = |name: &str, value: f32| {
+        let p = dir.path().join(name);
+        let mut channels: Vec<(String, Vec<f32>)> = ["R", "G", "B"]
+            .map(|c| (c.to_string(), vec![value; 64]))
+            .to_vec();
+        for c in ["variance.R", "variance.G", "variance.B"] {
+            channels.push((c.to_string(), vec![0.0; 64]));
+        }
+        channels.push(("samples.Y".to_string(), vec![64.0; 64]));
+        write_exr(&p, 8, 8, channels, &[]).unwrap();
+        p
+    };
+    let a = exr("a.exr", 0.2);
+    let ulps = exr("ulps.exr", f32::from_bits(0.2f32.to_bits() + 3));
+    let far = exr("far.exr", 0.2 * 1.001);
+    let out = rendeq(&["diff", s(&ulps), s(&a)]);
+    assert!(out.status.success(), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stdout).contains("verdict: agree"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = rendeq(&["diff", s(&far), s(&a)]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stdout));
+}

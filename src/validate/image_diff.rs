@@ -313,7 +313,7 @@ pub fn diff(image: &Side, reference: &Side, opts: &DiffOptions) -> Result<DiffRe
     let pixel = |i: usize| -> Option<PixelDiff> {
         let (a, b) = (to_d(image.rgb[i]), to_d(reference.rgb[i]));
         let ((va, na), (vb, nb)) = (image.var(i), reference.var(i));
-        let var = va + vb;
+        let var = va + vb + rounding_variance(a, b);
         (a.is_finite() && b.is_finite() && var.is_finite() && na > 0.0 && nb > 0.0).then(|| {
             // Satterthwaite: the pixel's combined variance counts with the dof
             // of its parts; block_stats combines the pixels the same way
@@ -361,6 +361,19 @@ pub fn diff(image: &Side, reference: &Side, opts: &DiffOptions) -> Result<DiffRe
     report.agree = Some(over.is_empty() && mean_ok);
     report.block_stats = Some(stats);
     Ok(report)
+}
+
+/// The variance a pixel's difference carries from f32 arithmetic alone, at
+/// least: the standard deviation 2^-16 max(|a|, |b|). A splatting film sums
+/// each pixel's weighted samples in f32 (hundreds to thousands of terms:
+/// sqrt(n) times the f32 epsilon is 1e-6 to 5e-5 of the value), so two
+/// exact renders of a sky pixel differ by a few ulps with a spread across
+/// runs of as little; without this floor that difference is "30 standard
+/// errors". It is far below any pixel noise a render has (1e-3 of the value
+/// and more), so it changes no verdict on noisy pixels.
+fn rounding_variance(a: DVec3, b: DVec3) -> DVec3 {
+    let s = a.abs().max(b.abs()) * (1.0 / 65536.0);
+    s * s
 }
 
 /// Welch-Satterthwaite degrees of freedom of va + vb (per channel, the

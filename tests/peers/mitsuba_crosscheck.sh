@@ -105,7 +105,8 @@ done
 check sky "$out/sky.toml" "${SKY_RES:-180x100}"
 # a Mitsuba XML scene written by hand, read by both renderers as it is:
 # rotated cube, sphere, rectangle lamp (flipped to face down), constant sky,
-# tent filter, the camera's fov along y
+# tent filter, the camera's fov along y (float32 output: Mitsuba's default
+# float16 would quantize the sky's exact pixels)
 cat > "$out/by_hand.xml" <<XML
 <scene version="3.0.0">
     <default name="spp" value="$spp"/>
@@ -120,6 +121,7 @@ cat > "$out/by_hand.xml" <<XML
         <sampler type="multijitter"><integer name="sample_count" value="\$spp"/><integer name="seed" value="\$seed"/></sampler>
         <film type="hdrfilm">
             <integer name="width" value="\$width"/><integer name="height" value="\$height"/>
+            <string name="component_format" value="float32"/>
             <boolean name="sample_border" value="true"/>
             <rfilter type="tent"><float name="radius" value="1.25"/></rfilter>
         </film>
