@@ -20,7 +20,7 @@ use super::Level;
 use super::check::Check;
 use super::furnace::mean_row;
 use crate::bsdf::Bsdf;
-use crate::film::Film;
+use crate::film::{Film, Pixel};
 use crate::light::punctual::{PunctualKind, PunctualLight};
 use crate::scene::{Scene, load_scene};
 use crate::settings::Strategy;
@@ -95,7 +95,10 @@ pub fn lights(
             3e-5,
         ));
         if strategy == Strategy::Mis {
-            rows.push(albedo_aov_row(&film, rho));
+            // every first hit is the patch: its albedo, and its normal +Y
+            let albedo = DVec3::splat(rho as f64);
+            rows.push(aov_row(&film, "albedo", albedo, |p| p.albedo));
+            rows.push(aov_row(&film, "normal", DVec3::Y, |p| p.normal));
         }
     }
     // a point light under the (now dark) rectangle, 0.9 above the patch:
@@ -127,25 +130,24 @@ pub fn lights(
     Ok(rows)
 }
 
-/// The albedo AOV of a film whose every sample's first hit is a Lambert
-/// surface of albedo `rho`: exactly rho in every pixel (a mean of equal
-/// values; the film's sums are exact).
-fn albedo_aov_row(film: &Film, rho: f32) -> Check {
-    let want = DVec3::splat(rho as f64);
+/// An AOV of a film whose every sample's first hit is the rectangle light's
+/// Lambert patch: exactly `want` in every pixel (a mean of equal values;
+/// the film's sums are exact): the albedo rho and the normal +Y.
+fn aov_row(film: &Film, aov: &str, want: DVec3, value: fn(&Pixel) -> DVec3) -> Check {
     let (worst, at) = film
         .pixels
         .iter()
         .enumerate()
-        .map(|(i, p)| ((p.albedo - want).abs().max_element(), i))
+        .map(|(i, p)| ((value(p) - want).abs().max_element(), i))
         .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
     Check::exact(
         "analytic",
-        "albedo AOV of the rectangle light's patch",
-        "closed form: the patch's albedo",
+        format!("{aov} AOV of the rectangle light's patch"),
+        format!("closed form: the patch's {aov}"),
         0.0,
         worst,
         format!(
-            "largest |albedo - {rho}| over {} pixels, at pixel {at}",
+            "largest |{aov} - {want}| over {} pixels, at pixel {at}",
             film.pixels.len()
         ),
     )

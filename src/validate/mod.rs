@@ -155,7 +155,7 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     let (conv_row, conv) = convergence_check(scenes, level, t, seed)?;
     checks.push(conv_row);
     step("determinism");
-    checks.push(determinism(scenes, seed)?);
+    checks.extend(determinism(scenes, seed)?);
 
     let alpha_row = check::judge_all(&mut checks, ALPHA);
     Ok(SuiteReport {
@@ -230,27 +230,52 @@ fn convergence_check(
     Ok((row, c))
 }
 
-/// The Cornell box on 1 and 2 threads: the same bits.
-fn determinism(scenes: &Path, seed: u64) -> Result<Check> {
+/// The Cornell box on 1 and 2 threads, and as two sample ranges merged:
+/// the same bits as one render.
+fn determinism(scenes: &Path, seed: u64) -> Result<Vec<Check>> {
     let mut scene = load_scene(scenes.join("cornell.toml"))?;
     scene.set_resolution(24, 20)?;
     scene.render.spp = 9;
     let a = render_with(&scene, Strategy::Mis, IntegratorKind::Path, Some(1), seed)?;
     let b = render_with(&scene, Strategy::Mis, IntegratorKind::Path, Some(2), seed)?;
-    let differing = a
-        .pixels
-        .iter()
-        .zip(&b.pixels)
-        .filter(|(p, q)| p != q)
-        .count();
-    Ok(Check::exact(
+    let differing = |b: &Film| {
+        a.pixels
+            .iter()
+            .zip(&b.pixels)
+            .filter(|(p, q)| p != q)
+            .count()
+    };
+    let threads = Check::exact(
         "determinism",
         "Cornell box on 1 and 2 threads: pixels that differ",
         "the same bits",
         0.0,
-        differing as f64,
+        differing(&b) as f64,
         format!("{} pixels compared bit for bit", a.pixels.len()),
-    ))
+    );
+    // samples 0..4 and 4..9 rendered apart and merged
+    let mut s = scene.clone();
+    s.render.seed = s.render.seed.wrapping_add(seed);
+    s.render.sampler = crate::sampler::SamplerKind::Independent;
+    let part = |start: u32, end: u32| -> Result<crate::film::Accumulator> {
+        let job = crate::render::RenderJob {
+            range: crate::sampler::SampleRange { start, end },
+            ..crate::render::RenderJob::whole(end)
+        };
+        Ok(crate::render::render_job(&s, &RenderOptions::default(), job)?.0)
+    };
+    let mut merged = part(0, 4)?;
+    merged.merge(&part(4, 9)?);
+    let merged = merged.film()?;
+    let split = Check::exact(
+        "determinism",
+        "Cornell box as samples 0..4 and 4..9, merged: pixels that differ",
+        "the same bits",
+        0.0,
+        differing(&merged) as f64,
+        format!("{} pixels compared bit for bit", a.pixels.len()),
+    );
+    Ok(vec![threads, split])
 }
 
 /// User + system CPU time of this process, from /proc (Linux), in seconds.
