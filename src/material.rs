@@ -29,6 +29,10 @@ pub struct Material {
     pub emission: Vec3A,
     /// Emit on both sides; otherwise only on the side the geometric normal points to.
     pub two_sided: bool,
+    /// Scatter only on the front, the side the shading normal points to:
+    /// seen from behind the surface is black and ends the path (Mitsuba 3's
+    /// `diffuse`, which `twosided` wraps). Otherwise it scatters on both sides.
+    pub one_sided_scattering: bool,
 }
 
 impl Material {

@@ -327,3 +327,42 @@ impl TapMkdir for std::path::PathBuf {
         self
     }
 }
+
+/// `one_sided_scattering`: a Lambert patch under a quad light, seen from
+/// above. Its front lit, one-sided and two-sided render the same bits;
+/// turned over (seen and lit from behind), the one-sided patch is exactly
+/// black where the two-sided one is lit.
+#[test]
+fn one_sided_scattering_is_black_from_behind_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let patch = |one_sided: bool, flipped: bool| {
+        let (u, v) = if flipped {
+            ([4.0, 0.0, 0.0], [0.0, 0.0, 4.0])
+        } else {
+            ([0.0, 0.0, 4.0], [4.0, 0.0, 0.0])
+        };
+        let text = SceneBuilder::camera([0.0, 3.0, 0.01], [0.0, 0.0, 0.0], 30.0, [12, 12])
+            .spp_depth(16, -1)
+            .lambert("patch", [0.5, 0.5, 0.5])
+            .set("one_sided_scattering", one_sided)
+            .emitter("lamp", [2.0, 2.0, 2.0])
+            .quad([-2.0, 0.0, -2.0], u, v, "patch")
+            // beside the camera's view, shining down on the patch
+            .quad([1.2, 1.0, -0.5], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], "lamp")
+            .text();
+        render_film(&scene(&text, dir.path()))
+    };
+    let (front_one, front_two) = (patch(true, false), patch(false, false));
+    assert!(
+        front_one.pixels == front_two.pixels,
+        "the front scatters alike"
+    );
+    let (back_one, back_two) = (patch(true, true), patch(false, true));
+    assert!(back_two.pixels.iter().all(|p| p.beauty.mean.x > 0.0));
+    assert!(
+        back_one
+            .pixels
+            .iter()
+            .all(|p| p.beauty.mean == glam::DVec3::ZERO)
+    );
+}

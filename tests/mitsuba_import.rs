@@ -2,9 +2,10 @@
 //! scene of quads, a sphere, a constant sky and a tent filter renders to the
 //! pixels of the TOML scene it came from; `<default>`, `-D`, `$name`,
 //! `<include>`, `<ref>`, the transform steps in order and `fov_axis` mean
-//! what they mean in Mitsuba; and what rendeq cannot render exactly (another
-//! plugin, a misspelt or unused property, a one-sided diffuse, a spectrum,
-//! a filter without `sample_border`) is an error naming the file and line.
+//! what they mean in Mitsuba, a bare `diffuse` is one-sided; and what
+//! rendeq cannot render exactly (another plugin, a misspelt or unused
+//! property, a spectrum, a filter without `sample_border`, clip planes that
+//! cut the scene) is an error naming the file and line.
 
 mod common;
 
@@ -115,6 +116,7 @@ fn xml_means_what_it_means_in_mitsuba() {
     );
     let scene = load_scene_with(&path, &[]).unwrap();
     assert_eq!(scene.render.spp, 8);
+    assert!(!scene.materials[0].one_sided_scattering, "inside twosided");
     assert_eq!(scene.render.max_depth, 3);
     assert_eq!((scene.camera.width, scene.camera.height), (40, 20));
     // fov 40 along y of a 2:1 film: tan(x/2) = 2 tan(20 deg)
@@ -145,6 +147,16 @@ fn xml_means_what_it_means_in_mitsuba() {
     let out = rendeq_ok(&["render", s(&path), "-D", "spp=2", "-o", s(&d.join("s.exr"))]);
     assert!(text(&out.stdout).contains("2 spp"), "{}", text(&out.stdout));
     let scene = load_scene_with(&path, &[]).unwrap();
+    // a bare diffuse is Mitsuba's one-sided one, and so is no bsdf at all
+    let bare = write_xml(
+        d,
+        "bare.xml",
+        r#"    <shape type="sphere"><bsdf type="diffuse"/></shape>
+    <shape type="sphere"><point name="center" x="2"/></shape>
+"#,
+    );
+    let bare = load_scene_with(&bare, &[]).unwrap();
+    assert!(bare.materials.iter().all(|m| m.one_sided_scattering));
     let prim = scene
         .meshes
         .iter()
@@ -176,9 +188,15 @@ fn what_rendeq_cannot_render_exactly_is_refused_by_line() {
             "property \"raduis\" of <shape type=\"sphere\"> is not one rendeq reads",
         ),
         (
-            r#"    <shape type="sphere"><bsdf type="diffuse"/></shape>"#.to_string(),
+            r#"    <shape type="sphere"><bsdf type="roughplastic"/></shape>"#.to_string(),
             15,
-            "a one-sided diffuse",
+            "the roughplastic BSDF is not imported",
+        ),
+        (
+            r#"    <shape type="sphere"><float name="radius" value="900"/>{lamp}</shape>"#
+                .replace("{lamp}", lamp),
+            5,
+            "the sensor's clip planes (near_clip 0.01, far_clip 10000) may cut the scene",
         ),
         (
             r#"    <shape type="sphere"><bsdf type="twosided"><bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 700:0.9"/></bsdf></bsdf></shape>"#.to_string(),

@@ -244,6 +244,9 @@ impl Integrator for PathIntegrator<'_> {
                     out.add(depth, beta * le * w);
                 }
             }
+            if mat.one_sided_scattering && hit.ns.dot(wo) <= 0.0 {
+                break; // the back of a one-sided surface: black
+            }
             if !c.allows(depth + 1) {
                 out.truncated = c.max_depth < 0;
                 break;

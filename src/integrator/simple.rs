@@ -78,6 +78,9 @@ impl Integrator for SimplePathIntegrator<'_> {
                 let w = it.found_light_weight(depth == 1, prev_pdf, || it.lights.pdf(prev_p, &hit));
                 out.add(depth, beta * le * w);
             }
+            if mat.one_sided_scattering && hit.ns.dot(wo) <= 0.0 {
+                break; // the back of a one-sided surface: black
+            }
             if !it.allows(depth + 1) {
                 out.truncated = it.max_depth < 0;
                 break;

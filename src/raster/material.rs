@@ -76,6 +76,12 @@ impl RasterMaterial {
              only; the rasterizer (raster, compare) cannot draw them",
             m.name
         );
+        anyhow::ensure!(
+            !m.one_sided_scattering,
+            "material \"{}\": one_sided_scattering (black from behind) is read by the path \
+             tracer only; the rasterizer (raster, compare) cannot draw it",
+            m.name
+        );
         let (kd, ks, shininess, brdf) = match m.bsdf {
             Bsdf::Lambert(b) => (b.albedo, Vec3A::ZERO, 1.0, None),
             Bsdf::Phong(p) => (p.kd, p.ks, p.exponent, Some(p.model)),
@@ -141,6 +147,7 @@ mod tests {
             shininess_texture: None,
             emission: Vec3A::ZERO,
             two_sided: false,
+            one_sided_scattering: false,
         };
         let inputs = RasterMaterialInputs::default();
         assert!(RasterMaterial::from_material(&m, &inputs).is_ok());
@@ -151,6 +158,10 @@ mod tests {
             },
             Material {
                 shininess_texture: Some(map.clone()),
+                ..m.clone()
+            },
+            Material {
+                one_sided_scattering: true,
                 ..m.clone()
             },
         ] {

@@ -120,6 +120,10 @@ pub enum MaterialDesc {
         emission: Option<[f32; 3]>,
         #[serde(default)]
         two_sided: bool,
+        /// Scatter only on the front (the shading normal's side): black from
+        /// behind, as Mitsuba 3's `diffuse` (path tracer only).
+        #[serde(default)]
+        one_sided_scattering: bool,
         /// The rasterizer's ambient reflectance k_amb (default: the albedo).
         #[serde(default)]
         k_amb: Option<[f32; 3]>,

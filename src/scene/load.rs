@@ -44,9 +44,10 @@ pub fn load_scene_with(path: impl AsRef<Path>, defines: &[(String, String)]) -> 
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
     if is_xml {
-        let (file, entries, xml_files) = super::mitsuba::read(path, defines)?;
+        let (file, entries, xml_files, clip) = super::mitsuba::read(path, defines)?;
         let mut scene = build(file, &entries, path, &base)
             .map_err(|e| anyhow!("{}: {:#}", path.display(), e))?;
+        super::mitsuba::check_clip(&scene, &clip)?;
         // the XML files first: the scene file, then its includes
         for (i, f) in xml_files.into_iter().enumerate() {
             scene.files.insert(i, f);

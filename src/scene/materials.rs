@@ -187,6 +187,7 @@ fn phong_material(
             shininess_texture: shininess_tex,
             emission: nonneg_rgb(p.emission.unwrap_or([0.0; 3]), "emission")?,
             two_sided: p.two_sided,
+            one_sided_scattering: false,
         },
         RasterMaterialInputs {
             k_amb: p.k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,
@@ -208,6 +209,7 @@ pub(super) fn material(
             albedo_texture,
             emission,
             two_sided,
+            one_sided_scattering,
             k_amb,
             alpha_texture,
             normal_map: normal,
@@ -237,6 +239,7 @@ pub(super) fn material(
                     shininess_texture: None,
                     emission: nonneg_rgb(emission.unwrap_or([0.0; 3]), "emission")?,
                     two_sided: *two_sided,
+                    one_sided_scattering: *one_sided_scattering,
                 },
                 RasterMaterialInputs {
                     k_amb: k_amb.map(|k| nonneg_rgb(k, "k_amb")).transpose()?,

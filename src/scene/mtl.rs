@@ -131,6 +131,7 @@ pub(super) fn mtl_material(
         shininess_texture: None,
         emission,
         two_sided: false,
+        one_sided_scattering: false,
     })
 }
 

@@ -24,17 +24,107 @@ use xml::{Node, Object};
 
 /// The scene at `path` with the `-D name=value` overrides, as a scene file's
 /// description, its entries (for messages) and every XML file read.
+/// What the loader checks once the scene is built: that the sensor's clip
+/// planes (`near_clip`, `far_clip`, Mitsuba's defaults 0.01 and 10^4) cut
+/// none of it, since rendeq does not clip.
+pub(crate) struct Clip {
+    pub near: f32,
+    pub far: f32,
+    pub at: String,
+}
+
+/// Fails if the sensor's clip planes would cut anything the camera sees:
+/// Mitsuba starts a camera ray at depth `near` along the view axis and ends
+/// it at depth `far`, and a visible point at distance d has a depth between
+/// d cos(theta_max) (theta_max the corner ray's angle) and d.
+pub(crate) fn check_clip(scene: &super::Scene, clip: &Clip) -> Result<()> {
+    let cam = &scene.camera;
+    let eye = Vec3::from(cam.position);
+    let (mut nearest, mut farthest) = (f32::INFINITY, 0.0f32);
+    for m in &scene.meshes {
+        let p: Vec<Vec3> = m
+            .positions
+            .iter()
+            .map(|p| m.to_world.transform_point3(*p))
+            .collect();
+        for t in &m.indices {
+            let [a, b, c] = t.map(|i| p[i as usize]);
+            nearest = nearest.min(distance_to_triangle(eye, a, b, c));
+            farthest = farthest.max(
+                [a, b, c]
+                    .map(|v| v.distance(eye))
+                    .into_iter()
+                    .fold(0.0, f32::max),
+            );
+        }
+    }
+    for s in &scene.spheres {
+        let d = Vec3::from(s.center).distance(eye);
+        nearest = nearest.min((d - s.radius).max(0.0));
+        farthest = farthest.max(d + s.radius);
+    }
+    let (w, h) = (cam.width as f32, cam.height as f32);
+    let tan_x = (cam.fov_x.to_radians() / 2.0).tan();
+    let tan_y = tan_x * h / w;
+    let cos_max = 1.0 / (1.0 + tan_x * tan_x + tan_y * tan_y).sqrt();
+    if nearest.is_finite() && !(nearest * cos_max > clip.near && farthest < clip.far) {
+        bail!(
+            "{}: the sensor's clip planes (near_clip {}, far_clip {}) may cut the scene, which lies {} to {} from the camera: rendeq does not clip",
+            clip.at,
+            clip.near,
+            clip.far,
+            nearest,
+            farthest
+        );
+    }
+    Ok(())
+}
+
+/// The distance from `p` to the triangle (a, b, c): Ericson's closest point
+/// by Voronoi regions ("Real-Time Collision Detection", 5.1.5).
+fn distance_to_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> f32 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return p.distance(a);
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return p.distance(b);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return p.distance(a + ab * (d1 / (d1 - d3)));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return p.distance(c);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return p.distance(a + ac * (d2 / (d2 - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return p.distance(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    p.distance(a + ab * (vb * denom) + ac * (vc * denom))
+}
+
 pub(crate) fn read(
     path: &Path,
     defines: &[(String, String)],
-) -> Result<(SceneFile, Entries, Vec<PathBuf>)> {
+) -> Result<(SceneFile, Entries, Vec<PathBuf>, Clip)> {
     let doc = xml::read(path, defines)?;
     let mut s = Importer::default();
     let mut sensor = None;
     for c in &doc.root.children {
         match c.tag.as_str() {
             // objects referenced by id are read where they are used
-            "bsdf" | "texture" if c.attr("id").is_some() => {}
+            _ if c.attr("id").is_some_and(|id| doc.referenced.contains(id)) => {}
             "integrator" => s.integrator(&Object::new(c, &doc))?,
             "sensor" => {
                 if sensor.replace(c).is_some() {
@@ -67,7 +157,12 @@ pub(crate) fn read(
         lights: Vec::new(),
         environment: s.environment_entry,
     };
-    Ok((file, entries, doc.files))
+    let clip = Clip {
+        near: s.clip.0,
+        far: s.clip.1,
+        at: s.clip.2,
+    };
+    Ok((file, entries, doc.files, clip))
 }
 
 #[derive(Default)]
@@ -82,6 +177,8 @@ struct Importer {
     /// Each emitting shape gets its own material: emission is the shape's
     /// in Mitsuba, the material's in rendeq.
     emitters: usize,
+    /// The sensor's near and far clip distances, and where they are given.
+    clip: (f32, f32, String),
 }
 
 fn entry(label: String, n: &Node) -> Entry {
@@ -173,14 +270,15 @@ impl Importer {
             * (((fov as f64).to_radians() / 2.0).tan() * scale)
                 .atan()
                 .to_degrees();
-        for p in ["near_clip", "far_clip"] {
-            if o.float(p)?.is_some() {
-                bail!(
-                    "{}: {p}: rendeq does not clip (it would render what Mitsuba clips)",
-                    o.node.at()
-                );
-            }
-        }
+        // rendeq does not clip: the clip planes are kept, and the scene is
+        // refused once built if they would cut any of it
+        self.clip = (
+            o.float("near_clip")?.unwrap_or(1e-2),
+            o.float("far_clip")?.unwrap_or(1e4),
+            o.node.place.to_string(),
+        );
+        // read by Mitsuba's thin lens, not by its perspective camera
+        o.float("focus_distance")?;
         let m = match o.transform("to_world") {
             Some(t) => to_world(t)?,
             None => Affine3A::IDENTITY,
@@ -283,15 +381,16 @@ impl Importer {
     fn material(&mut self, o: &Object, shape: &Node) -> Result<String> {
         let bsdfs = o.children("bsdf")?;
         let emitters = o.children("emitter")?;
-        let bsdf = match bsdfs.as_slice() {
-            [b] => *b,
-            [] => bail!(
-                "{}: a shape without a <bsdf> has Mitsuba's default, a one-sided diffuse, and rendeq's Lambert scatters on both sides: give it a twosided diffuse",
-                shape.at()
-            ),
+        // without one, Mitsuba's default: a one-sided diffuse of 0.5
+        let (albedo, one_sided) = match bsdfs.as_slice() {
+            [b] => diffuse(b, o_doc(o))?,
+            [] => ([0.5; 3], true),
             _ => bail!("{}: more than one <bsdf>", shape.at()),
         };
-        let albedo = twosided_diffuse(bsdf, o_doc(o))?;
+        let (id, at) = match bsdfs.first() {
+            Some(b) => (b.attr("id"), *b),
+            None => (Some("default diffuse"), shape),
+        };
         let emission = match emitters.as_slice() {
             [] => None,
             [e] => {
@@ -307,7 +406,7 @@ impl Importer {
             }
             _ => bail!("{}: more than one <emitter>", shape.at()),
         };
-        let name = match (bsdf.attr("id"), emission) {
+        let name = match (id, emission) {
             (Some(id), None) => id.to_string(),
             (id, _) => {
                 self.emitters += 1;
@@ -321,6 +420,7 @@ impl Importer {
                 albedo_texture: None,
                 emission,
                 two_sided: false,
+                one_sided_scattering: one_sided,
                 k_amb: None,
                 alpha_texture: None,
                 normal_map: None,
@@ -328,7 +428,7 @@ impl Importer {
                 bump_scale: None,
             });
             self.material_entries
-                .push(entry(format!("material \"{name}\""), bsdf));
+                .push(entry(format!("material \"{name}\""), at));
         }
         Ok(name)
     }
@@ -347,7 +447,7 @@ impl Importer {
                     .string("filename")
                     .ok_or_else(|| anyhow!("{}: an obj needs its filename", n.at()))?;
                 let face_normals = o.boolean("face_normals")?.unwrap_or(false);
-                let path = n.place.file.parent().unwrap_or(Path::new(".")).join(file);
+                let path = o_doc(o).resolve(file, &n.place);
                 let has_normals = std::fs::read_to_string(&path)
                     .map_err(|e| anyhow!("{}: cannot read {}: {e}", n.at(), path.display()))?
                     .lines()
@@ -449,37 +549,33 @@ fn o_doc<'a>(o: &Object<'a>) -> &'a xml::Document {
     o.doc()
 }
 
-/// The reflectance of `twosided` around a `diffuse` (Mitsuba's default 0.5).
-fn twosided_diffuse(b: &Node, doc: &xml::Document) -> Result<[f32; 3]> {
+/// The reflectance of a `diffuse` (Mitsuba's default 0.5), and whether it
+/// is one-sided: a bare `diffuse` is black from behind, one inside
+/// `twosided` scatters on both sides.
+fn diffuse(b: &Node, doc: &xml::Document) -> Result<([f32; 3], bool)> {
     let o = Object::new(b, doc);
-    match o.kind() {
+    let (d, one_sided) = match o.kind() {
         "twosided" => {
             let inner = o.children("bsdf")?;
             let [d] = inner.as_slice() else {
                 bail!("{}: twosided with other than one <bsdf> inside", b.at());
             };
-            let d_o = Object::new(d, doc);
-            if d_o.kind() != "diffuse" {
-                bail!(
-                    "{}: the {} BSDF is not imported (rendeq imports twosided diffuse)",
-                    d.at(),
-                    d_o.kind()
-                );
-            }
-            let r = d_o.color("reflectance")?.unwrap_or([0.5; 3]);
-            d_o.finish()?;
             o.finish()?;
-            Ok(r)
+            (*d, false)
         }
-        "diffuse" => bail!(
-            "{}: a one-sided diffuse (black from behind in Mitsuba) has no exact counterpart: rendeq's Lambert scatters on both sides; wrap it in twosided if its back is never seen",
-            b.at()
-        ),
-        other => bail!(
-            "{}: the {other} BSDF is not imported (rendeq imports twosided diffuse)",
-            b.at()
-        ),
+        _ => (b, true),
+    };
+    let d_o = Object::new(d, doc);
+    if d_o.kind() != "diffuse" {
+        bail!(
+            "{}: the {} BSDF is not imported (rendeq imports diffuse and twosided diffuse)",
+            d.at(),
+            d_o.kind()
+        );
     }
+    let r = d_o.color("reflectance")?.unwrap_or([0.5; 3]);
+    d_o.finish()?;
+    Ok((r, one_sided))
 }
 
 /// The faces of Mitsuba's cube [-1, 1]^3 as (corner, edge_u, edge_v) with

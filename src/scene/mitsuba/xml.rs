@@ -60,11 +60,31 @@ impl Node {
     }
 }
 
-/// A parsed scene: its root `<scene>`, the objects by `id`, every file read.
+/// A parsed scene: its root `<scene>`, the objects by `id`, the ids some
+/// `<ref>` names, every file read.
 pub struct Document {
     pub root: Node,
     pub ids: HashMap<String, Node>,
+    pub referenced: std::collections::HashSet<String>,
     pub files: Vec<PathBuf>,
+}
+
+impl Document {
+    /// The folder file names resolve against: the main scene file's (as
+    /// Mitsuba's file resolver), then that of the file the element is in.
+    pub fn resolve(&self, name: &str, at: &Place) -> PathBuf {
+        resolve(&self.files[0], name, &at.file)
+    }
+}
+
+fn resolve(main: &Path, name: &str, own: &Path) -> PathBuf {
+    let in_main = main.parent().unwrap_or(Path::new(".")).join(name);
+    let in_own = own.parent().unwrap_or(Path::new(".")).join(name);
+    if in_main.exists() || !in_own.exists() {
+        in_main
+    } else {
+        in_own
+    }
 }
 
 /// Reads `path` and its includes, with `defines` (`-D name=value`) taking
@@ -72,7 +92,7 @@ pub struct Document {
 pub fn read(path: &Path, defines: &[(String, String)]) -> Result<Document> {
     let mut files = Vec::new();
     let mut params: HashMap<String, String> = defines.iter().cloned().collect();
-    let mut root = read_file(path, &mut files, 0)?;
+    let mut root = read_file(path, path, &mut files, 0)?;
     if root.tag != "scene" {
         bail!(
             "{}: the root element is <{}>, not <scene>",
@@ -91,11 +111,17 @@ pub fn read(path: &Path, defines: &[(String, String)]) -> Result<Document> {
     substitute(&mut root, &params)?;
     root.children.retain(|c| c.tag != "default");
     let mut ids = HashMap::new();
-    collect_ids(&root, &mut ids)?;
-    Ok(Document { root, ids, files })
+    let mut referenced = std::collections::HashSet::new();
+    collect_ids(&root, &mut ids, &mut referenced)?;
+    Ok(Document {
+        root,
+        ids,
+        referenced,
+        files,
+    })
 }
 
-fn read_file(path: &Path, files: &mut Vec<PathBuf>, depth: usize) -> Result<Node> {
+fn read_file(main: &Path, path: &Path, files: &mut Vec<PathBuf>, depth: usize) -> Result<Node> {
     if depth > 16 {
         bail!(
             "{}: includes nest more than 16 deep (an include cycle?)",
@@ -115,7 +141,7 @@ fn read_file(path: &Path, files: &mut Vec<PathBuf>, depth: usize) -> Result<Node
     })?;
     let file = Rc::new(path.to_path_buf());
     let mut node = convert(&doc, doc.root_element(), &file);
-    expand_includes(&mut node, path, files, depth)?;
+    expand_includes(&mut node, main, path, files, depth)?;
     Ok(node)
 }
 
@@ -142,6 +168,7 @@ fn convert(doc: &roxmltree::Document, n: roxmltree::Node, file: &Rc<PathBuf>) ->
 /// file's `<scene>`.
 fn expand_includes(
     node: &mut Node,
+    main: &Path,
     path: &Path,
     files: &mut Vec<PathBuf>,
     depth: usize,
@@ -152,9 +179,9 @@ fn expand_includes(
             let Some(name) = c.attr("filename") else {
                 bail!("{}: <include> needs filename", c.place);
             };
-            let target = path.parent().unwrap_or(Path::new(".")).join(name);
-            let inc =
-                read_file(&target, files, depth + 1).map_err(|e| anyhow!("{}: {e:#}", c.place))?;
+            let target = resolve(main, name, path);
+            let inc = read_file(main, &target, files, depth + 1)
+                .map_err(|e| anyhow!("{}: {e:#}", c.place))?;
             if inc.tag != "scene" {
                 bail!(
                     "{}: the included root is <{}>, not <scene>",
@@ -164,7 +191,7 @@ fn expand_includes(
             }
             children.extend(inc.children);
         } else {
-            expand_includes(&mut c, path, files, depth)?;
+            expand_includes(&mut c, main, path, files, depth)?;
             children.push(c);
         }
     }
@@ -204,8 +231,17 @@ fn substitute(node: &mut Node, params: &HashMap<String, String>) -> Result<()> {
     Ok(())
 }
 
-fn collect_ids(node: &Node, ids: &mut HashMap<String, Node>) -> Result<()> {
+fn collect_ids(
+    node: &Node,
+    ids: &mut HashMap<String, Node>,
+    referenced: &mut std::collections::HashSet<String>,
+) -> Result<()> {
     for c in &node.children {
+        if c.tag == "ref"
+            && let Some(id) = c.attr("id")
+        {
+            referenced.insert(id.to_string());
+        }
         if c.tag != "ref"
             && let Some(id) = c.attr("id")
             && let Some(first) = ids.insert(id.to_string(), c.clone())
@@ -216,7 +252,7 @@ fn collect_ids(node: &Node, ids: &mut HashMap<String, Node>) -> Result<()> {
                 first.place
             );
         }
-        collect_ids(c, ids)?;
+        collect_ids(c, ids, referenced)?;
     }
     Ok(())
 }
