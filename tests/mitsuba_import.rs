@@ -157,6 +157,41 @@ fn xml_means_what_it_means_in_mitsuba() {
     );
     let bare = load_scene_with(&bare, &[]).unwrap();
     assert!(bare.materials.iter().all(|m| m.one_sided_scattering));
+    // punctual lights: a spot's axis is its to_world's +z, its angles
+    // Mitsuba's defaults (20 degrees, beam 3/4 of it); a point light at its
+    // position; both of radiant intensity `intensity`
+    let lights = write_xml(
+        d,
+        "lights.xml",
+        r#"    <emitter type="spot">
+        <rgb name="intensity" value="5"/>
+        <transform name="to_world"><lookat origin="0, 4, 0" target="0, 0, 0" up="1, 0, 0"/></transform>
+    </emitter>
+    <emitter type="point"><point name="position" value="1, 2, 3"/><rgb name="intensity" value="1, 2, 3"/></emitter>
+"#,
+    );
+    let lit = load_scene_with(&lights, &[]).unwrap();
+    let text = format!("{:?}", lit.punctual_lights);
+    assert_eq!(lit.punctual_lights.len(), 2, "{text}");
+    let spot = &lit.punctual_lights[0];
+    match spot.kind {
+        rendeq::light::punctual::PunctualKind::Spot {
+            position,
+            direction,
+            beam_width,
+            cut_off,
+            ..
+        } => {
+            assert_eq!(position, glam::Vec3A::new(0.0, 4.0, 0.0));
+            assert!(
+                (direction - glam::Vec3A::NEG_Y).length() < 1e-6,
+                "{direction}"
+            );
+            assert!((cut_off - 20f32.to_radians()).abs() < 1e-6);
+            assert!((beam_width - 15f32.to_radians()).abs() < 1e-6);
+        }
+        k => panic!("{k:?}"),
+    }
     let prim = scene
         .meshes
         .iter()

@@ -146,19 +146,58 @@ cat > "$out/by_hand.xml" <<XML
     <emitter type="constant"><rgb name="radiance" value="0.15, 0.2, 0.3"/></emitter>
 </scene>
 XML
-echo "== by_hand.xml ($spp spp, $runs Mitsuba runs, $variant): the same file for both"
-"$rendeq" render "$out/by_hand.xml" -o "$out/by_hand.rendeq.exr" >/dev/null 2>&1
-refs=()
-for k in $(seq 1 "$runs"); do
-    mitsuba -m "$variant" -Dseed="$k" -o "$out/by_hand.mitsuba$k.exr" "$out/by_hand.xml" >/dev/null
-    refs+=("$out/by_hand.mitsuba$k.exr")
-done
-if "$rendeq" diff "$out/by_hand.rendeq.exr" --reference-runs "${refs[@]}" \
-    --json "$out/by_hand.diff.json" --z-map "$out/by_hand.z.png"; then
-    echo "== by_hand.xml: agree"
-else
-    echo "== by_hand.xml: DIFFER (see $out/by_hand.z.png)"
-    status=1
-fi
+check_xml() { # name: $out/name.xml, read as it is by both renderers
+    local name="$1" refs=()
+    echo "== $name.xml ($spp spp, $runs Mitsuba runs, $variant): the same file for both"
+    "$rendeq" render "$out/$name.xml" -o "$out/$name.rendeq.exr" >/dev/null 2>&1
+    for k in $(seq 1 "$runs"); do
+        mitsuba -m "$variant" -Dseed="$k" -o "$out/$name.mitsuba$k.exr" "$out/$name.xml" >/dev/null
+        refs+=("$out/$name.mitsuba$k.exr")
+    done
+    if "$rendeq" diff "$out/$name.rendeq.exr" --reference-runs "${refs[@]}" \
+        --json "$out/$name.diff.json" --z-map "$out/$name.z.png"; then
+        echo "== $name.xml: agree"
+    else
+        echo "== $name.xml: DIFFER (see $out/$name.z.png)"
+        status=1
+    fi
+}
+check_xml by_hand
+
+# Mitsuba's point, spot (its falloff between beam_width and cutoff_angle)
+# and directional emitters over a bare, one-sided diffuse floor
+cat > "$out/lights.xml" <<XML
+<scene version="3.0.0">
+    <default name="seed" value="0"/>
+    <integrator type="path"><integer name="max_depth" value="4"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="50"/>
+        <transform name="to_world"><lookat origin="0, 3, 6" target="0, 0.5, 0" up="0, 1, 0"/></transform>
+        <sampler type="independent"><integer name="sample_count" value="$spp"/><integer name="seed" value="\$seed"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="64"/><integer name="height" value="48"/>
+            <string name="component_format" value="float32"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+    <bsdf type="diffuse" id="floor"><rgb name="reflectance" value="0.7, 0.7, 0.7"/></bsdf>
+    <shape type="rectangle">
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="4"/></transform>
+        <ref id="floor"/>
+    </shape>
+    <shape type="sphere">
+        <point name="center" x="-0.8" y="0.6" z="0"/><float name="radius" value="0.6"/>
+        <bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="0.2, 0.5, 0.8"/></bsdf></bsdf>
+    </shape>
+    <emitter type="spot">
+        <rgb name="intensity" value="30, 25, 20"/>
+        <float name="cutoff_angle" value="30"/>
+        <transform name="to_world"><lookat origin="1.5, 3, 1" target="0.5, 0, 0" up="0, 0, 1"/></transform>
+    </emitter>
+    <emitter type="point"><point name="position" value="-2, 2.5, 2"/><rgb name="intensity" value="3, 3, 4"/></emitter>
+    <emitter type="directional"><vector name="direction" value="1, -1, -0.5"/><rgb name="irradiance" value="0.3, 0.2, 0.1"/></emitter>
+</scene>
+XML
+check_xml lights
 echo "outputs in $out"
 exit $status

@@ -16,8 +16,8 @@ use glam::{Affine3A, Vec3, Vec3A};
 
 use super::document::{Entries, Entry};
 use super::file::{
-    CameraDesc, EnvironmentDesc, FilterName, MaterialDesc, RasterDesc, RenderDesc, SceneFile,
-    ShapeDesc, TransformDesc,
+    CameraDesc, EnvironmentDesc, FilterName, LightDesc, MaterialDesc, RasterDesc, RenderDesc,
+    SceneFile, ShapeDesc, TransformDesc,
 };
 use to_world::to_world;
 use xml::{Node, Object};
@@ -147,14 +147,14 @@ pub(crate) fn read(
         render: s.render,
         materials: s.materials,
         shapes: s.shapes,
-        lights: Vec::new(),
+        lights: s.lights,
         raster: RasterDesc::default(),
         environment: s.environment,
     };
     let entries = Entries {
         materials: s.material_entries,
         shapes: s.shape_entries,
-        lights: Vec::new(),
+        lights: s.light_entries,
         environment: s.environment_entry,
     };
     let clip = Clip {
@@ -174,6 +174,8 @@ struct Importer {
     shape_entries: Vec<Entry>,
     environment: Option<EnvironmentDesc>,
     environment_entry: Option<Entry>,
+    lights: Vec<LightDesc>,
+    light_entries: Vec<Entry>,
     /// Each emitting shape gets its own material: emission is the shape's
     /// in Mitsuba, the material's in rendeq.
     emitters: usize,
@@ -521,8 +523,76 @@ impl Importer {
         o.finish()
     }
 
-    /// `constant` (the only environment imported so far by this mapping).
+    /// `constant` as the environment; `point`, `spot` and `directional`
+    /// as rendeq's punctual lights, which have Mitsuba's radiometry: a point
+    /// light's radiant intensity falls off as 1/r^2, a spot's between
+    /// `beam_width` and `cutoff_angle` linearly in the angle (Mitsuba's
+    /// `falloff_curve` and the lecture's ramp are the same function), a
+    /// directional light gives its irradiance.
     fn emitter(&mut self, o: &Object) -> Result<()> {
+        let n = o.node;
+        let m = o.transform("to_world").map(to_world).transpose()?;
+        let label = format!("light #{} ({})", self.lights.len() + 1, o.kind());
+        match o.kind() {
+            "point" => {
+                let position = match (o.point("position")?, m) {
+                    (Some(p), None) => Vec3::from(p),
+                    (None, Some(m)) => Vec3::from(m.translation),
+                    (None, None) => Vec3::ZERO,
+                    (Some(_), Some(_)) => {
+                        bail!("{}: give position or to_world, not both", n.at())
+                    }
+                };
+                self.lights.push(LightDesc::Point {
+                    name: None,
+                    position: position.to_array(),
+                    color: o.color("intensity")?.unwrap_or([1.0; 3]),
+                    intensity: 1.0,
+                    attenuation: [0.0, 0.0, 1.0],
+                    ambient: None,
+                });
+                self.light_entries.push(entry(label, n));
+                return o.finish();
+            }
+            "spot" => {
+                let m = m.unwrap_or(Affine3A::IDENTITY);
+                let cut_off_angle = o.float("cutoff_angle")?.unwrap_or(20.0);
+                let beam_width = o.float("beam_width")?.unwrap_or(cut_off_angle * 0.75);
+                self.lights.push(LightDesc::Spot {
+                    name: None,
+                    position: Vec3::from(m.translation).to_array(),
+                    direction: m.transform_vector3(Vec3::Z).to_array(),
+                    color: o.color("intensity")?.unwrap_or([1.0; 3]),
+                    intensity: 1.0,
+                    attenuation: [0.0, 0.0, 1.0],
+                    beam_width,
+                    cut_off_angle,
+                    ambient: None,
+                });
+                self.light_entries.push(entry(label, n));
+                return o.finish();
+            }
+            "directional" => {
+                let direction = match (o.point("direction")?, m) {
+                    (Some(d), None) => Vec3::from(d),
+                    (None, Some(m)) => m.transform_vector3(Vec3::Z),
+                    (None, None) => Vec3::Z,
+                    (Some(_), Some(_)) => {
+                        bail!("{}: give direction or to_world, not both", n.at())
+                    }
+                };
+                self.lights.push(LightDesc::Directional {
+                    name: None,
+                    direction: direction.to_array(),
+                    color: o.color("irradiance")?.unwrap_or([1.0; 3]),
+                    intensity: 1.0,
+                    ambient: None,
+                });
+                self.light_entries.push(entry(label, n));
+                return o.finish();
+            }
+            _ => {}
+        }
         if self.environment.is_some() {
             bail!("{}: a second environment emitter", o.node.at());
         }
@@ -537,7 +607,7 @@ impl Importer {
                 self.environment_entry = Some(entry("[environment]".into(), o.node));
             }
             other => bail!(
-                "{}: the {other} emitter is not imported (rendeq imports area emitters on shapes and the constant environment)",
+                "{}: the {other} emitter is not imported (rendeq imports area emitters on shapes, point, spot, directional and the constant environment)",
                 o.node.at()
             ),
         }
