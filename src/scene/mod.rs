@@ -12,6 +12,7 @@ mod materials;
 mod mitsuba;
 mod mtl;
 mod obj;
+mod ply;
 pub mod raster_inputs;
 mod textures;
 mod transform;

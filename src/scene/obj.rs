@@ -35,14 +35,23 @@ impl ObjCache {
             path.display(),
             not_found_hint(path)
         );
-        let opts = tobj::LoadOptions {
-            triangulate: true,
-            single_index: true,
-            ..Default::default()
+        let parsed = if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+        {
+            // a PLY has no materials: the shape gives its `material`
+            let models = super::ply::load_ply(path)?;
+            Arc::new((models, Err("a PLY file has no MTL materials".to_string())))
+        } else {
+            let opts = tobj::LoadOptions {
+                triangulate: true,
+                single_index: true,
+                ..Default::default()
+            };
+            let (models, mtl) = tobj::load_obj(path, &opts)
+                .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
+            Arc::new((models, mtl.map_err(|e| e.to_string())))
         };
-        let (models, mtl) = tobj::load_obj(path, &opts)
-            .map_err(|e| anyhow!("cannot load OBJ {}: {e}", path.display()))?;
-        let parsed = Arc::new((models, mtl.map_err(|e| e.to_string())));
         self.0.insert(path.to_path_buf(), parsed.clone());
         Ok((parsed, true))
     }

@@ -444,19 +444,23 @@ impl Importer {
         let material = self.material(o, n)?;
         let label = format!("shape #{} ({})", self.shapes.len() + 1, o.kind());
         match o.kind() {
-            "obj" => {
+            kind @ ("obj" | "ply") => {
                 let file = o
                     .string("filename")
-                    .ok_or_else(|| anyhow!("{}: an obj needs its filename", n.at()))?;
+                    .ok_or_else(|| anyhow!("{}: a mesh needs its filename", n.at()))?;
                 let face_normals = o.boolean("face_normals")?.unwrap_or(false);
                 let path = o_doc(o).resolve(file, &n.place);
-                let has_normals = std::fs::read_to_string(&path)
-                    .map_err(|e| anyhow!("{}: cannot read {}: {e}", n.at(), path.display()))?
-                    .lines()
-                    .any(|l| l.trim_start().starts_with("vn "));
+                let has_normals = if kind == "ply" {
+                    super::ply::has_normals(&path).map_err(|e| anyhow!("{}: {e:#}", n.at()))?
+                } else {
+                    std::fs::read_to_string(&path)
+                        .map_err(|e| anyhow!("{}: cannot read {}: {e}", n.at(), path.display()))?
+                        .lines()
+                        .any(|l| l.trim_start().starts_with("vn "))
+                };
                 if face_normals && has_normals {
                     bail!(
-                        "{}: face_normals = true on an OBJ with its own vn: rendeq shades with the file's normals",
+                        "{}: face_normals = true on a mesh with its own normals: rendeq shades with the file's normals",
                         n.at()
                     );
                 }
@@ -515,7 +519,7 @@ impl Importer {
                 });
             }
             other => bail!(
-                "{}: the {other} shape is not imported (rendeq reads obj, rectangle, cube and sphere)",
+                "{}: the {other} shape is not imported (rendeq reads obj, ply, rectangle, cube and sphere)",
                 n.at()
             ),
         }
