@@ -170,6 +170,17 @@ fn xml_means_what_it_means_in_mitsuba() {
     <emitter type="point"><point name="position" value="1, 2, 3"/><rgb name="intensity" value="1, 2, 3"/></emitter>
 "#,
     );
+    // a bitmap reflectance is the albedo texture (albedo 1)
+    std::fs::copy(scene_path("textured/grid.png"), d.join("checker.png")).unwrap();
+    let textured = write_xml(
+        d,
+        "textured.xml",
+        r#"    <texture type="bitmap" id="t"><string name="filename" value="checker.png"/></texture>
+    <shape type="sphere"><bsdf type="diffuse"><ref name="reflectance" id="t"/></bsdf></shape>
+"#,
+    );
+    let textured = load_scene_with(&textured, &[]).unwrap();
+    assert!(textured.materials[0].diffuse_texture.is_some());
     let lit = load_scene_with(&lights, &[]).unwrap();
     let text = format!("{:?}", lit.punctual_lights);
     assert_eq!(lit.punctual_lights.len(), 2, "{text}");
@@ -237,6 +248,11 @@ fn what_rendeq_cannot_render_exactly_is_refused_by_line() {
             r#"    <shape type="sphere"><bsdf type="twosided"><bsdf type="diffuse"><spectrum name="reflectance" value="400:0.1, 700:0.9"/></bsdf></bsdf></shape>"#.to_string(),
             15,
             "a spectrum of wavelengths is not rendered exactly",
+        ),
+        (
+            r#"    <shape type="sphere"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="x.png"/><string name="filter_type" value="nearest"/></texture></bsdf></shape>"#.to_string(),
+            15,
+            "filter_type = \"nearest\": rendeq's textures are bilinear",
         ),
         (
             format!(r#"    <shape type="disk">{lamp}</shape>"#),

@@ -199,5 +199,51 @@ cat > "$out/lights.xml" <<XML
 </scene>
 XML
 check_xml lights
+
+# a bitmap texture (sRGB PNG, 6 x 4 texels, magnified and repeated) on an
+# OBJ quad's uvs under a white sky: the texture conventions of both
+python3 - "$out/tex.png" <<'PY'
+import sys
+import numpy as np
+import mitsuba as mi
+mi.set_variant("scalar_rgb")
+a = np.random.default_rng(3).integers(20, 250, size=(4, 6, 3)).astype(np.uint8)
+mi.Bitmap(a, pixel_format=mi.Bitmap.PixelFormat.RGB).write(sys.argv[1])
+PY
+cat > "$out/quad.obj" <<OBJ
+v -1 0 -1
+v 1 0 -1
+v 1 0 1
+v -1 0 1
+vt 0 1
+vt 1.5 1
+vt 1.5 -0.25
+vt 0 -0.25
+vn 0 1 0
+f 4/4/1 3/3/1 2/2/1 1/1/1
+OBJ
+cat > "$out/tex.xml" <<XML
+<scene version="3.0.0">
+    <default name="seed" value="0"/>
+    <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+    <sensor type="perspective">
+        <float name="fov" value="45"/>
+        <transform name="to_world"><lookat origin="0, 2.5, 0.01" target="0, 0, 0" up="0, 0, -1"/></transform>
+        <sampler type="independent"><integer name="sample_count" value="$spp"/><integer name="seed" value="\$seed"/></sampler>
+        <film type="hdrfilm">
+            <integer name="width" value="48"/><integer name="height" value="48"/>
+            <string name="component_format" value="float32"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+    <texture type="bitmap" id="tex"><string name="filename" value="tex.png"/></texture>
+    <shape type="obj">
+        <string name="filename" value="quad.obj"/>
+        <bsdf type="diffuse"><ref name="reflectance" id="tex"/></bsdf>
+    </shape>
+    <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
+</scene>
+XML
+check_xml tex
 echo "outputs in $out"
 exit $status

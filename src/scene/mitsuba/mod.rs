@@ -384,9 +384,13 @@ impl Importer {
         let bsdfs = o.children("bsdf")?;
         let emitters = o.children("emitter")?;
         // without one, Mitsuba's default: a one-sided diffuse of 0.5
-        let (albedo, one_sided) = match bsdfs.as_slice() {
+        let d = match bsdfs.as_slice() {
             [b] => diffuse(b, o_doc(o))?,
-            [] => ([0.5; 3], true),
+            [] => Diffuse {
+                albedo: [0.5; 3],
+                texture: None,
+                one_sided: true,
+            },
             _ => bail!("{}: more than one <bsdf>", shape.at()),
         };
         let (id, at) = match bsdfs.first() {
@@ -418,11 +422,11 @@ impl Importer {
         if !self.materials.iter().any(|m| m.name() == name) {
             self.materials.push(MaterialDesc::Lambert {
                 name: name.clone(),
-                albedo: Some(albedo),
-                albedo_texture: None,
+                albedo: Some(d.albedo),
+                albedo_texture: d.texture,
                 emission,
                 two_sided: false,
-                one_sided_scattering: one_sided,
+                one_sided_scattering: d.one_sided,
                 k_amb: None,
                 alpha_texture: None,
                 normal_map: None,
@@ -623,10 +627,48 @@ fn o_doc<'a>(o: &Object<'a>) -> &'a xml::Document {
     o.doc()
 }
 
-/// The reflectance of a `diffuse` (Mitsuba's default 0.5), and whether it
-/// is one-sided: a bare `diffuse` is black from behind, one inside
-/// `twosided` scatters on both sides.
-fn diffuse(b: &Node, doc: &xml::Document) -> Result<([f32; 3], bool)> {
+/// What a `diffuse` reflects: a colour (Mitsuba's default 0.5) or a
+/// `bitmap` texture, and whether it is one-sided (a bare `diffuse` is black
+/// from behind, one inside `twosided` scatters on both sides).
+struct Diffuse {
+    albedo: [f32; 3],
+    texture: Option<String>,
+    one_sided: bool,
+}
+
+/// A `bitmap` texture as rendeq's `albedo_texture`: both look up bilinearly
+/// between texel centres with repeat wrapping, decode 8-bit images from
+/// sRGB and read float images as linear, with v up from the image's bottom.
+fn bitmap(t: &Node, doc: &xml::Document) -> Result<String> {
+    let o = Object::new(t, doc);
+    if o.kind() != "bitmap" {
+        bail!(
+            "{}: the {} texture is not imported (rendeq imports bitmap)",
+            t.at(),
+            o.kind()
+        );
+    }
+    let file = o
+        .string("filename")
+        .ok_or_else(|| anyhow!("{}: a bitmap needs its filename", t.at()))?;
+    if o.boolean("raw")? == Some(true) {
+        bail!(
+            "{}: raw = true: rendeq reads a diffuse texture as sRGB colour",
+            t.at()
+        );
+    }
+    for (p, default) in [("filter_type", "bilinear"), ("wrap_mode", "repeat")] {
+        if let Some(v) = o.string(p)
+            && v != default
+        {
+            bail!("{}: {p} = \"{v}\": rendeq's textures are {default}", t.at());
+        }
+    }
+    o.finish()?;
+    Ok(doc.resolve(file, &t.place).display().to_string())
+}
+
+fn diffuse(b: &Node, doc: &xml::Document) -> Result<Diffuse> {
     let o = Object::new(b, doc);
     let (d, one_sided) = match o.kind() {
         "twosided" => {
@@ -647,9 +689,20 @@ fn diffuse(b: &Node, doc: &xml::Document) -> Result<([f32; 3], bool)> {
             d_o.kind()
         );
     }
-    let r = d_o.color("reflectance")?.unwrap_or([0.5; 3]);
+    let texture = d_o
+        .texture("reflectance")?
+        .map(|t| bitmap(t, doc))
+        .transpose()?;
+    let albedo = match texture {
+        Some(_) => [1.0; 3],
+        None => d_o.color("reflectance")?.unwrap_or([0.5; 3]),
+    };
     d_o.finish()?;
-    Ok((r, one_sided))
+    Ok(Diffuse {
+        albedo,
+        texture,
+        one_sided,
+    })
 }
 
 /// The faces of Mitsuba's cube [-1, 1]^3 as (corner, edge_u, edge_v) with

@@ -361,6 +361,32 @@ impl<'a> Object<'a> {
         }
     }
 
+    /// The texture given for property `name`: a nested
+    /// `<texture name="...">` or a `<ref name="..." id="...">` to one.
+    pub fn texture(&self, name: &str) -> Result<Option<&'a Node>> {
+        for (i, c) in self.node.children.iter().enumerate() {
+            if c.attr("name") != Some(name) {
+                continue;
+            }
+            let target = match c.tag.as_str() {
+                "texture" => c,
+                "ref" => {
+                    let id = c.attr("id").unwrap_or("");
+                    self.doc.ids.get(id).ok_or_else(|| {
+                        anyhow!(
+                            "{}: <ref id=\"{id}\"> names no object of the scene",
+                            c.place
+                        )
+                    })?
+                }
+                _ => continue,
+            };
+            self.read.borrow_mut()[i] = true;
+            return Ok(Some(target));
+        }
+        Ok(None)
+    }
+
     /// A point or vector: `value="x, y, z"` or `x=".." y=".." z=".."`.
     pub fn point(&self, name: &str) -> Result<Option<[f32; 3]>> {
         let Some((_, n)) = self.find(&["point", "vector"], name) else {
