@@ -55,6 +55,76 @@ fn assert_missing(out: &Output, why: &str) {
     assert!(text(&out.stdout).is_empty(), "rendered before failing");
 }
 
+/// A Mitsuba XML scene written for Mitsuba (a bare diffuse floor and box, a
+/// flipped rectangle lamp, a constant sky), with its film size a parameter.
+const MITSUBA_SCENE: &str = r#"<scene version="3.0.0">
+    <default name="res" value="48"/>
+    <sensor type="perspective">
+        <float name="fov" value="45"/>
+        <transform name="to_world"><lookat origin="0, 2, 6" target="0, 0.5, 0"/></transform>
+        <film type="hdrfilm">
+            <integer name="width" value="$res"/><integer name="height" value="$res"/>
+            <rfilter type="box"/>
+        </film>
+    </sensor>
+    <shape type="rectangle">
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="4"/></transform>
+        <bsdf type="diffuse"/>
+    </shape>
+    <shape type="cube">
+        <transform name="to_world"><scale value="0.5"/><rotate y="1" angle="25"/><translate y="0.5"/></transform>
+        <bsdf type="diffuse"><rgb name="reflectance" value="0.7, 0.2, 0.1"/></bsdf>
+    </shape>
+    <shape type="rectangle">
+        <boolean name="flip_normals" value="true"/>
+        <transform name="to_world"><rotate x="1" angle="-90"/><scale value="0.5"/><translate y="2.5"/></transform>
+        <emitter type="area"><rgb name="radiance" value="10, 9, 8"/></emitter>
+    </shape>
+    <emitter type="constant"><rgb name="radiance" value="0.2, 0.25, 0.3"/></emitter>
+</scene>
+"#;
+
+/// The user's own Mitsuba XML against Mitsuba (needs `pip install
+/// mitsuba`): rendered by Mitsuba as it is, with rendeq's `-D`; every peer
+/// row passes.
+#[test]
+#[ignore = "needs Mitsuba 3: pip install mitsuba"]
+fn a_mitsuba_xml_scene_agrees_with_mitsuba() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = dir.path().join("s.xml");
+    std::fs::write(&xml, MITSUBA_SCENE).unwrap();
+    let json = dir.path().join("report.json");
+    let args = [
+        common::s(&xml),
+        "-D",
+        "res=40",
+        "--against",
+        "mitsuba",
+        "--runs",
+        "4",
+        "--json",
+        common::s(&json),
+    ];
+    let python = std::env::var_os("RENDEQ_PYTHON").map(PathBuf::from);
+    let out = validate(&args, python.as_deref(), None);
+    println!("{}", text(&out.stdout));
+    let rows: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(&json)
+            .unwrap_or_else(|_| panic!("no report: {}", text(&out.stderr))),
+    )
+    .unwrap();
+    let peer: Vec<_> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["family"] == "peer")
+        .collect();
+    assert_eq!(peer.len(), 3, "{rows}");
+    for r in peer {
+        assert_eq!(r["pass"], true, "{r}");
+    }
+}
+
 #[test]
 fn without_mitsuba_the_error_says_how_to_install_it() {
     let dir = tempfile::tempdir().unwrap();
@@ -117,6 +187,21 @@ fn the_flags_are_checked_before_anything_renders() {
         "{err}"
     );
     assert!(text(&out.stdout).is_empty(), "rendered before failing");
+
+    // a Mitsuba XML scene is rendered by Mitsuba as it is: its own film
+    let xml = dir.path().join("s.xml");
+    std::fs::write(&xml, MITSUBA_SCENE).unwrap();
+    let args = [
+        common::s(&xml),
+        "--against",
+        "mitsuba",
+        "--resolution",
+        "32x32",
+    ];
+    let out = validate(&args, Some(&py), None);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("Mitsuba renders its own film"), "{err}");
 }
 
 /// A Lambert-only scene under the bundled lat-long sky (Mitsuba 3 has no

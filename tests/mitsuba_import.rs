@@ -170,6 +170,25 @@ fn xml_means_what_it_means_in_mitsuba() {
     <emitter type="point"><point name="position" value="1, 2, 3"/><rgb name="intensity" value="1, 2, 3"/></emitter>
 "#,
     );
+    // a lookat without up has Mitsuba's: the first tangent of its
+    // coordinate_system at the view direction, +x for a view down -z (the
+    // top of the image then lies towards +x)
+    let no_up = write_file(
+        d,
+        "no_up.xml",
+        &HEAD.replace(
+            r#"<lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/>"#,
+            r#"<lookat origin="0, 0, 5" target="0, 0, 0"/>"#,
+        )
+        .replace("</sensor>", "</sensor>\n</scene>")
+        .split("</scene>")
+        .next()
+        .map(|s| format!("{s}</scene>\n"))
+        .unwrap(),
+    );
+    let cam = load_scene_with(&no_up, &[]).unwrap().camera;
+    let top = cam.direction(cam.width as f32 / 2.0, 0.0);
+    assert!(top.x > 0.1 && top.y.abs() < 1e-6, "{top}");
     // a bitmap reflectance is the albedo texture (albedo 1)
     std::fs::copy(scene_path("textured/grid.png"), d.join("checker.png")).unwrap();
     let textured = write_xml(

@@ -76,23 +76,56 @@ pub(crate) fn mitsuba_variants(python: &str) -> Result<Vec<String>> {
 const MITSUBA_CLI: &str =
     "import sys; from mitsuba.cli import _main; sys.argv[0] = 'mitsuba'; sys.exit(_main())";
 
+/// A Mitsuba XML scene of the user's, rendered as it is through Mitsuba's
+/// Python API: its own `<default>`s with rendeq's `-D` overrides, spp and
+/// seed given to `mi.render`, and its film the size rendeq renders (checked).
+const MITSUBA_XML: &str = r#"
+import sys
+import mitsuba as mi
+variant, xml, out, spp, seed, width, height = sys.argv[1:8]
+mi.set_variant(variant)
+scene = mi.load_file(xml, **dict(a.split("=", 1) for a in sys.argv[8:]))
+size = tuple(scene.sensors()[0].film().size())
+if size != (int(width), int(height)):
+    sys.exit(f"its film is {size[0]}x{size[1]}, rendeq renders {width}x{height}")
+# no <integrator>: Mitsuba's command line uses its path tracer, as rendeq's import
+integrator = scene.integrator() or mi.load_dict({"type": "path"})
+img = mi.render(scene, integrator=integrator, spp=int(spp), seed=int(seed))
+mi.Bitmap(img).write(out)
+"#;
+
 fn render_once(
-    python: &str,
+    p: &Prepared,
     variant: &str,
-    xml: &Path,
     out: &Path,
     o: &AgainstOptions,
     seed: u64,
 ) -> Result<()> {
-    let res = Command::new(python)
-        .args(["-c", MITSUBA_CLI, "-m", variant])
-        .arg(format!("-Dspp={}", o.spp))
-        .arg(format!("-Dseed={seed}"))
-        .arg(format!("-Dwidth={}", o.width))
-        .arg(format!("-Dheight={}", o.height))
-        .arg("-o")
-        .arg(out)
-        .arg(xml)
+    let (python, xml) = (&p.python, &p.xml);
+    let mut cmd = Command::new(python);
+    match &p.defines {
+        // the user's XML: rendered as it is
+        Some(defines) => {
+            cmd.args(["-c", MITSUBA_XML, variant])
+                .arg(xml)
+                .arg(out)
+                .args([o.spp.to_string(), seed.to_string()])
+                .args([o.width.to_string(), o.height.to_string()])
+                .args(defines.iter().map(|(k, v)| format!("{k}={v}")));
+        }
+        // rendeq's export, with its $spp, $seed, $width and $height
+        None => {
+            cmd.args(["-c", MITSUBA_CLI, "-m", variant])
+                .arg(format!("-Dspp={}", o.spp))
+                .arg(format!("-Dseed={seed}"))
+                .arg(format!("-Dwidth={}", o.width))
+                .arg(format!("-Dheight={}", o.height))
+                .arg("-o")
+                .arg(out)
+                .arg(xml);
+        }
+    }
+    let res = cmd
         .output()
         .with_context(|| format!("running `{python}` for Mitsuba"))?;
     if !res.status.success() || !out.is_file() {
@@ -115,6 +148,9 @@ pub struct Prepared {
     /// Variants to try, best first.
     variants: Vec<&'static str>,
     xml: PathBuf,
+    /// `Some` (the `-D` overrides) when `xml` is the user's own Mitsuba
+    /// scene, `None` when it is rendeq's export.
+    defines: Option<Vec<(String, String)>>,
     dir: PathBuf,
     /// The temporary directory of the runs when no `keep` directory is given.
     _tmp: Option<tempfile::TempDir>,
@@ -122,7 +158,11 @@ pub struct Prepared {
 
 /// Finds Mitsuba ([`python`], `mitsuba_variants`) and exports `scene_path`
 /// into `keep` (or a temporary directory), where the runs will go.
-pub fn prepare(scene_path: &Path, keep: Option<&Path>) -> Result<Prepared> {
+pub fn prepare(
+    scene_path: &Path,
+    defines: &[(String, String)],
+    keep: Option<&Path>,
+) -> Result<Prepared> {
     let python = python();
     let found = mitsuba_variants(&python)?;
     let variants: Vec<&'static str> = ["llvm_ad_rgb", "scalar_rgb"]
@@ -143,17 +183,26 @@ pub fn prepare(scene_path: &Path, keep: Option<&Path>) -> Result<Prepared> {
             (Some(t), d)
         }
     };
-    let xml = dir.join("scene.xml");
-    crate::export::mitsuba::write(scene_path, &xml).with_context(|| {
-        format!(
-            "--against mitsuba: exporting {} for Mitsuba",
-            scene_path.display()
-        )
-    })?;
+    let is_xml = scene_path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+    let (xml, defines) = if is_xml {
+        (scene_path.to_path_buf(), Some(defines.to_vec()))
+    } else {
+        let xml = dir.join("scene.xml");
+        crate::export::mitsuba::write(scene_path, &xml).with_context(|| {
+            format!(
+                "--against mitsuba: exporting {} for Mitsuba",
+                scene_path.display()
+            )
+        })?;
+        (xml, None)
+    };
     Ok(Prepared {
         python,
         variants,
         xml,
+        defines,
         dir,
         _tmp: tmp,
     })
@@ -171,7 +220,7 @@ pub(crate) fn render_mitsuba(p: &Prepared, o: &AgainstOptions) -> Result<(Vec<Pa
         let out = p.dir.join(format!("mitsuba{k}.exr"));
         let seed = o.seed.wrapping_add(1 + k as u64);
         loop {
-            match render_once(&p.python, candidates[0], &p.xml, &out, o, seed) {
+            match render_once(p, candidates[0], &out, o, seed) {
                 Ok(()) => break,
                 // the LLVM variant aborts on some machines' libLLVM: fall back once
                 Err(e) if k == 0 && candidates.len() > 1 => {

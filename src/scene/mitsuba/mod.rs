@@ -308,10 +308,10 @@ impl Importer {
         // a to_world that is one lookat is rendeq's camera as it stands: its
         // own points, not the frame recomputed from them (the same bits)
         let (look_at, up) = match o.transform("to_world").map(|t| t.children.as_slice()) {
-            Some([l]) if l.tag == "lookat" => (
-                to_world::lookat_point(l, "target")?.unwrap_or(position + dir),
-                to_world::lookat_point(l, "up")?.unwrap_or(Vec3::Y),
-            ),
+            Some([l]) if l.tag == "lookat" => {
+                let target = to_world::lookat_point(l, "target")?.unwrap_or(position + dir);
+                (target, to_world::lookat_up(l, position, target)?)
+            }
             _ => (position + dir, up),
         };
         o.finish()?;

@@ -87,6 +87,24 @@ pub fn lookat_point(c: &Node, attr: &str) -> Result<Option<Vec3>> {
     }
 }
 
+/// A `<lookat>`'s `up`; absent (or zero), Mitsuba's choice: the first
+/// tangent of `coordinate_system` at the view direction.
+pub fn lookat_up(c: &Node, origin: Vec3, target: Vec3) -> Result<Vec3> {
+    match lookat_point(c, "up")? {
+        Some(up) if up != Vec3::ZERO => Ok(up),
+        _ => Ok(first_tangent((target - origin).normalize_or_zero())),
+    }
+}
+
+/// The first vector of Mitsuba 3's `coordinate_system(n)` (Duff et al.,
+/// "Building an Orthonormal Basis, Revisited", JCGT 2017).
+fn first_tangent(n: Vec3) -> Vec3 {
+    let sign = 1f32.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x)
+}
+
 /// Mitsuba 3's `Transform4f::look_at`: columns (left, up, dir, origin), with
 /// dir = normalize(target - origin), left = normalize(up x dir) and
 /// up = dir x left.
@@ -96,11 +114,7 @@ fn look_at(c: &Node) -> Result<Affine3A> {
     };
     let origin = p("origin")?;
     let target = p("target")?;
-    let up = if c.attr("up").is_some() {
-        p("up")?
-    } else {
-        Vec3::Y
-    };
+    let up = lookat_up(c, origin, target)?;
     let dir = (target - origin).normalize_or_zero();
     let left = up.cross(dir).normalize_or_zero();
     if dir == Vec3::ZERO || left == Vec3::ZERO {
