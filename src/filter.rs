@@ -80,13 +80,57 @@ impl Filter {
         }
     }
 
+    /// The normalized density of one axis' offset, f(x) / ∫ f.
+    pub fn pdf_1d(self, x: f64) -> f64 {
+        let total = match self {
+            Filter::Box => 1.0,
+            Filter::Tent { radius } => radius as f64,
+            Filter::Gaussian { stddev } => GaussianCdf::new(stddev as f64).total,
+        };
+        self.eval_1d(x) / total
+    }
+}
+
+/// A filter ready to draw offsets: for the Gaussian, its CDF's constants
+/// and a table of its inverse at u = k / 1024. Inside the table, the linear
+/// interpolant is within about 10^-5 pixels of the root, and one Newton
+/// step takes that to 10^-10 (quadratic convergence), far below an f32
+/// pixel offset: one erf and one exp per axis, where a solve from the
+/// centre takes six of each. The two cells at each end, where the density
+/// falls to 0 and Newton's method is ill-conditioned, and any step that
+/// would leave its cell, are solved to convergence. Built once per render.
+#[derive(Debug, Clone)]
+pub struct FilterSampler {
+    filter: Filter,
+    /// The Gaussian's CDF, and its inverse at u = k / TABLE, k = 0 ..= TABLE.
+    gaussian: Option<(GaussianCdf, Vec<f64>)>,
+}
+
+const TABLE: usize = 1024;
+
+impl FilterSampler {
+    pub fn new(filter: Filter) -> Self {
+        let gaussian = match filter {
+            Filter::Gaussian { stddev } => {
+                let g = GaussianCdf::new(stddev as f64);
+                let r = 4.0 * g.s;
+                let table = (0..=TABLE)
+                    .map(|k| gaussian_inverse_cdf(&g, k as f64 / TABLE as f64, 0.0, -r, r))
+                    .collect();
+                Some((g, table))
+            }
+            _ => None,
+        };
+        Self { filter, gaussian }
+    }
+
     /// The sample position in the image plane, in pixels, of the pixel whose
     /// top-left corner is `corner`, for the uniform point `u` in [0, 1)²: the
     /// corner plus `u` for the box (as before filters existed, to the bit),
     /// the centre plus an offset drawn from the filter otherwise.
     #[inline]
-    pub fn film_position(self, corner: Vec2, u: Vec2) -> Vec2 {
-        match self {
+    pub fn film_position(&self, corner: Vec2, u: Vec2) -> Vec2 {
+        match self.filter {
             Filter::Box => corner + u,
             _ => {
                 corner
@@ -96,9 +140,9 @@ impl Filter {
         }
     }
 
-    /// The inverse of the normalized CDF of [`Self::eval_1d`] at `u` in [0, 1].
-    pub fn sample_1d(self, u: f64) -> f32 {
-        match self {
+    /// The inverse of the normalized CDF of the filter's profile at `u`.
+    pub fn sample_1d(&self, u: f64) -> f32 {
+        match self.filter {
             Filter::Box => (u - 0.5) as f32,
             Filter::Tent { radius } => {
                 // the CDF is 2u = (1 - |t|/r)² mirrored about 0
@@ -109,61 +153,100 @@ impl Filter {
                     (r * (1.0 - (2.0 * (1.0 - u)).sqrt())) as f32
                 }
             }
-            Filter::Gaussian { stddev } => gaussian_inverse_cdf(stddev as f64, u) as f32,
+            Filter::Gaussian { .. } => {
+                let (g, table) = self.gaussian.as_ref().expect("built for the Gaussian");
+                // the root lies between the table's neighbours (the CDF is
+                // increasing); their linear interpolant in u is the start
+                let x = u.clamp(0.0, 1.0) * TABLE as f64;
+                let k = (x as usize).min(TABLE - 1);
+                let (lo, hi) = (table[k], table[k + 1]);
+                let start = lo + (hi - lo) * (x - k as f64);
+                if (2..TABLE - 2).contains(&k) {
+                    let next = start - (g.at(start) - u * g.total) / g.density(start);
+                    if next >= lo && next <= hi {
+                        return next as f32;
+                    }
+                }
+                gaussian_inverse_cdf(g, u, start, lo, hi) as f32
+            }
         }
     }
+}
 
-    /// The normalized density of one axis' offset, f(x) / ∫ f.
-    pub fn pdf_1d(self, x: f64) -> f64 {
-        let total = match self {
-            Filter::Box => 1.0,
-            Filter::Tent { radius } => radius as f64,
-            Filter::Gaussian { stddev } => gaussian_cdf(stddev as f64, 4.0 * stddev as f64),
+/// The Gaussian window's CDF, ∫_{-r}^{t} (exp(-x²/(2σ²)) - exp(-8)) dx with
+/// r = 4σ: the Gaussian's (through erf) minus the window's constant, with
+/// its constants computed once.
+#[derive(Debug, Clone, Copy)]
+struct GaussianCdf {
+    s: f64,
+    /// σ √(π/2), the erf term's factor.
+    a: f64,
+    /// 1 / (σ √2).
+    inv_k: f64,
+    /// a erf(r / (σ √2)) - exp(-8) r, which makes F(-r) = 0.
+    c: f64,
+    /// F(r), the integral of the window.
+    total: f64,
+}
+
+const BIAS: f64 = 3.354_626_279_025_118_5e-4; // exp(-8) = exp(-r²/(2σ²)) at r = 4σ
+
+impl GaussianCdf {
+    fn new(s: f64) -> Self {
+        use statrs::function::erf::erf;
+        let r = 4.0 * s;
+        let a = s * (std::f64::consts::PI / 2.0).sqrt();
+        let inv_k = 1.0 / (s * std::f64::consts::SQRT_2);
+        let c = a * erf(r * inv_k) - BIAS * r;
+        let mut g = Self {
+            s,
+            a,
+            inv_k,
+            c,
+            total: 0.0,
         };
-        self.eval_1d(x) / total
+        g.total = g.at(r);
+        g
+    }
+
+    #[inline]
+    fn at(&self, t: f64) -> f64 {
+        self.a * statrs::function::erf::erf(t * self.inv_k) + self.c - BIAS * t
+    }
+
+    #[inline]
+    fn density(&self, t: f64) -> f64 {
+        (-(t * t) / (2.0 * self.s * self.s)).exp() - BIAS
     }
 }
 
-/// ∫_{-r}^{t} (exp(-x²/(2σ²)) - exp(-r²/(2σ²))) dx with r = 4σ: the
-/// Gaussian's CDF (through erf) minus the window's constant.
-fn gaussian_cdf(s: f64, t: f64) -> f64 {
-    use statrs::function::erf::erf;
-    let r = 4.0 * s;
-    let k = s * std::f64::consts::SQRT_2;
-    let bias = (-8.0f64).exp(); // exp(-r²/(2σ²)) with r = 4σ
-    s * (std::f64::consts::PI / 2.0).sqrt() * (erf(t / k) + erf(r / k)) - bias * (t + r)
-}
-
-/// Solves gaussian_cdf(t) = u gaussian_cdf(r) by Newton's method safeguarded
-/// by bisection: the CDF is increasing on [-r, r], so the bracket [lo, hi]
-/// always holds the root, and a Newton step that leaves it is replaced by
-/// the bracket's midpoint. It stops when a step is below 10^-10 σ (far
-/// below an f32 pixel offset), about five steps; the bits depend on `u` alone.
-fn gaussian_inverse_cdf(s: f64, u: f64) -> f64 {
-    let r = 4.0 * s;
-    let target = u.clamp(0.0, 1.0) * gaussian_cdf(s, r);
-    let bias = (-8.0f64).exp();
-    let (mut lo, mut hi) = (-r, r);
-    let mut t = 0.0;
+/// Solves F(t) = u F(r) for t in the bracket [lo, hi] that holds the root,
+/// starting at `t`, by Newton's method safeguarded by bisection: F is
+/// increasing on [-r, r], so the bracket keeps the root, and a Newton step
+/// that leaves it is replaced by the bracket's midpoint. It stops when a
+/// step is below 10^-10 σ (far below an f32 pixel offset); the bits depend
+/// on `u` and the start alone.
+fn gaussian_inverse_cdf(g: &GaussianCdf, u: f64, mut t: f64, mut lo: f64, mut hi: f64) -> f64 {
+    let target = u.clamp(0.0, 1.0) * g.total;
     for _ in 0..64 {
-        let f = gaussian_cdf(s, t) - target;
+        let f = g.at(t) - target;
         if f > 0.0 {
             hi = t;
         } else {
             lo = t;
         }
-        let density = (-(t * t) / (2.0 * s * s)).exp() - bias;
+        let density = g.density(t);
         let step = f / density;
         let next = t - step;
         if density > 0.0 && next > lo && next < hi {
             t = next;
-            if step.abs() < 1e-10 * s {
+            if step.abs() < 1e-10 * g.s {
                 break;
             }
         } else {
             t = 0.5 * (lo + hi);
         }
-        if hi - lo < 1e-10 * s {
+        if hi - lo < 1e-10 * g.s {
             break;
         }
     }
@@ -190,7 +273,7 @@ mod tests {
             let r = f.radius() as f64;
             for i in 1..20 {
                 let u = i as f64 / 20.0;
-                let t = f.sample_1d(u) as f64;
+                let t = FilterSampler::new(f).sample_1d(u) as f64;
                 assert!(t.abs() <= r, "{f:?} u {u}: {t}");
                 let n = 20_000;
                 let h = (t + r) / n as f64;
@@ -231,9 +314,10 @@ mod tests {
             let mut rng =
                 rand_pcg::Pcg32::new(0x853c_49e6_748f_ea9b + i as u64, 0xda3e_39cb_94b9_5bdb);
             let mut observed = vec![0u64; bins];
+            let fs = FilterSampler::new(f);
             for _ in 0..n {
                 let u = (rng.next_u32() >> 8) as f64 / (1u32 << 24) as f64;
-                let t = f.sample_1d(u) as f64;
+                let t = fs.sample_1d(u) as f64;
                 let b = (((t + r) / (2.0 * r)) * bins as f64).floor() as usize;
                 observed[b.min(bins - 1)] += 1;
             }
@@ -267,12 +351,13 @@ mod tests {
         }
     }
 
-    /// The box keeps the position it had before filters: corner + u, to the bit.
+    /// The box's position is the corner plus u, to the bit.
     #[test]
     fn box_is_the_corner_plus_u() {
         let u = Vec2::new(0.123_456_7, 0.987_654_3);
+        let fs = FilterSampler::new(Filter::Box);
         assert_eq!(
-            Filter::Box.film_position(Vec2::new(7.0, 3.0), u),
+            fs.film_position(Vec2::new(7.0, 3.0), u),
             Vec2::new(7.0, 3.0) + u
         );
     }

@@ -17,6 +17,7 @@ use glam::Vec2;
 use rayon::prelude::*;
 
 use crate::film::{Accumulator, Film, LayerSums};
+use crate::filter::FilterSampler;
 use crate::integrator::simple::SimplePathIntegrator;
 use crate::integrator::{Integrator, PathIntegrator};
 use crate::parallel::with_threads;
@@ -175,6 +176,7 @@ fn trace(
     let cam = &scene.camera;
     let (w, h) = (cam.width, cam.height);
     let settings = scene.render;
+    let filter = FilterSampler::new(settings.filter);
     let RenderJob {
         range,
         resume,
@@ -288,8 +290,7 @@ fn trace(
                         starts.clear();
                         starts.extend((first..range.start + pass_end).map(|s| {
                             let mut sampler = pixel_sampler.sample(s as u64);
-                            let film = settings
-                                .filter
+                            let film = filter
                                 .film_position(Vec2::new(x as f32, y as f32), sampler.next_2d());
                             let dir = cam.direction(film.x, film.y);
                             (sampler, dir)

@@ -176,15 +176,16 @@ fn xml_means_what_it_means_in_mitsuba() {
     let no_up = write_file(
         d,
         "no_up.xml",
-        &HEAD.replace(
-            r#"<lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/>"#,
-            r#"<lookat origin="0, 0, 5" target="0, 0, 0"/>"#,
-        )
-        .replace("</sensor>", "</sensor>\n</scene>")
-        .split("</scene>")
-        .next()
-        .map(|s| format!("{s}</scene>\n"))
-        .unwrap(),
+        &HEAD
+            .replace(
+                r#"<lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/>"#,
+                r#"<lookat origin="0, 0, 5" target="0, 0, 0"/>"#,
+            )
+            .replace("</sensor>", "</sensor>\n</scene>")
+            .split("</scene>")
+            .next()
+            .map(|s| format!("{s}</scene>\n"))
+            .unwrap(),
     );
     let cam = load_scene_with(&no_up, &[]).unwrap().camera;
     let top = cam.direction(cam.width as f32 / 2.0, 0.0);
