@@ -321,6 +321,23 @@ mod tests {
         }
     }
 
+    /// The samples of one pixel are distinct for every seed, 0 and all-ones
+    /// included (a seed must not cancel the sample index out of the state):
+    /// 4096 samples' first values, as 24-bit fractions, collide about
+    /// 4096^2 / 2^25 = 0.5 times by chance, so more than 8 is a fault.
+    #[test]
+    fn a_pixels_samples_differ_for_every_seed() {
+        for seed in [0, 1, 7, u64::MAX] {
+            let px = PixelSampler::new(SamplerKind::Independent, seed, 3);
+            let mut firsts: Vec<u32> = (0..4096u64)
+                .map(|i| (px.sample(i).next_1d() * (1u32 << 24) as f32) as u32)
+                .collect();
+            firsts.sort_unstable();
+            let collisions = firsts.windows(2).filter(|w| w[0] == w[1]).count();
+            assert!(collisions <= 8, "seed {seed}: {collisions} collisions");
+        }
+    }
+
     /// The sets drawn in one pass are exactly sobol_burley's 4D samples.
     #[test]
     fn sobol_sets_equal_sobol_burley_sample_4d() {
