@@ -213,13 +213,32 @@ fn phong_material(model: PhongModel, kd: f32, ks: f32, n: f32) -> FurnaceMateria
     }
 }
 
-/// Every material type at several exponents and kd/ks splits.
+/// The 8-bit sRGB value of the uniform texture of the textured furnace
+/// ([`UNIFORM_TEXTURE`], written by [`sky`]).
+const TEXTURE_BYTE: u8 = 200;
+const UNIFORM_TEXTURE: &str = "uniform.png";
+
+/// Every material type at several exponents and kd/ks splits, and a
+/// Lambert whose albedo is a constant times a uniform texture: its
+/// expected albedo is the product, the texel decoded by the sRGB formula
+/// (IEC 61966-2-1) here, in f64.
 pub fn materials(level: Level) -> Vec<FurnaceMaterial> {
-    let mut v = vec![FurnaceMaterial {
-        label: "lambert 0.8".into(),
-        toml: "type = \"lambert\"\nalbedo = [0.8, 0.8, 0.8]\n".into(),
-        bsdf: Bsdf::lambert(Vec3A::splat(0.8)),
-    }];
+    let c = TEXTURE_BYTE as f64 / 255.0;
+    let texel = ((c + 0.055) / 1.055).powf(2.4);
+    let mut v = vec![
+        FurnaceMaterial {
+            label: "lambert 0.8".into(),
+            toml: "type = \"lambert\"\nalbedo = [0.8, 0.8, 0.8]\n".into(),
+            bsdf: Bsdf::lambert(Vec3A::splat(0.8)),
+        },
+        FurnaceMaterial {
+            label: format!("textured lambert 0.9 x {TEXTURE_BYTE}/255"),
+            toml: format!(
+                "type = \"lambert\"\nalbedo = [0.9, 0.9, 0.9]\nalbedo_texture = \"{UNIFORM_TEXTURE}\"\n"
+            ),
+            bsdf: Bsdf::lambert(Vec3A::splat((0.9 * texel) as f32)),
+        },
+    ];
     let phong: &[(f32, f32, f32)] = match level {
         Level::Quick => &[
             (0.0, 1.0, 1.0),
@@ -345,6 +364,7 @@ pub fn sky(
     render: &dyn Fn(&Scene) -> Result<Film>,
 ) -> Result<(Vec<Check>, Vec<FurnaceBar>)> {
     let dir = tempfile::tempdir()?;
+    crate::image_io::write_rgb8_png(&dir.path().join(UNIFORM_TEXTURE), 2, 2, &[TEXTURE_BYTE; 12])?;
     let spp = match level {
         Level::Quick => 1024,
         Level::Full => 8192,
