@@ -105,12 +105,18 @@ fn a_mitsuba_xml_scene_agrees_with_mitsuba() {
         "--json",
         common::s(&json),
     ];
+    assert_peer_rows_pass(&args, &json, "s.xml");
+}
+
+/// Runs `validate args` with the Mitsuba of RENDEQ_PYTHON and asserts that
+/// its report at `json` has the three `peer` rows, all passing.
+fn assert_peer_rows_pass(args: &[&str], json: &Path, what: &str) {
     let python = std::env::var_os("RENDEQ_PYTHON").map(PathBuf::from);
-    let out = validate(&args, python.as_deref(), None);
+    let out = validate(args, python.as_deref(), None);
     println!("{}", text(&out.stdout));
     let rows: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(&json)
-            .unwrap_or_else(|_| panic!("no report: {}", text(&out.stderr))),
+        &std::fs::read_to_string(json)
+            .unwrap_or_else(|_| panic!("{what}: no report: {}", text(&out.stderr))),
     )
     .unwrap();
     let peer: Vec<_> = rows
@@ -119,9 +125,9 @@ fn a_mitsuba_xml_scene_agrees_with_mitsuba() {
         .iter()
         .filter(|r| r["family"] == "peer")
         .collect();
-    assert_eq!(peer.len(), 3, "{rows}");
+    assert_eq!(peer.len(), 3, "{what}: {rows}");
     for r in peer {
-        assert_eq!(r["pass"], true, "{r}");
+        assert_eq!(r["pass"], true, "{what}: {r}");
     }
 }
 
@@ -249,23 +255,6 @@ fn cornell_and_a_sky_scene_agree_with_mitsuba() {
         let mut args = vec![scene, "--against", "mitsuba", "--runs", "4"];
         args.extend(extra);
         args.extend(["--json", json.to_str().unwrap()]);
-        let python = std::env::var_os("RENDEQ_PYTHON").map(PathBuf::from);
-        let out = validate(&args, python.as_deref(), None);
-        println!("{}", text(&out.stdout));
-        let rows: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&json)
-                .unwrap_or_else(|_| panic!("{scene}: no report: {}", text(&out.stderr))),
-        )
-        .unwrap();
-        let peer: Vec<_> = rows
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|r| r["family"] == "peer")
-            .collect();
-        assert_eq!(peer.len(), 3, "{scene}: {rows}");
-        for r in peer {
-            assert_eq!(r["pass"], true, "{scene}: {r}");
-        }
+        assert_peer_rows_pass(&args, &json, scene);
     }
 }
