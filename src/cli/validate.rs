@@ -158,10 +158,7 @@ fn run_scene(path: &std::path::Path, a: &ValidateArgs) -> Result<()> {
             if a.runs < 2 {
                 bail!("--runs must be >= 2 (the spread of the runs is their noise)");
             }
-            let is_xml = path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-            if is_xml && a.resolution.resolution.is_some() {
+            if rendeq::scene::is_mitsuba_xml(path) && a.resolution.resolution.is_some() {
                 bail!(
                     "--resolution with --against mitsuba and a Mitsuba XML scene: Mitsuba renders its own film; set its size with -D if the scene has a parameter for it"
                 );

@@ -102,10 +102,7 @@ pub(crate) fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
 /// Builds the export of the scene file `path`; `envmap_name` is the file the
 /// XML names for a lat-long sky (written beside it by [`write()`]).
 pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
-    if path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
-    {
+    if crate::scene::is_mitsuba_xml(path) {
         bail!(
             "{}: is a Mitsuba XML scene already (export mitsuba reads rendeq's TOML scenes)",
             path.display()

@@ -35,15 +35,18 @@ pub fn load_scene(path: impl AsRef<Path>) -> Result<Scene> {
     load_scene_with(path, &[])
 }
 
+/// Whether `path` names a Mitsuba 3 XML scene (it ends in `.xml`).
+pub fn is_mitsuba_xml(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+}
+
 /// [`load_scene`] with `-D name=value` overrides of a Mitsuba XML scene's
 /// `<default>` parameters (an error for a TOML scene, which has none).
 pub fn load_scene_with(path: impl AsRef<Path>, defines: &[(String, String)]) -> Result<Scene> {
     let path = path.as_ref();
     let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let is_xml = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-    if is_xml {
+    if is_mitsuba_xml(path) {
         let (file, entries, xml_files, clip) = super::mitsuba::read(path, defines)?;
         let mut scene = build(file, &entries, path, &base)
             .map_err(|e| anyhow!("{}: {:#}", path.display(), e))?;

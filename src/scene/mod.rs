@@ -29,7 +29,7 @@ use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 use crate::settings::RenderSettings;
 
-pub use load::{load_scene, load_scene_with, parse_scene};
+pub use load::{is_mitsuba_xml, load_scene, load_scene_with, parse_scene};
 pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that

@@ -183,10 +183,7 @@ pub fn prepare(
             (Some(t), d)
         }
     };
-    let is_xml = scene_path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-    let (xml, defines) = if is_xml {
+    let (xml, defines) = if crate::scene::is_mitsuba_xml(scene_path) {
         (scene_path.to_path_buf(), Some(defines.to_vec()))
     } else {
         let xml = dir.join("scene.xml");

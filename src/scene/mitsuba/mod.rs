@@ -27,6 +27,7 @@ use xml::{Node, Object};
 /// What the loader checks once the scene is built: that the sensor's clip
 /// planes (`near_clip`, `far_clip`, Mitsuba's defaults 0.01 and 10^4) cut
 /// none of it, since rendeq does not clip.
+#[derive(Default)]
 pub(crate) struct Clip {
     pub near: f32,
     pub far: f32,
@@ -157,12 +158,7 @@ pub(crate) fn read(
         lights: s.light_entries,
         environment: s.environment_entry,
     };
-    let clip = Clip {
-        near: s.clip.0,
-        far: s.clip.1,
-        at: s.clip.2,
-    };
-    Ok((file, entries, doc.files, clip))
+    Ok((file, entries, doc.files, s.clip))
 }
 
 #[derive(Default)]
@@ -180,7 +176,7 @@ struct Importer {
     /// in Mitsuba, the material's in rendeq.
     emitters: usize,
     /// The sensor's near and far clip distances, and where they are given.
-    clip: (f32, f32, String),
+    clip: Clip,
 }
 
 fn entry(label: String, n: &Node) -> Entry {
@@ -218,11 +214,11 @@ impl Importer {
         let film = o.children("film")?;
         let (width, height) = match film.as_slice() {
             [] => (768, 576),
-            [f] => self.film(&Object::new(f, o_doc(o)))?,
+            [f] => self.film(&Object::new(f, o.doc()))?,
             _ => bail!("{}: more than one <film>", o.node.at()),
         };
         for s in o.children("sampler")? {
-            let so = Object::new(s, o_doc(o));
+            let so = Object::new(s, o.doc());
             // every sampler estimates the same image; rendeq draws its own
             // points (the sampler changes the noise, not the expectation)
             if ![
@@ -274,11 +270,11 @@ impl Importer {
                 .to_degrees();
         // rendeq does not clip: the clip planes are kept, and the scene is
         // refused once built if they would cut any of it
-        self.clip = (
-            o.float("near_clip")?.unwrap_or(1e-2),
-            o.float("far_clip")?.unwrap_or(1e4),
-            o.node.place.to_string(),
-        );
+        self.clip = Clip {
+            near: o.float("near_clip")?.unwrap_or(1e-2),
+            far: o.float("far_clip")?.unwrap_or(1e4),
+            at: o.node.place.to_string(),
+        };
         // read by Mitsuba's thin lens, not by its perspective camera
         o.float("focus_distance")?;
         let m = match o.transform("to_world") {
@@ -343,7 +339,7 @@ impl Importer {
         let (kind, param) = match filters.as_slice() {
             [] => ("gaussian", None),
             [f] => {
-                let fo = Object::new(f, o_doc(o));
+                let fo = Object::new(f, o.doc());
                 let k = match fo.kind() {
                     "box" => ("box", None),
                     "tent" => ("tent", fo.float("radius")?),
@@ -385,7 +381,7 @@ impl Importer {
         let emitters = o.children("emitter")?;
         // without one, Mitsuba's default: a one-sided diffuse of 0.5
         let d = match bsdfs.as_slice() {
-            [b] => diffuse(b, o_doc(o))?,
+            [b] => diffuse(b, o.doc())?,
             [] => Diffuse {
                 albedo: [0.5; 3],
                 texture: None,
@@ -400,7 +396,7 @@ impl Importer {
         let emission = match emitters.as_slice() {
             [] => None,
             [e] => {
-                let eo = Object::new(e, o_doc(o));
+                let eo = Object::new(e, o.doc());
                 if eo.kind() != "area" {
                     bail!("{}: a shape's emitter must be area", e.at());
                 }
@@ -453,7 +449,7 @@ impl Importer {
                     .string("filename")
                     .ok_or_else(|| anyhow!("{}: a mesh needs its filename", n.at()))?;
                 let face_normals = o.boolean("face_normals")?.unwrap_or(false);
-                let path = o_doc(o).resolve(file, &n.place);
+                let path = o.doc().resolve(file, &n.place);
                 let has_normals = if kind == "ply" {
                     super::ply::has_normals(&path).map_err(|e| anyhow!("{}: {e:#}", n.at()))?
                 } else {
@@ -621,10 +617,6 @@ impl Importer {
         }
         o.finish()
     }
-}
-
-fn o_doc<'a>(o: &Object<'a>) -> &'a xml::Document {
-    o.doc()
 }
 
 /// What a `diffuse` reflects: a colour (Mitsuba's default 0.5) or a
