@@ -55,7 +55,11 @@ impl Provenance {
     /// scene hash too.
     pub fn of_scene(scene: &Scene) -> Result<(Self, u64)> {
         let folder = scene.source.parent().unwrap_or(Path::new(""));
-        let (total, each) = hash_files(&scene.files)?;
+        let inline = scene
+            .inline_text
+            .as_deref()
+            .map(|t| (scene.source.as_path(), t.as_bytes()));
+        let (total, each) = hash_files(&scene.files, inline)?;
         let mut files: Vec<String> = each
             .iter()
             .map(|(f, h)| {
@@ -203,22 +207,33 @@ pub fn fnv1a(mut h: u64, bytes: &[u8]) -> u64 {
 /// not a deliberate collision. Paths themselves are not hashed, so the same
 /// scene checked out at different places on different machines agrees.
 pub fn scene_hash(files: &[PathBuf]) -> Result<u64> {
-    Ok(hash_files(files)?.0)
+    Ok(hash_files(files, None)?.0)
 }
 
-/// [`scene_hash`] and each file's own FNV-1a 64, reading every file once.
-fn hash_files(files: &[PathBuf]) -> Result<(u64, Vec<(PathBuf, u64)>)> {
+/// [`scene_hash`] and each file's own FNV-1a 64, reading every file once;
+/// `inline` is a scene's text that is in no file (its label and bytes),
+/// hashed first, as the framing of one more file.
+fn hash_files(
+    files: &[PathBuf],
+    inline: Option<(&Path, &[u8])>,
+) -> Result<(u64, Vec<(PathBuf, u64)>)> {
     let mut files: Vec<&PathBuf> = files.iter().collect();
     files.sort();
     files.dedup();
     let mut total = FNV_OFFSET;
-    let mut each = Vec::with_capacity(files.len());
+    let mut each = Vec::with_capacity(files.len() + 1);
+    let mut add = |name: &Path, bytes: &[u8]| {
+        total = fnv1a(total, &(bytes.len() as u64).to_le_bytes());
+        total = fnv1a(total, bytes);
+        each.push((name.to_path_buf(), fnv1a(FNV_OFFSET, bytes)));
+    };
+    if let Some((label, text)) = inline {
+        add(label, text);
+    }
     for f in files {
         let bytes =
             std::fs::read(f).with_context(|| format!("cannot read {} to hash it", f.display()))?;
-        total = fnv1a(total, &(bytes.len() as u64).to_le_bytes());
-        total = fnv1a(total, &bytes);
-        each.push((f.clone(), fnv1a(FNV_OFFSET, &bytes)));
+        add(f, &bytes);
     }
     Ok((total, each))
 }

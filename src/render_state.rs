@@ -131,6 +131,24 @@ impl RenderIdentity {
     }
 }
 
+/// A film of `ranges` of the render `identity` as rendeq's EXR: every
+/// channel of [`crate::film::film_channels`], and the provenance in its
+/// header (written whole or not at all).
+pub fn write_render_exr(
+    path: &Path,
+    film: &crate::film::Film,
+    identity: &RenderIdentity,
+    ranges: &[SampleRange],
+) -> Result<()> {
+    crate::image_io::write_exr(
+        path,
+        film.width,
+        film.height,
+        crate::film::film_channels(film, identity.settings.layers),
+        &identity.provenance(ranges).entries,
+    )
+}
+
 /// A render's exact sums and what they are the sums of.
 #[derive(Debug, Clone)]
 pub struct RenderState {

@@ -24,8 +24,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
-use rendeq::film::{Film, film_channels};
-use rendeq::image_io::{write_exr, write_png};
+use rendeq::film::Film;
+use rendeq::image_io::write_png;
 use rendeq::render_state::RenderIdentity;
 use rendeq::sampler::SampleRange;
 use rendeq::scene::Scene;
@@ -54,13 +54,7 @@ pub fn write_images(
     (identity, ranges): (&RenderIdentity, &[SampleRange]),
     exposure: f32,
 ) -> Result<()> {
-    write_exr(
-        exr,
-        film.width,
-        film.height,
-        film_channels(film, identity.settings.layers),
-        &identity.provenance(ranges).entries,
-    )?;
+    rendeq::render_state::write_render_exr(exr, film, identity, ranges)?;
     write_png(png, film.width, film.height, &film.beauty(), exposure)
         .with_context(|| "writing the PNG")
 }
@@ -105,13 +99,13 @@ pub fn apply_common_overrides(
     seed: Option<u64>,
     resolution: &flags::Resolution,
 ) -> Result<()> {
-    if let Some(spp) = spp {
-        scene.render.spp = spp;
+    rendeq::scene::Overrides {
+        spp,
+        seed,
+        resolution: resolution.resolution,
+        ..Default::default()
     }
-    if let Some(s) = seed {
-        scene.render.seed = s;
-    }
-    resolution.apply(scene)
+    .apply(scene)
 }
 
 /// SIGINT (Ctrl-C) and SIGTERM (what `timeout`, Slurm and Kubernetes send

@@ -10,13 +10,8 @@ use super::output;
 use clap::ValueEnum;
 
 use rendeq::image_io::{Channel, rgb_channels, write_exr, write_png};
-use rendeq::parallel::with_threads;
 use rendeq::provenance::Provenance;
-use rendeq::raster::area_lights::{emitters, proxy_lights};
-use rendeq::raster::{
-    DrawOptions, LightingModel, OutputMode, RasterLight, RasterScene, ShadingMethod,
-    no_environment, rasterize,
-};
+use rendeq::raster::{LightingModel, OutputMode, ShadingMethod, raster_scene, rasterize_frame};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum AreaLightsArg {
@@ -111,12 +106,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
     s.radiometric |= a.radiometric;
 
     let t0 = Instant::now();
-    let mut rs = RasterScene::from_scene(&scene)?;
-    if a.area_lights == AreaLightsArg::Point {
-        let stand_ins = proxy_lights(&emitters(&scene), None);
-        rs.lights
-            .extend(stand_ins.into_iter().map(RasterLight::from));
-    }
+    let rs = raster_scene(&scene, a.area_lights == AreaLightsArg::Point)?;
     let t_build = t0.elapsed();
     if !rs.has_light() {
         let hint = if scene.has_emitters() {
@@ -130,12 +120,7 @@ pub fn run(a: RasterArgs) -> Result<()> {
         );
     }
     let t1 = Instant::now();
-    let opts = DrawOptions::default();
-    // environment mapping looks up the path tracer's [environment], if any
-    let img = with_threads(a.threads.threads, || match &scene.environment {
-        Some(env) => rasterize(&rs, &scene.camera, env.as_ref(), &opts),
-        None => rasterize(&rs, &scene.camera, &no_environment, &opts),
-    })?;
+    let img = rasterize_frame(&rs, &scene, a.threads.threads)?;
     let t_frame = t1.elapsed();
 
     let (w, h) = (img.width, img.height);

@@ -3,16 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 
 use rendeq::render::RenderOptions;
 use rendeq::sampler::SamplerKind;
-use rendeq::scene::Scene;
+use rendeq::scene::{Overrides, Scene};
 use rendeq::settings::{IntegratorKind, Strategy};
 
 use super::flags::{Resolution, Threads};
 use super::job::JobArgs;
-use super::{Interrupt, apply_common_overrides, output, png_path, write_images};
+use super::{Interrupt, output, png_path, write_images};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -68,29 +68,18 @@ pub struct RenderArgs {
 }
 
 fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
-    apply_common_overrides(scene, a.spp, a.seed, &a.resolution)?;
-    if let Some(d) = a.max_depth {
-        if d < -1 {
-            bail!("--max-depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}");
-        }
-        scene.render.max_depth = d;
+    Overrides {
+        spp: a.spp,
+        seed: a.seed,
+        resolution: a.resolution.resolution,
+        max_depth: a.max_depth,
+        rr_depth: a.rr_depth,
+        sampler: a.sampler,
+        strategy: Some(a.strategy),
+        integrator: Some(a.integrator),
+        layers: Some(a.layers),
     }
-    if let Some(d) = a.rr_depth {
-        if !(1..=u32::MAX as i64).contains(&d) {
-            bail!(
-                "--rr-depth must be between 1 and {} (the path vertex from which Russian roulette may end a path), got {d}",
-                u32::MAX
-            );
-        }
-        scene.render.rr_depth = d as u32;
-    }
-    if let Some(s) = a.sampler {
-        scene.render.sampler = s;
-    }
-    scene.render.strategy = a.strategy;
-    scene.render.integrator = a.integrator;
-    scene.render.layers = a.layers;
-    Ok(())
+    .apply(scene)
 }
 
 /// `cornell.toml` -> `cornell.exr`: `rendeq raster` writes `cornell_raster.*`,

@@ -31,3 +31,40 @@ pub use mipmap::MipMap;
 pub use pipeline::{DrawOptions, RasterImage, rasterize};
 pub use scene::RasterScene;
 pub use vertex::normal_matrix;
+
+/// The rasterizer's view of `scene`: its lights, plus each emissive shape as
+/// a point light at its centroid when `area_lights_as_points` (as `rendeq
+/// compare` stands them in; the local lighting model knows no area lights).
+pub fn raster_scene(
+    scene: &crate::scene::Scene,
+    area_lights_as_points: bool,
+) -> anyhow::Result<RasterScene> {
+    let mut rs = RasterScene::from_scene(scene)?;
+    if area_lights_as_points {
+        let stand_ins = area_lights::proxy_lights(&area_lights::emitters(scene), None);
+        rs.lights
+            .extend(stand_ins.into_iter().map(RasterLight::from));
+    }
+    Ok(rs)
+}
+
+/// One frame of `rs` through `scene`'s camera with its `[raster]` settings,
+/// on `threads` workers; environment mapping looks up the path tracer's
+/// `[environment]`, if any.
+pub fn rasterize_frame(
+    rs: &RasterScene,
+    scene: &crate::scene::Scene,
+    threads: Option<usize>,
+) -> anyhow::Result<RasterImage> {
+    let s = &scene.raster.settings;
+    anyhow::ensure!(
+        (1..=16).contains(&s.supersampling),
+        "supersampling must be in 1..=16 (samples per axis), got {}",
+        s.supersampling
+    );
+    let opts = DrawOptions::default();
+    crate::parallel::with_threads(threads, || match &scene.environment {
+        Some(env) => rasterize(rs, &scene.camera, env.as_ref(), &opts),
+        None => rasterize(rs, &scene.camera, &no_environment, &opts),
+    })
+}

@@ -76,6 +76,15 @@ pub fn parse_scene(text: &str, source: &Path, base: &Path) -> Result<Scene> {
     build(file, &entries, source, base).map_err(|e| anyhow!("{}: {:#}", source.display(), e))
 }
 
+/// [`parse_scene`] for text that is in no file (a scene built in Python):
+/// `label` names it in messages and the EXR header, and the text itself is
+/// hashed where a scene file would be ([`Scene::inline_text`]).
+pub fn parse_inline(text: &str, label: &str, base: &Path) -> Result<Scene> {
+    let mut scene = parse_scene(text, Path::new(label), base)?;
+    scene.inline_text = Some(text.into());
+    Ok(scene)
+}
+
 /// Fails if two entries of `labels` (of one section) have the same `name`.
 fn unique_names<'a>(
     names: impl Iterator<Item = Option<&'a str>>,
@@ -173,6 +182,7 @@ fn build(file: SceneFile, entries: &Entries, source: &Path, base: &Path) -> Resu
     let mut scene = Scene {
         source: source.to_path_buf(),
         files: env_files,
+        inline_text: None,
         camera,
         render,
         materials,

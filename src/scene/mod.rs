@@ -12,6 +12,7 @@ mod materials;
 mod mitsuba;
 mod mtl;
 mod obj;
+mod overrides;
 mod ply;
 pub mod raster_inputs;
 mod textures;
@@ -29,7 +30,8 @@ use crate::light::punctual::PunctualLight;
 use crate::material::Material;
 use crate::settings::RenderSettings;
 
-pub use load::{is_mitsuba_xml, load_scene, load_scene_with, parse_scene};
+pub use load::{is_mitsuba_xml, load_scene, load_scene_with, parse_inline, parse_scene};
+pub use overrides::Overrides;
 pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that
@@ -115,6 +117,10 @@ pub struct Scene {
     /// Every file the scene was read from: the scene file, its OBJ and MTL
     /// files, textures and environment images (the render state hashes them).
     pub files: Vec<PathBuf>,
+    /// The scene's own text when it was read from no file (the Python
+    /// package's `Scene.from_dict`): hashed in the scene file's place, so
+    /// that two such scenes are told apart as two files are.
+    pub inline_text: Option<Arc<str>>,
     pub camera: Camera,
     /// The `[render]` table's settings, which the command line overrides;
     /// the path tracer and the render state read them from here.

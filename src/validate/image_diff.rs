@@ -127,7 +127,7 @@ impl Side {
     }
 
     /// A film, with each pixel's variance of the mean (n - 1 degrees of freedom).
-    pub(crate) fn from_film(film: &Film, label: &str) -> Side {
+    pub fn from_film(film: &Film, label: &str) -> Side {
         Side {
             label: label.to_string(),
             width: film.width,
