@@ -13,7 +13,7 @@ use rendeq::raster::{LightingModel, OutputMode, ShadingMethod, raster_scene, ras
 use rendeq::render::{RenderJob, RenderOptions, render_job};
 use rendeq::render_state::{RenderIdentity, RenderState};
 use rendeq::sampler::{SampleRange, SamplerKind};
-use rendeq::scene::{Overrides, load_scene_with, parse_inline};
+use rendeq::scene::{Naming, Overrides, load_scene_with, parse_inline};
 use rendeq::settings::{IntegratorKind, Strategy};
 use rendeq::validate::material::{find, report};
 use rendeq::validate::scene::{SceneOptions, validate_scene};
@@ -130,7 +130,7 @@ impl Scene {
             integrator: parse_opt::<IntegratorKind>("integrator", integrator)?,
             layers,
         }
-        .apply(&mut scene)
+        .apply(&mut scene, Naming::Keywords)
         .or_raise()?;
         let (start, end) = samples.unwrap_or((0, scene.render.spp));
         let range = SampleRange::new(start, end).map_err(|e| error(format!("samples {e}")))?;
@@ -192,7 +192,7 @@ impl Scene {
             integrator: Some(parse_enum::<IntegratorKind>("integrator", integrator)?),
             ..Default::default()
         }
-        .apply(&mut scene)
+        .apply(&mut scene, Naming::Keywords)
         .or_raise()?;
         let opts = SceneOptions {
             spp,
@@ -259,7 +259,7 @@ impl Scene {
             resolution,
             ..Default::default()
         }
-        .apply(&mut scene)
+        .apply(&mut scene, Naming::Keywords)
         .or_raise()?;
         let s = &mut scene.raster.settings;
         s.shading = parse_opt::<ShadingMethod>("shading", shading)?.unwrap_or(s.shading);

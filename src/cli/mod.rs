@@ -105,7 +105,7 @@ pub fn apply_common_overrides(
         resolution: resolution.resolution,
         ..Default::default()
     }
-    .apply(scene)
+    .apply(scene, rendeq::scene::Naming::Flags)
 }
 
 /// SIGINT (Ctrl-C) and SIGTERM (what `timeout`, Slurm and Kubernetes send

@@ -79,7 +79,7 @@ fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<()> {
         integrator: Some(a.integrator),
         layers: Some(a.layers),
     }
-    .apply(scene)
+    .apply(scene, rendeq::scene::Naming::Flags)
 }
 
 /// `cornell.toml` -> `cornell.exr`: `rendeq raster` writes `cornell_raster.*`,

@@ -31,7 +31,7 @@ use crate::material::Material;
 use crate::settings::RenderSettings;
 
 pub use load::{is_mitsuba_xml, load_scene, load_scene_with, parse_inline, parse_scene};
-pub use overrides::Overrides;
+pub use overrides::{Naming, Overrides};
 pub(crate) use transform::transform;
 
 /// The scene file's schema as written, before validation (for tools that
@@ -39,6 +39,7 @@ pub(crate) use transform::transform;
 pub fn read_file(text: &str) -> anyhow::Result<file::SceneFile> {
     Ok(document::read(text)?.0)
 }
+
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
 
 /// A triangle mesh in object space with its object-to-world transform.

@@ -26,24 +26,44 @@ pub struct Overrides {
     pub layers: Option<bool>,
 }
 
+/// How a message names a setting: as the command line's flag
+/// (`--max-depth`) or as the Python keyword (`max_depth`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Naming {
+    Flags,
+    Keywords,
+}
+
+impl Naming {
+    fn name(self, key: &str) -> String {
+        match self {
+            Naming::Flags => format!("--{}", key.replace('_', "-")),
+            Naming::Keywords => key.to_string(),
+        }
+    }
+}
+
 impl Overrides {
-    /// Checks every value, then gives them to `scene`.
-    pub fn apply(&self, scene: &mut Scene) -> Result<()> {
+    /// Checks every value, then gives them to `scene`; a bad value's
+    /// message names it as `naming` says.
+    pub fn apply(&self, scene: &mut Scene, naming: Naming) -> Result<()> {
         if let Some(d) = self.max_depth {
             ensure!(
                 d >= -1,
-                "max_depth must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}"
+                "{} must be -1 (unlimited) or >= 0 (0 renders nothing), got {d}",
+                naming.name("max_depth")
             );
         }
         if let Some(d) = self.rr_depth {
             ensure!(
                 (1..=u32::MAX as i64).contains(&d),
-                "rr_depth must be between 1 and {} (the path vertex from which Russian roulette may end a path), got {d}",
+                "{} must be between 1 and {} (the path vertex from which Russian roulette may end a path), got {d}",
+                naming.name("rr_depth"),
                 u32::MAX
             );
         }
         if let Some(spp) = self.spp {
-            ensure!(spp >= 1, "spp must be >= 1, got 0");
+            ensure!(spp >= 1, "{} must be >= 1, got 0", naming.name("spp"));
         }
         if let Some((w, h)) = self.resolution {
             scene.set_resolution(w, h)?;
