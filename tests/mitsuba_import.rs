@@ -196,11 +196,24 @@ fn xml_means_what_it_means_in_mitsuba() {
         d,
         "textured.xml",
         r#"    <texture type="bitmap" id="t"><string name="filename" value="checker.png"/></texture>
-    <shape type="sphere"><bsdf type="diffuse"><ref name="reflectance" id="t"/></bsdf></shape>
+    <shape type="rectangle"><boolean name="flip_normals" value="true"/><bsdf type="diffuse"><ref name="reflectance" id="t"/></bsdf></shape>
 "#,
     );
     let textured = load_scene_with(&textured, &[]).unwrap();
     assert!(textured.materials[0].diffuse_texture.is_some());
+    // a bare (one-sided) diffuse with a bitmap on a mesh: the mesh's own uv
+    let mesh = write_xml(
+        d,
+        "mesh.xml",
+        &format!(
+            r#"    <shape type="obj"><string name="filename" value="{}"/><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="{}"/></texture></bsdf></shape>
+"#,
+            scene_path("textured/cube.obj").display(),
+            scene_path("textured/grid.png").display()
+        ),
+    );
+    let mesh = load_scene_with(&mesh, &[]).unwrap();
+    assert!(mesh.materials[0].diffuse_texture.is_some() && mesh.materials[0].one_sided_scattering);
     let lit = load_scene_with(&lights, &[]).unwrap();
     let text = format!("{:?}", lit.punctual_lights);
     assert_eq!(lit.punctual_lights.len(), 2, "{text}");
@@ -278,6 +291,16 @@ fn what_rendeq_cannot_render_exactly_is_refused_by_line() {
             format!(r#"    <shape type="disk">{lamp}</shape>"#),
             15,
             "the disk shape is not imported",
+        ),
+        (
+            r#"    <shape type="rectangle"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="x.png"/></texture></bsdf></shape>"#.to_string(),
+            15,
+            "a bitmap on a one-sided rectangle without flip_normals",
+        ),
+        (
+            r#"    <shape type="cube"><bsdf type="twosided"><bsdf type="diffuse"><texture type="bitmap" name="reflectance"><string name="filename" value="x.png"/></texture></bsdf></bsdf></shape>"#.to_string(),
+            15,
+            "a bitmap on a cube: Mitsuba's uv on this shape is not rendeq's",
         ),
         (
             r#"    <medium type="homogeneous"/>"#.to_string(),

@@ -442,6 +442,36 @@ impl Importer {
             bail!("{}: flip_normals is imported for rectangles only", n.at());
         }
         let material = self.material(o, n)?;
+        // the material's texture and sides decide how a rectangle is read
+        let (textured, one_sided) = self.materials.iter().find(|m| m.name() == material).map_or(
+            (false, false),
+            |m| match m {
+                MaterialDesc::Lambert {
+                    albedo_texture,
+                    emission,
+                    one_sided_scattering,
+                    ..
+                } => (
+                    albedo_texture.is_some(),
+                    *one_sided_scattering || emission.is_some(),
+                ),
+                _ => (false, false),
+            },
+        );
+        let flip = o.boolean("flip_normals")?.unwrap_or(false);
+        if textured && matches!(o.kind(), "cube" | "sphere") {
+            bail!(
+                "{}: a bitmap on a {}: Mitsuba's uv on this shape is not rendeq's sphere or quad uv, so the texture would land elsewhere; give the surface as an obj or ply mesh with its uv",
+                n.at(),
+                o.kind()
+            );
+        }
+        if textured && !flip && one_sided && o.kind() == "rectangle" {
+            bail!(
+                "{}: a bitmap on a one-sided rectangle without flip_normals: rendeq's quad has Mitsuba's uv only with the other normal; add <boolean name=\"flip_normals\" value=\"true\"/> (and turn the rectangle), or give the surface as an obj or ply mesh",
+                n.at()
+            );
+        }
         let label = format!("shape #{} ({})", self.shapes.len() + 1, o.kind());
         match o.kind() {
             kind @ ("obj" | "ply") => {
@@ -476,22 +506,42 @@ impl Importer {
             }
             "rectangle" => {
                 let m = m.unwrap_or(Affine3A::IDENTITY);
-                let flip = o.boolean("flip_normals")?.unwrap_or(false);
-                self.shapes.push(quad(
-                    m,
-                    [-1.0, -1.0, 0.0],
-                    [2.0, 0.0, 0.0],
-                    [0.0, 2.0, 0.0],
-                    flip,
-                    material,
-                ));
+                if textured && m.matrix3.determinant() < 0.0 {
+                    bail!(
+                        "{}: a bitmap on a mirrored rectangle: rendeq's quad would keep the normal's side and transpose the uv",
+                        n.at()
+                    );
+                }
+                // Mitsuba's uv is ((x + 1)/2, (y + 1)/2) with v from the
+                // image's top, rendeq's quad uv (s, t) has t from its bottom:
+                // the quad from local (-1, 1) along +x and -y has Mitsuba's
+                // uv, and the normal of a flipped rectangle (for a
+                // two-sided, non-emitting material without flip_normals the
+                // side does not matter)
+                let shape = if flip || textured {
+                    quad(
+                        m,
+                        [-1.0, 1.0, 0.0],
+                        [2.0, 0.0, 0.0],
+                        [0.0, -2.0, 0.0],
+                        material,
+                    )
+                } else {
+                    quad(
+                        m,
+                        [-1.0, -1.0, 0.0],
+                        [2.0, 0.0, 0.0],
+                        [0.0, 2.0, 0.0],
+                        material,
+                    )
+                };
+                self.shapes.push(shape);
             }
             "cube" => {
                 let m = m.unwrap_or(Affine3A::IDENTITY);
                 // the six faces of [-1, 1]^3, each with its normal outward
                 for (corner, u, v) in CUBE_FACES {
-                    self.shapes
-                        .push(quad(m, corner, u, v, false, material.clone()));
+                    self.shapes.push(quad(m, corner, u, v, material.clone()));
                     self.shape_entries.push(entry(label.clone(), n));
                 }
                 o.finish()?;
@@ -709,21 +759,14 @@ const CUBE_FACES: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
 ];
 
 /// The parallelogram `corner + s u + t v` of local space, moved by `m`,
-/// with its normal (u x v, or v x u with `flip`) moved as Mitsuba moves
-/// normals (by the inverse transpose; a mirroring `m` keeps the normal's
-/// side, so the edges are swapped when it reverses u x v).
-fn quad(
-    m: Affine3A,
-    corner: [f32; 3],
-    u: [f32; 3],
-    v: [f32; 3],
-    flip: bool,
-    material: String,
-) -> ShapeDesc {
+/// with its normal u x v moved as Mitsuba moves normals (by the inverse
+/// transpose; a mirroring `m` keeps the normal's side, so the edges are
+/// swapped when it reverses u x v).
+fn quad(m: Affine3A, corner: [f32; 3], u: [f32; 3], v: [f32; 3], material: String) -> ShapeDesc {
     let c = m.transform_point3(corner.into());
     let mut eu = m.transform_vector3(u.into());
     let mut ev = m.transform_vector3(v.into());
-    let local_n = Vec3::from(u).cross(v.into()) * if flip { -1.0 } else { 1.0 };
+    let local_n = Vec3::from(u).cross(v.into());
     let n = m.matrix3.inverse().transpose() * Vec3A::from(local_n);
     if Vec3A::from(eu.cross(ev)).dot(n) < 0.0 {
         std::mem::swap(&mut eu, &mut ev);
