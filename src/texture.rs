@@ -47,6 +47,9 @@ pub struct Texture {
     /// `texels`; `None` for images without an alpha channel. The path tracer
     /// ignores it.
     pub alpha: Option<Vec<f32>>,
+    /// The image file it was read from; `None` for texels made in memory
+    /// (the Mitsuba export names the file).
+    pub file: Option<std::path::PathBuf>,
 }
 
 impl std::fmt::Debug for Texture {
@@ -92,6 +95,7 @@ impl Texture {
             height,
             texels,
             alpha: None,
+            file: None,
         })
     }
 
@@ -147,7 +151,11 @@ impl Texture {
             ImageFormat::RadianceHdr => Self::load_hdr(path),
             ImageFormat::Png | ImageFormat::Jpeg => Self::load_ldr(path, encoding),
         };
-        tex.with_context(|| format!("image {}", path.display()))
+        let tex = tex.with_context(|| format!("image {}", path.display()))?;
+        Ok(Self {
+            file: Some(path.to_path_buf()),
+            ..tex
+        })
     }
 
     /// An 8- or 16-bit image; RGB per `encoding`, alpha (if the file has

@@ -183,13 +183,13 @@ fn the_flags_are_checked_before_anything_renders() {
     let out = validate(&[cornell.as_str(), "--runs", "4"], Some(&py), None);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
 
-    // a scene Mitsuba cannot render (Phong materials) fails at once, named
-    let env = scene("environment.toml");
-    let out = validate(&[env.as_str(), "--against", "mitsuba"], Some(&py), None);
+    // a scene Mitsuba cannot render (punctual lights) fails at once, named
+    let lit = scene("sky_sphere.toml");
+    let out = validate(&[lit.as_str(), "--against", "mitsuba"], Some(&py), None);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("exporting") && err.contains("environment.toml") && err.contains("phong"),
+        err.contains("exporting") && err.contains("sky_sphere.toml") && err.contains("[[light]]"),
         "{err}"
     );
     assert!(text(&out.stdout).is_empty(), "rendered before failing");

@@ -68,11 +68,15 @@ fn quads_become_rectangles_on_the_same_corners_and_side() {
     );
     let m = rectangle_to_world(c, u, v);
     for (s, t) in [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0), (0.25, 0.75)] {
-        let p = m.transform_point3(Vec3::new(2.0 * s - 1.0, 2.0 * t - 1.0, 0.0));
+        // Mitsuba's uv at local (x, y) is ((x + 1)/2, (y + 1)/2), its v from
+        // the image's top: rendeq's (s, t), t from the bottom, is there
+        let (mu, mv) = (s, 1.0 - t);
+        let p = m.transform_point3(Vec3::new(2.0 * mu - 1.0, 2.0 * mv - 1.0, 0.0));
         assert!((p - (c + s * u + t * v)).length() < 1e-5, "{s} {t}: {p}");
     }
-    // Mitsuba's +z normal, carried by the inverse transpose, is rendeq's u x v
-    let n = m.matrix3.inverse().transpose() * Vec3A::Z;
+    // Mitsuba's +z normal, carried by the inverse transpose and turned by
+    // flip_normals, is rendeq's u x v
+    let n = -(m.matrix3.inverse().transpose() * Vec3A::Z);
     assert!(n.normalize().dot(Vec3A::from(u.cross(v).normalize())) > 0.9999);
     let e = export(&scene_path("furnace_box.toml"), "unused.exr").unwrap();
     assert_eq!(count(&e.xml, "<shape type=\"rectangle\">"), 6);
@@ -82,9 +86,27 @@ fn quads_become_rectangles_on_the_same_corners_and_side() {
 #[test]
 fn what_mitsuba_lacks_is_an_error_naming_it() {
     let err = |file: &str| format!("{:#}", export(&scene_path(file), "e.exr").err().unwrap());
-    let e = err("environment.toml");
+    // a specular texture: the plugin has none (the scene copied elsewhere,
+    // its files named by absolute paths)
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = scene_path("textured.toml").parent().unwrap().to_path_buf();
+    let text = std::fs::read_to_string(scene_path("textured.toml"))
+        .unwrap()
+        .replace("\"textured/", &format!("\"{}/textured/", scenes.display()))
+        .replace("\"env/", &format!("\"{}/env/", scenes.display()))
+        .replacen(
+            "kd_texture = ",
+            &format!(
+                "ks_texture = \"{}/textured/grid.png\"\nkd_texture = ",
+                scenes.display()
+            ),
+            1,
+        );
+    let scene = dir.path().join("specular_texture.toml");
+    std::fs::write(&scene, text).unwrap();
+    let e = format!("{:#}", export(&scene, "e.exr").err().unwrap());
     assert!(
-        e.contains("material \"satin\"") && e.contains("blinn_phong"),
+        e.contains("ks_texture and shininess_texture are not exported"),
         "{e}"
     );
     assert!(err("sky_sphere.toml").contains("[[light]]"));
@@ -97,7 +119,7 @@ fn what_mitsuba_lacks_is_an_error_naming_it() {
         .args([
             "export",
             "mitsuba",
-            scene_path("environment.toml").to_str().unwrap(),
+            scene_path("sky_sphere.toml").to_str().unwrap(),
             "-o",
             xml.to_str().unwrap(),
         ])

@@ -65,6 +65,41 @@ fn exported_scenes_import_to_the_same_pixels() {
     }
 }
 
+#[test]
+fn an_xml_scene_exports_as_rendeq_reads_it() {
+    // `export mitsuba` of an XML scene writes rendeq's reading of it, with
+    // the -D parameters applied: the written XML renders the same pixels
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let path = write_xml(
+        d,
+        "s.xml",
+        r#"    <shape type="sphere"><bsdf type="twosided"><bsdf type="diffuse"><rgb name="reflectance" value="$r"/></bsdf></bsdf></shape>
+    <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="3"/><translate y="-1"/></transform><bsdf type="diffuse"/></shape>
+    <emitter type="constant"><rgb name="radiance" value="1"/></emitter>
+"#,
+    );
+    let out = d.join("out.xml");
+    rendeq_ok(&["export", "mitsuba", s(&path), "-D", "r=0.5", "-o", s(&out)]);
+    let a = d.join("a.exr");
+    rendeq_ok(&[
+        "render",
+        s(&path),
+        "-D",
+        "r=0.5",
+        "--spp",
+        "4",
+        "--resolution",
+        "32x24",
+        "-o",
+        s(&a),
+    ]);
+    let b = render(&out, &d.join("b.exr"));
+    assert!(pixels(&a) == pixels(&b), "the export renders other pixels");
+    let xml = std::fs::read_to_string(&out).unwrap();
+    assert!(xml.contains("value=\"0.5, 0.5, 0.5\""), "{xml}");
+}
+
 const HEAD: &str = r#"<scene version="3.0.0">
     <default name="spp" value="8"/>
     <default name="r" value="0.25"/>

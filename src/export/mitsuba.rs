@@ -13,11 +13,17 @@
 //!   `$width` and `$height` too, and Mitsuba keeps the horizontal field of
 //!   view when they change, as `rendeq render --resolution` does);
 //! - shapes: `obj` by file (face normals unless the OBJ has `vn`, as rendeq
-//!   shades), `sphere`, and each quad as a `rectangle` ([-1, 1]^2 in z = 0,
-//!   normal +z) moved onto corner + s edge_u + t edge_v by its `to_world`;
-//!   object transforms as matrices;
-//! - materials: Lambert as `twosided` `diffuse` (rendeq's scattering
-//!   surfaces are two-sided, Mitsuba's `diffuse` is not); an emitting
+//!   shades), `sphere` (rotated so that its uv is rendeq's:
+//!   [`sphere_to_world`]), and each quad as a `rectangle` ([-1, 1]^2 in
+//!   z = 0) moved onto corner + s edge_u + t edge_v with rendeq's uv and
+//!   normal ([`rectangle_to_world`] and `flip_normals`); object transforms
+//!   as matrices;
+//! - materials: Lambert as `diffuse`, its `albedo_texture` a `bitmap`; the
+//!   Phong family (and a textured Lambert whose factor is not 1) as
+//!   `rendeq_phong`, a Python BSDF plugin with rendeq's formulas
+//!   ([`PLUGINS`], written beside the XML as `NAME_plugins.py`); each inside
+//!   `twosided` (rendeq's scattering surfaces are two-sided, Mitsuba's BSDFs
+//!   are not) unless the material has `one_sided_scattering`; an emitting
 //!   material adds a one-sided `area` emitter (as rendeq's one-sided emitters,
 //!   on the side of the geometric normal);
 //! - environment: `constant`, or an `envmap` of the lat-long map resampled
@@ -30,8 +36,8 @@
 //!   cubemap is resampled from the lookup at 8W x (4W + 1), which is close
 //!   but not exact.
 //!
-//! What Mitsuba 3 has no counterpart for is an error that names it: the Phong
-//! family, two-sided emitters, diffuse textures, OBJs without a `material`
+//! What Mitsuba 3 has no counterpart for is an error that names it: specular
+//! and exponent textures, two-sided emitters, OBJs without a `material`
 //! (their MTL materials), punctual lights.
 
 use std::fmt::Write as _;
@@ -45,8 +51,8 @@ use crate::filter::Filter;
 use crate::image_io::{rgb_channels, write_exr};
 use crate::light::environment::{EnvMap, latlong_direction};
 use crate::provenance::Provenance;
-use crate::scene::file::{EnvironmentDesc, SceneFile, ShapeDesc};
-use crate::scene::{load_scene, transform};
+use crate::scene::file::{EnvironmentDesc, ShapeDesc};
+use crate::scene::{load_scene_with, transform};
 use crate::texture::{Texture, Wrap};
 
 /// The files of an export: the XML and, for a lat-long sky, its map.
@@ -54,6 +60,9 @@ pub struct Export {
     pub xml: String,
     /// The environment map to write beside the XML: (file name, width, height, RGB).
     pub envmap: Option<(String, u32, u32, Vec<[f32; 3]>)>,
+    /// The XML uses `rendeq_phong`: [`PLUGINS`] goes beside it as
+    /// `NAME_plugins.py`, to import after `mi.set_variant`.
+    pub plugins: bool,
 }
 
 fn esc(s: &str) -> String {
@@ -77,16 +86,34 @@ fn matrix(m: &Affine3A) -> String {
         .join(" ")
 }
 
-/// The `to_world` of Mitsuba's `rectangle` ([-1, 1]^2 at z = 0, normal +z)
-/// that lands on the parallelogram corner + s u + t v, s, t in [0, 1], with
-/// its normal on the side of u x v.
+/// The `to_world` of Mitsuba's `rectangle` ([-1, 1]^2 at z = 0, normal +z,
+/// uv ((x + 1)/2, (y + 1)/2)) that lands on the parallelogram
+/// corner + s u + t v, s, t in [0, 1], with rendeq's uv (s, t): local
+/// (x, y) = (2s - 1, 1 - 2t), since Mitsuba's bitmaps count v from the
+/// image's top row and rendeq's from its bottom. The map mirrors, so
+/// Mitsuba's normal is on the side of -(u x v); the export adds
+/// `flip_normals` to put it on rendeq's side, u x v.
 pub fn rectangle_to_world(corner: Vec3, u: Vec3, v: Vec3) -> Affine3A {
     let n = u.cross(v).normalize();
     Affine3A::from_cols(
         (u * 0.5).into(),
-        (v * 0.5).into(),
-        n.into(),
+        (v * -0.5).into(),
+        (-n).into(),
         (corner + 0.5 * (u + v)).into(),
+    )
+}
+
+/// The `to_world` of Mitsuba's unit `sphere` that lands on rendeq's sphere
+/// with rendeq's uv: Mitsuba's uv is (phi / 2 pi, theta / pi) about its
+/// local +z (v from the image's top), rendeq's u = 1/2 + atan2(n_x, n_z) /
+/// 2 pi, v = 1 - acos(n_y) / pi (v from the bottom), which agree when local
+/// (x, y, z) is world (-z, -x, y), a rotation.
+pub fn sphere_to_world(center: Vec3, radius: f32) -> Affine3A {
+    Affine3A::from_cols(
+        (Vec3::NEG_Z * radius).into(),
+        (Vec3::NEG_X * radius).into(),
+        (Vec3::Y * radius).into(),
+        center.into(),
     )
 }
 
@@ -102,18 +129,21 @@ pub(crate) fn mitsuba_texel_direction(i: u32, r: u32, w: u32, h: u32) -> Vec3A {
 /// Builds the export of the scene file `path`; `envmap_name` is the file the
 /// XML names for a lat-long sky (written beside it by [`write()`]).
 pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
-    if crate::scene::is_mitsuba_xml(path) {
-        bail!(
-            "{}: is a Mitsuba XML scene already (export mitsuba reads rendeq's TOML scenes)",
-            path.display()
-        );
-    }
-    let scene = load_scene(path)?;
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let file: SceneFile =
-        crate::scene::read_file(&text).with_context(|| format!("{}", path.display()))?;
-    let base = path.parent().unwrap_or(Path::new("."));
+    export_with(path, &[], envmap_name)
+}
+
+/// [`export`] of a TOML scene, or of a Mitsuba XML scene (as rendeq
+/// imports it, with its `-D` parameters `defines`: the XML written is
+/// rendeq's reading of it).
+pub fn export_with(path: &Path, defines: &[(String, String)], envmap_name: &str) -> Result<Export> {
+    let scene = load_scene_with(path, defines)?;
+    let (file, labels) = crate::scene::file_and_shape_labels(path, defines)?;
+    // the import's paths are resolved already
+    let base = if crate::scene::is_mitsuba_xml(path) {
+        Path::new("")
+    } else {
+        path.parent().unwrap_or(Path::new("."))
+    };
     let what = |s: String| format!("{}: {s}", path.display());
     if !scene.punctual_lights.is_empty() {
         bail!(what("[[light]] punctual lights are not exported (Mitsuba's point and spot lights follow other conventions)".into()));
@@ -201,37 +231,38 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
     writeln!(x, "        </film>")?;
     writeln!(x, "    </sensor>")?;
 
-    // materials: every one a shape uses, as a twosided diffuse (plus its emitter)
+    // materials: every one a shape uses (its emitter goes with the shape)
+    let mut plugins = false;
     for m in &scene.materials {
-        let Bsdf::Lambert(l) = m.bsdf else {
-            bail!(what(format!(
-                "material \"{}\" ({}) has no Mitsuba 3 counterpart: only lambert materials are exported",
-                m.name,
-                match m.bsdf {
-                    Bsdf::Phong(p) => p.model.type_name(),
-                    Bsdf::Lambert(_) => "lambert",
-                }
-            )));
-        };
-        if m.diffuse_texture.is_some() {
-            bail!(what(format!(
-                "material \"{}\": diffuse textures are not exported",
-                m.name
-            )));
-        }
         if m.is_emissive() && m.two_sided {
             bail!(what(format!(
                 "material \"{}\": Mitsuba 3's area emitters are one-sided; a two-sided emitter is not exported",
                 m.name
             )));
         }
-        writeln!(x, "    <bsdf type=\"twosided\" id=\"{}\">", esc(&m.name))?;
-        writeln!(
-            x,
-            "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>",
-            v3(l.albedo)
-        )?;
-        writeln!(x, "    </bsdf>")?;
+        let (inner, plugin) =
+            material_bsdf(m).map_err(|e| anyhow::anyhow!(what(format!("{e:#}"))))?;
+        if plugin && !plugins {
+            writeln!(
+                x,
+                "    <!-- rendeq_phong is rendeq's plugin: import the _plugins.py file beside this one after mi.set_variant() -->"
+            )?;
+        }
+        plugins |= plugin;
+        let id = esc(&m.name);
+        if m.one_sided_scattering {
+            // a bare BSDF is black from behind, as rendeq's one-sided scattering
+            writeln!(
+                x,
+                "    {}",
+                inner.replacen("<bsdf ", &format!("<bsdf id=\"{id}\" "), 1)
+            )?;
+        } else {
+            // rendeq's scattering surfaces are two-sided, Mitsuba's BSDFs are not
+            writeln!(x, "    <bsdf type=\"twosided\" id=\"{id}\">")?;
+            writeln!(x, "        {inner}")?;
+            writeln!(x, "    </bsdf>")?;
+        }
     }
     let material = |name: &str| -> Result<&crate::material::Material> {
         scene
@@ -263,10 +294,16 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 smooth_normals,
                 ..
             } => {
-                let Some(m) = m else {
-                    bail!(what(format!(
-                        "{label} (obj \"{f}\"): give it a `material` (its MTL materials are not exported)"
-                    )));
+                let mtl;
+                let m = match m {
+                    Some(m) => m,
+                    None => {
+                        let name = s.name().unwrap_or(&labels[i]);
+                        mtl = only_mtl_material(&scene, name).map_err(|e| {
+                            anyhow::anyhow!(what(format!("{label} (obj \"{f}\"): {e}")))
+                        })?;
+                        &mtl
+                    }
                 };
                 let obj: PathBuf = base.join(f);
                 let abs = obj
@@ -313,10 +350,9 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                 writeln!(x, "    <shape type=\"sphere\">")?;
                 writeln!(
                     x,
-                    "        <point name=\"center\" value=\"{}\"/>",
-                    v3(*center)
+                    "        <transform name=\"to_world\"><matrix value=\"{}\"/></transform>",
+                    matrix(&sphere_to_world((*center).into(), *radius))
                 )?;
-                writeln!(x, "        <float name=\"radius\" value=\"{radius}\"/>")?;
                 shape_tail(&mut x, m)?;
             }
             ShapeDesc::Quad {
@@ -335,6 +371,7 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
                     "        <transform name=\"to_world\"><matrix value=\"{}\"/></transform>",
                     matrix(&t)
                 )?;
+                writeln!(x, "        <boolean name=\"flip_normals\" value=\"true\"/>")?;
                 shape_tail(&mut x, m)?;
             }
         }
@@ -388,8 +425,98 @@ pub fn export(path: &Path, envmap_name: &str) -> Result<Export> {
         }
     }
     writeln!(x, "</scene>")?;
-    Ok(Export { xml: x, envmap })
+    Ok(Export {
+        xml: x,
+        envmap,
+        plugins,
+    })
 }
+
+/// The one MTL material the meshes of an OBJ shape without a `material`
+/// use (its meshes are `name` and `name:object`): Mitsuba's `obj` shape
+/// has one BSDF.
+fn only_mtl_material(scene: &crate::scene::Scene, name: &str) -> Result<String> {
+    let prefix = format!("{name}:");
+    let mut used: Vec<u32> = scene
+        .meshes
+        .iter()
+        .filter(|m| m.name == name || m.name.starts_with(&prefix))
+        .map(|m| m.material)
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    match used.as_slice() {
+        [one] => Ok(scene.materials[*one as usize].name.clone()),
+        _ => bail!(
+            "its meshes use {} MTL materials, and Mitsuba's obj shape has one BSDF: give the shape a `material`",
+            used.len()
+        ),
+    }
+}
+
+/// A material's BSDF as one line of Mitsuba XML (without `twosided`), and
+/// whether it is rendeq's `rendeq_phong` plugin ([`PLUGINS`]): Lambert is
+/// Mitsuba's `diffuse`, its texture a `bitmap` (defaults: bilinear, repeat,
+/// sRGB for 8-bit images, as rendeq's); a textured Lambert with another
+/// factor than 1, and the Phong family, are the plugin, with the same
+/// parameters.
+fn material_bsdf(m: &crate::material::Material) -> Result<(String, bool)> {
+    if m.specular_texture.is_some() || m.shininess_texture.is_some() {
+        bail!(
+            "material \"{}\": ks_texture and shininess_texture are not exported",
+            m.name
+        );
+    }
+    let bitmap = |name: &str| -> Result<String> {
+        let file = m.diffuse_texture.as_ref().and_then(|t| t.file.as_ref());
+        let Some(path) = file else {
+            bail!("material \"{}\": its diffuse texture has no file", m.name);
+        };
+        let abs = path
+            .canonicalize()
+            .with_context(|| format!("material \"{}\": {}", m.name, path.display()))?;
+        Ok(format!(
+            "<texture type=\"bitmap\" name=\"{name}\"><string name=\"filename\" value=\"{}\"/></texture>",
+            esc(&abs.display().to_string())
+        ))
+    };
+    let phong = |model: &str, kd: Vec3A, ks: Vec3A, n: f32| -> Result<(String, bool)> {
+        let texture = match m.diffuse_texture {
+            Some(_) => bitmap("kd_texture")?,
+            None => String::new(),
+        };
+        Ok((
+            format!(
+                "<bsdf type=\"rendeq_phong\"><string name=\"model\" value=\"{model}\"/><rgb name=\"kd\" value=\"{}\"/><rgb name=\"ks\" value=\"{}\"/><float name=\"exponent\" value=\"{n}\"/>{texture}</bsdf>",
+                v3(kd),
+                v3(ks)
+            ),
+            true,
+        ))
+    };
+    match m.bsdf {
+        Bsdf::Lambert(l) => match m.diffuse_texture {
+            None => Ok((
+                format!(
+                    "<bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>",
+                    v3(l.albedo)
+                ),
+                false,
+            )),
+            Some(_) if l.albedo == Vec3A::ONE => Ok((
+                format!("<bsdf type=\"diffuse\">{}</bsdf>", bitmap("reflectance")?),
+                false,
+            )),
+            // Mitsuba cannot scale a bitmap: the plugin's diffuse lobe can
+            Some(_) => phong("phong", l.albedo, Vec3A::ZERO, 1.0),
+        },
+        Bsdf::Phong(p) => phong(p.model.type_name(), p.kd, p.ks, p.exponent),
+    }
+}
+
+/// rendeq's Phong family as a Mitsuba 3 Python BSDF plugin
+/// (`src/export/rendeq_plugins.py`), written beside an export that uses it.
+pub const PLUGINS: &str = include_str!("rendeq_plugins.py");
 
 /// A rendeq lat-long map in Mitsuba's addressing, exactly: W columns (the
 /// same texel-centred columns) and 2H + 1 rows at theta = pi r / 2H. Every
@@ -430,13 +557,23 @@ fn resample(
     (w, h, p)
 }
 
-/// Exports `scene_path` to `xml_path` (and the environment map beside it).
-pub fn write(scene_path: &Path, xml_path: &Path) -> Result<()> {
+/// Exports `scene_path` to `xml_path` (and the environment map and the
+/// plugins beside it); returns the plugins' file when the scene needs it.
+pub fn write(scene_path: &Path, xml_path: &Path) -> Result<Option<PathBuf>> {
+    write_with(scene_path, &[], xml_path)
+}
+
+/// [`write()`] of a TOML or Mitsuba XML scene with `-D` parameters ([`export_with`]).
+pub fn write_with(
+    scene_path: &Path,
+    defines: &[(String, String)],
+    xml_path: &Path,
+) -> Result<Option<PathBuf>> {
     let stem = xml_path
         .file_stem()
         .map_or("scene".into(), |s| s.to_string_lossy().to_string());
     let envmap_name = format!("{stem}_envmap.exr");
-    let e = export(scene_path, &envmap_name)?;
+    let e = export_with(scene_path, defines, &envmap_name)?;
     if let Some((name, w, h, p)) = &e.envmap {
         let dir = xml_path
             .parent()
@@ -453,5 +590,18 @@ pub fn write(scene_path: &Path, xml_path: &Path) -> Result<()> {
                 .entries,
         )?;
     }
-    crate::image_io::write_atomically(xml_path, |t| Ok(std::fs::write(t, &e.xml)?))
+    let plugins = e.plugins.then(|| plugins_path(xml_path));
+    if let Some(p) = &plugins {
+        crate::image_io::write_atomically(p, |t| Ok(std::fs::write(t, PLUGINS)?))?;
+    }
+    crate::image_io::write_atomically(xml_path, |t| Ok(std::fs::write(t, &e.xml)?))?;
+    Ok(plugins)
+}
+
+/// `NAME_plugins.py` beside `NAME.xml`: the plugins an export needs.
+pub fn plugins_path(xml_path: &Path) -> PathBuf {
+    let stem = xml_path
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().to_string());
+    xml_path.with_file_name(format!("{stem}_plugins.py"))
 }

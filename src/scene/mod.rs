@@ -40,6 +40,26 @@ pub fn read_file(text: &str) -> anyhow::Result<file::SceneFile> {
     Ok(document::read(text)?.0)
 }
 
+/// The scene file's schema as written (TOML), or as a Mitsuba XML file's
+/// import gives it (with its `-D` parameters), and the labels of its
+/// shapes (`shape #2 (obj "cube.obj")`), which name a shape's meshes when
+/// it has no `name` ([`Mesh::name`]): what the Mitsuba export translates.
+pub(crate) fn file_and_shape_labels(
+    path: &std::path::Path,
+    defines: &[(String, String)],
+) -> anyhow::Result<(file::SceneFile, Vec<String>)> {
+    use anyhow::Context;
+    let (file, entries) = if is_mitsuba_xml(path) {
+        let (file, entries, _, _) = mitsuba::read(path, defines)?;
+        (file, entries)
+    } else {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        document::read(&text).with_context(|| format!("{}", path.display()))?
+    };
+    Ok((file, entries.shapes.into_iter().map(|e| e.label).collect()))
+}
+
 pub use raster_inputs::{RasterInputs, RasterMaterialInputs, RasterSettings};
 
 /// A triangle mesh in object space with its object-to-world transform.

@@ -1,8 +1,8 @@
 //! `rendeq validate SCENE --against mitsuba`: a second renderer as a check.
 //! The scene is exported ([`crate::export::mitsuba`]), rendered K times by
-//! Mitsuba 3 with K seeds at the same spp and resolution (its command line,
-//! run by the Python that has the `mitsuba` package, as
-//! `tests/peers/mitsuba_crosscheck.sh` does), and the rendeq render is
+//! Mitsuba 3 with K seeds at the same spp and resolution (through its
+//! Python API, run by the Python that has the `mitsuba` package, with the
+//! export's Phong plugin registered when it has one), and the rendeq render is
 //! compared with the mean of the K runs, whose noise is their spread, by
 //! `rendeq diff --reference-runs`'s statistics ([`super::image_diff::diff`]).
 //! Its verdict becomes rows beside the estimator rows.
@@ -71,20 +71,22 @@ pub(crate) fn mitsuba_variants(python: &str) -> Result<Vec<String>> {
     bail!("--against mitsuba needs the mitsuba Python package: {why}; {INSTALL}")
 }
 
-/// Mitsuba's command-line renderer, run through `python` (its `mitsuba`
-/// script may not be on PATH).
-const MITSUBA_CLI: &str =
-    "import sys; from mitsuba.cli import _main; sys.argv[0] = 'mitsuba'; sys.exit(_main())";
-
-/// A Mitsuba XML scene of the user's, rendered as it is through Mitsuba's
-/// Python API: its own `<default>`s with rendeq's `-D` overrides, spp and
-/// seed given to `mi.render`, and its film the size rendeq renders (checked).
+/// A Mitsuba XML scene rendered through Mitsuba's Python API: the user's
+/// own with its `<default>`s and rendeq's `-D` overrides, or rendeq's
+/// export with its `$width` and `$height`; spp and seed given to
+/// `mi.render`, the film checked to be the size rendeq renders, and the
+/// export's plugins (`rendeq_phong`) registered first when it has them.
 const MITSUBA_XML: &str = r#"
+import runpy
 import sys
 import mitsuba as mi
-variant, xml, out, spp, seed, width, height = sys.argv[1:8]
+variant, xml, out, spp, seed, width, height, plugins = sys.argv[1:9]
 mi.set_variant(variant)
-scene = mi.load_file(xml, **dict(a.split("=", 1) for a in sys.argv[8:]))
+if plugins:
+    runpy.run_path(plugins)
+# optimize=False: Mitsuba's merging of shapes that share a BSDF fails on
+# a mesh with normals beside one without (3.9.1), and changes no pixel
+scene = mi.load_file(xml, optimize=False, **dict(a.split("=", 1) for a in sys.argv[9:]))
 size = tuple(scene.sensors()[0].film().size())
 if size != (int(width), int(height)):
     sys.exit(f"its film is {size[0]}x{size[1]}, rendeq renders {width}x{height}")
@@ -102,30 +104,21 @@ fn render_once(
     seed: u64,
 ) -> Result<()> {
     let (python, xml) = (&p.python, &p.xml);
-    let mut cmd = Command::new(python);
-    match &p.defines {
+    let (w, h) = (o.width.to_string(), o.height.to_string());
+    let defines: Vec<String> = match &p.defines {
         // the user's XML: rendered as it is
-        Some(defines) => {
-            cmd.args(["-c", MITSUBA_XML, variant])
-                .arg(xml)
-                .arg(out)
-                .args([o.spp.to_string(), seed.to_string()])
-                .args([o.width.to_string(), o.height.to_string()])
-                .args(defines.iter().map(|(k, v)| format!("{k}={v}")));
-        }
-        // rendeq's export, with its $spp, $seed, $width and $height
-        None => {
-            cmd.args(["-c", MITSUBA_CLI, "-m", variant])
-                .arg(format!("-Dspp={}", o.spp))
-                .arg(format!("-Dseed={seed}"))
-                .arg(format!("-Dwidth={}", o.width))
-                .arg(format!("-Dheight={}", o.height))
-                .arg("-o")
-                .arg(out)
-                .arg(xml);
-        }
-    }
-    let res = cmd
+        Some(defines) => defines.iter().map(|(k, v)| format!("{k}={v}")).collect(),
+        // rendeq's export, at the size rendeq renders
+        None => vec![format!("width={w}"), format!("height={h}")],
+    };
+    let plugins = p.plugins.as_ref().map(|f| f.display().to_string());
+    let res = Command::new(python)
+        .args(["-c", MITSUBA_XML, variant])
+        .arg(xml)
+        .arg(out)
+        .args([o.spp.to_string(), seed.to_string(), w, h])
+        .arg(plugins.unwrap_or_default())
+        .args(defines)
         .output()
         .with_context(|| format!("running `{python}` for Mitsuba"))?;
     if !res.status.success() || !out.is_file() {
@@ -151,6 +144,8 @@ pub struct Prepared {
     /// `Some` (the `-D` overrides) when `xml` is the user's own Mitsuba
     /// scene, `None` when it is rendeq's export.
     defines: Option<Vec<(String, String)>>,
+    /// The export's `NAME_plugins.py`, when it uses rendeq's plugin.
+    plugins: Option<PathBuf>,
     dir: PathBuf,
     /// The temporary directory of the runs when no `keep` directory is given.
     _tmp: Option<tempfile::TempDir>,
@@ -183,23 +178,24 @@ pub fn prepare(
             (Some(t), d)
         }
     };
-    let (xml, defines) = if crate::scene::is_mitsuba_xml(scene_path) {
-        (scene_path.to_path_buf(), Some(defines.to_vec()))
+    let (xml, defines, plugins) = if crate::scene::is_mitsuba_xml(scene_path) {
+        (scene_path.to_path_buf(), Some(defines.to_vec()), None)
     } else {
         let xml = dir.join("scene.xml");
-        crate::export::mitsuba::write(scene_path, &xml).with_context(|| {
+        let plugins = crate::export::mitsuba::write(scene_path, &xml).with_context(|| {
             format!(
                 "--against mitsuba: exporting {} for Mitsuba",
                 scene_path.display()
             )
         })?;
-        (xml, None)
+        (xml, None, plugins)
     };
     Ok(Prepared {
         python,
         variants,
         xml,
         defines,
+        plugins,
         dir,
         _tmp: tmp,
     })

@@ -4,13 +4,14 @@
 # times with Mitsuba 3 from `rendeq export mitsuba`, then asks
 # `rendeq diff --reference-runs` whether they agree within their noise.
 #
-#   bash tests/peers/mitsuba_crosscheck.sh            # Cornell box and a sky scene
+#   bash tests/peers/mitsuba_crosscheck.sh            # every scene below
 #   SPP=512 RUNS=8 bash tests/peers/mitsuba_crosscheck.sh
 #
 # Needs `pip install mitsuba==3.9.1 numpy`; the llvm_ad_rgb variant needs
 # libLLVM 19 (`apt-get install -y libllvm19`), see docs/guide/validation.md.
-# Exits 1 if a scene's verdict is `differ`. Mitsuba runs with its CLI,
-# without -t (its -t flag hangs in 3.9.1; without it, it uses every core).
+# Exits 1 if a scene's verdict is `differ`. Mitsuba runs through its Python
+# API (`mitsuba_run`), which registers an export's Phong plugin
+# (NAME_plugins.py) first; it uses every core.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/../.." && pwd)"
 rendeq="${RENDEQ:-$here/target/release/rendeq}"
@@ -18,11 +19,33 @@ spp="${SPP:-256}"
 runs="${RUNS:-4}"
 variant="${VARIANT:-llvm_ad_rgb}"
 out="${OUT:-$(mktemp -d)}"
-command -v mitsuba >/dev/null || { echo "mitsuba not found (pip install mitsuba==3.9.1 numpy)"; exit 2; }
+python3 -c "import mitsuba" 2>/dev/null || { echo "mitsuba not found (pip install mitsuba==3.9.1 numpy)"; exit 2; }
 [ -x "$rendeq" ] || { echo "build rendeq first: cargo build --release"; exit 2; }
 
-# A lat-long sky scene with Lambert materials only (the bundled
-# environment.toml has Phong materials, which Mitsuba 3 does not have).
+# Mitsuba 3 renders XML (K independent seeds): with the export's plugins
+# registered when NAME_plugins.py is beside it, NAME=VALUE its defaults.
+mitsuba_run() { # scene.xml out.exr seed [NAME=VALUE ...]
+    local xml="$1" exr="$2" seed="$3"
+    shift 3
+    python3 - "$variant" "$xml" "$exr" "$seed" "$@" <<'PY'
+import os
+import runpy
+import sys
+import mitsuba as mi
+variant, xml, exr, seed = sys.argv[1:5]
+mi.set_variant(variant)
+plugins = xml[: -len(".xml")] + "_plugins.py"
+if os.path.exists(plugins):
+    runpy.run_path(plugins)
+# optimize=False: Mitsuba's merging of shapes that share a BSDF fails on
+# a mesh with normals beside one without (3.9.1), and changes no pixel
+scene = mi.load_file(xml, optimize=False, **dict(a.split("=", 1) for a in sys.argv[5:]))
+mi.Bitmap(mi.render(scene, seed=int(seed))).write(exr)
+PY
+}
+
+# A lat-long sky scene with Lambert materials only (Mitsuba's own diffuse;
+# the bundled environment.toml, checked below, has the Phong family).
 cat > "$out/sky.toml" <<TOML
 [camera]
 position = [0, 1.2, 6]
@@ -83,8 +106,8 @@ check() { # name scene.toml WxH
     "$rendeq" render "$scene" --spp "$spp" --resolution "$res" -o "$out/$name.rendeq.exr" >/dev/null 2>&1
     local refs=()
     for k in $(seq 1 "$runs"); do
-        mitsuba -m "$variant" -Dspp="$spp" -Dseed="$k" -Dwidth="$w" -Dheight="$h" \
-            -o "$out/$name.mitsuba$k.exr" "$out/$name.xml" >/dev/null
+        mitsuba_run "$out/$name.xml" "$out/$name.mitsuba$k.exr" "$k" \
+            spp="$spp" width="$w" height="$h" >/dev/null
         refs+=("$out/$name.mitsuba$k.exr")
     done
     if "$rendeq" diff "$out/$name.rendeq.exr" --reference-runs "${refs[@]}" \
@@ -103,6 +126,14 @@ for f in tent gaussian; do
     check "cornell_$f" "$out/cornell_$f.toml" "${FILTER_RES:-48x48}"
 done
 check sky "$out/sky.toml" "${SKY_RES:-180x100}"
+# the Phong family (rendeq's plugin for Mitsuba), diffuse textures as
+# bitmaps on a quad, a sphere and an OBJ, and the bundled skies
+check phong_spheres "$here/scenes/phong_spheres.toml" "${PHONG_RES:-240x100}"
+check textured "$here/scenes/textured.toml" "${TEXTURED_RES:-160x120}"
+check environment "$here/scenes/environment.toml" "${ENV_RES:-180x100}"
+# (environment_cubemap.toml is not checked: Mitsuba 3 has no cubemap
+# emitter, and the export's lat-long resampling of it is close, not exact;
+# the directly seen sky differs by hundreds of standard errors)
 # a Mitsuba XML scene written by hand, read by both renderers as it is:
 # rotated cube, sphere, rectangle lamp (flipped to face down), constant sky,
 # tent filter, the camera's fov along y (float32 output: Mitsuba's default
@@ -151,7 +182,7 @@ check_xml() { # name: $out/name.xml, read as it is by both renderers
     echo "== $name.xml ($spp spp, $runs Mitsuba runs, $variant): the same file for both"
     "$rendeq" render "$out/$name.xml" -o "$out/$name.rendeq.exr" >/dev/null 2>&1
     for k in $(seq 1 "$runs"); do
-        mitsuba -m "$variant" -Dseed="$k" -o "$out/$name.mitsuba$k.exr" "$out/$name.xml" >/dev/null
+        mitsuba_run "$out/$name.xml" "$out/$name.mitsuba$k.exr" "$k" >/dev/null
         refs+=("$out/$name.mitsuba$k.exr")
     done
     if "$rendeq" diff "$out/$name.rendeq.exr" --reference-runs "${refs[@]}" \
@@ -201,7 +232,8 @@ XML
 check_xml lights
 
 # a bitmap texture (sRGB PNG, 6 x 4 texels, magnified and repeated) on an
-# OBJ quad's uvs under a white sky: the texture conventions of both
+# OBJ quad's uvs and on a flipped rectangle under a white sky: the texture
+# conventions of both
 python3 - "$out/tex.png" <<'PY'
 import sys
 import numpy as np
@@ -239,6 +271,11 @@ cat > "$out/tex.xml" <<XML
     <texture type="bitmap" id="tex"><string name="filename" value="tex.png"/></texture>
     <shape type="obj">
         <string name="filename" value="quad.obj"/>
+        <bsdf type="diffuse"><ref name="reflectance" id="tex"/></bsdf>
+    </shape>
+    <shape type="rectangle">
+        <boolean name="flip_normals" value="true"/>
+        <transform name="to_world"><scale value="0.4"/><rotate x="1" angle="90"/><translate x="0.5" y="0.3" z="0.5"/></transform>
         <bsdf type="diffuse"><ref name="reflectance" id="tex"/></bsdf>
     </shape>
     <emitter type="constant"><rgb name="radiance" value="1, 1, 1"/></emitter>
