@@ -341,7 +341,46 @@ impl Scene {
 impl Scene {
     fn parse(py: Python<'_>, text: &str, label: &str, base: Option<PathBuf>) -> PyResult<Self> {
         let base = base.unwrap_or_else(|| PathBuf::from("."));
-        let inner = py.detach(|| parse_inline(text, label, &base)).or_raise()?;
-        Ok(Scene { inner })
+        let inner = py.detach(|| parse_inline(text, label, &base));
+        match inner {
+            Ok(inner) => Ok(Scene { inner }),
+            // a dict's TOML is text the user never saw: its lines mean nothing
+            Err(e) if label == "Scene.from_dict" => Err(error(without_lines(&format!("{e:#}")))),
+            Err(e) => Err(crate::convert::to_py(e)),
+        }
     }
+}
+
+/// The first line of a scene error without its `line N, column M: ` parts
+/// (and without the quoted source below it): what is left names the entry
+/// and the field (`Scene.from_dict: [camera]: fov: expected a number ...`).
+fn without_lines(message: &str) -> String {
+    let first = message.lines().next().unwrap_or(message);
+    let mut out = String::new();
+    let mut rest = first;
+    while let Some(i) = rest.find("line ") {
+        let after = &rest[i + "line ".len()..];
+        let digits = after.bytes().take_while(u8::is_ascii_digit).count();
+        if digits == 0 {
+            out.push_str(&rest[..i + "line ".len()]);
+            rest = after;
+            continue;
+        }
+        let mut tail = &after[digits..];
+        if let Some(t) = tail.strip_prefix(", column ") {
+            tail = t.trim_start_matches(|c: char| c.is_ascii_digit());
+        }
+        match tail.strip_prefix(": ") {
+            Some(t) => {
+                out.push_str(&rest[..i]);
+                rest = t;
+            }
+            None => {
+                out.push_str(&rest[..i + "line ".len()]);
+                rest = after;
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }

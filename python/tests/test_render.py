@@ -17,7 +17,9 @@ def channels_equal(a: dict, b: dict) -> None:
 
 
 def without_command(p: dict) -> dict:
-    return {k: v for k, v in p.items() if k != "rendeq.command"}
+    """The provenance but the command line and the commit (the CLI on disk
+    may be a build of another commit than the package)."""
+    return {k: v for k, v in p.items() if k not in ("rendeq.command", "rendeq.commit")}
 
 
 @pytest.mark.parametrize("layers", [False, True])

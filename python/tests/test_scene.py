@@ -53,8 +53,10 @@ def test_two_dict_scenes_are_told_apart():
 def test_errors_carry_the_clis_messages(tmp_path):
     bad = tiny_scene()
     bad["render"]["spx"] = 3
-    with pytest.raises(rendeq.Error, match=r"Scene.from_dict: .*\[render\].*unknown field `spx`"):
+    with pytest.raises(rendeq.Error, match=r"Scene.from_dict: .*\[render\].*unknown field `spx`") as e:
         rendeq.Scene.from_dict(bad)
+    # the lines of the TOML the dict was written as are not the user's
+    assert "line " not in str(e.value) and "\n" not in str(e.value), str(e.value)
     bad = tiny_scene()
     bad["shape"][0]["material"] = "wal"
     with pytest.raises(rendeq.Error, match=r"shape #1 \(sphere\).*\"wal\""):

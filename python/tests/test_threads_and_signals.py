@@ -62,8 +62,12 @@ def test_two_threads_render_at_once_and_get_the_bits_of_one_each():
 
 
 CHILD = textwrap.dedent("""
-    import sys, time
+    import signal, sys, time
     import rendeq
+    # a shell without job control starts background jobs with SIGINT
+    # ignored, and Python keeps it so: give this child Python's own handler,
+    # as an interactive session has
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     scene = rendeq.load(sys.argv[1])
     print("rendering", flush=True)
     try:
