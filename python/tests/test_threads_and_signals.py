@@ -84,11 +84,15 @@ def test_ctrl_c_raises_keyboard_interrupt_within_a_second(tmp_path):
     child = subprocess.Popen(
         [sys.executable, "-c", CHILD, str(SCENES / "cornell.toml"), str(out)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
-    assert child.stdout.readline().strip() == "rendering"
-    time.sleep(1.0)
-    sent = time.monotonic()
-    child.send_signal(signal.SIGINT)
-    stdout, stderr = child.communicate(timeout=30)
+    try:
+        assert child.stdout.readline().strip() == "rendering"
+        time.sleep(1.0)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        stdout, stderr = child.communicate(timeout=30)
+    finally:
+        # a child that ignored the signal must not outlive the test
+        child.kill()
     assert "KeyboardInterrupt" in stderr, stderr
     latency = float(stdout.split("interrupted after")[1]) - sent
     print(f"KeyboardInterrupt {latency * 1e3:.0f} ms after SIGINT")
