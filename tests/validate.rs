@@ -99,11 +99,9 @@ fn the_quick_suite_writes_its_reports() {
 
 /// The oracle of the mutation score (docs/testing.md#mutation-score): every
 /// row of `validate --full` passes at seed 0 on a correct build. The quick
-/// suite runs first, so that a mutant it catches costs 5 s, not 35.
-/// Opt-in (`-- --ignored`): `the_quick_suite_writes_its_reports` already
-/// runs the quick rows in CI, and the full suite is 35 s of 2 cores.
+/// suite runs first, so that a mutant it catches costs 5 s, not 35. In CI
+/// too: the full suite's rows (35 s of 2 cores) are not all in the quick one.
 #[test]
-#[ignore]
 fn the_full_suite_passes() {
     for level in ["--quick", "--full"] {
         let out = rendeq(&["validate", level, "--threads", "2"]);

@@ -297,7 +297,8 @@ fn sky_furnace_scene(
         Some(tilt) => {
             let n = tilted_normal(tilt);
             let obj = format!(
-                "v -50 0 -50\nv 50 0 -50\nv 50 0 50\nv -50 0 50\nvn {} {} {}\nf 1//1 4//1 3//1\nf 1//1 3//1 2//1\n",
+                // uvs too: a textured material needs them (its texture is uniform)
+                "v -50 0 -50\nv 50 0 -50\nv 50 0 50\nv -50 0 50\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn {} {} {}\nf 1/1/1 4/4/1 3/3/1\nf 1/1/1 3/3/1 2/2/1\n",
                 n.x, n.y, n.z
             );
             std::fs::write(dir.join("tilted.obj"), obj)?;
