@@ -119,7 +119,9 @@ fn compare_has_a_default_report_directory() {
 }
 
 /// With stderr not a terminal (a batch log) the render still reports its
-/// progress, in lines with the share done and the ETA.
+/// progress, in lines with the share done and the ETA. Lines are at least a
+/// second apart, so the render must last several: 12,000 spp of 32 x 32
+/// take about 4 s on 2 vCPUs (3,000 took 1 s and left one line).
 #[test]
 fn a_batch_log_gets_progress_lines() {
     let dir = tempfile::tempdir().unwrap();
@@ -130,7 +132,7 @@ fn a_batch_log_gets_progress_lines() {
             "render",
             &cornell(),
             "--spp",
-            "3000",
+            "12000",
             "--resolution",
             "32x32",
             "--threads",
