@@ -9,11 +9,19 @@
 //! interrupted and resumed, gives the same bits as one render
 //! ([why](../docs/guide/render-state.md#why-exact-sums)). [`Film`] holds the
 //! estimates in f64, computed once from the sums.
+//!
+//! With a randomised-QMC sampler the samples of a pixel are not independent,
+//! and their spread overstates the error of the mean. The film then also
+//! keeps exact sums per replicate ([`crate::sampler::REPLICATES`] independent
+//! randomisations of the point set), and a pixel's variance of the mean is
+//! the spread of its replicate means, with R - 1 degrees of freedom
+//! ([theory](../docs/theory/rendering-equation.md#replicates)).
 
 use glam::{DVec3, Vec3A};
 
 use crate::image_io::{Channel, Plane, rgb_channels};
 use crate::repro_sum::{ReproMoments3, ReproSum3};
+use crate::sampler::{REPLICATES, replicate_of};
 
 /// One camera path's estimate, split by the number of path vertices between
 /// the camera and the emitter (the light decomposition). `emitted + direct +
@@ -53,25 +61,69 @@ impl PathSample {
     }
 }
 
-/// A pixel's estimate of an RGB quantity: the mean of its samples and the sum
-/// of their squared deviations from it (Welford's M2), in f64.
+/// A pixel's estimate of an RGB quantity: the mean of its samples, the sum
+/// of their squared deviations from it (Welford's M2), and the estimated
+/// variance of the mean with its degrees of freedom, in f64.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Moments {
     pub mean: DVec3,
     pub m2: DVec3,
+    /// Estimated variance of the mean (its squared standard error); NaN
+    /// when unknown.
+    pub variance: DVec3,
+    /// Degrees of freedom of `variance`.
+    pub dof: f64,
 }
 
 impl Moments {
-    /// The moments of `n` samples from their exact sums.
+    /// The moments of `n` independent samples from their exact sums: the
+    /// variance of the mean is M2 / (n (n - 1)), with n - 1 degrees of
+    /// freedom (NaN, unknown, for fewer than two samples, where zero would
+    /// claim an exact pixel).
     pub fn of(sums: &ReproMoments3, n: u32) -> Self {
+        let m2 = sums.m2(n);
+        let variance = if n < 2 {
+            DVec3::NAN
+        } else {
+            m2 / (n as f64 * (n - 1) as f64)
+        };
         Self {
             mean: sums.mean(n),
-            m2: sums.m2(n),
+            m2,
+            variance,
+            dof: n.saturating_sub(1) as f64,
+        }
+    }
+
+    /// The moments of samples drawn in independent replicates of `counts[r]`
+    /// samples with sums `replicates[r]`: the variance of the mean is the
+    /// variance of the replicate means over R, with R - 1 degrees of freedom
+    /// (unbiased when the replicates hold equal counts, i.e. spp a multiple of
+    /// R; NaN while a replicate is empty).
+    pub fn of_replicates(
+        sums: &ReproMoments3,
+        n: u32,
+        counts: &[u32; REPLICATES],
+        replicates: &ReplicateSums,
+    ) -> Self {
+        let r = REPLICATES as f64;
+        let variance = if counts.contains(&0) {
+            DVec3::NAN
+        } else {
+            let means: [DVec3; REPLICATES] =
+                std::array::from_fn(|i| replicates[i].value() / counts[i] as f64);
+            let grand = means.iter().sum::<DVec3>() / r;
+            means.iter().map(|m| (*m - grand).powf(2.0)).sum::<DVec3>() / (r * (r - 1.0))
+        };
+        Self {
+            variance,
+            dof: r - 1.0,
+            ..Self::of(sums, n)
         }
     }
 
     /// Unbiased sample variance of one sample; NaN (unknown) for fewer than
-    /// two samples, where zero would claim an exact pixel.
+    /// two samples.
     pub fn sample_variance(&self, n: u32) -> DVec3 {
         if n < 2 {
             DVec3::NAN
@@ -80,9 +132,9 @@ impl Moments {
         }
     }
 
-    /// Estimated variance of the mean: sample variance / n (NaN for n < 2).
-    pub fn variance_of_mean(&self, n: u32) -> DVec3 {
-        self.sample_variance(n) / n as f64
+    /// Estimated variance of the mean (NaN when unknown).
+    pub fn variance_of_mean(&self) -> DVec3 {
+        self.variance
     }
 }
 
@@ -118,6 +170,25 @@ pub struct LayerSums {
     pub indirect: ReproMoments3,
 }
 
+/// Exact sums of one RGB quantity, one per replicate.
+pub type ReplicateSums = [ReproSum3; REPLICATES];
+
+/// What one pixel accumulates per replicate of a randomised-QMC sampler:
+/// the replicates' sample counts and the sums of their samples.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PixelReplicates {
+    pub n: [u32; REPLICATES],
+    pub beauty: ReplicateSums,
+}
+
+/// The light decomposition's sums per replicate.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LayerReplicates {
+    pub emitted: ReplicateSums,
+    pub direct: ReplicateSums,
+    pub indirect: ReplicateSums,
+}
+
 impl PixelSums {
     /// Adds one sample, and its light decomposition to `layers` if given.
     #[inline]
@@ -144,6 +215,10 @@ pub struct Accumulator {
     pub pixels: Vec<PixelSums>,
     /// One entry per pixel when the light decomposition is kept.
     pub layers: Option<Vec<LayerSums>>,
+    /// One entry per pixel when the sampler draws replicates.
+    pub replicates: Option<Vec<PixelReplicates>>,
+    /// One entry per pixel with both layers and replicates.
+    pub layer_replicates: Option<Vec<LayerReplicates>>,
     /// Samples whose path was cut at [`crate::integrator::MAX_VERTICES`].
     pub truncated: u64,
     /// Samples whose radiance is not finite.
@@ -175,24 +250,104 @@ fn grid<T: Clone + Default>(width: u32, height: u32) -> anyhow::Result<Vec<T>> {
     Ok(v)
 }
 
+/// The rows of an optional grid (all `None` without it).
+fn rows_of<T>(grid: &mut Option<Vec<T>>, width: u32, height: u32) -> Vec<Option<&mut [T]>> {
+    match grid {
+        Some(g) => g.chunks_mut(width as usize).map(Some).collect(),
+        None => (0..height).map(|_| None).collect(),
+    }
+}
+
+/// One row of an [`Accumulator`], every grid of it, for the worker that
+/// renders the row.
+pub struct FilmRow<'a> {
+    pub pixels: &'a mut [PixelSums],
+    layers: Option<&'a mut [LayerSums]>,
+    replicates: Option<&'a mut [PixelReplicates]>,
+    layer_replicates: Option<&'a mut [LayerReplicates]>,
+}
+
+impl FilmRow<'_> {
+    /// Adds sample `sample_index` of pixel `x`.
+    #[inline]
+    pub fn add(&mut self, x: usize, sample_index: u64, s: &PathSample) {
+        self.pixels[x].add(s, self.layers.as_deref_mut().map(|l| &mut l[x]));
+        if let Some(reps) = self.replicates.as_deref_mut() {
+            let (r, _) = replicate_of(sample_index);
+            let p = &mut reps[x];
+            p.n[r] += 1;
+            p.beauty[r].add_f32(s.radiance(), None);
+            if let Some(l) = self.layer_replicates.as_deref_mut() {
+                let l = &mut l[x];
+                l.emitted[r].add_f32(s.emitted, None);
+                l.direct[r].add_f32(s.direct, None);
+                l.indirect[r].add_f32(s.indirect, None);
+            }
+        }
+    }
+}
+
+/// Adds `b`'s replicate sums to `a`'s.
+fn merge_replicates(a: &mut ReplicateSums, b: &ReplicateSums) {
+    for (a, b) in a.iter_mut().zip(b) {
+        a.merge(b);
+    }
+}
+
 impl Accumulator {
-    /// An empty film; with `layers`, it keeps the light decomposition too.
-    pub fn new(width: u32, height: u32, layers: bool) -> anyhow::Result<Self> {
+    /// An empty film; with `layers`, it keeps the light decomposition too,
+    /// with `replicates`, the sums of each replicate.
+    pub fn new(width: u32, height: u32, layers: bool, replicates: bool) -> anyhow::Result<Self> {
         Ok(Self {
             width,
             height,
             pixels: grid(width, height)?,
             layers: layers.then(|| grid(width, height)).transpose()?,
+            replicates: replicates.then(|| grid(width, height)).transpose()?,
+            layer_replicates: (layers && replicates)
+                .then(|| grid(width, height))
+                .transpose()?,
             truncated: 0,
             nonfinite: 0,
         })
     }
 
+    /// The film's rows, each with every grid.
+    pub fn rows_mut(&mut self) -> Vec<FilmRow<'_>> {
+        let (w, h) = (self.width, self.height);
+        let layers = rows_of(&mut self.layers, w, h);
+        let replicates = rows_of(&mut self.replicates, w, h);
+        let layer_replicates = rows_of(&mut self.layer_replicates, w, h);
+        self.pixels
+            .chunks_mut(w as usize)
+            .zip(layers)
+            .zip(replicates.into_iter().zip(layer_replicates))
+            .map(
+                |((pixels, layers), (replicates, layer_replicates))| FilmRow {
+                    pixels,
+                    layers,
+                    replicates,
+                    layer_replicates,
+                },
+            )
+            .collect()
+    }
+
     /// Adds the samples of `other`, a film of the same size and layers.
     pub fn merge(&mut self, other: &Self) {
         assert_eq!(
-            (self.width, self.height, self.layers.is_some()),
-            (other.width, other.height, other.layers.is_some()),
+            (
+                self.width,
+                self.height,
+                self.layers.is_some(),
+                self.replicates.is_some()
+            ),
+            (
+                other.width,
+                other.height,
+                other.layers.is_some(),
+                other.replicates.is_some()
+            ),
             "merging films of different layouts"
         );
         for (a, b) in self.pixels.iter_mut().zip(&other.pixels) {
@@ -208,6 +363,21 @@ impl Accumulator {
                 a.indirect.merge(&b.indirect);
             }
         }
+        if let (Some(a), Some(b)) = (&mut self.replicates, &other.replicates) {
+            for (a, b) in a.iter_mut().zip(b) {
+                for (n, m) in a.n.iter_mut().zip(b.n) {
+                    *n += m;
+                }
+                merge_replicates(&mut a.beauty, &b.beauty);
+            }
+        }
+        if let (Some(a), Some(b)) = (&mut self.layer_replicates, &other.layer_replicates) {
+            for (a, b) in a.iter_mut().zip(b) {
+                merge_replicates(&mut a.emitted, &b.emitted);
+                merge_replicates(&mut a.direct, &b.direct);
+                merge_replicates(&mut a.indirect, &b.indirect);
+            }
+        }
         self.truncated += other.truncated;
         self.nonfinite += other.nonfinite;
     }
@@ -217,7 +387,8 @@ impl Accumulator {
         count_range(self.pixels.iter().map(|p| p.n))
     }
 
-    /// The per-pixel estimates (means, M2, AOV means) in f64.
+    /// The per-pixel estimates (means, M2, variances of the mean, AOV
+    /// means) in f64.
     pub fn film(&self) -> anyhow::Result<Film> {
         let mut pixels = grid::<Pixel>(self.width, self.height)?;
         for (i, (out, p)) in pixels.iter_mut().zip(&self.pixels).enumerate() {
@@ -229,17 +400,24 @@ impl Accumulator {
                     s.value() / n as f64
                 }
             };
+            let counts = self.replicates.as_ref().map(|r| &r[i].n);
+            let moments = |sums: &ReproMoments3, reps: Option<&ReplicateSums>| match (counts, reps)
+            {
+                (Some(c), Some(r)) => Moments::of_replicates(sums, n, c, r),
+                _ => Moments::of(sums, n),
+            };
             *out = Pixel {
                 n,
-                beauty: Moments::of(&p.beauty, n),
+                beauty: moments(&p.beauty, self.replicates.as_ref().map(|r| &r[i].beauty)),
                 albedo: mean(&p.albedo),
                 normal: mean(&p.normal),
                 ..Pixel::default()
             };
             if let Some(l) = &self.layers {
-                out.emitted = Moments::of(&l[i].emitted, n);
-                out.direct = Moments::of(&l[i].direct, n);
-                out.indirect = Moments::of(&l[i].indirect, n);
+                let lr = self.layer_replicates.as_ref().map(|r| &r[i]);
+                out.emitted = moments(&l[i].emitted, lr.map(|r| &r.emitted));
+                out.direct = moments(&l[i].direct, lr.map(|r| &r.direct));
+                out.indirect = moments(&l[i].indirect, lr.map(|r| &r.indirect));
             }
         }
         Ok(Film {
@@ -294,7 +472,7 @@ impl Film {
             .iter()
             .filter(|p| p.n > 0)
             .fold((DVec3::ZERO, 0usize), |(s, n), p| {
-                (s + p.beauty.variance_of_mean(p.n), n + 1)
+                (s + p.beauty.variance_of_mean(), n + 1)
             });
         DVec3::new(sum.x.sqrt(), sum.y.sqrt(), sum.z.sqrt()) / n.max(1) as f64
     }
@@ -317,7 +495,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
     ch.extend(rgb_channels("", &film.beauty(), ["R", "G", "B"]));
     ch.extend(rgb_channels(
         "variance",
-        &film.plane(|p| p.beauty.variance_of_mean(p.n)),
+        &film.plane(|p| p.beauty.variance_of_mean()),
         ["R", "G", "B"],
     ));
     ch.extend(rgb_channels(
@@ -349,7 +527,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
             ));
             ch.extend(rgb_channels(
                 &format!("{name}_variance"),
-                &film.plane(|p| get(p).variance_of_mean(p.n)),
+                &film.plane(|p| get(p).variance_of_mean()),
                 ["R", "G", "B"],
             ));
         }
@@ -374,7 +552,7 @@ mod tests {
     /// the pixels differ), on the accumulator and on its film alike.
     #[test]
     fn sample_range_is_the_fewest_and_most_samples_of_any_pixel() {
-        let mut a = Accumulator::new(3, 1, false).unwrap();
+        let mut a = Accumulator::new(3, 1, false, false).unwrap();
         for (px, n) in a.pixels.iter_mut().zip([3, 5, 4]) {
             for _ in 0..n {
                 px.add(&sample(1.0), None);
@@ -383,7 +561,7 @@ mod tests {
         assert_eq!(a.sample_range(), (3, 5));
         assert_eq!(a.film().unwrap().sample_range(), (3, 5));
         assert_eq!(
-            Accumulator::new(0, 0, false).unwrap().sample_range(),
+            Accumulator::new(0, 0, false, false).unwrap().sample_range(),
             (0, 0)
         );
     }
@@ -393,7 +571,7 @@ mod tests {
     /// {1, 1, 4}: variances of the mean 2/2 = 1 and 3/3 = 1, so sqrt(2) / 2.
     #[test]
     fn image_mean_standard_error_adds_the_pixel_variances() {
-        let mut a = Accumulator::new(2, 1, false).unwrap();
+        let mut a = Accumulator::new(2, 1, false, false).unwrap();
         for (px, xs) in a
             .pixels
             .iter_mut()
@@ -414,7 +592,7 @@ mod tests {
     /// of both parts would have counted them.
     #[test]
     fn merge_adds_the_path_counts() {
-        let mut a = Accumulator::new(1, 1, false).unwrap();
+        let mut a = Accumulator::new(1, 1, false, false).unwrap();
         let mut b = a.clone();
         (a.truncated, a.nonfinite) = (2, 7);
         (b.truncated, b.nonfinite) = (3, 1);
@@ -424,20 +602,72 @@ mod tests {
 
     #[test]
     fn one_sample_has_unknown_variance() {
-        let mut a = Accumulator::new(1, 1, true).unwrap();
+        let mut a = Accumulator::new(1, 1, true, false).unwrap();
         let l = a.layers.as_mut().map(|l| &mut l[0]);
         a.pixels[0].add(&sample(1.0), l);
         let f = a.film().unwrap();
         let p = &f.pixels[0];
         assert_eq!((p.beauty.mean, p.direct.mean), (DVec3::ONE, DVec3::ONE));
-        assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance_of_mean(1).is_nan());
-        assert!(p.beauty.variance_of_mean(0).is_nan());
+        assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance_of_mean().is_nan());
+        assert!(
+            Moments::of(&ReproMoments3::default(), 0)
+                .variance_of_mean()
+                .is_nan()
+        );
+    }
+
+    /// A replicated pixel's variance of the mean is the spread of its
+    /// replicate means over R: samples 1, 2, 3, 4 in the four replicates give
+    /// means 1 to 4 around 2.5, squared deviations 5, so 5 / (4 x 3), with 3
+    /// degrees of freedom, whatever the samples' own spread (here also 5 / 3,
+    /// over n = 4 the same; a fifth sample of 2.5 in replicate 0 changes it).
+    /// An empty replicate leaves it unknown.
+    #[test]
+    fn replicated_variance_is_the_spread_of_replicate_means() {
+        let mut a = Accumulator::new(1, 1, false, true).unwrap();
+        for (i, x) in [1.0f32, 2.0, 3.0, 4.0].into_iter().enumerate() {
+            a.rows_mut()[0].add(0, i as u64, &sample(x));
+        }
+        let p = a.film().unwrap().pixels[0];
+        assert!(
+            (p.beauty.variance - DVec3::splat(5.0 / 12.0))
+                .abs()
+                .max_element()
+                < 1e-15
+        );
+        assert_eq!(p.beauty.dof, 3.0);
+        // replicate 0 now holds 1 and 2.5: means 1.75, 2, 3, 4 around 2.6875
+        a.rows_mut()[0].add(0, 4, &sample(2.5));
+        let p = a.film().unwrap().pixels[0];
+        let means = [1.75, 2.0, 3.0, 4.0];
+        let want = means.iter().map(|m| (m - 2.6875f64).powi(2)).sum::<f64>() / 12.0;
+        assert!(
+            (p.beauty.variance.x - want).abs() < 1e-15,
+            "{}",
+            p.beauty.variance
+        );
+        let mut b = Accumulator::new(1, 1, false, true).unwrap();
+        for i in 0..3 {
+            b.rows_mut()[0].add(0, i, &sample(1.0));
+        }
+        assert!(b.film().unwrap().pixels[0].beauty.variance.is_nan());
+    }
+
+    /// The bytes per pixel docs/guide/render-state.md gives for the
+    /// replicate sums.
+    #[test]
+    fn replicate_sums_take_the_documented_memory() {
+        assert_eq!(std::mem::size_of::<PixelReplicates>(), 368);
+        assert_eq!(
+            std::mem::size_of::<PixelReplicates>() + std::mem::size_of::<LayerReplicates>(),
+            1424
+        );
     }
 
     #[test]
     fn merged_films_equal_one_film() {
         let xs = [0.3f32, 7.0, 1e-3, 2.5, 0.0, 11.0];
-        let mut whole = Accumulator::new(1, 1, true).unwrap();
+        let mut whole = Accumulator::new(1, 1, true, false).unwrap();
         let (mut a, mut b) = (whole.clone(), whole.clone());
         for (i, &x) in xs.iter().enumerate() {
             let part = if i < 2 { &mut a } else { &mut b };

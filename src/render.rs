@@ -16,7 +16,7 @@ use anyhow::Result;
 use glam::Vec2;
 use rayon::prelude::*;
 
-use crate::film::{Accumulator, Film, LayerSums};
+use crate::film::{Accumulator, Film};
 use crate::filter::FilterSampler;
 use crate::integrator::simple::SimplePathIntegrator;
 use crate::integrator::{Integrator, PathIntegrator};
@@ -200,9 +200,23 @@ fn trace(
                 },
                 if settings.layers { " with layers" } else { "" }
             );
+            anyhow::ensure!(
+                f.replicates.is_some() == settings.sampler.has_replicates(),
+                "the film to resume {} replicate sums, this render's sampler {} them",
+                if f.replicates.is_some() {
+                    "has"
+                } else {
+                    "has no"
+                },
+                if settings.sampler.has_replicates() {
+                    "needs"
+                } else {
+                    "has no use for"
+                }
+            );
             f
         }
-        None => Accumulator::new(w, h, settings.layers)?,
+        None => Accumulator::new(w, h, settings.layers, settings.sampler.has_replicates())?,
     };
     let (done, most) = film.sample_range();
     anyhow::ensure!(
@@ -258,15 +272,10 @@ fn trace(
         loop {
             let pause_at = next_checkpoint;
             let paused = AtomicBool::new(false);
-            let layer_rows: Vec<Option<&mut [LayerSums]>> = match &mut film.layers {
-                Some(l) => l.chunks_mut(w as usize).map(Some).collect(),
-                None => (0..h).map(|_| None).collect(),
-            };
-            film.pixels
-                .par_chunks_mut(w as usize)
-                .zip(layer_rows)
+            film.rows_mut()
+                .into_par_iter()
                 .enumerate()
-                .for_each(|(y, (row, mut layer_row))| {
+                .for_each(|(y, mut row)| {
                     if stopped() {
                         return;
                     }
@@ -277,34 +286,34 @@ fn trace(
                     // their dependent chain (scrambling, a normalization) would stall
                     // every path's start.
                     let mut starts = Vec::new();
-                    for (x, px) in row.iter_mut().enumerate() {
+                    for x in 0..w as usize {
+                        let n = row.pixels[x].n;
                         // per pixel, so a stop request is honoured even when paths are long
                         if stopped() || pause_at.is_some_and(|t| Instant::now() >= t) {
                             paused.store(true, Ordering::Relaxed);
                             break;
                         }
-                        if px.n >= pass_end {
+                        if n >= pass_end {
                             continue;
                         }
                         let pixel_index = y as u64 * w as u64 + x as u64;
                         let pixel_sampler =
                             PixelSampler::new(settings.sampler, settings.seed, pixel_index);
-                        let first = range.start + px.n;
+                        let first = range.start + n;
                         starts.clear();
                         starts.extend((first..range.start + pass_end).map(|s| {
                             let mut sampler = pixel_sampler.sample(s as u64);
                             let film = filter
                                 .film_position(Vec2::new(x as f32, y as f32), sampler.next_2d());
                             let dir = cam.direction(film.x, film.y);
-                            (sampler, dir)
+                            (s as u64, sampler, dir)
                         }));
-                        let mut layers = layer_row.as_mut().map(|l| &mut l[x]);
-                        for (sampler, dir) in &mut starts {
+                        for (index, sampler, dir) in &mut starts {
                             let ps = integrator.sample(cam.position, *dir, sampler);
                             row_rays += ps.rays as u64;
                             row_truncated += ps.truncated as u64;
                             row_nonfinite += !ps.radiance().is_finite() as u64;
-                            px.add(&ps, layers.as_deref_mut());
+                            row.add(x, *index, &ps);
                         }
                         row_samples += starts.len() as u64;
                     }

@@ -13,17 +13,21 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail, ensure};
 
-use crate::film::{Accumulator, LayerSums, PixelSums};
+use crate::film::{
+    Accumulator, LayerReplicates, LayerSums, PixelReplicates, PixelSums, ReplicateSums,
+};
 use crate::filter::Filter;
 use crate::image_io::{Sniffed, sniff_file, write_atomically};
 use crate::provenance::Provenance;
 use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
-use crate::sampler::{SampleRange, SamplerKind};
+use crate::sampler::{REPLICATES, SampleRange, SamplerKind};
 use crate::settings::{IntegratorKind, RenderSettings, Strategy};
 
 /// The version this build writes and reads. Version 2 added the filter;
-/// version 1 files, which predate filters, read as the box.
-pub(crate) const FORMAT_VERSION: u32 = 3;
+/// version 1 files, which predate filters, read as the box. Version 3 added
+/// the settings flags, version 4 the replicate sums of the Sobol sampler
+/// (whose earlier states, without replicates, are refused).
+pub(crate) const FORMAT_VERSION: u32 = 4;
 const MAGIC: &[u8; 8] = b"RDQSTATE";
 /// Bytes of one serialized [`ReproSum3`].
 const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
@@ -245,7 +249,22 @@ impl RenderState {
         };
         let header = 8 + 4 + 8 + 8 + 4 + filter_bytes + 4 * 4 + 8 + 8 + 4 + 8 * range_count as u64;
         let layers = codes[2] == 1;
-        let record = 4 + SUM_BYTES as u64 * if layers { 10 } else { 4 };
+        let sampler =
+            sampler_from(codes[0]).ok_or_else(|| anyhow!("unknown sampler code {}", codes[0]))?;
+        let replicated = sampler.has_replicates();
+        ensure!(
+            !replicated || version >= 4,
+            "a Sobol render of format version {version}, which drew one point set per pixel \
+             without replicates; this rendeq's Sobol sampler draws other samples, so render it again"
+        );
+        let sums = if layers { 10 } else { 4 }
+            + if replicated {
+                REPLICATES * if layers { 4 } else { 1 }
+            } else {
+                0
+            };
+        let record =
+            4 + SUM_BYTES as u64 * sums as u64 + if replicated { 4 * REPLICATES as u64 } else { 0 };
         let expected = header + width as u64 * height as u64 * record + 4;
         ensure!(
             len == expected,
@@ -261,6 +280,8 @@ impl RenderState {
         let n_pixels = width as usize * height as usize;
         let mut pixels = Vec::with_capacity(n_pixels);
         let mut layer_sums = layers.then(|| Vec::with_capacity(n_pixels));
+        let mut replicate_sums = replicated.then(|| Vec::with_capacity(n_pixels));
+        let mut layer_replicate_sums = (replicated && layers).then(|| Vec::with_capacity(n_pixels));
         let mut bad_sum: Option<String> = None;
         let mut sum = |r: &mut Checksummed<_>| -> Result<ReproSum3> {
             let (top, special, bins) = read_sum(r)?;
@@ -297,6 +318,26 @@ impl RenderState {
                     indirect: m()?,
                 });
             }
+            if let Some(reps) = &mut replicate_sums {
+                let mut counts = [0u32; REPLICATES];
+                for c in &mut counts {
+                    *c = r.u32()?;
+                }
+                let mut beauty = ReplicateSums::default();
+                for b in &mut beauty {
+                    *b = sum(&mut r)?;
+                }
+                reps.push(PixelReplicates { n: counts, beauty });
+            }
+            if let Some(l) = &mut layer_replicate_sums {
+                let mut lr = LayerReplicates::default();
+                for part in [&mut lr.emitted, &mut lr.direct, &mut lr.indirect] {
+                    for b in part {
+                        *b = sum(&mut r)?;
+                    }
+                }
+                l.push(lr);
+            }
         }
         let crc = r.crc.clone().finalize();
         let mut stored = [0u8; 4];
@@ -309,8 +350,6 @@ impl RenderState {
         if let Some(e) = bad_sum {
             bail!("invalid contents: {e}");
         }
-        let sampler =
-            sampler_from(codes[0]).ok_or_else(|| anyhow!("unknown sampler code {}", codes[0]))?;
         let strategy =
             strategy_from(codes[1]).ok_or_else(|| anyhow!("unknown strategy code {}", codes[1]))?;
         ensure!(codes[2] <= 1, "invalid layers flag {}", codes[2]);
@@ -344,6 +383,19 @@ impl RenderState {
                 p.n
             );
         }
+        if let Some((i, _)) = replicate_sums
+            .iter()
+            .flatten()
+            .enumerate()
+            .find(|(i, reps)| reps.n.iter().map(|&k| k as u64).sum::<u64>() != pixels[*i].n as u64)
+        {
+            bail!(
+                "pixel ({}, {}): its replicates hold other than its {} samples",
+                i % width as usize,
+                i / width as usize,
+                pixels[i].n
+            );
+        }
         Ok(Self {
             identity: RenderIdentity {
                 scene_hash,
@@ -370,6 +422,8 @@ impl RenderState {
                 height,
                 pixels,
                 layers: layer_sums,
+                replicates: replicate_sums,
+                layer_replicates: layer_replicate_sums,
                 truncated,
                 nonfinite,
             },
@@ -459,6 +513,20 @@ fn encode(
             for m in [&l.emitted, &l.direct, &l.indirect] {
                 write_sum(w, &m.sum)?;
                 write_sum(w, &m.squares)?;
+            }
+        }
+        if let Some(reps) = &film.replicates {
+            for n in reps[i].n {
+                w.write_all(&n.to_le_bytes())?;
+            }
+            for sum in &reps[i].beauty {
+                write_sum(w, sum)?;
+            }
+        }
+        if let Some(l) = &film.layer_replicates {
+            let l = &l[i];
+            for sum in l.emitted.iter().chain(&l.direct).chain(&l.indirect) {
+                write_sum(w, sum)?;
             }
         }
     }

@@ -3,18 +3,23 @@
 //! not depend on the thread count.
 //!
 //! Two kinds:
-//! - [`SamplerKind::Independent`] (default): a PCG32 stream selected by the
+//! - [`SamplerKind::Independent`]: a PCG32 stream selected by the
 //!   pixel, started by (seed, sample index). Samples are i.i.d., so each pixel's
 //!   sample variance is an honest estimate of the estimator's variance, which the
 //!   statistical tests rely on.
-//! - [`SamplerKind::Sobol`]: the first [`SOBOL_DIMS`] dimensions (pixel jitter
-//!   and the first two path vertices' light and BSDF decisions) come from an
-//!   Owen-scrambled Sobol sequence (Burley 2020, "Practical Hash-based Owen
-//!   Scrambling", via `sobol_burley`), seeded per pixel; later dimensions come
-//!   from PCG32. Randomized QMC keeps each pixel unbiased and converges faster,
-//!   but its samples are not independent: the per-pixel variance then
-//!   *overestimates* the error of the mean. Sample indices from 2^16 on use the
-//!   independent sampler.
+//! - [`SamplerKind::Sobol`] (default): randomised quasi-Monte Carlo in [`REPLICATES`]
+//!   independent replicates. Sample i belongs to replicate i mod R and is
+//!   point i / R of that replicate's own Owen-scrambled Sobol sequence
+//!   (Burley 2020, "Practical Hash-based Owen Scrambling", via
+//!   `sobol_burley`; one scramble per pixel and replicate). The first
+//!   [`SOBOL_DIMS`] dimensions (pixel jitter and the first two path vertices'
+//!   light and BSDF decisions) come from the sequence, later ones from
+//!   PCG32; points from 2^16 on in a replicate use PCG32 alone. Each replicate
+//!   mean is unbiased and the replicates are independent, so the spread of
+//!   their means is an unbiased estimate of the variance of the pixel mean,
+//!   with R - 1 degrees of freedom (Owen 1997; L'Ecuyer & Lemieux 2002), where
+//!   the samples' own spread would overestimate it
+//!   ([theory](../docs/theory/rendering-equation.md#replicates)).
 //!
 //! Both kinds turn a 32-bit draw into a float the same way (`unit_f32`), so a
 //! routine that takes the 32 bits ([`Sampler::next_u32`],
@@ -32,13 +37,44 @@ use sobol_burley::parts::{
 /// Dimensions taken from the Sobol sequence (a multiple of 4).
 pub const SOBOL_DIMS: usize = 16;
 
+/// Independent randomisations of the Sobol sampler's point set in every
+/// pixel. More replicates give the variance estimate more degrees of freedom
+/// (R - 1) and the mean less of the point set's convergence (each replicate
+/// holds spp / R points).
+pub const REPLICATES: usize = 4;
+
+/// The replicate sample `sample_index` belongs to, and its index in it.
+#[inline]
+pub fn replicate_of(sample_index: u64) -> (usize, u64) {
+    (
+        (sample_index % REPLICATES as u64) as usize,
+        sample_index / REPLICATES as u64,
+    )
+}
+
 /// The scene file's `sampler = "independent"|"sobol"` and `--sampler`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum SamplerKind {
-    #[default]
     Independent,
+    #[default]
     Sobol,
+}
+
+impl SamplerKind {
+    /// Its name in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SamplerKind::Independent => "independent",
+            SamplerKind::Sobol => "sobol",
+        }
+    }
+
+    /// Whether its samples come in replicates, whose spread (not the
+    /// samples') gives the variance of the mean.
+    pub fn has_replicates(self) -> bool {
+        self == SamplerKind::Sobol
+    }
 }
 
 /// SplitMix64 finalizer: decorrelates nearby integers.
@@ -212,13 +248,16 @@ pub struct PixelSampler {
     seed: u64,
     /// The pixel's PCG32 stream.
     stream: u64,
-    sobol: Option<SobolPixel>,
+    /// Per replicate, its scrambles.
+    sobol: Option<[SobolPixel; REPLICATES]>,
 }
 
 impl PixelSampler {
     pub fn new(kind: SamplerKind, seed: u64, pixel: u64) -> Self {
-        let sobol = (kind == SamplerKind::Sobol)
-            .then(|| SobolPixel::new(mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed))) as u32));
+        let sobol = (kind == SamplerKind::Sobol).then(|| {
+            let base = mix64(pixel.wrapping_add(mix64(seed ^ 0x5eed)));
+            std::array::from_fn(|r| SobolPixel::new(mix64(base ^ r as u64) as u32))
+        });
         Self {
             seed,
             stream: mix64(pixel ^ seed.rotate_left(32)),
@@ -231,8 +270,11 @@ impl PixelSampler {
     pub fn sample(&self, sample_index: u64) -> Sampler {
         let state = mix64(self.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ mix64(sample_index));
         let sobol = match &self.sobol {
-            Some(p) if sample_index < (1 << 16) => SobolPoint::new(p, sample_index as u32),
-            _ => SobolPoint::NONE,
+            Some(p) => match replicate_of(sample_index) {
+                (r, j) if j < (1 << 16) => SobolPoint::new(&p[r], j as u32),
+                _ => SobolPoint::NONE,
+            },
+            None => SobolPoint::NONE,
         };
         Sampler {
             rng: Pcg32::new(state, self.stream),
@@ -395,7 +437,7 @@ mod tests {
             let (mut bsdf, mut light) = ([false; 256], [false; 256]);
             let cell = |u: Vec2| (u.y * 16.0) as usize * 16 + (u.x * 16.0) as usize;
             for i in 0..256 {
-                let mut s = ps.sample(i);
+                let mut s = ps.sample(i * REPLICATES as u64 + pixel % REPLICATES as u64);
                 s.next_2d();
                 s.next_1d();
                 bsdf[cell(s.next_2d())] = true;
@@ -409,18 +451,45 @@ mod tests {
         }
     }
 
-    /// The Sobol dimensions of one pixel are stratified: 2^k samples put exactly
-    /// one point in each of the 2^k elementary intervals of a dimension.
+    /// The Sobol dimensions of each replicate of one pixel are stratified:
+    /// its first 2^k points put exactly one point in each of the 2^k
+    /// elementary intervals of a dimension.
     #[test]
     fn sobol_dimensions_are_stratified() {
         let n = 64;
-        for dim in 0..SOBOL_DIMS {
-            let mut seen = vec![false; n];
-            for i in 0..n as u64 {
-                let v = draw(SamplerKind::Sobol, 99, i)[dim];
-                seen[(v * n as f32) as usize] = true;
+        for r in 0..REPLICATES as u64 {
+            for dim in 0..SOBOL_DIMS {
+                let mut seen = vec![false; n];
+                for i in 0..n as u64 {
+                    let v = draw(SamplerKind::Sobol, 99, i * REPLICATES as u64 + r)[dim];
+                    seen[(v * n as f32) as usize] = true;
+                }
+                assert!(seen.iter().all(|&s| s), "replicate {r}, dimension {dim}");
             }
-            assert!(seen.iter().all(|&s| s), "dimension {dim} is not stratified");
+        }
+    }
+
+    /// Sample i is point i / R of replicate i mod R, and the replicates are
+    /// independent randomisations: the same point of two replicates differs in
+    /// every dimension (equal 24-bit values would be a shared scramble; by
+    /// chance they occur with probability 2^-24 per dimension).
+    #[test]
+    fn replicates_interleave_and_differ() {
+        assert_eq!(replicate_of(0), (0, 0));
+        assert_eq!(replicate_of(REPLICATES as u64 + 1), (1, 1));
+        for pixel in 0..16 {
+            for point in [0u64, 5] {
+                let firsts: Vec<Vec<f32>> = (0..REPLICATES as u64)
+                    .map(|r| draw(SamplerKind::Sobol, pixel, point * REPLICATES as u64 + r))
+                    .collect();
+                for a in 0..REPLICATES {
+                    for b in a + 1..REPLICATES {
+                        for (d, (x, y)) in firsts[a].iter().zip(&firsts[b]).enumerate() {
+                            assert_ne!(x, y, "pixel {pixel} dim {d}");
+                        }
+                    }
+                }
+            }
         }
     }
 }

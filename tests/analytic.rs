@@ -9,7 +9,9 @@ use common::*;
 use glam::Vec3A;
 use rendeq::bsdf::Bsdf;
 use rendeq::settings::Strategy;
-use rendeq::validate::analytic::form_factor_corner;
+use rendeq::validate::analytic::{
+    form_factor_corner, over_footprints, rect_light_lo, sphere_light_lo,
+};
 
 /// Lo = rho L R^2 / d^2 at the foot point below a sphere light.
 #[test]
@@ -25,14 +27,17 @@ fn patch_under_emitting_sphere() {
         // (n R^2/d^2 >> 10) before the central limit theorem holds.
         scene.set_resolution(4, 4).unwrap();
         scene.render.spp = 8192;
-        let expected = rho * l * r * r / (d * d);
+        // the formula at each point the pixels see (the grazing view's
+        // footprints span 4e-5 of it)
+        let expected = over_footprints(&scene, |x| {
+            sphere_light_lo(x, rho as f64, l as f64, r as f64, d as f64)
+        });
         for strategy in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {
             let film = render_with(&scene, strategy, None);
-            // the visible spot has radius < 0.003 d: bias < 3e-5 relative (see the scene file)
-            assert_film_equals(
+            assert_film_matches(
                 &film,
-                Vec3A::splat(expected),
-                3e-5,
+                &expected,
+                1e-6,
                 &format!("sphere light rho {rho} L {l} R {r} d {d} {strategy:?}"),
             );
         }
@@ -59,55 +64,15 @@ fn patch_under_a_distant_sphere_with_light_sampling() {
     scene.set_resolution(4, 4).unwrap();
     scene.render.spp = 1024;
     let film = render_with(&scene, Strategy::Nee, None);
-    let cam = &scene.camera;
-    let expected: Vec<f64> = (0..16)
-        .map(|i| {
-            let (px, py) = ((i % 4) as f32, (i / 4) as f32);
-            let mut sum = 0.0;
-            for k in 0..256 {
-                let (jx, jy) = (
-                    ((k % 16) as f32 + 0.5) / 16.0,
-                    ((k / 16) as f32 + 0.5) / 16.0,
-                );
-                let dir = cam.direction(px + jx, py + jy).as_dvec3();
-                let o = cam.position.as_dvec3();
-                let x = o - dir * (o.y / dir.y);
-                let dd = (glam::DVec3::new(0.0, d, 0.0) - x).length();
-                sum += rho * l * r * r * d / (dd * dd * dd);
-            }
-            sum / 256.0
-        })
-        .collect();
+    let expected = over_footprints(&scene, |x| sphere_light_lo(x, rho, l, r, d));
     let formula = rho * l * r * r / (d * d);
     let mean_expected = expected.iter().sum::<f64>() / 16.0;
     // the oblique footprint (0.0027 across, 5x longer along the view) puts
     // the pixels' mean 2.4e-5 below the foot point's rho L R^2 / d^2
     let spread = mean_expected / formula - 1.0;
     assert!(spread < 0.0 && spread > -3e-5, "{spread}");
-    let z = z_threshold(ALPHA / 2.0, 16 * 3);
-    for (p, e) in film.pixels.iter().zip(&expected) {
-        let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
-        for c in 0..3 {
-            assert!(
-                (p.beauty.mean[c] - e).abs() <= z * se[c] + 1e-7 * e,
-                "pixel channel {c}: {} vs {e} (se {:.2e})",
-                p.beauty.mean[c],
-                se[c]
-            );
-        }
-    }
-    let (mean, se) = image_mean_and_se(&film);
-    let z_mean = z_threshold(ALPHA / 2.0, 3);
-    for c in 0..3 {
-        // 1e-7: f32 rounding of the estimate's terms
-        assert!(
-            (mean[c] - mean_expected).abs() <= z_mean * se[c] + 1e-7 * mean_expected,
-            "image mean channel {c}: {} vs {mean_expected} (rel. {:.2e}, se {:.2e})",
-            mean[c],
-            mean[c] / mean_expected - 1.0,
-            se[c]
-        );
-    }
+    // 1e-7: f32 rounding of the estimate's terms
+    assert_film_matches(&film, &expected, 1e-7, "distant sphere light, nee");
 }
 
 #[test]
@@ -129,14 +94,19 @@ fn patch_under_emitting_rectangle() {
         scene.materials[1].emission = Vec3A::splat(l);
         scene.set_resolution(4, 4).unwrap();
         scene.render.spp = 4096;
-        let f = 4.0 * form_factor_corner(1.0, 0.5, 1.0);
-        let expected = (rho as f64 * l as f64 * f) as f32;
+        // the form factors at each point the pixels see: the grazing view's
+        // footprints span 0.027 along the plane, 2e-4 of the light below
+        // the centre
+        let expected = over_footprints(&scene, |x| rect_light_lo(x, rho as f64, l as f64));
+        let centre = rho as f64 * l as f64 * 4.0 * form_factor_corner(1.0, 0.5, 1.0);
+        let spread = expected.iter().sum::<f64>() / expected.len() as f64 / centre - 1.0;
+        assert!(spread < -5e-5 && spread > -5e-4, "{spread}");
         for strategy in [Strategy::Mis, Strategy::Nee, Strategy::Bsdf] {
             let film = render_with(&scene, strategy, None);
-            assert_film_equals(
+            assert_film_matches(
                 &film,
-                Vec3A::splat(expected),
-                3e-5,
+                &expected,
+                1e-6,
                 &format!("rectangle light rho {rho} L {l} {strategy:?}"),
             );
         }

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use common::scenes::room;
-use common::{ALPHA, SceneBuilder, load, render_mis, z_threshold};
+use common::{ALPHA, SceneBuilder, load, render_mis, within, z_threshold};
 use glam::{DVec3, Vec3A};
 use rendeq::accel::Accel;
 use rendeq::compare::ambient::fit_ambient;
@@ -99,13 +99,13 @@ fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
     let (mut lit, mut faces) = (0, BTreeSet::new());
     for &i in &checked {
         let p = &film.pixels[i];
-        let se = p.direct.variance_of_mean(p.n).map(f64::sqrt);
+        let se = p.direct.variance_of_mean().map(f64::sqrt);
         let want = p.direct.mean;
         let got = Vec3A::from_array(img.raw[i]).as_dvec3();
         for c in 0..3 {
-            let tol = z * se[c] + 1e-5 * want[c].abs() + 1e-7;
+            let tol = 1e-5 * want[c].abs() + 1e-7;
             assert!(
-                (got[c] - want[c]).abs() <= tol,
+                within(got[c], want[c], se[c], p.direct.dof, z, tol),
                 "pixel {i} ({}, {}) channel {c}: raster {} vs path tracer {} ± {} (z = {z:.2})",
                 i as u32 % scene.camera.width,
                 i as u32 / scene.camera.width,

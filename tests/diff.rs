@@ -15,9 +15,13 @@ use rendeq::image_io::{Channel, write_exr};
 /// a 0.5 % bias gave z = 5.65 at 32 x 32, a quarter of the samples), so a
 /// 0.5 % bias is some 11 standard errors of the difference of two renders.
 fn furnace_film(seed: u64) -> Film {
+    furnace_film_at(seed, 256)
+}
+
+fn furnace_film_at(seed: u64, spp: u32) -> Film {
     let mut scene = load("furnace_sphere.toml");
     scene.set_resolution(64, 64).unwrap();
-    scene.render.spp = 256;
+    scene.render.spp = spp;
     scene.render.seed = scene.render.seed.wrapping_add(seed);
     render_with(&scene, rendeq::settings::Strategy::Mis, Some(2))
 }
@@ -179,10 +183,14 @@ fn runs_estimate_the_noise_of_images_without_variance_layers() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(1), "{text}");
     assert!(text.contains("verdict: differ"), "{text}");
-    // the image side as one file and the reference as runs
+    // the image side as one file and the reference as runs: the file is
+    // counted as exact, so it is a render of 16 times a run's samples, whose
+    // noise (1/16 of a run's) is small beside the reference's (1/4)
+    let converged = dir.path().join("converged.exr");
+    write(&converged, &furnace_film_at(30, 16 * 256), 1.0, false);
     let mut v = vec![
         "diff".to_string(),
-        s(&image_runs[0]).into(),
+        s(&converged).into(),
         "--alpha".into(),
         "0.001".into(),
         "--reference-runs".into(),

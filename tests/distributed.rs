@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use common::*;
 use rendeq::render::{RenderJob, RenderOptions, render_job};
 use rendeq::render_state::{RenderIdentity, RenderState};
-use rendeq::sampler::SampleRange;
+use rendeq::sampler::{SampleRange, SamplerKind};
 
 const EXE: &str = env!("CARGO_BIN_EXE_rendeq");
 
@@ -34,45 +34,50 @@ fn range(a: u32, b: u32) -> SampleRange {
     SampleRange::new(a, b).unwrap()
 }
 
+/// With either sampler (the Sobol one's replicate sums too), and with layers.
 #[test]
 fn library_ranges_merge_to_the_single_render_on_1_and_2_threads() {
-    let mut scene = load("cornell.toml");
-    scene.set_resolution(20, 16).unwrap();
-    scene.render.layers = true;
-    let opts = |threads| RenderOptions {
-        threads: Some(threads),
-        ..Default::default()
-    };
-    let (whole, _) = render_job(&scene, &opts(2), RenderJob::whole(23)).unwrap();
-    // splits at any sample index, parts rendered on different thread counts
-    for cuts in [
-        vec![0, 23],
-        vec![0, 1, 23],
-        vec![0, 7, 8, 16, 23],
-        vec![0, 11, 12, 23],
-    ] {
-        let mut merged: Option<rendeq::film::Accumulator> = None;
-        for (k, w) in cuts.windows(2).enumerate().rev() {
-            let job = RenderJob {
-                range: range(w[0], w[1]),
-                ..RenderJob::whole(1)
-            };
-            let (part, _) = render_job(&scene, &opts(1 + k % 2), job).unwrap();
-            match &mut merged {
-                None => merged = Some(part),
-                Some(m) => m.merge(&part),
+    for sampler in [SamplerKind::Independent, SamplerKind::Sobol] {
+        let mut scene = load("cornell.toml");
+        scene.set_resolution(20, 16).unwrap();
+        scene.render.layers = true;
+        scene.render.sampler = sampler;
+        let opts = |threads| RenderOptions {
+            threads: Some(threads),
+            ..Default::default()
+        };
+        let (whole, _) = render_job(&scene, &opts(2), RenderJob::whole(23)).unwrap();
+        assert_eq!(whole.replicates.is_some(), sampler.has_replicates());
+        // splits at any sample index, parts rendered on different thread counts
+        for cuts in [
+            vec![0, 23],
+            vec![0, 1, 23],
+            vec![0, 7, 8, 16, 23],
+            vec![0, 11, 12, 23],
+        ] {
+            let mut merged: Option<rendeq::film::Accumulator> = None;
+            for (k, w) in cuts.windows(2).enumerate().rev() {
+                let job = RenderJob {
+                    range: range(w[0], w[1]),
+                    ..RenderJob::whole(1)
+                };
+                let (part, _) = render_job(&scene, &opts(1 + k % 2), job).unwrap();
+                match &mut merged {
+                    None => merged = Some(part),
+                    Some(m) => m.merge(&part),
+                }
             }
+            assert!(merged.unwrap() == whole, "{sampler:?}, cuts {cuts:?}");
         }
-        assert!(merged.unwrap() == whole, "cuts {cuts:?}");
+        // and the film is the one `path_trace_scene` gives for 23 spp
+        let mut scene23 = scene.clone();
+        scene23.render.spp = 23;
+        let film = whole.film().unwrap();
+        assert_eq!(
+            film.pixels,
+            render_with(&scene23, Default::default(), Some(1)).pixels
+        );
     }
-    // and the film is the one `path_trace_scene` gives for 23 spp
-    let mut scene23 = scene.clone();
-    scene23.render.spp = 23;
-    let film = whole.film().unwrap();
-    assert_eq!(
-        film.pixels,
-        render_with(&scene23, Default::default(), Some(1)).pixels
-    );
 }
 
 /// Renders samples `a..b` of the Cornell box at 24x20 with layers into `dir`.
@@ -116,38 +121,41 @@ fn single(dir: &Path, spp: u32, extra: &[&str]) -> PathBuf {
     exr
 }
 
+/// With either sampler, from the state files through the CLI.
 #[test]
 fn cli_merge_of_ranges_is_bit_identical_to_one_render() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    let want = exr_contents(&single(d, 19, &["--threads", "2"]));
-    let parts = [
-        part(d, 0, 5, &["--threads", "1"]),
-        part(d, 5, 6, &["--threads", "2"]),
-        part(d, 6, 19, &["--threads", "1"]),
-    ];
-    let out = d.join("merged.exr");
-    let state = d.join("merged.state");
-    // any order of the parts
-    rendeq_ok(&[
-        "merge",
-        s(&parts[2]),
-        s(&parts[0]),
-        s(&parts[1]),
-        "-o",
-        s(&out),
-        "--state",
-        s(&state),
-    ]);
-    assert!(exr_contents(&out) == want, "merged EXR differs");
-    assert!(out.with_extension("png").is_file());
-    // a merged state merges further, and a part's own EXR is its range alone
-    let m = RenderState::read(&state).unwrap();
-    assert_eq!(m.ranges, vec![range(0, 19)]);
-    assert!(m.is_complete());
-    let (_, _, ch) = rendeq::image_io::read_exr(&parts[0].with_extension("exr")).unwrap();
-    assert!(ch["samples.Y"].iter().all(|n| *n == 5.0));
-    assert!(ch.contains_key("direct.R"), "layers survive the state");
+    for sampler in [&[][..], &["--sampler", "sobol"]] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let want = exr_contents(&single(d, 19, &[&["--threads", "2"][..], sampler].concat()));
+        let parts = [
+            part(d, 0, 5, &[&["--threads", "1"][..], sampler].concat()),
+            part(d, 5, 6, &[&["--threads", "2"][..], sampler].concat()),
+            part(d, 6, 19, &[&["--threads", "1"][..], sampler].concat()),
+        ];
+        let out = d.join("merged.exr");
+        let state = d.join("merged.state");
+        // any order of the parts
+        rendeq_ok(&[
+            "merge",
+            s(&parts[2]),
+            s(&parts[0]),
+            s(&parts[1]),
+            "-o",
+            s(&out),
+            "--state",
+            s(&state),
+        ]);
+        assert!(exr_contents(&out) == want, "merged EXR differs");
+        assert!(out.with_extension("png").is_file());
+        // a merged state merges further, and a part's own EXR is its range alone
+        let m = RenderState::read(&state).unwrap();
+        assert_eq!(m.ranges, vec![range(0, 19)]);
+        assert!(m.is_complete());
+        let (_, _, ch) = rendeq::image_io::read_exr(&parts[0].with_extension("exr")).unwrap();
+        assert!(ch["samples.Y"].iter().all(|n| *n == 5.0));
+        assert!(ch.contains_key("direct.R"), "layers survive the state");
+    }
 }
 
 #[test]
@@ -292,6 +300,10 @@ fn broken_state_files_are_errors_naming_them() {
     let mut version = bytes.clone();
     version[8] = 9;
     check("version.state", &version, "format version 9");
+    // a state of the Sobol sampler (the default) from before its replicates
+    let mut old = bytes.clone();
+    old[8] = 3;
+    check("old.state", &old, "a Sobol render of format version 3");
     check(
         "image.state",
         &std::fs::read(b.with_extension("png")).unwrap(),

@@ -8,7 +8,7 @@ mod common;
 use std::path::Path;
 
 use common::SceneBuilder;
-use common::scenes::{pixel, render_film, scene};
+use common::scenes::{pixel, pixel_dof, render_film, scene};
 use glam::{DVec3, Vec2, Vec3, Vec3A};
 use rendeq::bsdf::PhongModel;
 use rendeq::bsdf::albedo::glossy_albedo;
@@ -305,10 +305,11 @@ fn assert_pixel(
     what: &str,
 ) {
     let (m, se) = pixel(film, x, y);
+    let dof = pixel_dof(film, x, y);
     for c in 0..3 {
         let (m, se) = (m[c], se[c]);
         assert!(
-            (m - expected).abs() <= z * se + tol,
+            common::within(m, expected, se, dof, z, tol),
             "{what}: pixel ({x}, {y}) channel {c} = {m:.5} +- {se:.5}, expected {expected:.5}"
         );
     }
@@ -465,7 +466,12 @@ fn phong_furnace_matches_directional_albedo() {
                         &format!("phong furnace kd {kd} ks {ks} n {n}"),
                     );
                     let (m, se) = pixel(&film, x, y);
-                    assert!(m.max_element() <= 1.0 + z * se.max_element(), "above 1");
+                    let dof = pixel_dof(&film, x, y);
+                    assert!(
+                        (0..3)
+                            .all(|c| m[c] <= 1.0 || common::within(m[c], 1.0, se[c], dof, z, 0.0)),
+                        "above 1"
+                    );
                     sum_diff += m.x - expected;
                     sum_var += se.x * se.x;
                     tested += 1;
@@ -645,9 +651,16 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     let centre = &film.pixels[8 * 16 + 8];
     assert_eq!(centre.emitted.mean, DVec3::ZERO);
     assert_eq!(centre.indirect.mean, DVec3::ZERO);
-    let se = centre.direct.variance_of_mean(centre.n).x.sqrt();
+    let se = centre.direct.variance_of_mean().x.sqrt();
     let z = common::z_threshold(common::ALPHA, 1);
-    assert!((centre.direct.mean.x - 0.5).abs() <= z * se + 1e-6);
+    assert!(common::within(
+        centre.direct.mean.x,
+        0.5,
+        se,
+        centre.direct.dof,
+        z,
+        1e-6
+    ));
     // with max_depth 1 only the escaped camera rays remain
     let film = render_film(&text.render("max_depth", 1).scene(dir.path()));
     assert_eq!(film.pixels[8 * 16 + 8].beauty.mean, DVec3::ZERO);

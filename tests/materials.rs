@@ -192,9 +192,10 @@ fn textured_quad_renders_its_texels_in_place() {
             let uv = Vec2::new((wx + 2.0) / 4.0, (wy + 2.0) / 4.0);
             let expected = m.bsdf_at(uv).diffuse();
             let (mean, se) = pixel(&film, x, y);
+            let dof = common::scenes::pixel_dof(&film, x, y);
             for c in 0..3 {
                 assert!(
-                    (mean[c] - expected[c] as f64).abs() <= z * se[c] + 1e-4,
+                    common::within(mean[c], expected[c] as f64, se[c], dof, z, 1e-4),
                     "pixel ({x}, {y}) channel {c}: {:.5} +- {:.5}, texture {:.5}",
                     mean[c],
                     se[c],

@@ -180,10 +180,30 @@ fn the_render_summary_gives_the_image_mean_with_its_standard_error() {
         ]
         .concat(),
     );
+    // the sobol sampler's error bar comes from its replicates: given at 4
+    // spp (one sample in each), unknown at 2
     assert!(
-        text(&sobol.stdout).contains("no standard error"),
+        text(&sobol.stdout).contains("), standard error ("),
         "{}",
         text(&sobol.stdout)
+    );
+    let two = rendeq_in(
+        dir.path(),
+        &[
+            "render",
+            cornell().as_str(),
+            "--sampler",
+            "sobol",
+            "--spp",
+            "2",
+            "--resolution",
+            "16x16",
+        ],
+    );
+    assert!(
+        text(&two.stdout).contains("(no standard error: a replicate of some pixels is empty"),
+        "{}",
+        text(&two.stdout)
     );
 }
 

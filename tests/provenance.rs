@@ -73,7 +73,7 @@ fn a_render_names_its_build_scene_settings_and_command() {
         ("seed", "3"),
         ("samples", "2..6"),
         ("spp", "4"),
-        ("sampler", "independent"),
+        ("sampler", "sobol"),
         ("strategy", "nee"),
         ("integrator", "path"),
         ("max_depth", "5"),

@@ -27,8 +27,9 @@ independent, ldsampler, multijitter and orthogonal: the exported XML with
 its sampler swapped, each kernel compiled by an untimed render first; a
 sampler that adjusts the sample count, as orthogonal and multijitter may,
 is timed at the count it takes). Each gets the variance over its K runs and
-its efficiency, and each scene's line and row give rendeq's default against
-Mitsuba's best sampler there (`mitsuba_best`, `efficiency_ratio_best_*`)
+its efficiency, and each scene's line and row give rendeq's default
+(`rendeq_default`, sobol) against Mitsuba's best sampler there
+(`mitsuba_best`, `efficiency_ratio_best_*`)
 beside the ratios against Mitsuba's independent sampler (the keys above,
 unchanged). For rendeq each sampler also reports the variance its film
 claims (the mean of the EXR's variance layer, the variance of a pixel's
@@ -216,6 +217,11 @@ def mitsuba_row(name, spp, w, h, tp, tr, tm, rv, mv, r_imgs, m_imgs):
 
 rendeq_samplers = a.rendeq_samplers.split(",")
 mitsuba_samplers = ["independent"] + [s for s in a.mitsuba_samplers.split(",") if s != "independent"]
+# rendeq's default sampler (`[render] sampler`); the rows above render the
+# independent sampler explicitly, and the efficiency ratios are the default's
+RENDEQ_DEFAULT = "sobol"
+
+
 def sampler_rows(row, spp, rv, tp, tr, reported, r_others, mv, tm, others):
     """Every sampler's variance and efficiency, and rendeq's default against Mitsuba's best."""
     mits = {"independent": {"spp": spp, "variance": mv, "render_seconds": tm, "efficiency": 1 / (mv * tm)}}
@@ -235,19 +241,20 @@ def sampler_rows(row, spp, rv, tp, tr, reported, r_others, mv, tm, others):
     row["mitsuba_samplers"] = mits
     row["rendeq_samplers"] = rend
     row["mitsuba_best"] = best
-    row["efficiency_ratio_best_process"] = rend["independent"]["efficiency_process"] / mits[best]["efficiency"]
-    row["efficiency_ratio_best_render"] = rend["independent"]["efficiency_render"] / mits[best]["efficiency"]
+    default = RENDEQ_DEFAULT if RENDEQ_DEFAULT in rend else "independent"
+    row["rendeq_default"] = default
+    row["efficiency_ratio_best_process"] = rend[default]["efficiency_process"] / mits[best]["efficiency"]
+    row["efficiency_ratio_best_render"] = rend[default]["efficiency_render"] / mits[best]["efficiency"]
     extra = "\n    mitsuba " + ", ".join(
         f"{s} {m['variance']:.2e} var {m['render_seconds']:.2f} s" for s, m in mits.items())
     extra += "\n    rendeq  " + ", ".join(
         f"{s} {r['variance']:.2e} var {r['process_seconds']:.2f} s (reports {r['reported_over_true']:.2f}x)"
         for s, r in rend.items())
-    extra += (f"\n    rendeq (independent) / mitsuba best ({best}): {row['efficiency_ratio_best_process']:.2f}x"
-              f" (render only {row['efficiency_ratio_best_render']:.2f}x)")
-    for s, r in rend.items():
-        if s != "independent":
-            extra += (f"; rendeq {s} / mitsuba best: {r['efficiency_process'] / mits[best]['efficiency']:.2f}x"
-                      f" (render only {r['efficiency_render'] / mits[best]['efficiency']:.2f}x)")
+    extra += "\n    " + "; ".join(
+        f"rendeq {s}{' (default)' if s == default else ''} / mitsuba best ({best}): "
+        f"{r['efficiency_process'] / mits[best]['efficiency']:.2f}x"
+        f" (render only {r['efficiency_render'] / mits[best]['efficiency']:.2f}x)"
+        for s, r in rend.items())
     return row, extra
 
 
@@ -293,7 +300,8 @@ for name, file, spp in suite:
     for k in range(1, a.runs + 1):
         path = os.path.join(out, f"{name}_rendeq_{k}.exr")
         t = time.perf_counter()
-        p = run([rendeq, "render", scene, "--spp", str(spp), "--seed", str(k), "--threads", str(a.threads), "-o", path])
+        p = run([rendeq, "render", scene, "--spp", str(spp), "--seed", str(k), "--sampler", "independent",
+                 "--threads", str(a.threads), "-o", path])
         r_proc.append(time.perf_counter() - t)
         m = re.search(r": ([0-9.]+) s wall", p.stdout)
         r_render.append(float(m.group(1)))

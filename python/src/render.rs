@@ -74,7 +74,7 @@ impl Render {
     /// has fewer than two samples.
     #[getter]
     fn variance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
-        self.rgb(py, |p| p.beauty.variance_of_mean(p.n))
+        self.rgb(py, |p| p.beauty.variance_of_mean())
     }
 
     /// The other layers, as arrays: `albedo` and `normal` (first-hit means,
@@ -100,7 +100,7 @@ impl Render {
                 d.set_item(name, self.rgb(py, |p| get(p).mean))?;
                 d.set_item(
                     format!("{name}_variance"),
-                    self.rgb(py, |p| get(p).variance_of_mean(p.n)),
+                    self.rgb(py, |p| get(p).variance_of_mean()),
                 )?;
             }
         }

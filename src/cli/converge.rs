@@ -52,7 +52,7 @@ pub struct ConvergeArgs {
     /// Path tracer: the tuned one (default) or the textbook one.
     #[arg(long, value_enum, default_value_t = IntegratorKind::Path)]
     integrator: IntegratorKind,
-    /// Random numbers: independent (default) or sobol.
+    /// Random numbers: sobol (default) or independent.
     #[arg(long, value_enum)]
     sampler: Option<SamplerKind>,
     #[command(flatten)]

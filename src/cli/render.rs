@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 
 use rendeq::render::RenderOptions;
-use rendeq::sampler::SamplerKind;
+use rendeq::sampler::{REPLICATES, SamplerKind};
 use rendeq::scene::{Overrides, Scene};
 use rendeq::settings::{IntegratorKind, Strategy};
 
@@ -58,8 +58,9 @@ pub struct RenderArgs {
     /// Also write the emitted / direct / indirect light layers into the EXR.
     #[arg(long)]
     layers: bool,
-    /// Random numbers: independent (default; honest per-pixel variance) or
-    /// sobol (Owen-scrambled Sobol for the first dimensions; faster convergence).
+    /// Random numbers: sobol (Owen-scrambled Sobol in 4 replicates per
+    /// pixel: faster convergence, and a variance from the replicates'
+    /// spread) or independent (PCG32). Default: the scene's, else sobol.
     #[arg(long, value_enum)]
     sampler: Option<SamplerKind>,
     /// Sample ranges, checkpoints, resumption and time budgets.
@@ -157,13 +158,13 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let mean = film.image_mean();
     let se = film.image_mean_standard_error();
     println!("wrote {} and {}", exr_path.display(), png_path.display());
-    // the sobol sampler's pixel variance is not the variance of its mean
-    // (docs/guide/command-line.md#rendeq-render), so no error bar is shown for it
-    let error_bar = if scene.render.sampler != SamplerKind::Independent {
-        " (no standard error: the sobol sampler's per-pixel variance is not that of its mean)"
-            .to_string()
-    } else if se.is_finite() {
+    let error_bar = if se.is_finite() {
         format!(", standard error ({:.6}, {:.6}, {:.6})", se.x, se.y, se.z)
+    } else if scene.render.sampler.has_replicates() {
+        format!(
+            " (no standard error: a replicate of some pixels is empty; the {} sampler needs at least {REPLICATES} samples per pixel)",
+            scene.render.sampler.name()
+        )
     } else {
         " (no standard error: some pixels have fewer than two samples)".to_string()
     };

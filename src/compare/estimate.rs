@@ -20,7 +20,7 @@ impl ImageEstimate {
         let (mean, variance) = film
             .pixels
             .iter()
-            .map(|p| (layer(p).mean, layer(p).variance_of_mean(p.n)))
+            .map(|p| (layer(p).mean, layer(p).variance_of_mean()))
             .unzip();
         Self { mean, variance }
     }

@@ -51,7 +51,7 @@ pub struct RenderDesc {
     pub rr_depth: u32,
     #[serde(default)]
     pub seed: u64,
-    /// `"independent"` (default) or `"sobol"`; see [`crate::sampler`].
+    /// `"sobol"` (default) or `"independent"`; see [`crate::sampler`].
     #[serde(default)]
     pub sampler: SamplerKind,
     /// `"box"` (default), `"tent"` or `"gaussian"`: Mitsuba 3's filters,
@@ -106,7 +106,7 @@ impl Default for RenderDesc {
             max_depth: default_max_depth(),
             rr_depth: default_rr_depth(),
             seed: 0,
-            sampler: SamplerKind::Independent,
+            sampler: SamplerKind::Sobol,
             filter: FilterName::Box,
             filter_radius: None,
             filter_stddev: None,

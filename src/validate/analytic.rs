@@ -7,9 +7,11 @@
 //! - a Lambert patch below a parallel emitting rectangle: L_o = rho L F with
 //!   the point-to-rectangle form factor (Howell's catalogue, C-11).
 //!
-//! The camera sees a spot of radius < 0.003 d about the foot point, where the
-//! formula holds to 3e-5 relative (derived in the scene files): that bias
-//! bound is the rows' floor.
+//! The camera looks at the patch at a grazing angle, so each pixel sees an
+//! elongated footprint (up to 0.027 along the plane for the rectangle's
+//! scene), over which the radiance varies by up to 2e-4 relative: the
+//! expected value is the formula at every point, averaged over each pixel's
+//! footprint ([`over_footprints`]), and the rows' floor is f32 rounding.
 
 use std::path::Path;
 
@@ -38,6 +40,57 @@ pub(crate) const STRATEGIES: [(Strategy, &str); 3] = [
     (Strategy::Bsdf, "bsdf"),
 ];
 
+/// Per pixel of `scene`'s camera, the mean of `lo` over the points of the
+/// plane y = 0 the pixel sees: a 16 x 16 midpoint rule over the pixel, whose
+/// box filter jitters uniformly (the radiance varies smoothly over a
+/// footprint, so the rule's error is far below f32's).
+pub fn over_footprints(scene: &Scene, lo: impl Fn(DVec3) -> f64) -> Vec<f64> {
+    let cam = &scene.camera;
+    let o = cam.position.as_dvec3();
+    (0..cam.width * cam.height)
+        .map(|i| {
+            let (px, py) = ((i % cam.width) as f32, (i / cam.width) as f32);
+            let mut sum = 0.0;
+            for k in 0..256 {
+                let j = |q: u32| (q as f32 + 0.5) / 16.0;
+                let dir = cam.direction(px + j(k % 16), py + j(k / 16)).as_dvec3();
+                sum += lo(o - dir * (o.y / dir.y));
+            }
+            sum / 256.0
+        })
+        .collect()
+}
+
+/// L_o at point `x` of the plane under a sphere light of radius `r` and
+/// radiance `l` centred at height `d` above the origin, fully above the
+/// horizon: rho/pi E with E = pi L (R / D)^2 cos theta, D the distance to
+/// the centre, cos theta = d / D.
+pub fn sphere_light_lo(x: DVec3, rho: f64, l: f64, r: f64, d: f64) -> f64 {
+    let dd = (DVec3::new(0.0, d, 0.0) - x).length();
+    rho * l * r * r * d / (dd * dd * dd)
+}
+
+/// L_o at point `x` of the plane under `rect_light.toml`'s rectangle (x in
+/// [-1, 1], z in [-0.5, 0.5], height 1): the four rectangles with a corner
+/// above x add up (x lies below the light).
+pub fn rect_light_lo(x: DVec3, rho: f64, l: f64) -> f64 {
+    let f: f64 = [
+        (1.0 - x.x, 0.5 - x.z),
+        (1.0 + x.x, 0.5 - x.z),
+        (1.0 - x.x, 0.5 + x.z),
+        (1.0 + x.x, 0.5 + x.z),
+    ]
+    .into_iter()
+    .map(|(a, b)| form_factor_corner(a, b, 1.0))
+    .sum();
+    rho * l * f
+}
+
+/// The mean of per-pixel values.
+fn mean_of(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
 /// Sphere and rectangle lights, each for mis, nee and bsdf.
 pub fn lights(
     scenes: &Path,
@@ -63,16 +116,18 @@ pub fn lights(
         scene.spheres[0].center = Vec3A::new(0.0, d, 0.0);
         scene.set_resolution(res, res)?;
         scene.render.spp = spp * scale;
-        let expected = (rho * l) as f64 * (r as f64 / d as f64).powi(2);
+        let expected = mean_of(&over_footprints(&scene, |x| {
+            sphere_light_lo(x, rho as f64, l as f64, r as f64, d as f64)
+        }));
         for (strategy, sname) in STRATEGIES {
             let film = render(&scene, strategy)?;
             rows.push(mean_row(
                 "analytic",
                 &format!("sphere light {label} (d = {}R) {sname}", d / r),
-                "closed form rho L R^2/d^2",
+                "closed form rho L R^2 d / D^3 over the pixels' footprints",
                 &film,
                 DVec3::splat(expected),
-                3e-5,
+                1e-6,
             ));
         }
     }
@@ -83,16 +138,18 @@ pub fn lights(
     scene.set_resolution(4, 4)?;
     scene.render.spp = 4096 * scale;
     // the 2 x 1 rectangle at height 1, centred above the patch
-    let expected = rho as f64 * l as f64 * 4.0 * form_factor_corner(1.0, 0.5, 1.0);
+    let expected = mean_of(&over_footprints(&scene, |x| {
+        rect_light_lo(x, rho as f64, l as f64)
+    }));
     for (strategy, sname) in STRATEGIES {
         let film = render(&scene, strategy)?;
         rows.push(mean_row(
             "analytic",
             &format!("rectangle light {sname}"),
-            "closed form rho L F (form factor)",
+            "closed form rho L F (form factors) over the pixels' footprints",
             &film,
             DVec3::splat(expected),
-            3e-5,
+            1e-6,
         ));
         if strategy == Strategy::Mis {
             // every first hit is the patch: its albedo, and its normal +Y
@@ -116,17 +173,20 @@ pub fn lights(
     scene.render.spp = 64 * scale;
     scene.render.layers = true;
     let film = render(&scene, Strategy::Mis)?;
-    let expected = rho as f64 * std::f64::consts::FRAC_1_PI * i as f64 / (h as f64).powi(2);
-    // the camera sees the patch at 6 degrees, so the view spans up to
-    // delta = 0.027 along the plane, where cos / r^2 falls by
-    // (3/2) delta^2 / h^2 = 1.4e-3: that, not the noise, bounds the agreement
+    // the camera sees the patch at 6 degrees, so the view spans up to 0.027
+    // along the plane, where cos / r^2 falls by up to 1.4e-3: rho/pi I h / D^3
+    // at each point, over the footprints
+    let expected = mean_of(&over_footprints(&scene, |x| {
+        let dd = (DVec3::new(0.0, h as f64, 0.0) - x).length();
+        rho as f64 * std::f64::consts::FRAC_1_PI * i as f64 * h as f64 / dd.powi(3)
+    }));
     rows.push(mean_row(
         "analytic",
         "point light above the patch",
-        "closed form rho/pi I / r^2",
+        "closed form rho/pi I cos / r^2 over the pixels' footprints",
         &film,
         DVec3::splat(expected),
-        1.5e-3,
+        1e-6,
     ));
     // all of it direct: the delta light's term is light vertex 2
     rows.push(direct_only_row(

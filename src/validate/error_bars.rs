@@ -50,10 +50,17 @@ use super::Level;
 use super::check::Check;
 use super::image_diff::{DiffOptions, Side, diff};
 use crate::film::Film;
+use crate::sampler::{REPLICATES, SamplerKind};
 use crate::scene::{Scene, load_scene};
 
-/// Sample counts of the renders.
-pub(crate) const SPP: [u32; 3] = [2, 4, 64];
+/// Sample counts of the renders with `sampler`: the Sobol sampler's
+/// variance needs every replicate filled, so its counts are multiples of them.
+pub(crate) fn spp(sampler: SamplerKind) -> [u32; 3] {
+    match sampler {
+        SamplerKind::Independent => [2, 4, 64],
+        SamplerKind::Sobol => [REPLICATES as u32, 4 * REPLICATES as u32, 64],
+    }
+}
 
 /// Resolution (square) and renders per sample count of a level.
 pub fn settings(level: Level) -> (u32, usize) {
@@ -63,15 +70,17 @@ pub fn settings(level: Level) -> (u32, usize) {
     }
 }
 
-/// The renders: for each of `SPP`, K films of the Cornell box at the
-/// level's resolution, each with its own seed (`render` adds the suite's).
+/// The renders: for each sample count of `spp`, K films of the Cornell box with
+/// `sampler` at the level's resolution, each with its own seed (`render`
+/// adds the suite's, and keeps the scene's sampler).
 pub fn render_films(
     scenes: &Path,
     level: Level,
+    sampler: SamplerKind,
     render: &dyn Fn(&Scene) -> Result<Film>,
 ) -> Result<Vec<(u32, Vec<Film>)>> {
     let (res, k) = settings(level);
-    render_films_at(scenes, res, k, render)
+    render_films_at(scenes, res, k, sampler, render)
 }
 
 /// [`render_films`] at `res` x `res` pixels with `k` renders per sample count.
@@ -79,13 +88,15 @@ pub(crate) fn render_films_at(
     scenes: &Path,
     res: u32,
     k: usize,
+    sampler: SamplerKind,
     render: &dyn Fn(&Scene) -> Result<Film>,
 ) -> Result<Vec<(u32, Vec<Film>)>> {
     let mut scene = load_scene(scenes.join("cornell.toml"))?;
     scene.set_resolution(res, res)?;
+    scene.render.sampler = sampler;
     let base = scene.render.seed;
     let mut out = Vec::new();
-    for (j, &spp) in SPP.iter().enumerate() {
+    for (j, &spp) in spp(sampler).iter().enumerate() {
         let mut films = Vec::new();
         for r in 0..k {
             let mut s = scene.clone();
@@ -180,7 +191,7 @@ pub fn spread(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Spread> {
                 / (kh - 1.0);
             let v = half
                 .iter()
-                .map(|f| f.pixels[i].beauty.variance_of_mean(f.pixels[i].n))
+                .map(|f| f.pixels[i].beauty.variance_of_mean())
                 .sum::<DVec3>()
                 / kh;
             for c in 0..3 {
@@ -204,11 +215,12 @@ pub fn spread(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Spread> {
     let se_d = d_sd / (pixels as f64).sqrt();
     // chi-square: Var(w S) = 2 / (K/2 - 1), Var(w V) = 2 / (K/2 (n - 1)), per
     // half and channel, with w sigma^2 = 1
+    let dof = films[0].pixels[0].beauty.dof;
     let var_normal: f64 = halves
         .iter()
         .map(|h| {
             let kh = h.len() as f64;
-            3.0 * (2.0 / (kh - 1.0) + 2.0 / (kh * (n - 1.0)))
+            3.0 * (2.0 / (kh - 1.0) + 2.0 / (kh * dof))
         })
         .sum();
     let mean_den = den / pixels as f64;
@@ -223,12 +235,19 @@ pub fn spread(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Spread> {
 
 /// The stored variance of the mean against the spread of the renders of
 /// `groups[j]` (one sample count) as a row ([`spread`]).
-pub(crate) fn spread_row(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Check> {
+pub(crate) fn spread_row(
+    groups: &[(u32, Vec<Film>)],
+    j: usize,
+    sampler: SamplerKind,
+) -> Result<Check> {
     let (spp, k) = (groups[j].0, groups[j].1.len());
     let m = spread(groups, j)?;
     Ok(Check::z(
         "error bars",
-        format!("Cornell box at {spp} spp: spread of {k} renders / stored variance of the mean"),
+        format!(
+            "Cornell box, {} sampler, at {spp} spp: spread of {k} renders / stored variance of the mean",
+            sampler.name()
+        ),
         "independent renders: their sample variance, ratio 1",
         1.0,
         m.ratio,
@@ -247,7 +266,7 @@ pub(crate) fn spread_row(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Check>
 }
 
 /// `rendeq diff`'s z^2 between pairs of independent renders against E\[t^2\].
-pub(crate) fn diff_row(spp: u32, films: &[Film]) -> Result<Check> {
+pub(crate) fn diff_row(spp: u32, films: &[Film], sampler: SamplerKind) -> Result<Check> {
     let block = 4;
     let opts = DiffOptions {
         block,
@@ -282,7 +301,10 @@ pub(crate) fn diff_row(spp: u32, films: &[Film]) -> Result<Check> {
     );
     Ok(Check::z(
         "error bars",
-        format!("diff of independent renders at {spp} spp: mean z^2 of {block}x{block} blocks"),
+        format!(
+            "diff of independent renders, {} sampler, at {spp} spp: mean z^2 of {block}x{block} blocks",
+            sampler.name()
+        ),
         "Student t at the blocks' dof: E[z^2] = nu / (nu - 2)",
         em,
         um,
@@ -299,22 +321,29 @@ pub(crate) fn diff_row(spp: u32, films: &[Film]) -> Result<Check> {
 
 /// The rows of renders already made ([`render_films`]): one spread row per
 /// sample count and the `diff` row at the largest.
-pub fn rows_of(films: &[(u32, Vec<Film>)]) -> Result<Vec<Check>> {
+pub fn rows_of(films: &[(u32, Vec<Film>)], sampler: SamplerKind) -> Result<Vec<Check>> {
     let mut rows = Vec::new();
     for j in 0..films.len() {
-        rows.push(spread_row(films, j)?);
+        rows.push(spread_row(films, j, sampler)?);
     }
     if let Some((spp, f)) = films.last() {
-        rows.push(diff_row(*spp, f)?);
+        rows.push(diff_row(*spp, f, sampler)?);
     }
     Ok(rows)
 }
 
-/// The error-bar rows of the suite.
+/// The error-bar rows of the suite, for both samplers.
 pub fn rows(
     scenes: &Path,
     level: Level,
     render: &dyn Fn(&Scene) -> Result<Film>,
 ) -> Result<Vec<Check>> {
-    rows_of(&render_films(scenes, level, render)?)
+    let mut rows = Vec::new();
+    for sampler in [SamplerKind::Independent, SamplerKind::Sobol] {
+        rows.extend(rows_of(
+            &render_films(scenes, level, sampler, render)?,
+            sampler,
+        )?);
+    }
+    Ok(rows)
 }

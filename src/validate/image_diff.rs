@@ -136,7 +136,7 @@ impl Side {
             variance: Some(
                 film.pixels
                     .iter()
-                    .map(|p| (p.beauty.variance_of_mean(p.n), p.n as f64 - 1.0))
+                    .map(|p| (p.beauty.variance_of_mean(), p.beauty.dof))
                     .collect(),
             ),
         }

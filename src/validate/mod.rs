@@ -35,6 +35,7 @@ use glam::DVec3;
 use crate::film::Film;
 use crate::parallel::with_threads;
 use crate::render::{RenderOptions, path_trace_scene};
+use crate::sampler::SamplerKind;
 use crate::scene::{Scene, load_scene};
 use crate::settings::IntegratorKind;
 use crate::settings::Strategy;
@@ -86,8 +87,12 @@ impl SuiteReport {
     }
 }
 
+/// `scene` rendered with these settings and the suite's seed added. (The
+/// statistical rows take the independent sampler, whose samples are
+/// independent, see docs/testing.md; the error-bar rows take both.)
 fn render_with(
     scene: &Scene,
+    sampler: SamplerKind,
     strategy: Strategy,
     integrator: IntegratorKind,
     threads: Option<usize>,
@@ -95,8 +100,7 @@ fn render_with(
 ) -> Result<Film> {
     let mut s = scene.clone();
     s.render.seed = s.render.seed.wrapping_add(seed);
-    // the statistical checks need independent samples (see docs/testing.md)
-    s.render.sampler = crate::sampler::SamplerKind::Independent;
+    s.render.sampler = sampler;
     s.render.strategy = strategy;
     s.render.integrator = integrator;
     let opts = RenderOptions {
@@ -121,9 +125,24 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
             p(name)
         }
     };
-    let render = |s: &Scene| render_with(s, Strategy::Mis, IntegratorKind::Path, t, seed);
-    let render_s = |s: &Scene, st: Strategy| render_with(s, st, IntegratorKind::Path, t, seed);
-    let render_si = |s: &Scene, st: Strategy, i: IntegratorKind| render_with(s, st, i, t, seed);
+    use crate::sampler::SamplerKind::Independent;
+    let render =
+        |s: &Scene| render_with(s, Independent, Strategy::Mis, IntegratorKind::Path, t, seed);
+    let render_s =
+        |s: &Scene, st: Strategy| render_with(s, Independent, st, IntegratorKind::Path, t, seed);
+    let render_si =
+        |s: &Scene, st: Strategy, i: IntegratorKind| render_with(s, Independent, st, i, t, seed);
+    // keeps the scene's sampler
+    let render_any = |s: &Scene| {
+        render_with(
+            s,
+            s.render.sampler,
+            Strategy::Mis,
+            IntegratorKind::Path,
+            t,
+            seed,
+        )
+    };
 
     let mut checks = Vec::new();
     step("chi-square tests of the sampling routines");
@@ -150,7 +169,7 @@ pub fn run_suite(opts: &SuiteOptions) -> Result<SuiteReport> {
     step("tuned against textbook integrator");
     checks.extend(agreement::integrators(scenes, level, &render_si)?);
     step("error bars against the spread of independent renders");
-    checks.extend(error_bars::rows(scenes, level, &render)?);
+    checks.extend(error_bars::rows(scenes, level, &render_any)?);
     step("convergence");
     let (conv_row, conv) = convergence_check(scenes, level, t, seed)?;
     checks.push(conv_row);
@@ -231,51 +250,65 @@ fn convergence_check(
 }
 
 /// The Cornell box on 1 and 2 threads, and as two sample ranges merged:
-/// the same bits as one render.
+/// the same bits as one render, with each sampler.
 fn determinism(scenes: &Path, seed: u64) -> Result<Vec<Check>> {
     let mut scene = load_scene(scenes.join("cornell.toml"))?;
     scene.set_resolution(24, 20)?;
     scene.render.spp = 9;
-    let a = render_with(&scene, Strategy::Mis, IntegratorKind::Path, Some(1), seed)?;
-    let b = render_with(&scene, Strategy::Mis, IntegratorKind::Path, Some(2), seed)?;
-    let differing = |b: &Film| {
-        a.pixels
-            .iter()
-            .zip(&b.pixels)
-            .filter(|(p, q)| p != q)
-            .count()
-    };
-    let threads = Check::exact(
-        "determinism",
-        "Cornell box on 1 and 2 threads: pixels that differ",
-        "the same bits",
-        0.0,
-        differing(&b) as f64,
-        format!("{} pixels compared bit for bit", a.pixels.len()),
-    );
-    // samples 0..4 and 4..9 rendered apart and merged
-    let mut s = scene.clone();
-    s.render.seed = s.render.seed.wrapping_add(seed);
-    s.render.sampler = crate::sampler::SamplerKind::Independent;
-    let part = |start: u32, end: u32| -> Result<crate::film::Accumulator> {
-        let job = crate::render::RenderJob {
-            range: crate::sampler::SampleRange { start, end },
-            ..crate::render::RenderJob::whole(end)
+    let mut rows = Vec::new();
+    for sampler in [SamplerKind::Independent, SamplerKind::Sobol] {
+        let render = |threads| {
+            render_with(
+                &scene,
+                sampler,
+                Strategy::Mis,
+                IntegratorKind::Path,
+                Some(threads),
+                seed,
+            )
         };
-        Ok(crate::render::render_job(&s, &RenderOptions::default(), job)?.0)
-    };
-    let mut merged = part(0, 4)?;
-    merged.merge(&part(4, 9)?);
-    let merged = merged.film()?;
-    let split = Check::exact(
-        "determinism",
-        "Cornell box as samples 0..4 and 4..9, merged: pixels that differ",
-        "the same bits",
-        0.0,
-        differing(&merged) as f64,
-        format!("{} pixels compared bit for bit", a.pixels.len()),
-    );
-    Ok(vec![threads, split])
+        let a = render(1)?;
+        let differing = |b: &Film| {
+            a.pixels
+                .iter()
+                .zip(&b.pixels)
+                .filter(|(p, q)| p != q)
+                .count()
+        };
+        let name = sampler.name();
+        rows.push(Check::exact(
+            "determinism",
+            format!("Cornell box, {name} sampler, on 1 and 2 threads: pixels that differ"),
+            "the same bits",
+            0.0,
+            differing(&render(2)?) as f64,
+            format!("{} pixels compared bit for bit", a.pixels.len()),
+        ));
+        // samples 0..4 and 4..9 rendered apart and merged
+        let mut s = scene.clone();
+        s.render.seed = s.render.seed.wrapping_add(seed);
+        s.render.sampler = sampler;
+        let part = |start: u32, end: u32| -> Result<crate::film::Accumulator> {
+            let job = crate::render::RenderJob {
+                range: crate::sampler::SampleRange { start, end },
+                ..crate::render::RenderJob::whole(end)
+            };
+            Ok(crate::render::render_job(&s, &RenderOptions::default(), job)?.0)
+        };
+        let mut merged = part(0, 4)?;
+        merged.merge(&part(4, 9)?);
+        rows.push(Check::exact(
+            "determinism",
+            format!(
+                "Cornell box, {name} sampler, as samples 0..4 and 4..9, merged: pixels that differ"
+            ),
+            "the same bits",
+            0.0,
+            differing(&merged.film()?) as f64,
+            format!("{} pixels compared bit for bit", a.pixels.len()),
+        ));
+    }
+    Ok(rows)
 }
 
 /// User + system CPU time of this process, from /proc (Linux), in seconds.

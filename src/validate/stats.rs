@@ -6,7 +6,7 @@
 //! reasoning is in `docs/testing.md#how-the-statistical-tests-decide`.
 
 use glam::DVec3;
-use statrs::distribution::{ContinuousCDF, StudentsT};
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
 use crate::film::Film;
 
@@ -51,6 +51,23 @@ pub fn t_threshold(alpha: f64, m: usize, dof: f64) -> f64 {
     t.inverse_cdf(1.0 - per_test / 2.0)
 }
 
+/// The normal z with the same tail probability as Student's t at `dof`
+/// degrees of freedom, sign kept: a statistic whose standard error is
+/// estimated with few degrees of freedom (a pixel of the Sobol sampler, 3) is
+/// t-distributed, and this puts it on the scale of one normal threshold
+/// shared with pixels of any other count. Infinite dof leave it as it is.
+pub fn t_as_z(t: f64, dof: f64) -> f64 {
+    if !t.is_finite() || t == 0.0 || !dof.is_finite() || dof > 1e6 {
+        return t;
+    }
+    let tail = StudentsT::new(0.0, 1.0, dof.max(1e-3))
+        .expect("positive degrees of freedom")
+        .sf(t.abs());
+    // Φ⁻¹(1 - tail), from the upper tail so that small tails keep their precision
+    let z = -Normal::standard().inverse_cdf(tail);
+    t.signum() * z
+}
+
 /// Upper-tail p-value of a chi-square statistic: Q(dof/2, x^2/2), the
 /// regularized upper incomplete gamma function.
 pub(crate) fn chi2_p_value(statistic: f64, dof: usize) -> f64 {
@@ -87,7 +104,7 @@ pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
     let var: DVec3 = film
         .pixels
         .iter()
-        .map(|p| p.beauty.variance_of_mean(p.n))
+        .map(|p| p.beauty.variance_of_mean())
         .sum::<DVec3>()
         / (n * n);
     (mean, var.map(f64::sqrt))
@@ -179,6 +196,15 @@ impl ZTest {
         }
     }
 
+    /// The test with its z read as Student's t at `dof` degrees of freedom
+    /// ([`t_as_z`]): for a standard error estimated from few of them.
+    pub fn with_dof(self, dof: f64) -> Self {
+        Self {
+            z: t_as_z(self.z, dof),
+            ..self
+        }
+    }
+
     /// Within `threshold` standard errors (NaN fails).
     pub fn passes(&self, threshold: f64) -> bool {
         self.z.abs() <= threshold
@@ -251,14 +277,14 @@ pub fn film_equals(film: &Film, expected: DVec3, rel_floor: f64, alpha: f64) -> 
     let z_pixels = z_threshold(alpha / 2.0, film.pixels.len() * 3);
     let z_mean = z_threshold(alpha / 2.0, 3);
     let pixels = film.pixels.iter().enumerate().flat_map(|(i, p)| {
-        let se = p.beauty.variance_of_mean(p.n).map(f64::sqrt);
+        let se = p.beauty.variance_of_mean().map(f64::sqrt);
         (0..3).map(move |c| {
             // 1e-6: f32 rounding of the samples
             let floor = rel_floor * expected[c] + 1e-6;
             (
                 i,
                 c,
-                ZTest::new(p.beauty.mean[c], expected[c], se[c], floor),
+                ZTest::new(p.beauty.mean[c], expected[c], se[c], floor).with_dof(p.beauty.dof),
             )
         })
     });
@@ -373,8 +399,8 @@ pub(crate) fn film_block_stats(a: &Film, b: &Film, block: u32) -> BlockStats {
         let (p, q) = (&a.pixels[i], &b.pixels[i]);
         Some(PixelDiff {
             diff: p.beauty.mean - q.beauty.mean,
-            var: p.beauty.variance_of_mean(p.n) + q.beauty.variance_of_mean(q.n),
-            dof: (p.n.min(q.n) as f64 - 1.0).max(1.0),
+            var: p.beauty.variance_of_mean() + q.beauty.variance_of_mean(),
+            dof: p.beauty.dof.min(q.beauty.dof).max(1.0),
         })
     })
 }
@@ -565,6 +591,12 @@ mod tests {
         // two-sided 1 %: 2.5758; Šidák over 3 tests at 1e-3 / 2: 3.76 (docs/testing.md)
         assert!((z_threshold(0.01, 1) - 2.575_829).abs() < 1e-5);
         assert!((z_threshold(5e-4, 3) - 3.76).abs() < 5e-3);
+        // t_as_z: the t quantile maps to the normal one of the same tail
+        let t99 = t_threshold(0.01, 1, 3.0);
+        assert!((t_as_z(t99, 3.0) - z_threshold(0.01, 1)).abs() < 1e-6);
+        assert!((t_as_z(-t99, 3.0) + z_threshold(0.01, 1)).abs() < 1e-6);
+        assert_eq!(t_as_z(2.0, f64::INFINITY), 2.0);
+        assert!(t_as_z(50.0, 3.0) > 4.0 && t_as_z(50.0, 3.0) < 50.0);
         // t with 9 dof, two-sided 5 %: 2.2622
         assert!((t_threshold(0.05, 1, 9.0) - 2.262_157).abs() < 1e-5);
         assert!((sidak(0.01, 39) - 2.5767e-4).abs() < 1e-7);

@@ -137,6 +137,59 @@ pub fn assert_film_equals(film: &Film, expected: Vec3A, rel_floor: f64, what: &s
     );
 }
 
+/// Whether `measured` is within `z` standard errors `se` of `expected`, plus
+/// `tol`, with the z read as Student's t at `dof` degrees of freedom (a
+/// pixel's [`rendeq::film::Moments::dof`]: 3 for the Sobol sampler).
+pub fn within(measured: f64, expected: f64, se: f64, dof: f64, z: f64, tol: f64) -> bool {
+    let excess = ((measured - expected).abs() - tol).max(0.0);
+    excess == 0.0 || rendeq::validate::stats::t_as_z(excess / se, dof) <= z
+}
+
+/// Asserts that every pixel i of `film` equals `expected[i]` in every
+/// channel, and the image mean the mean of `expected`, within the
+/// z-threshold of the film's standard errors (each pixel's z read as Student's
+/// t at its degrees of freedom), after a relative floor `rel_floor` for a
+/// known deterministic difference (f32 rounding: 1e-6).
+pub fn assert_film_matches(film: &Film, expected: &[f64], rel_floor: f64, what: &str) {
+    assert_eq!(film.pixels.len(), expected.len());
+    let z = z_threshold(ALPHA / 2.0, expected.len() * 3);
+    for (i, (p, &e)) in film.pixels.iter().zip(expected).enumerate() {
+        let se = p.beauty.variance_of_mean().map(f64::sqrt);
+        for c in 0..3 {
+            let test =
+                rendeq::validate::stats::ZTest::new(p.beauty.mean[c], e, se[c], rel_floor * e)
+                    .with_dof(p.beauty.dof);
+            assert!(
+                test.passes(z),
+                "{what}: pixel {i} channel {c}: {} vs {e} (rel. {:.2e}, se {:.2e}, z {:.2} beyond {z:.2})",
+                p.beauty.mean[c],
+                p.beauty.mean[c] / e - 1.0,
+                se[c],
+                test.z
+            );
+        }
+    }
+    let mean_expected = expected.iter().sum::<f64>() / expected.len() as f64;
+    let (mean, se) = image_mean_and_se(film);
+    let z_mean = z_threshold(ALPHA / 2.0, 3);
+    for c in 0..3 {
+        let test = rendeq::validate::stats::ZTest::new(
+            mean[c],
+            mean_expected,
+            se[c],
+            rel_floor * mean_expected,
+        );
+        assert!(
+            test.passes(z_mean),
+            "{what}: image mean channel {c}: {} vs {mean_expected} (rel. {:.2e}, se {:.2e}, z {:.2} beyond {z_mean:.2})",
+            mean[c],
+            mean[c] / mean_expected - 1.0,
+            se[c],
+            test.z
+        );
+    }
+}
+
 /// Asserts that two independent renders of one image agree: every pixel, and
 /// the image mean, within the z-threshold of their combined standard errors,
 /// plus `tol`, a bound on a known deterministic difference (0 if there is
@@ -147,21 +200,25 @@ pub fn assert_films_agree(a: &Film, b: &Film, tol: f64, family: usize, what: &st
     assert_eq!((a.width, a.height), (b.width, b.height));
     let z = z_threshold(ALPHA / 2.0, family * a.pixels.len() * 3);
     let z_mean = z_threshold(ALPHA / 2.0, family * 3);
-    let se = |p: &rendeq::film::Pixel| p.beauty.variance_of_mean(p.n).map(f64::sqrt);
     for (i, (pa, pb)) in a.pixels.iter().zip(&b.pixels).enumerate() {
-        let (sa, sb) = (se(pa), se(pb));
+        let (va, vb) = (pa.beauty.variance_of_mean(), pb.beauty.variance_of_mean());
         for c in 0..3 {
-            let s = (sa[c] * sa[c] + sb[c] * sb[c]).sqrt();
+            let s = (va[c] + vb[c]).sqrt();
             let d = (pa.beauty.mean[c] - pb.beauty.mean[c]).abs();
+            // Welch and Satterthwaite: the dof of the summed variance
+            let dof = (va[c] + vb[c]).powi(2)
+                / (va[c] * va[c] / pa.beauty.dof + vb[c] * vb[c] / pb.beauty.dof);
+            let excess = (d - tol - 1e-6).max(0.0);
+            let t = if excess == 0.0 { 0.0 } else { excess / s };
             assert!(
-                d <= z * s + tol + 1e-6,
-                "{what}: pixel ({}, {}) channel {c}: {:.5} +- {:.5} vs {:.5} +- {:.5}",
+                rendeq::validate::stats::t_as_z(t, dof) <= z,
+                "{what}: pixel ({}, {}) channel {c}: {:.5} +- {:.5} vs {:.5} +- {:.5} (t = {t:.2} at {dof:.1} dof)",
                 i as u32 % a.width,
                 i as u32 / a.width,
                 pa.beauty.mean[c],
-                sa[c],
+                va[c].sqrt(),
                 pb.beauty.mean[c],
-                sb[c]
+                vb[c].sqrt()
             );
         }
     }
