@@ -9,8 +9,10 @@ use std::sync::Arc;
 use glam::Vec3A;
 
 use crate::accel::Accel;
+use crate::light::environment::Environment;
 use crate::light::{AreaLight, AreaShape, LightSet, SphereLight, TriangleLight};
 use crate::scene::Scene;
+use crate::settings::Strategy;
 
 /// A scene ready to render.
 pub struct PreparedScene<'s> {
@@ -99,7 +101,16 @@ fn light_set(scene: &Scene) -> LightSet {
         lights,
         light_of_prim,
         scene.punctual_lights.clone(),
-        scene.environment.clone(),
+        // with MIS, the environment's light samples go where BSDF sampling
+        // is weak (MIS compensation); the other strategies need its whole
+        // density
+        scene
+            .environment
+            .clone()
+            .map(|e| match scene.render.strategy {
+                Strategy::Mis => Arc::new(Environment::clone(&e).mis_compensated()),
+                Strategy::Nee | Strategy::Bsdf => e,
+            }),
         scene.bounding_sphere(),
     )
 }

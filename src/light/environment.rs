@@ -223,7 +223,8 @@ pub struct EnvSample {
 /// importance-sampling distribution.
 #[derive(Debug, Clone)]
 pub struct Environment {
-    map: EnvMap,
+    /// Shared, so that a copy with another density costs no texels.
+    map: Arc<EnvMap>,
     scale: f32,
     /// Map frame -> world frame (rotation about +Y).
     to_world: Mat3A,
@@ -234,65 +235,112 @@ pub struct Environment {
     mean_luminance: f32,
 }
 
+/// Mean luminance of `map` over the sphere (no scale), from each texel's
+/// value times its solid angle.
+fn map_mean_luminance(map: &EnvMap) -> f32 {
+    let total = match map {
+        EnvMap::Constant(c) => return luminance(*c),
+        EnvMap::LatLong(t) | EnvMap::LatLongPoles(t) => {
+            let (w, h) = (t.width as usize, t.height as usize);
+            let row_weight = match map {
+                EnvMap::LatLong(_) => centred_row_weight,
+                _ => pole_row_weight,
+            };
+            let mut sum = 0.0f64;
+            for j in 0..h {
+                let omega = 2.0 * std::f64::consts::PI / w as f64 * row_weight(j, h);
+                for i in 0..w {
+                    sum += luminance(t.texel(i, j)) as f64 * omega;
+                }
+            }
+            sum
+        }
+        EnvMap::Cubemap(faces) => {
+            let w = faces[0].width as usize;
+            let mut sum = 0.0f64;
+            for face in faces.iter() {
+                for j in 0..w {
+                    for i in 0..w {
+                        let x = |k: usize| 2.0 * k as f64 / w as f64 - 1.0;
+                        let omega = cube_rect_solid_angle(x(i), x(j), x(i + 1), x(j + 1));
+                        sum += luminance(face.texel(i, j)) as f64 * omega;
+                    }
+                }
+            }
+            sum
+        }
+    };
+    (total / (4.0 * std::f64::consts::PI)) as f32
+}
+
+/// The sampling density of `map` over its (u, v) square or six (s, t) faces:
+/// at every node max(Y - `offset`, 0) times the parameterization's Jacobian,
+/// Y the lookup's luminance; `None` for a constant map (sampled uniformly)
+/// or one with nothing above `offset`.
+fn density(map: &EnvMap, offset: f32) -> Option<BilinearDistribution> {
+    match map {
+        EnvMap::Constant(_) => None,
+        EnvMap::LatLong(t) | EnvMap::LatLongPoles(t) => {
+            let (w, h) = (t.width as usize, t.height as usize);
+            let rows = match map {
+                EnvMap::LatLong(_) => Axis::centres(h),
+                _ => Axis::ends(h),
+            };
+            // d omega = 2 pi^2 sin(theta) du dv: the Jacobian is sin(pi v);
+            // the nodes read the lookup itself (sin_theta is not read there)
+            BilinearDistribution::new(1, Axis::centres(w), rows, |_, u, v| {
+                let at = EnvPoint::LatLong {
+                    uv: Vec2::new(u, v),
+                    sin_theta: 0.0,
+                };
+                (luminance(map.radiance_at(&at)) - offset).max(0.0) * (PI * v).sin()
+            })
+        }
+        EnvMap::Cubemap(faces) => {
+            let w = faces[0].width as usize;
+            // d omega = 4 ds dt / |q|^3 on a face at distance 1
+            BilinearDistribution::new(6, Axis::centres(w), Axis::centres(w), |f, s, t| {
+                let q = cube_direction(f, Vec2::new(s, t)).length();
+                let l = faces[f].bilinear(s * w as f32, t * w as f32, Wrap::Clamp, Wrap::Clamp);
+                (luminance(l) - offset).max(0.0) * 4.0 / (q * q * q)
+            })
+        }
+    }
+}
+
 impl Environment {
     /// Builds the environment; `scale` multiplies every radiance value,
     /// `rotate_y_degrees` turns the map about +Y.
     pub fn new(map: EnvMap, scale: f32, rotate_y_degrees: f32) -> Self {
-        let (distribution, mean) = match &map {
-            EnvMap::Constant(c) => (None, luminance(*c)),
-            EnvMap::LatLong(t) | EnvMap::LatLongPoles(t) => {
-                let (w, h) = (t.width as usize, t.height as usize);
-                let (rows, row_weight): (Axis, fn(usize, usize) -> f64) = match &map {
-                    EnvMap::LatLong(_) => (Axis::centres(h), centred_row_weight),
-                    _ => (Axis::ends(h), pole_row_weight),
-                };
-                let mut mean = 0.0f64;
-                for j in 0..h {
-                    let omega = 2.0 * std::f64::consts::PI / w as f64 * row_weight(j, h);
-                    for i in 0..w {
-                        mean += luminance(t.texel(i, j)) as f64 * omega;
-                    }
-                }
-                // d omega = 2 pi^2 sin(theta) du dv: the Jacobian is sin(pi v);
-                // the nodes read the lookup itself (sin_theta is not read there)
-                let density = BilinearDistribution::new(1, Axis::centres(w), rows, |_, u, v| {
-                    let at = EnvPoint::LatLong {
-                        uv: Vec2::new(u, v),
-                        sin_theta: 0.0,
-                    };
-                    luminance(map.radiance_at(&at)) * (PI * v).sin()
-                });
-                (density, (mean / (4.0 * std::f64::consts::PI)) as f32)
-            }
-            EnvMap::Cubemap(faces) => {
-                let w = faces[0].width as usize;
-                let mut mean = 0.0f64;
-                for face in faces.iter() {
-                    for j in 0..w {
-                        for i in 0..w {
-                            let x = |k: usize| 2.0 * k as f64 / w as f64 - 1.0;
-                            let omega = cube_rect_solid_angle(x(i), x(j), x(i + 1), x(j + 1));
-                            mean += luminance(face.texel(i, j)) as f64 * omega;
-                        }
-                    }
-                }
-                // d omega = 4 ds dt / |q|^3 on a face at distance 1
-                let density =
-                    BilinearDistribution::new(6, Axis::centres(w), Axis::centres(w), |f, s, t| {
-                        let q = cube_direction(f, Vec2::new(s, t)).length();
-                        let l =
-                            faces[f].bilinear(s * w as f32, t * w as f32, Wrap::Clamp, Wrap::Clamp);
-                        luminance(l) * 4.0 / (q * q * q)
-                    });
-                (density, (mean / (4.0 * std::f64::consts::PI)) as f32)
-            }
-        };
+        let mean = map_mean_luminance(&map);
         Self {
-            map,
+            distribution: density(&map, 0.0),
+            map: Arc::new(map),
             scale,
             to_world: Mat3A::from_rotation_y(rotate_y_degrees.to_radians()),
-            distribution,
             mean_luminance: mean * scale,
+        }
+    }
+
+    /// The same environment, sampled for multiple importance sampling with
+    /// BSDF sampling: in proportion to max(Y - Ȳ, 0) times the Jacobian, Y
+    /// the lookup's luminance and Ȳ its mean over the sphere (Karlík, Šik,
+    /// Vévoda, Skřivan and Křivánek 2019, "MIS compensation: optimizing
+    /// sampling techniques in multiple importance sampling"). Directions
+    /// darker than the mean are left to BSDF sampling, which finds them
+    /// well; the light strategy spends its samples on the bright part. Only
+    /// for MIS: where this density is 0 the environment's light comes from
+    /// BSDF samples alone. A map with nothing above its mean (a constant
+    /// one) keeps its plain density
+    /// ([theory](../../docs/theory/environment-sampling.md#mis-compensation)).
+    pub fn mis_compensated(self) -> Self {
+        let offset = map_mean_luminance(&self.map);
+        match density(&self.map, offset) {
+            Some(d) => Self {
+                distribution: Some(d),
+                ..self
+            },
+            None => self,
         }
     }
 
@@ -338,7 +386,7 @@ impl Environment {
     /// direction at a located point.
     #[inline]
     pub(crate) fn pdf_at(&self, at: &EnvPoint) -> f32 {
-        match (&self.map, &self.distribution, *at) {
+        match (&*self.map, &self.distribution, *at) {
             (EnvMap::Constant(c), _, _) => {
                 if *c == Vec3A::ZERO {
                     0.0
@@ -370,7 +418,7 @@ impl Environment {
     /// the map is black or the sample has zero density.
     #[inline]
     pub fn sample(&self, u: [u32; 2]) -> Option<EnvSample> {
-        let (local, li, pdf) = match (&self.map, &self.distribution) {
+        let (local, li, pdf) = match (&*self.map, &self.distribution) {
             (EnvMap::Constant(c), _) => {
                 if *c == Vec3A::ZERO {
                     return None;
@@ -481,6 +529,63 @@ pub enum EnvPoint {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3;
+
+    /// MIS compensation: at every texel centre of a lat-long map (a node of
+    /// the density, where it equals the node's value) the compensated pdf
+    /// over the plain one is k max(Y - mean, 0) / Y for one constant k, with
+    /// the mean over the sphere computed here from each row's solid angle,
+    /// 2 pi / W (cos theta_top - cos theta_bottom); nothing is drawn below the
+    /// mean. A constant map keeps its plain density.
+    #[test]
+    fn mis_compensation_subtracts_the_mean_luminance() {
+        let (w, h) = (8u32, 6u32);
+        let texels: Vec<Vec3> = (0..w * h)
+            .map(|k| Vec3::splat(((k * 7919) % 13) as f32 * 0.25 + 0.1))
+            .collect();
+        let t = Texture::new(w, h, texels.clone()).unwrap();
+        let plain = Environment::new(EnvMap::LatLong(t), 2.0, 0.0);
+        let comp = plain.clone().mis_compensated();
+        let mut mean = 0.0f64;
+        for j in 0..h {
+            let (a, b) = (
+                (std::f64::consts::PI * j as f64 / h as f64).cos(),
+                (std::f64::consts::PI * (j + 1) as f64 / h as f64).cos(),
+            );
+            let omega = 2.0 * std::f64::consts::PI / w as f64 * (a - b);
+            for i in 0..w {
+                mean += texels[(j * w + i) as usize].x as f64 * omega;
+            }
+        }
+        mean /= 4.0 * std::f64::consts::PI;
+        let mut k = None;
+        for j in 0..h {
+            for i in 0..w {
+                let y = texels[(j * w + i) as usize].x as f64;
+                let uv = Vec2::new((i as f32 + 0.5) / w as f32, (j as f32 + 0.5) / h as f32);
+                let d = latlong_direction(uv);
+                let ratio = comp.pdf(d) as f64 / plain.pdf(d) as f64;
+                let want = (y - mean).max(0.0) / y;
+                if want == 0.0 {
+                    // 0 but for the f32 direction's distance from the node
+                    assert!(ratio < 1e-5, "texel ({i}, {j}) below the mean: {ratio}");
+                    continue;
+                }
+                let k = *k.get_or_insert(ratio / want);
+                assert!(
+                    (ratio / want / k - 1.0).abs() < 1e-4,
+                    "texel ({i}, {j}): {ratio} {want} {k}"
+                );
+            }
+        }
+        assert!(k.is_some());
+        // the power is the map's, compensated or not
+        assert_eq!(comp.mean_luminance(), plain.mean_luminance());
+        let flat = Texture::new(4, 2, vec![Vec3::ONE; 8]).unwrap();
+        let flat = Environment::new(EnvMap::LatLong(flat), 1.0, 0.0);
+        let d = Vec3A::new(0.3, 0.5, -0.8).normalize();
+        assert_eq!(flat.clone().mis_compensated().pdf(d), flat.pdf(d));
+    }
 
     #[test]
     fn latlong_axes_land_where_documented() {
