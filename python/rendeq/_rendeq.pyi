@@ -103,7 +103,9 @@ class Render:
         """The pixel means, (H, W, 3) float32 linear RGB."""
     @property
     def variance(self) -> npt.NDArray[np.float32]:
-        """The variance of each pixel's mean, (H, W, 3) float32."""
+        """The variance of each pixel's mean, (H, W, 3) float32: from the
+        spread of its 4 replicates with the sobol sampler (3 degrees of
+        freedom), of its samples with independent (n - 1); NaN while unknown."""
     @property
     def aovs(self) -> Dict[str, npt.NDArray[Any]]:
         """albedo, normal (H, W, 3) float32; samples (H, W) uint32; with

@@ -70,8 +70,9 @@ impl Render {
     }
 
     /// The variance of each pixel's mean (its squared standard error), an
-    /// (H, W, 3) float32 array: the EXR's variance.R/G/B. NaN where a pixel
-    /// has fewer than two samples.
+    /// (H, W, 3) float32 array: the EXR's variance.R/G/B. NaN where it is
+    /// unknown: fewer than two samples, or an empty replicate of the Sobol
+    /// sampler (fewer than 4).
     #[getter]
     fn variance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
         self.rgb(py, |p| p.beauty.variance_of_mean())
