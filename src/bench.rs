@@ -112,8 +112,10 @@ pub struct SceneResult {
     pub rays_per_second: f64,
     /// Render wall time per camera sample (ns).
     pub ns_per_sample: f64,
-    /// The variance of one sample's radiance: the film's per-pixel sample
-    /// variance, averaged over pixels and channels.
+    /// spp times the film's variance of each pixel's mean, averaged over
+    /// pixels and channels: for independent samples the variance of one
+    /// sample's radiance, for the Sobol sampler its equivalent (what one
+    /// independent sample would need to match the render).
     pub variance_per_sample: f64,
     /// 1 / (variance of the render's pixel means x render time), in 1/s.
     pub efficiency: f64,
@@ -143,6 +145,17 @@ fn cpu_model() -> String {
 
 /// Renders each of `scenes` (from `dir`) with MIS and the independent
 /// sampler at its fixed spp, on `threads` workers; `say` gets a line per scene.
+/// The variance of one render's pixel means, averaged over pixels and
+/// channels: the film's own estimate (the replicates' spread for the Sobol
+/// sampler, whose samples' spread would overstate it).
+fn variance_of_render(film: &crate::film::Film) -> f64 {
+    film.pixels
+        .iter()
+        .map(|p| p.beauty.variance_of_mean().element_sum() / 3.0)
+        .sum::<f64>()
+        / film.pixels.len() as f64
+}
+
 pub fn run(
     dir: &Path,
     scenes: &[SuiteScene],
@@ -180,14 +193,8 @@ pub fn run(
         };
         let (film, stats) = path_trace(&prepared, &opts)?;
         let render_seconds = stats.wall.as_secs_f64();
-        let pixels = film.pixels.len() as f64;
-        let variance_per_sample = film
-            .pixels
-            .iter()
-            .map(|p| p.beauty.sample_variance(p.n).element_sum() / 3.0)
-            .sum::<f64>()
-            / pixels;
-        let variance_of_render = variance_per_sample / scene.render.spp as f64;
+        let variance_of_render = variance_of_render(&film);
+        let variance_per_sample = variance_of_render * scene.render.spp as f64;
         let triangles = scene.triangle_count();
         results.push(SceneResult {
             name: s.name.into(),
@@ -227,7 +234,7 @@ const LEGEND: &[&str] = &[
     "load s, build s, render s: seconds to read the scene and its files, to build the BVH and lights, to render",
     "Msample/s, Mrays/s: millions of camera samples, and of camera, bounce and shadow rays, per second",
     "ns/smp: render wall time per camera sample, in nanoseconds",
-    "var/sample L²: the variance of one sample's radiance L, in L², averaged over pixels and channels",
+    "var/sample L²: spp x the variance of the pixel mean, in L², averaged over pixels and channels (for independent samples the variance of one sample's radiance)",
     "efficiency 1/s: 1 / (variance of the pixel mean x render s), Veach's 1/(σ² T); higher is better",
     "B/tri: BVH bytes per triangle",
 ];
@@ -303,4 +310,29 @@ pub fn list(suite: &[SuiteScene]) -> String {
         out += &row(s.name, s.file, &s.spp.to_string(), &s.quick_spp.to_string());
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::{Accumulator, PathSample};
+    use glam::Vec3A;
+
+    /// A replicated film's variance is its replicates' spread: samples 1, 2,
+    /// 3, 4 twice, one value per replicate, give replicate means 1 to 4 and
+    /// 5 / 12, where the samples' own spread over n would give 10/7 / 8.
+    #[test]
+    fn the_variance_of_a_render_is_the_films_own() {
+        let mut a = Accumulator::new(1, 1, false, true).unwrap();
+        for i in 0..8u64 {
+            let x = (i % 4 + 1) as f32;
+            let s = PathSample {
+                direct: Vec3A::splat(x),
+                ..Default::default()
+            };
+            a.rows_mut()[0].add(0, i, &s);
+        }
+        let v = variance_of_render(&a.film().unwrap());
+        assert!((v - 5.0 / 12.0).abs() < 1e-12, "{v}");
+    }
 }

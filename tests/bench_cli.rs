@@ -40,7 +40,7 @@ fn bench_quick_writes_the_documented_report() {
         assert!(header.contains(unit), "no `{unit}` in the header: {header}");
     }
     for legend in [
-        "var/sample L²: the variance of one sample's radiance L",
+        "var/sample L²: spp x the variance of the pixel mean",
         "efficiency 1/s: 1 / (variance of the pixel mean x render s)",
         "B/tri: BVH bytes per triangle",
         "ns/smp: render wall time per camera sample",
