@@ -151,7 +151,7 @@ fn cpu_model() -> String {
 fn variance_of_render(film: &crate::film::Film) -> f64 {
     film.pixels
         .iter()
-        .map(|p| p.beauty.variance_of_mean().element_sum() / 3.0)
+        .map(|p| p.beauty.variance.element_sum() / 3.0)
         .sum::<f64>()
         / film.pixels.len() as f64
 }

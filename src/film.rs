@@ -131,11 +131,6 @@ impl Moments {
             self.m2 / (n - 1) as f64
         }
     }
-
-    /// Estimated variance of the mean (NaN when unknown).
-    pub fn variance_of_mean(&self) -> DVec3 {
-        self.variance
-    }
 }
 
 /// Everything one pixel estimates.
@@ -472,7 +467,7 @@ impl Film {
             .iter()
             .filter(|p| p.n > 0)
             .fold((DVec3::ZERO, 0usize), |(s, n), p| {
-                (s + p.beauty.variance_of_mean(), n + 1)
+                (s + p.beauty.variance, n + 1)
             });
         DVec3::new(sum.x.sqrt(), sum.y.sqrt(), sum.z.sqrt()) / n.max(1) as f64
     }
@@ -495,7 +490,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
     ch.extend(rgb_channels("", &film.beauty(), ["R", "G", "B"]));
     ch.extend(rgb_channels(
         "variance",
-        &film.plane(|p| p.beauty.variance_of_mean()),
+        &film.plane(|p| p.beauty.variance),
         ["R", "G", "B"],
     ));
     ch.extend(rgb_channels(
@@ -527,7 +522,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
             ));
             ch.extend(rgb_channels(
                 &format!("{name}_variance"),
-                &film.plane(|p| get(p).variance_of_mean()),
+                &film.plane(|p| get(p).variance),
                 ["R", "G", "B"],
             ));
         }
@@ -608,12 +603,8 @@ mod tests {
         let f = a.film().unwrap();
         let p = &f.pixels[0];
         assert_eq!((p.beauty.mean, p.direct.mean), (DVec3::ONE, DVec3::ONE));
-        assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance_of_mean().is_nan());
-        assert!(
-            Moments::of(&ReproMoments3::default(), 0)
-                .variance_of_mean()
-                .is_nan()
-        );
+        assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance.is_nan());
+        assert!(Moments::of(&ReproMoments3::default(), 0).variance.is_nan());
     }
 
     /// A replicated pixel's variance of the mean is the spread of its

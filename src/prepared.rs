@@ -9,7 +9,6 @@ use std::sync::Arc;
 use glam::Vec3A;
 
 use crate::accel::Accel;
-use crate::light::environment::Environment;
 use crate::light::{AreaLight, AreaShape, LightSet, SphereLight, TriangleLight};
 use crate::scene::Scene;
 use crate::settings::Strategy;
@@ -108,7 +107,7 @@ fn light_set(scene: &Scene) -> LightSet {
             .environment
             .clone()
             .map(|e| match scene.render.strategy {
-                Strategy::Mis => Arc::new(Environment::clone(&e).mis_compensated()),
+                Strategy::Mis => Arc::new(e.mis_compensated()),
                 Strategy::Nee | Strategy::Bsdf => e,
             }),
         scene.bounding_sphere(),

@@ -99,7 +99,7 @@ fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
     let (mut lit, mut faces) = (0, BTreeSet::new());
     for &i in &checked {
         let p = &film.pixels[i];
-        let se = p.direct.variance_of_mean().map(f64::sqrt);
+        let se = p.direct.variance.map(f64::sqrt);
         let want = p.direct.mean;
         let got = Vec3A::from_array(img.raw[i]).as_dvec3();
         for c in 0..3 {

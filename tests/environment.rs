@@ -651,7 +651,7 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     let centre = &film.pixels[8 * 16 + 8];
     assert_eq!(centre.emitted.mean, DVec3::ZERO);
     assert_eq!(centre.indirect.mean, DVec3::ZERO);
-    let se = centre.direct.variance_of_mean().x.sqrt();
+    let se = centre.direct.variance.x.sqrt();
     let z = common::z_threshold(common::ALPHA, 1);
     assert!(common::within(
         centre.direct.mean.x,

@@ -8,7 +8,7 @@ mod common;
 
 use rendeq::film::Film;
 use rendeq::render::{RenderOptions, path_trace_scene};
-use rendeq::sampler::SamplerKind::{Independent, Sobol};
+use rendeq::sampler::SamplerKind::{self, Independent, Sobol};
 use rendeq::scene::Scene;
 use rendeq::settings::Strategy;
 use rendeq::validate::Level;
@@ -79,14 +79,21 @@ fn show(rows: &[Check]) -> String {
         .collect()
 }
 
-#[test]
-fn error_bars_pass_when_right_and_fail_when_planted_wrong() {
+/// The quick suite's renders with `sampler` and their rows, which must be
+/// the four error-bar rows, all passing.
+fn right_rows(sampler: SamplerKind) -> (Vec<(u32, Vec<Film>)>, Vec<Check>) {
     let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let films = render_films(&dir, Level::Quick, Independent, &render).unwrap();
-    let good = judged(rows_of(&films, Independent).unwrap());
+    let films = render_films(&dir, Level::Quick, sampler, &render).unwrap();
+    let good = judged(rows_of(&films, sampler).unwrap());
     println!("right:\n{}", show(&good));
     assert_eq!(good.len(), 4, "{}", show(&good));
     assert!(good.iter().all(|r| r.pass), "{}", show(&good));
+    (films, good)
+}
+
+#[test]
+fn error_bars_pass_when_right_and_fail_when_planted_wrong() {
+    let (films, good) = right_rows(Independent);
     assert!(good.iter().all(|r| !r.expected_from.is_empty()));
     // the same films give the same rows, to the bit
     let again = rows_of(&films, Independent).unwrap();
@@ -127,12 +134,7 @@ fn error_bars_pass_when_right_and_fail_when_planted_wrong() {
 /// scrambled net are negatively correlated).
 #[test]
 fn sobol_error_bars_are_the_replicates_spread() {
-    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let films = render_films(&dir, Level::Quick, Sobol, &render).unwrap();
-    let good = judged(rows_of(&films, Sobol).unwrap());
-    println!("right:\n{}", show(&good));
-    assert_eq!(good.len(), 4, "{}", show(&good));
-    assert!(good.iter().all(|r| r.pass), "{}", show(&good));
+    let (films, _) = right_rows(Sobol);
     assert!(
         films
             .iter()

@@ -80,7 +80,7 @@ fn camera_rays_do_not_see_the_environment() {
         assert_eq!(shown.pixels[0].beauty.mean, DVec3::ONE, "{integrator}");
         // the white furnace: the sphere reads its albedo times the sky
         let centre = &hidden.pixels[8 * 16 + 8];
-        let se = centre.beauty.variance_of_mean().x.sqrt();
+        let se = centre.beauty.variance.x.sqrt();
         assert!(
             (centre.beauty.mean.x - 0.5).abs() < 6.0 * se + 1e-6,
             "{integrator}: {} +- {se}",

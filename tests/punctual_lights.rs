@@ -140,7 +140,7 @@ fn check_pixels_against(scene: &Scene, f: impl Fn(Vec3A) -> Vec3A) -> usize {
                 .collect();
             let lo = values.iter().fold(Vec3A::INFINITY, |a, b| a.min(*b));
             let hi = values.iter().fold(Vec3A::NEG_INFINITY, |a, b| a.max(*b));
-            let sigma = p.beauty.variance_of_mean().as_vec3().powf(0.5);
+            let sigma = p.beauty.variance.as_vec3().powf(0.5);
             let m = p.beauty.mean.as_vec3();
             for c in 0..3 {
                 let tol = z * sigma[c] + 1e-6;

@@ -75,7 +75,7 @@ impl Render {
     /// sampler (fewer than 4).
     #[getter]
     fn variance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
-        self.rgb(py, |p| p.beauty.variance_of_mean())
+        self.rgb(py, |p| p.beauty.variance)
     }
 
     /// The other layers, as arrays: `albedo` and `normal` (first-hit means,
@@ -101,7 +101,7 @@ impl Render {
                 d.set_item(name, self.rgb(py, |p| get(p).mean))?;
                 d.set_item(
                     format!("{name}_variance"),
-                    self.rgb(py, |p| get(p).variance_of_mean()),
+                    self.rgb(py, |p| get(p).variance),
                 )?;
             }
         }

@@ -20,7 +20,7 @@ impl ImageEstimate {
         let (mean, variance) = film
             .pixels
             .iter()
-            .map(|p| (layer(p).mean, layer(p).variance_of_mean()))
+            .map(|p| (layer(p).mean, layer(p).variance))
             .unzip();
         Self { mean, variance }
     }

@@ -231,8 +231,8 @@ pub struct Environment {
     /// Sampling density over the map's (u, v) square or its six (s, t)
     /// faces; `None` for a constant map (sampled uniformly) or a black one.
     distribution: Option<BilinearDistribution>,
-    /// Mean luminance over the sphere, scale included.
-    mean_luminance: f32,
+    /// Mean luminance of the map over the sphere, without the scale.
+    map_mean: f32,
 }
 
 /// Mean luminance of `map` over the sphere (no scale), from each texel's
@@ -312,13 +312,12 @@ impl Environment {
     /// Builds the environment; `scale` multiplies every radiance value,
     /// `rotate_y_degrees` turns the map about +Y.
     pub fn new(map: EnvMap, scale: f32, rotate_y_degrees: f32) -> Self {
-        let mean = map_mean_luminance(&map);
         Self {
+            map_mean: map_mean_luminance(&map),
             distribution: density(&map, 0.0),
             map: Arc::new(map),
             scale,
             to_world: Mat3A::from_rotation_y(rotate_y_degrees.to_radians()),
-            mean_luminance: mean * scale,
         }
     }
 
@@ -333,14 +332,14 @@ impl Environment {
     /// BSDF samples alone. A map with nothing above its mean (a constant
     /// one) keeps its plain density
     /// ([theory](../../docs/theory/environment-sampling.md#mis-compensation)).
-    pub fn mis_compensated(self) -> Self {
-        let offset = map_mean_luminance(&self.map);
-        match density(&self.map, offset) {
+    pub fn mis_compensated(&self) -> Self {
+        match density(&self.map, self.map_mean) {
             Some(d) => Self {
+                map: Arc::clone(&self.map),
                 distribution: Some(d),
-                ..self
+                ..*self
             },
-            None => self,
+            None => self.clone(),
         }
     }
 
@@ -350,7 +349,7 @@ impl Environment {
 
     /// Mean luminance of the radiance over all directions (scale included).
     pub(crate) fn mean_luminance(&self) -> f32 {
-        self.mean_luminance
+        self.map_mean * self.scale
     }
 
     /// Radiance seen when looking along the unit world direction `dir`
@@ -545,7 +544,7 @@ mod tests {
             .collect();
         let t = Texture::new(w, h, texels.clone()).unwrap();
         let plain = Environment::new(EnvMap::LatLong(t), 2.0, 0.0);
-        let comp = plain.clone().mis_compensated();
+        let comp = plain.mis_compensated();
         let mut mean = 0.0f64;
         for j in 0..h {
             let (a, b) = (
@@ -584,7 +583,7 @@ mod tests {
         let flat = Texture::new(4, 2, vec![Vec3::ONE; 8]).unwrap();
         let flat = Environment::new(EnvMap::LatLong(flat), 1.0, 0.0);
         let d = Vec3A::new(0.3, 0.5, -0.8).normalize();
-        assert_eq!(flat.clone().mis_compensated().pdf(d), flat.pdf(d));
+        assert_eq!(flat.mis_compensated().pdf(d), flat.pdf(d));
     }
 
     #[test]

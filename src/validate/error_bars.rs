@@ -1,5 +1,5 @@
 //! Error bars: the film's variance layer (each pixel's estimated variance of
-//! its mean, [`crate::film::Moments::variance_of_mean`]) against the spread
+//! its mean, [`crate::film::Moments::variance`]) against the spread
 //! of independent renders, and `rendeq diff`'s z against its distribution.
 //!
 //! K renders of the Cornell box with the independent sampler and K seeds, at
@@ -191,7 +191,7 @@ pub fn spread(groups: &[(u32, Vec<Film>)], j: usize) -> Result<Spread> {
                 / (kh - 1.0);
             let v = half
                 .iter()
-                .map(|f| f.pixels[i].beauty.variance_of_mean())
+                .map(|f| f.pixels[i].beauty.variance)
                 .sum::<DVec3>()
                 / kh;
             for c in 0..3 {

@@ -136,7 +136,7 @@ impl Side {
             variance: Some(
                 film.pixels
                     .iter()
-                    .map(|p| (p.beauty.variance_of_mean(), p.beauty.dof))
+                    .map(|p| (p.beauty.variance, p.beauty.dof))
                     .collect(),
             ),
         }

@@ -354,7 +354,7 @@ pub fn all(scenes: &Path, level: Level, seed: u64) -> Result<Vec<Chi2Row>> {
         let scene = load_scene(scenes.join(file))?;
         if let Some(env) = scene.environment.clone() {
             let name = format!("{file} environment importance sampling");
-            let compensated = Environment::clone(&env).mis_compensated();
+            let compensated = env.mis_compensated();
             cases.push(Box::new(move || Ok(environment_case(&name, &env, n, seed))));
             // the density MIS renders with
             let name = format!("{file} environment importance sampling, MIS-compensated");

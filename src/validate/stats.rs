@@ -101,12 +101,7 @@ pub(crate) fn z_of_upper_p(p: f64) -> f64 {
 pub fn image_mean_and_se(film: &Film) -> (DVec3, DVec3) {
     let n = film.pixels.len() as f64;
     let mean = film.image_mean();
-    let var: DVec3 = film
-        .pixels
-        .iter()
-        .map(|p| p.beauty.variance_of_mean())
-        .sum::<DVec3>()
-        / (n * n);
+    let var: DVec3 = film.pixels.iter().map(|p| p.beauty.variance).sum::<DVec3>() / (n * n);
     (mean, var.map(f64::sqrt))
 }
 
@@ -277,7 +272,7 @@ pub fn film_equals(film: &Film, expected: DVec3, rel_floor: f64, alpha: f64) -> 
     let z_pixels = z_threshold(alpha / 2.0, film.pixels.len() * 3);
     let z_mean = z_threshold(alpha / 2.0, 3);
     let pixels = film.pixels.iter().enumerate().flat_map(|(i, p)| {
-        let se = p.beauty.variance_of_mean().map(f64::sqrt);
+        let se = p.beauty.variance.map(f64::sqrt);
         (0..3).map(move |c| {
             // 1e-6: f32 rounding of the samples
             let floor = rel_floor * expected[c] + 1e-6;
@@ -399,7 +394,7 @@ pub(crate) fn film_block_stats(a: &Film, b: &Film, block: u32) -> BlockStats {
         let (p, q) = (&a.pixels[i], &b.pixels[i]);
         Some(PixelDiff {
             diff: p.beauty.mean - q.beauty.mean,
-            var: p.beauty.variance_of_mean() + q.beauty.variance_of_mean(),
+            var: p.beauty.variance + q.beauty.variance,
             dof: p.beauty.dof.min(q.beauty.dof).max(1.0),
         })
     })

@@ -154,7 +154,7 @@ pub fn assert_film_matches(film: &Film, expected: &[f64], rel_floor: f64, what: 
     assert_eq!(film.pixels.len(), expected.len());
     let z = z_threshold(ALPHA / 2.0, expected.len() * 3);
     for (i, (p, &e)) in film.pixels.iter().zip(expected).enumerate() {
-        let se = p.beauty.variance_of_mean().map(f64::sqrt);
+        let se = p.beauty.variance.map(f64::sqrt);
         for c in 0..3 {
             let test =
                 rendeq::validate::stats::ZTest::new(p.beauty.mean[c], e, se[c], rel_floor * e)
@@ -201,7 +201,7 @@ pub fn assert_films_agree(a: &Film, b: &Film, tol: f64, family: usize, what: &st
     let z = z_threshold(ALPHA / 2.0, family * a.pixels.len() * 3);
     let z_mean = z_threshold(ALPHA / 2.0, family * 3);
     for (i, (pa, pb)) in a.pixels.iter().zip(&b.pixels).enumerate() {
-        let (va, vb) = (pa.beauty.variance_of_mean(), pb.beauty.variance_of_mean());
+        let (va, vb) = (pa.beauty.variance, pb.beauty.variance);
         for c in 0..3 {
             let s = (va[c] + vb[c]).sqrt();
             let d = (pa.beauty.mean[c] - pb.beauty.mean[c]).abs();

@@ -24,7 +24,7 @@ pub fn render_film(scene: &Scene) -> Film {
 /// Mean and standard error of pixel (x, y).
 pub fn pixel(film: &Film, x: u32, y: u32) -> (DVec3, DVec3) {
     let p = &film.pixels[(y * film.width + x) as usize];
-    (p.beauty.mean, p.beauty.variance_of_mean().map(f64::sqrt))
+    (p.beauty.mean, p.beauty.variance.map(f64::sqrt))
 }
 
 /// The degrees of freedom of pixel (x, y)'s standard error.
