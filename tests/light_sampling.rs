@@ -143,9 +143,20 @@ fn triangle_light_cases() -> Vec<SetCase> {
         },
         SetCase {
             name: "quad light from the side",
-            scene: text,
+            scene: text.clone(),
             p: Vec3A::new(3.0, 1.5, 0.0),
             grid: SphereGrid::about(Vec3A::new(-3.0, 0.5, 0.0), 2.0),
+        },
+        // 0.01 below the quad: the triangle above p subtends 6.16 sr, near
+        // the bound of solid-angle sampling (6.22), where Arvo's map is least
+        // accurate. (Closer, where it is sampled by area, the grid cannot
+        // integrate the area density at grazing angles: see the unit tests
+        // of `src/light/triangle.rs`.)
+        SetCase {
+            name: "quad light almost touching",
+            scene: text.clone(),
+            p: Vec3A::new(0.2, 1.99, 0.1),
+            grid: SphereGrid::about(Vec3A::Y, 1.0),
         },
         SetCase {
             name: "two unequal quad lights",
@@ -266,6 +277,107 @@ fn chi2_small_cone_sphere_light() {
         "small cone: X^2 = {x2:.1} with {} dof, p = {p_value:.2e}",
         BINS - 1
     );
+}
+
+/// The names of [`chi2_far_quad_light_on_its_plane`]'s cases in the Sidak
+/// count, with the distance below the quad light's centre.
+const FAR_QUAD: [(&str, f64); 2] = [
+    ("quad light far, on its plane (0.054 sr)", 5.2),
+    ("quad light far, on its plane (0.089 sr)", 4.0),
+];
+
+/// Far from the quad light, where each of its triangles subtends 0.054 sr
+/// (just above the bound below which triangles are sampled by area) or
+/// 0.089 sr, Arvo's map must still be uniform in solid angle: its formulas
+/// cancel digits as the triangle shrinks. A direction grid resolves so small
+/// a light poorly (cos(theta) in f32 has 3.5e-4 rad steps at the pole), so the
+/// samples are binned by where they land on the quad, 16 x 16 cells, against
+/// the density that uniform in each triangle's solid angle gives the plane,
+/// cos / (d^2 omega_k) times the triangle's selection probability 1/2, with
+/// omega_k by quadrature of cos / d^2 in f64 (not the code's formula); and
+/// every sample's density must be 1 / (2 omega_k).
+#[test]
+fn chi2_far_quad_light_on_its_plane() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = quad_light_above().scene(dir.path());
+    let lights = PreparedScene::new(&s).lights;
+    let corner = glam::DVec3::new(-1.0, 2.0, -0.5);
+    let (w, h) = (2.0, 1.5);
+    const CELLS: usize = 16;
+    const SUB: usize = 16;
+    const N: usize = 200_000;
+    for (case, dist) in FAR_QUAD {
+        let p = glam::DVec3::new(0.0, 2.0 - dist, 0.25);
+        // the quad is (c, c+u, c+u+v) and (c, c+u+v, c+v): triangle 0 below
+        // the diagonal, where u (0..1 along x) exceeds v (along z)
+        let triangle_of = |u: f64, v: f64| usize::from(v > u);
+        // cos / d^2 at the point (u, v) of the quad, whose normal is -Y
+        let solid_angle_density = |u: f64, v: f64| {
+            let d = corner + glam::DVec3::new(u * w, 0.0, v * h) - p;
+            (d.y / d.length()) / d.length_squared()
+        };
+        // per cell and triangle, the integral of cos / d^2 dA (midpoints)
+        let n_sub = CELLS * SUB;
+        let da = w * h / (n_sub * n_sub) as f64;
+        let mut cell_omega = vec![[0.0f64; 2]; CELLS * CELLS];
+        for i in 0..n_sub {
+            for j in 0..n_sub {
+                let (u, v) = (
+                    (i as f64 + 0.5) / n_sub as f64,
+                    (j as f64 + 0.5) / n_sub as f64,
+                );
+                let c = &mut cell_omega[(j / SUB) * CELLS + i / SUB];
+                let f = solid_angle_density(u, v) * da;
+                if i == j {
+                    // the diagonal halves the sub-cell
+                    c[0] += 0.5 * f;
+                    c[1] += 0.5 * f;
+                } else {
+                    c[triangle_of(u, v)] += f;
+                }
+            }
+        }
+        let omega: [f64; 2] = [0, 1].map(|k| cell_omega.iter().map(|c| c[k]).sum());
+        let mut counts = vec![0u64; CELLS * CELLS];
+        let base = std::env::var("RENDEQ_TEST_SEED").map_or(0, |v| v.parse().unwrap());
+        let mut rng = Sampler::new(rendeq::validate::chi2::seed_of(case, base), 0, 0);
+        for _ in 0..N {
+            let ls = lights
+                .sample(p.as_vec3a(), rng.next_u32(), rng.next_2d_u32())
+                .expect("a sample");
+            let rendeq::light::ShadowEnd::Point { p: x, .. } = ls.end else {
+                panic!("{case}: a shadow ray to nowhere");
+            };
+            let q = x.as_dvec3() - corner;
+            let (u, v) = (q.x / w, q.z / h);
+            assert!(
+                (-1e-6..=1.0 + 1e-6).contains(&u) && (-1e-6..=1.0 + 1e-6).contains(&v),
+                "{case}: a sample off the quad, {x}"
+            );
+            // the light set's density includes the triangle's selection, 1/2
+            let want = 0.5 / omega[triangle_of(u, v)];
+            assert!(
+                (ls.pdf as f64 / want - 1.0).abs() < 1e-3,
+                "{case}: density {} where 1/2 times uniform in solid angle is {want}",
+                ls.pdf
+            );
+            let cell = |t: f64| ((t * CELLS as f64) as usize).min(CELLS - 1);
+            counts[cell(v) * CELLS + cell(u)] += 1;
+        }
+        let x2: f64 = (counts.iter().zip(&cell_omega))
+            .map(|(&o, c)| {
+                let e = N as f64 * 0.5 * (c[0] / omega[0] + c[1] / omega[1]);
+                (o as f64 - e).powi(2) / e
+            })
+            .sum();
+        let dof = (CELLS * CELLS - 1) as f64;
+        let p_value = statrs::function::gamma::gamma_ur(dof / 2.0, x2 / 2.0);
+        eprintln!("chi2 {case}: X^2 = {x2:.1}, dof = {dof}, p = {p_value:.4}, omega = {omega:?}");
+        assert!(
+            p_value > common::chi2::case_alpha(case),
+            "{case}: X^2 = {x2:.1} with {dof} dof, p = {p_value:.2e}"
+        );
+    }
 }
 
 fn sphere_light_cases() -> Vec<SetCase> {
@@ -476,6 +588,7 @@ fn the_sidak_count_lists_every_light_case() {
     let names: Vec<String> = (sets.iter().flatten().map(|c| c.name))
         .chain(envs.iter().flatten().map(|c| c.name))
         .chain([SMALL_CONE])
+        .chain(FAR_QUAD.map(|(name, _)| name))
         .map(String::from)
         .collect();
     common::chi2::assert_cases_listed(&names, common::chi2::LIGHT_CASES);

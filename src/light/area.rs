@@ -1,7 +1,7 @@
 //! Area lights: the emissive triangles and spheres of the scene, each with
 //! the constant radiance of its material, on one side (the geometric
 //! normal's) or both. A shape samples a point as seen from the reference
-//! point ([`super::triangle`]: uniformly by area; [`super::sphere`]: in the
+//! point ([`super::triangle`]: by solid angle or by area; [`super::sphere`]: in the
 //! cone it subtends); here that point becomes a [`LightSample`].
 
 use std::f32::consts::PI;
@@ -56,6 +56,11 @@ impl AreaLight {
     #[inline(always)]
     pub(super) fn sample(&self, p_ref: Vec3A, u: Vec2) -> Option<LightSample> {
         let (p, n, pdf) = match &self.shape {
+            // every point of a triangle faces `p_ref` or none does: a
+            // one-sided triangle seen from behind need not be sampled
+            AreaShape::Triangle(t) if !self.two_sided && t.n.dot(t.p0 - p_ref) >= 0.0 => {
+                return None;
+            }
             AreaShape::Triangle(t) => t.sample(p_ref, u),
             AreaShape::Sphere(s) => s.sample(p_ref, u),
         };

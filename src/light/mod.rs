@@ -2,7 +2,7 @@
 //! `Type`; Mitsuba 3's `Emitter`): one type, [`Light`], whose methods every
 //! kind of light implements, so that the integrator samples, weighs and
 //! evaluates lights without knowing which kind it holds. One family per file:
-//! - `area`: emissive triangles (`triangle`: sampled uniformly by area)
+//! - `area`: emissive triangles (`triangle`: sampled by solid angle or by area)
 //!   and spheres (`sphere`: by the solid angle they subtend);
 //! - [`environment`]: the environment map, an infinite light;
 //! - [`punctual`]: point, spot and directional lights, delta lights.

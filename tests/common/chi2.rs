@@ -47,6 +47,9 @@ pub const BSDF_CASES: &[&str] = &[
 pub const LIGHT_CASES: &[&str] = &[
     "quad light from below",
     "quad light from the side",
+    "quad light almost touching",
+    "quad light far, on its plane (0.054 sr)",
+    "quad light far, on its plane (0.089 sr)",
     "two unequal quad lights",
     "small cone sphere light",
     "sphere light from outside (far)",
