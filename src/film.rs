@@ -11,16 +11,22 @@
 //! estimates in f64, computed once from the sums.
 //!
 //! With a randomised-QMC sampler the samples of a pixel are not independent,
-//! and their spread overstates the error of the mean. The film then also
-//! keeps exact sums per replicate ([`crate::sampler::REPLICATES`] independent
+//! and their spread overstates the error of the mean. The film then keeps
+//! exact sums per replicate ([`crate::sampler::REPLICATES`] independent
 //! randomisations of the point set), and a pixel's variance of the mean is
 //! the spread of its replicate means, with R - 1 degrees of freedom
-//! ([theory](../docs/theory/rendering-equation.md#replicates)).
+//! ([theory](../docs/theory/rendering-equation.md#replicates)). The
+//! replicates' sums, merged, are the exact sum of all the pixel's samples,
+//! so a replicated film keeps no second sum of them: its [`PixelSums`] and
+//! [`LayerSums`] hold only the squares.
+//!
+//! The first-hit AOVs are bounded, and are summed in fixed point
+//! ([`FixedSum3`]): as exact and order-free, at a fraction of the cost.
 
 use glam::{DVec3, Vec3A};
 
 use crate::image_io::{Channel, Plane, rgb_channels};
-use crate::repro_sum::{ReproMoments3, ReproSum3};
+use crate::repro_sum::{FixedSum3, ReproMoments3, ReproSum3};
 use crate::sampler::{REPLICATES, replicate_of};
 
 /// One camera path's estimate, split by the number of path vertices between
@@ -150,14 +156,18 @@ pub struct Pixel {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct PixelSums {
     pub n: u32,
+    /// The beauty's sums; with replicates `beauty.sum` stays empty and
+    /// the replicates' total is the sum.
     pub beauty: ReproMoments3,
-    /// First-hit AOVs: plain means, so sums without squares.
-    pub albedo: ReproSum3,
-    pub normal: ReproSum3,
+    /// First-hit AOVs: plain means of bounded values, so fixed-point sums
+    /// without squares.
+    pub albedo: FixedSum3,
+    pub normal: FixedSum3,
 }
 
 /// The light decomposition of a pixel (`--layers`), kept apart from
-/// [`PixelSums`] so that a film without layers does not carry them.
+/// [`PixelSums`] so that a film without layers does not carry them. With
+/// replicates the `sum`s stay empty, as the beauty's do.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LayerSums {
     pub emitted: ReproMoments3,
@@ -185,7 +195,8 @@ pub struct LayerReplicates {
 }
 
 impl PixelSums {
-    /// Adds one sample, and its light decomposition to `layers` if given.
+    /// Adds one sample of a film without replicates, and its light
+    /// decomposition to `layers` if given.
     #[inline]
     pub fn add(&mut self, s: &PathSample, layers: Option<&mut LayerSums>) {
         self.n += 1;
@@ -195,8 +206,54 @@ impl PixelSums {
             l.direct.add(s.direct);
             l.indirect.add(s.indirect);
         }
-        self.albedo.add_f32(s.albedo, None);
-        self.normal.add_f32(s.normal, None);
+        self.add_aovs(s);
+    }
+
+    /// Adds one sample of replicate `r`: its sums go to the replicate's,
+    /// its squares to the pixel's (and so for the layers, if given).
+    #[inline]
+    fn add_replicated(
+        &mut self,
+        s: &PathSample,
+        r: usize,
+        replicates: &mut PixelReplicates,
+        layers: Option<(&mut LayerSums, &mut LayerReplicates)>,
+    ) {
+        self.n += 1;
+        replicates.n[r] += 1;
+        replicates.beauty[r].add_f32(s.radiance(), Some(&mut self.beauty.squares));
+        if let Some((l, lr)) = layers {
+            lr.emitted[r].add_f32(s.emitted, Some(&mut l.emitted.squares));
+            lr.direct[r].add_f32(s.direct, Some(&mut l.direct.squares));
+            lr.indirect[r].add_f32(s.indirect, Some(&mut l.indirect.squares));
+        }
+        self.add_aovs(s);
+    }
+
+    #[inline]
+    fn add_aovs(&mut self, s: &PathSample) {
+        self.albedo.add(s.albedo);
+        self.normal.add(s.normal);
+    }
+}
+
+/// The exact sum of all of a pixel's replicates' terms.
+fn total(replicates: &ReplicateSums) -> ReproSum3 {
+    let mut t = replicates[0];
+    for r in &replicates[1..] {
+        t.merge(r);
+    }
+    t
+}
+
+/// The moments of `sums`, whose `sum` is `replicates`' total when given.
+fn with_total(sums: &ReproMoments3, replicates: Option<&ReplicateSums>) -> ReproMoments3 {
+    match replicates {
+        Some(r) => ReproMoments3 {
+            sum: total(r),
+            squares: sums.squares,
+        },
+        None => *sums,
     }
 }
 
@@ -266,17 +323,13 @@ impl FilmRow<'_> {
     /// Adds sample `sample_index` of pixel `x`.
     #[inline]
     pub fn add(&mut self, x: usize, sample_index: u64, s: &PathSample) {
-        self.pixels[x].add(s, self.layers.as_deref_mut().map(|l| &mut l[x]));
-        if let Some(reps) = self.replicates.as_deref_mut() {
-            let (r, _) = replicate_of(sample_index);
-            let p = &mut reps[x];
-            p.n[r] += 1;
-            p.beauty[r].add_f32(s.radiance(), None);
-            if let Some(l) = self.layer_replicates.as_deref_mut() {
-                let l = &mut l[x];
-                l.emitted[r].add_f32(s.emitted, None);
-                l.direct[r].add_f32(s.direct, None);
-                l.indirect[r].add_f32(s.indirect, None);
+        let layers = self.layers.as_deref_mut().map(|l| &mut l[x]);
+        match self.replicates.as_deref_mut() {
+            None => self.pixels[x].add(s, layers),
+            Some(reps) => {
+                let (r, _) = replicate_of(sample_index);
+                let lr = self.layer_replicates.as_deref_mut().map(|l| &mut l[x]);
+                self.pixels[x].add_replicated(s, r, &mut reps[x], layers.zip(lr));
             }
         }
     }
@@ -388,7 +441,7 @@ impl Accumulator {
         let mut pixels = grid::<Pixel>(self.width, self.height)?;
         for (i, (out, p)) in pixels.iter_mut().zip(&self.pixels).enumerate() {
             let n = p.n;
-            let mean = |s: &ReproSum3| {
+            let mean = |s: &FixedSum3| {
                 if n == 0 {
                     DVec3::ZERO
                 } else {
@@ -398,7 +451,7 @@ impl Accumulator {
             let counts = self.replicates.as_ref().map(|r| &r[i].n);
             let moments = |sums: &ReproMoments3, reps: Option<&ReplicateSums>| match (counts, reps)
             {
-                (Some(c), Some(r)) => Moments::of_replicates(sums, n, c, r),
+                (Some(c), Some(r)) => Moments::of_replicates(&with_total(sums, reps), n, c, r),
                 _ => Moments::of(sums, n),
             };
             *out = Pixel {
@@ -644,10 +697,14 @@ mod tests {
         assert!(b.film().unwrap().pixels[0].beauty.variance.is_nan());
     }
 
-    /// The bytes per pixel docs/guide/render-state.md gives for the
-    /// replicate sums.
+    /// The bytes per pixel docs/guide/render-state.md gives for the sums.
     #[test]
-    fn replicate_sums_take_the_documented_memory() {
+    fn sums_take_the_documented_memory() {
+        assert_eq!(std::mem::size_of::<PixelSums>(), 248);
+        assert_eq!(
+            std::mem::size_of::<PixelSums>() + std::mem::size_of::<LayerSums>(),
+            776
+        );
         assert_eq!(std::mem::size_of::<PixelReplicates>(), 368);
         assert_eq!(
             std::mem::size_of::<PixelReplicates>() + std::mem::size_of::<LayerReplicates>(),

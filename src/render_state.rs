@@ -19,18 +19,22 @@ use crate::film::{
 use crate::filter::Filter;
 use crate::image_io::{Sniffed, sniff_file, write_atomically};
 use crate::provenance::Provenance;
-use crate::repro_sum::{BINS, MAX_TERMS, ReproMoments3, ReproSum3};
+use crate::repro_sum::{BINS, FixedSum3, MAX_TERMS, ReproMoments3, ReproSum3};
 use crate::sampler::{REPLICATES, SampleRange, SamplerKind};
 use crate::settings::{IntegratorKind, RenderSettings, Strategy};
 
 /// The version this build writes and reads. Version 2 added the filter;
 /// version 1 files, which predate filters, read as the box. Version 3 added
 /// the settings flags, version 4 the replicate sums of the Sobol sampler
-/// (whose earlier states, without replicates, are refused).
-pub(crate) const FORMAT_VERSION: u32 = 4;
+/// (whose earlier states, without replicates, are refused). Version 5 keeps
+/// the AOVs in fixed point and, with replicates, no sum beside theirs;
+/// earlier states convert on reading.
+pub(crate) const FORMAT_VERSION: u32 = 5;
 const MAGIC: &[u8; 8] = b"RDQSTATE";
 /// Bytes of one serialized [`ReproSum3`].
 const SUM_BYTES: usize = 4 * 3 + 4 + 8 * 3 * BINS;
+/// Bytes of one serialized [`FixedSum3`].
+const FIXED_BYTES: usize = 8 * 3 + 4;
 
 /// What must be equal for two parts to be one render: the scene (by the hash
 /// of its files), every setting that changes a sample, and the film's size.
@@ -257,14 +261,22 @@ impl RenderState {
             "a Sobol render of format version {version}, which drew one point set per pixel \
              without replicates; this rendeq's Sobol sampler draws other samples, so render it again"
         );
-        let sums = if layers { 10 } else { 4 }
-            + if replicated {
-                REPLICATES * if layers { 4 } else { 1 }
+        // since version 5 the AOVs are fixed point, and a replicated film
+        // stores no beauty or layer sum beside its replicates'
+        let fixed_aovs = version >= 5;
+        let totals = !replicated || !fixed_aovs;
+        let moments = if layers { 4 } else { 1 };
+        let sums = moments * (1 + totals as usize)
+            + if fixed_aovs { 0 } else { 2 }
+            + if replicated { REPLICATES * moments } else { 0 };
+        let record = 4
+            + SUM_BYTES as u64 * sums as u64
+            + if fixed_aovs {
+                2 * FIXED_BYTES as u64
             } else {
                 0
-            };
-        let record =
-            4 + SUM_BYTES as u64 * sums as u64 + if replicated { 4 * REPLICATES as u64 } else { 0 };
+            }
+            + if replicated { 4 * REPLICATES as u64 } else { 0 };
         let expected = header + width as u64 * height as u64 * record + 4;
         ensure!(
             len == expected,
@@ -282,23 +294,56 @@ impl RenderState {
         let mut layer_sums = layers.then(|| Vec::with_capacity(n_pixels));
         let mut replicate_sums = replicated.then(|| Vec::with_capacity(n_pixels));
         let mut layer_replicate_sums = (replicated && layers).then(|| Vec::with_capacity(n_pixels));
-        let mut bad_sum: Option<String> = None;
-        let mut sum = |r: &mut Checksummed<_>| -> Result<ReproSum3> {
+        let bad_sum: std::cell::RefCell<Option<String>> = Default::default();
+        let note = |e: String| {
+            bad_sum.borrow_mut().get_or_insert(e);
+        };
+        let sum = |r: &mut Checksummed<_>| -> Result<ReproSum3> {
             let (top, special, bins) = read_sum(r)?;
             Ok(
                 ReproSum3::from_parts(top, special, bins).unwrap_or_else(|e| {
-                    bad_sum.get_or_insert(e);
+                    note(e);
                     ReproSum3::default()
                 }),
             )
         };
+        let aov = |r: &mut Checksummed<_>| -> Result<FixedSum3> {
+            if !fixed_aovs {
+                return Ok(FixedSum3::from_sum(&sum(r)?));
+            }
+            let units = [r.u64()? as i64, r.u64()? as i64, r.u64()? as i64];
+            let flags = r.u32()?;
+            if flags > 1 {
+                note(format!("unknown fixed-point sum flags {flags:#x}"));
+            }
+            Ok(
+                FixedSum3::from_parts(units, flags == 1).unwrap_or_else(|e| {
+                    note(e);
+                    FixedSum3::default()
+                }),
+            )
+        };
+        // a version-4 replicated film's totals equal its replicates' merged
+        // (the sums are exact), so they are read and dropped
+        let moments = |r: &mut Checksummed<_>| -> Result<ReproMoments3> {
+            let total = if totals {
+                sum(r)?
+            } else {
+                ReproSum3::default()
+            };
+            Ok(ReproMoments3 {
+                sum: if replicated {
+                    ReproSum3::default()
+                } else {
+                    total
+                },
+                squares: sum(r)?,
+            })
+        };
         for _ in 0..n_pixels {
             let n = r.u32()?;
-            let beauty = ReproMoments3 {
-                sum: sum(&mut r)?,
-                squares: sum(&mut r)?,
-            };
-            let (albedo, normal) = (sum(&mut r)?, sum(&mut r)?);
+            let beauty = moments(&mut r)?;
+            let (albedo, normal) = (aov(&mut r)?, aov(&mut r)?);
             pixels.push(PixelSums {
                 n,
                 beauty,
@@ -306,12 +351,7 @@ impl RenderState {
                 normal,
             });
             if let Some(l) = &mut layer_sums {
-                let mut m = || -> Result<ReproMoments3> {
-                    Ok(ReproMoments3 {
-                        sum: sum(&mut r)?,
-                        squares: sum(&mut r)?,
-                    })
-                };
+                let mut m = || moments(&mut r);
                 l.push(LayerSums {
                     emitted: m()?,
                     direct: m()?,
@@ -347,7 +387,7 @@ impl RenderState {
             "corrupt: its CRC-32 does not match its contents"
         );
         // the checksum holds: what is still wrong was written so
-        if let Some(e) = bad_sum {
+        if let Some(e) = bad_sum.into_inner() {
             bail!("invalid contents: {e}");
         }
         let strategy =
@@ -503,16 +543,28 @@ fn encode(
         w.write_all(&r.start.to_le_bytes())?;
         w.write_all(&r.end.to_le_bytes())?;
     }
+    // with replicates the totals are theirs, and the moments' sums empty
+    let totals = film.replicates.is_none();
+    let write_moments = |w: &mut dyn Write, m: &ReproMoments3| -> std::io::Result<()> {
+        if totals {
+            write_sum(w, &m.sum)?;
+        }
+        write_sum(w, &m.squares)
+    };
     for (i, p) in film.pixels.iter().enumerate() {
         w.write_all(&p.n.to_le_bytes())?;
-        for sum in [&p.beauty.sum, &p.beauty.squares, &p.albedo, &p.normal] {
-            write_sum(w, sum)?;
+        write_moments(w, &p.beauty)?;
+        for aov in [&p.albedo, &p.normal] {
+            let (units, out_of_range) = aov.to_parts();
+            for u in units {
+                w.write_all(&u.to_le_bytes())?;
+            }
+            w.write_all(&(out_of_range as u32).to_le_bytes())?;
         }
         if let Some(layers) = &film.layers {
             let l = &layers[i];
             for m in [&l.emitted, &l.direct, &l.indirect] {
-                write_sum(w, &m.sum)?;
-                write_sum(w, &m.squares)?;
+                write_moments(w, m)?;
             }
         }
         if let Some(reps) = &film.replicates {
@@ -533,7 +585,7 @@ fn encode(
     Ok(())
 }
 
-fn write_sum(w: &mut impl Write, s: &ReproSum3) -> std::io::Result<()> {
+fn write_sum(w: &mut (impl Write + ?Sized), s: &ReproSum3) -> std::io::Result<()> {
     let (top, special, bins) = s.to_parts();
     for t in top {
         w.write_all(&t.to_le_bytes())?;

@@ -187,8 +187,36 @@ impl ReproSum3 {
         }
     }
 
+    /// [`Self::add_parts`] for the squares of f32 terms (mantissas of at
+    /// most 48 bits, never negative, the other hot path): three slices,
+    /// without a search for the top one.
+    #[inline(always)]
+    fn add_squares(&mut self, parts: &Parts) {
+        for (c, &(pos, m)) in parts.iter().enumerate() {
+            let wide = (m as u128) << (pos % BIN_BITS);
+            if wide == 0 {
+                continue;
+            }
+            let slices = [
+                wide as u32 as i64,
+                (wide >> BIN_BITS) as u32 as i64,
+                (wide >> (2 * BIN_BITS)) as i64,
+            ];
+            let first = (pos / BIN_BITS) as i32;
+            let top = 2 - (slices[2] == 0) as i32 - (slices[2] == 0 && slices[1] == 0) as i32;
+            self.raise(c, first + top);
+            let lo = self.top[c] - (BINS as i32 - 1);
+            for (k, slice) in slices.into_iter().enumerate() {
+                let i = (first - lo + k as i32) as u32;
+                if i < BINS as u32 {
+                    self.bins[c][i as usize] += slice;
+                }
+            }
+        }
+    }
+
     /// Adds an f32 triple, and to `squares` its square.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn add_f32(&mut self, v: Vec3A, squares: Option<&mut ReproSum3>) {
         let a = v.to_array();
         let mut parts: Parts = [(0, 0); 3];
@@ -214,7 +242,7 @@ impl ReproSum3 {
                     sq.note_non_finite(c, (x * x) as f64);
                 }
             }
-            sq.add_parts::<3>(&sq_parts, [false; 3]);
+            sq.add_squares(&sq_parts);
         }
     }
 
@@ -316,6 +344,92 @@ impl ReproSum3 {
             }
         }
         Ok(Self { top, special, bins })
+    }
+}
+
+/// Fractional bits of a [`FixedSum3`]'s terms.
+pub(crate) const FIXED_FRACTION_BITS: i32 = 28;
+/// Largest magnitude a [`FixedSum3`] term may have: with `MAX_TERMS` terms
+/// of at most 2^32 units each, a sum stays below 2^63.
+pub const FIXED_LIMIT: f32 = 16.0;
+
+/// Fixed-point sums of RGB triples whose channels are bounded by
+/// [`FIXED_LIMIT`]: each term is rounded to a multiple of 2^-28 and the
+/// integers are summed, so the sum is exact and independent of order and
+/// splits like a [`ReproSum3`]'s, at a fraction of its cost and memory. It
+/// holds the first-hit AOVs (albedo, normal), bounded quantities for which
+/// an absolute accuracy of 2^-29 per term is far below what they are used
+/// for. A term outside the bound, or NaN, makes the sum unknown (NaN)
+/// rather than clipped.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FixedSum3 {
+    units: [i64; 3],
+    out_of_range: bool,
+}
+
+impl FixedSum3 {
+    const SCALE: f32 = (1u32 << FIXED_FRACTION_BITS) as f32;
+
+    /// Adds one triple.
+    #[inline]
+    pub fn add(&mut self, v: Vec3A) {
+        // a power-of-two scale is exact; round() is exact in f32 too, and a
+        // product of magnitude >= 2^23 is already an integer
+        let scaled = v * Self::SCALE;
+        let bound = Vec3A::splat(FIXED_LIMIT * Self::SCALE);
+        // NaN compares false, so it is out of range
+        self.out_of_range |= !scaled.abs().cmple(bound).all();
+        let units = scaled.round();
+        for c in 0..3 {
+            // saturating casts: an out-of-range term cannot overflow the sum
+            self.units[c] = self.units[c].wrapping_add(units[c] as i64);
+        }
+    }
+
+    /// Adds another sum's terms.
+    pub fn merge(&mut self, other: &Self) {
+        for c in 0..3 {
+            self.units[c] = self.units[c].wrapping_add(other.units[c]);
+        }
+        self.out_of_range |= other.out_of_range;
+    }
+
+    /// The sum (NaN if a term was out of range or NaN).
+    pub fn value(&self) -> DVec3 {
+        if self.out_of_range {
+            return DVec3::NAN;
+        }
+        let unit = scale(1.0, -FIXED_FRACTION_BITS);
+        DVec3::from_array(self.units.map(|u| u as f64 * unit))
+    }
+
+    /// The sum of exact sums `s` of bounded terms, each channel rounded to
+    /// the nearest unit (a [`ReproSum3`] AOV sum of render-state version 4,
+    /// within a unit per term of what adding its terms would give).
+    pub(crate) fn from_sum(s: &ReproSum3) -> Self {
+        let v = s.value() * scale(1.0, FIXED_FRACTION_BITS);
+        let bound = (MAX_TERMS as f64) * (FIXED_LIMIT as f64) * scale(1.0, FIXED_FRACTION_BITS);
+        Self {
+            units: v.to_array().map(|x| x.round() as i64),
+            out_of_range: !v.abs().cmple(DVec3::splat(bound)).all(),
+        }
+    }
+
+    /// The raw state, for serialization: (units, out of range).
+    pub(crate) fn to_parts(self) -> ([i64; 3], bool) {
+        (self.units, self.out_of_range)
+    }
+
+    /// A sum from [`Self::to_parts`], or why the parts cannot be one.
+    pub(crate) fn from_parts(units: [i64; 3], out_of_range: bool) -> Result<Self, String> {
+        let bound = (MAX_TERMS as i64) << 32;
+        if !out_of_range && units.iter().any(|u| u.unsigned_abs() > bound as u64) {
+            return Err("a fixed-point sum is out of range".into());
+        }
+        Ok(Self {
+            units,
+            out_of_range,
+        })
     }
 }
 
@@ -510,6 +624,53 @@ mod tests {
         t.add(DVec3::new(f64::NEG_INFINITY, 0.0, 0.0));
         s.merge(&t);
         assert!(s.value().x.is_nan(), "+inf and -inf sum to NaN");
+    }
+
+    /// Fixed-point sums: exact for terms on the 2^-28 grid, independent of
+    /// order and splits, a unit of rounding per term otherwise, and unknown
+    /// (NaN) after a term outside the bound.
+    #[test]
+    fn fixed_sums_are_exact_and_order_free() {
+        let t = terms();
+        let bounded: Vec<Vec3A> = t
+            .iter()
+            .map(|v| Vec3A::new(v.z as f32, (v.x / 1e7) as f32, -v.z as f32 * 0.1))
+            .collect();
+        let mut forward = FixedSum3::default();
+        bounded.iter().for_each(|v| forward.add(*v));
+        let mut backward = FixedSum3::default();
+        bounded.iter().rev().for_each(|v| backward.add(*v));
+        assert_eq!(forward, backward);
+        let (mut a, mut b) = (FixedSum3::default(), FixedSum3::default());
+        bounded[..397].iter().for_each(|v| a.add(*v));
+        bounded[397..].iter().for_each(|v| b.add(*v));
+        b.merge(&a);
+        assert_eq!(b, forward);
+        for c in 0..3 {
+            let want: f64 = bounded.iter().map(|v| v[c] as f64).sum();
+            let units = bounded.len() as f64 * scale(1.0, -FIXED_FRACTION_BITS - 1);
+            assert!(
+                (forward.value()[c] - want).abs() <= units,
+                "channel {c}: {} vs {want}",
+                forward.value()[c]
+            );
+        }
+        let mut s = FixedSum3::default();
+        for _ in 0..1000 {
+            s.add(Vec3A::new(0.5, -0.25, 15.0));
+        }
+        assert_eq!(s.value(), DVec3::new(500.0, -250.0, 15000.0));
+        let (parts, flag) = s.to_parts();
+        assert_eq!(FixedSum3::from_parts(parts, flag), Ok(s));
+        assert!(FixedSum3::from_parts([i64::MAX, 0, 0], false).is_err());
+        let mut f = ReproSum3::default();
+        (0..1000).for_each(|_| f.add(DVec3::new(0.5, -0.25, 15.0)));
+        assert_eq!(FixedSum3::from_sum(&f), s);
+        s.add(Vec3A::new(0.0, f32::NAN, 0.0));
+        assert!(s.value().is_nan());
+        let mut big = FixedSum3::default();
+        big.add(Vec3A::new(16.5, 0.0, 0.0));
+        assert!(big.value().x.is_nan());
     }
 
     #[test]

@@ -312,6 +312,69 @@ fn broken_state_files_are_errors_naming_them() {
     assert!(!o.exists());
 }
 
+/// States of format version 4 (written by rendeq 8481ce5, in
+/// `tests/fixtures/`: AOVs as exact sums, a replicated film's totals beside
+/// its replicates) merge with this build's parts to the bits of one render,
+/// but for the AOVs, converted to fixed point within 2^-28 per sample.
+#[test]
+fn version_4_states_merge_to_one_render() {
+    let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let cases: [(&str, u32, &[&str]); 2] = [
+        ("sobol-layers-0-5.state", 5, &["--layers"]),
+        ("independent-0-3.state", 3, &["--sampler", "independent"]),
+    ];
+    for (name, split, extra) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let old = d.join(name);
+        std::fs::copy(fixtures.join(name), &old).unwrap();
+        let samples = format!("{split}..9");
+        let (single, part, merged) = (d.join("single.exr"), d.join("part.exr"), d.join("m.exr"));
+        let scene = cornell();
+        let common = [s(&scene), "--resolution", "3x2"];
+        rendeq_ok(
+            &[
+                &["render"][..],
+                &common,
+                extra,
+                &["--spp", "9", "-o", s(&single)],
+            ]
+            .concat(),
+        );
+        rendeq_ok(
+            &[
+                &["render"][..],
+                &common,
+                extra,
+                &["--samples", &samples, "-o", s(&part)],
+            ]
+            .concat(),
+        );
+        let state = part.with_extension("state");
+        rendeq_ok(&["merge", s(&old), s(&state), "-o", s(&merged)]);
+        let (_, _, want) = rendeq::image_io::read_exr(&single).unwrap();
+        let (_, _, got) = rendeq::image_io::read_exr(&merged).unwrap();
+        assert_eq!(
+            want.keys().collect::<Vec<_>>(),
+            got.keys().collect::<Vec<_>>()
+        );
+        for (channel, w) in &want {
+            let g = &got[channel];
+            if channel.starts_with("albedo") || channel.starts_with("normal") {
+                let worst = w
+                    .iter()
+                    .zip(g)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f32::max);
+                assert!(worst <= 2f32.powi(-27), "{name} {channel}: {worst}");
+            } else {
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(w), bits(g), "{name} {channel}");
+            }
+        }
+    }
+}
+
 #[test]
 fn incomplete_parts_and_status() {
     let dir = tempfile::tempdir().unwrap();
