@@ -320,6 +320,27 @@ pub struct FilmRow<'a> {
 }
 
 impl FilmRow<'_> {
+    /// Asks the cache for every grid's entry of pixel `x` (a no-op past the
+    /// row's end). A pass touches each pixel's sums once, a few hundred
+    /// bytes from memory, and the render loop calls this a pixel ahead so
+    /// that its first samples' adds do not wait for them.
+    #[inline]
+    pub fn prefetch(&self, x: usize) {
+        if x >= self.pixels.len() {
+            return;
+        }
+        prefetch(&self.pixels[x]);
+        if let Some(l) = self.layers.as_deref() {
+            prefetch(&l[x]);
+        }
+        if let Some(r) = self.replicates.as_deref() {
+            prefetch(&r[x]);
+        }
+        if let Some(r) = self.layer_replicates.as_deref() {
+            prefetch(&r[x]);
+        }
+    }
+
     /// Adds sample `sample_index` of pixel `x`.
     #[inline]
     pub fn add(&mut self, x: usize, sample_index: u64, s: &PathSample) {
@@ -333,6 +354,25 @@ impl FilmRow<'_> {
             }
         }
     }
+}
+
+/// Prefetches the cache lines of `value` into every cache level.
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let p = value as *const T as *const i8;
+        let size = std::mem::size_of::<T>();
+        // the last byte too: `value` need not start on a line
+        for offset in (0..size).step_by(64).chain([size.saturating_sub(1)]) {
+            // SAFETY: a prefetch is a hint that never faults, and the
+            // addresses lie within `value`
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(p.add(offset)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = value;
 }
 
 /// Adds `b`'s replicate sums to `a`'s.

@@ -296,6 +296,7 @@ fn trace(
                         if n >= pass_end {
                             continue;
                         }
+                        row.prefetch(x + 1);
                         let pixel_index = y as u64 * w as u64 + x as u64;
                         let pixel_sampler =
                             PixelSampler::new(settings.sampler, settings.seed, pixel_index);
