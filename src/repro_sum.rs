@@ -626,6 +626,53 @@ mod tests {
         assert!(s.value().x.is_nan(), "+inf and -inf sum to NaN");
     }
 
+    /// The f32 hot path (two slices for a term, three for its square, no
+    /// search for the top one) leaves the state of the f64 path (53-bit
+    /// mantissas, a searched top slice), sums and squares alike, over
+    /// zeros, subnormals, signs, fireflies and non-finite terms.
+    #[test]
+    fn the_f32_path_adds_what_the_f64_path_adds() {
+        let mut s = 0x243f_6a88_85a3_08d3u64;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let (mut want, mut want_sq) = (ReproSum3::default(), ReproSum3::default());
+        let (mut got, mut got_sq) = (ReproSum3::default(), ReproSum3::default());
+        for k in 0..3000 {
+            let u = (next() >> 40) as f32 / (1u64 << 24) as f32;
+            let x = match k % 13 {
+                0 => 0.0,
+                1 => f32::from_bits(1 + (next() % 5000) as u32), // subnormal
+                2 => -u * 3e4,                                   // a negative firefly
+                3 if k % 5 == 0 => f32::NAN,
+                4 if k % 7 == 0 => f32::INFINITY,
+                5 => u * 1e-30,
+                _ => u - 0.25,
+            };
+            let t = Vec3A::new(x, u * 2.0, -(u * u) * 1e10);
+            let d = t.as_dvec3();
+            want.add(d);
+            want_sq.add(d * d);
+            got.add_f32(t, Some(&mut got_sq));
+            if k % 499 == 0 || k == 2999 {
+                assert_eq!(got, want, "after {k} terms");
+                assert_eq!(got_sq, want_sq, "squares after {k} terms");
+            }
+        }
+        // subnormals alone: squares of few bits, whose top slice is the first
+        let (mut want_sq, mut got_sq) = (ReproSum3::default(), ReproSum3::default());
+        let mut got = ReproSum3::default();
+        for m in [1u32, 3, 0xffff, 0x1_0000, 0x7f_ffff] {
+            let x = f32::from_bits(m);
+            want_sq.add(DVec3::splat(x as f64 * x as f64));
+            got.add_f32(Vec3A::splat(x), Some(&mut got_sq));
+            assert_eq!(got_sq, want_sq, "squares of subnormals up to {m:#x}");
+        }
+    }
+
     /// Fixed-point sums: exact for terms on the 2^-28 grid, independent of
     /// order and splits, a unit of rounding per term otherwise, and unknown
     /// (NaN) after a term outside the bound.
