@@ -117,6 +117,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let (sums, stats, range, state_path) = plan.render(&scene, &opts)?;
     scene.render.spp = range.len();
     let film = sums.film()?;
+    // the state is written; the images need the film alone, and the sums
+    // are most of the process's memory
+    drop(sums);
     let (w, h) = scene.resolution();
     write_images(
         &exr_path,
