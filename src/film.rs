@@ -139,16 +139,23 @@ impl Moments {
     }
 }
 
-/// Everything one pixel estimates.
+/// Everything one pixel estimates but the light decomposition
+/// ([`PixelLayers`], kept apart so that a film without it does not carry it).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Pixel {
     pub n: u32,
     pub beauty: Moments,
+    pub albedo: DVec3,
+    pub normal: DVec3,
+}
+
+/// A pixel's light decomposition (`--layers`): the estimates of the light
+/// seen directly, after one bounce, and after more.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PixelLayers {
     pub emitted: Moments,
     pub direct: Moments,
     pub indirect: Moments,
-    pub albedo: DVec3,
-    pub normal: DVec3,
 }
 
 /// What one pixel accumulates: its sample count and the exact sums of its
@@ -479,6 +486,10 @@ impl Accumulator {
     /// means) in f64.
     pub fn film(&self) -> anyhow::Result<Film> {
         let mut pixels = grid::<Pixel>(self.width, self.height)?;
+        let mut layers = match &self.layers {
+            Some(_) => grid::<PixelLayers>(self.width, self.height)?,
+            None => Vec::new(),
+        };
         for (i, (out, p)) in pixels.iter_mut().zip(&self.pixels).enumerate() {
             let n = p.n;
             let mean = |s: &FixedSum3| {
@@ -499,19 +510,21 @@ impl Accumulator {
                 beauty: moments(&p.beauty, self.replicates.as_ref().map(|r| &r[i].beauty)),
                 albedo: mean(&p.albedo),
                 normal: mean(&p.normal),
-                ..Pixel::default()
             };
             if let Some(l) = &self.layers {
                 let lr = self.layer_replicates.as_ref().map(|r| &r[i]);
-                out.emitted = moments(&l[i].emitted, lr.map(|r| &r.emitted));
-                out.direct = moments(&l[i].direct, lr.map(|r| &r.direct));
-                out.indirect = moments(&l[i].indirect, lr.map(|r| &r.indirect));
+                layers[i] = PixelLayers {
+                    emitted: moments(&l[i].emitted, lr.map(|r| &r.emitted)),
+                    direct: moments(&l[i].direct, lr.map(|r| &r.direct)),
+                    indirect: moments(&l[i].indirect, lr.map(|r| &r.indirect)),
+                };
             }
         }
         Ok(Film {
             width: self.width,
             height: self.height,
             pixels,
+            layers,
         })
     }
 }
@@ -522,9 +535,24 @@ pub struct Film {
     pub width: u32,
     pub height: u32,
     pub pixels: Vec<Pixel>,
+    /// One per pixel with the light decomposition, else empty.
+    pub layers: Vec<PixelLayers>,
 }
 
 impl Film {
+    /// Pixel `i`'s light decomposition (zero estimates in a film without
+    /// it).
+    pub fn layer(&self, i: usize) -> PixelLayers {
+        self.layers.get(i).copied().unwrap_or_default()
+    }
+
+    /// A plane of the light decomposition (zeros in a film without it).
+    pub fn layer_plane(&self, f: impl Fn(&PixelLayers) -> DVec3) -> Plane {
+        (0..self.pixels.len())
+            .map(|i| f(&self.layer(i)).as_vec3().to_array())
+            .collect()
+    }
+
     pub fn plane(&self, f: impl Fn(&Pixel) -> DVec3) -> Plane {
         self.pixels
             .iter()
@@ -601,7 +629,7 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
         film.pixels.iter().map(|p| p.n as f32).collect(),
     ));
     if layers {
-        type Get = fn(&Pixel) -> &Moments;
+        type Get = fn(&PixelLayers) -> &Moments;
         let parts: [(&str, Get); 3] = [
             ("emitted", |p| &p.emitted),
             ("direct", |p| &p.direct),
@@ -610,12 +638,12 @@ pub fn film_channels(film: &Film, layers: bool) -> Vec<Channel> {
         for (name, get) in parts {
             ch.extend(rgb_channels(
                 name,
-                &film.plane(|p| get(p).mean),
+                &film.layer_plane(|p| get(p).mean),
                 ["R", "G", "B"],
             ));
             ch.extend(rgb_channels(
                 &format!("{name}_variance"),
-                &film.plane(|p| get(p).variance),
+                &film.layer_plane(|p| get(p).variance),
                 ["R", "G", "B"],
             ));
         }
@@ -695,7 +723,10 @@ mod tests {
         a.pixels[0].add(&sample(1.0), l);
         let f = a.film().unwrap();
         let p = &f.pixels[0];
-        assert_eq!((p.beauty.mean, p.direct.mean), (DVec3::ONE, DVec3::ONE));
+        assert_eq!(
+            (p.beauty.mean, f.layer(0).direct.mean),
+            (DVec3::ONE, DVec3::ONE)
+        );
         assert!(p.beauty.sample_variance(1).is_nan() && p.beauty.variance.is_nan());
         assert!(Moments::of(&ReproMoments3::default(), 0).variance.is_nan());
     }
@@ -741,6 +772,9 @@ mod tests {
     #[test]
     fn sums_take_the_documented_memory() {
         assert_eq!(std::mem::size_of::<PixelSums>(), 248);
+        // and the f64 estimates made of them
+        assert_eq!(std::mem::size_of::<Pixel>(), 136);
+        assert_eq!(std::mem::size_of::<PixelLayers>(), 240);
         assert_eq!(
             std::mem::size_of::<PixelSums>() + std::mem::size_of::<LayerSums>(),
             776

@@ -98,7 +98,7 @@ fn radiometric_raster_equals_the_path_tracers_direct_light_on_a_convex_scene() {
     let z = z_threshold(ALPHA, checked.len() * 3);
     let (mut lit, mut faces) = (0, BTreeSet::new());
     for &i in &checked {
-        let p = &film.pixels[i];
+        let p = film.layer(i);
         let se = p.direct.variance.map(f64::sqrt);
         let want = p.direct.mean;
         let got = Vec3A::from_array(img.raw[i]).as_dvec3();

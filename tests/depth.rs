@@ -75,7 +75,7 @@ fn max_depth_1_shows_only_emitters() {
         .emission;
     let film = render_mis(&scene);
     let mut full = 0;
-    for p in &film.pixels {
+    for (i, p) in film.pixels.iter().enumerate() {
         let m = p.beauty.mean.as_vec3a();
         let coverage = m.x / le.x;
         assert!(
@@ -86,8 +86,8 @@ fn max_depth_1_shows_only_emitters() {
         if coverage > 1.0 - 1e-6 {
             full += 1;
         }
-        assert_eq!(p.direct.mean, DVec3::ZERO);
-        assert_eq!(p.indirect.mean, DVec3::ZERO);
+        assert_eq!(film.layer(i).direct.mean, DVec3::ZERO);
+        assert_eq!(film.layer(i).indirect.mean, DVec3::ZERO);
     }
     assert!(full > 0, "some pixels must lie wholly on the light");
 }
@@ -126,11 +126,12 @@ fn energy_grows_with_max_depth() {
 fn layers_add_up_to_the_beauty_image() {
     for depth in [2, -1] {
         let film = render_mis(&cornell(16, 16, depth));
-        for p in &film.pixels {
-            let sum = p.emitted.mean + p.direct.mean + p.indirect.mean;
+        assert_eq!(film.layers.len(), film.pixels.len(), "a film with layers");
+        for (p, l) in film.pixels.iter().zip(&film.layers) {
+            let sum = l.emitted.mean + l.direct.mean + l.indirect.mean;
             // per sample the beauty is the f32 sum of the three parts: equal up to
             // that sum's rounding (two f32 additions)
-            let scale = p.emitted.mean.abs() + p.direct.mean.abs() + p.indirect.mean.abs();
+            let scale = l.emitted.mean.abs() + l.direct.mean.abs() + l.indirect.mean.abs();
             assert!(
                 (sum - p.beauty.mean)
                     .abs()
@@ -140,7 +141,7 @@ fn layers_add_up_to_the_beauty_image() {
                 p.beauty.mean
             );
             if depth == 2 {
-                assert_eq!(p.indirect.mean, DVec3::ZERO);
+                assert_eq!(l.indirect.mean, DVec3::ZERO);
             }
         }
     }

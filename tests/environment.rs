@@ -645,10 +645,10 @@ fn escaped_rays_are_light_vertices_in_the_decomposition() {
     let text = lambert_sphere_under_constant_sky(0.5, 16);
     let dir = tempfile::tempdir().unwrap();
     let film = render_film(&text.scene(dir.path()));
-    let corner = &film.pixels[0];
+    let corner = film.layer(0);
     assert_eq!(corner.emitted.mean, DVec3::ONE);
     assert_eq!(corner.direct.mean + corner.indirect.mean, DVec3::ZERO);
-    let centre = &film.pixels[8 * 16 + 8];
+    let centre = film.layer(8 * 16 + 8);
     assert_eq!(centre.emitted.mean, DVec3::ZERO);
     assert_eq!(centre.indirect.mean, DVec3::ZERO);
     let se = centre.direct.variance.x.sqrt();

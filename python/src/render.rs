@@ -91,18 +91,18 @@ impl Render {
         let counts = Array2::from_shape_vec(self.shape(), counts).expect("h * w pixels");
         d.set_item("samples", PyArray2::from_owned_array(py, counts))?;
         if self.state.identity.settings.layers {
-            type Get = fn(&Pixel) -> &rendeq::film::Moments;
+            type Get = fn(&rendeq::film::PixelLayers) -> &rendeq::film::Moments;
             let layers: [(&str, Get); 3] = [
                 ("emitted", |p| &p.emitted),
                 ("direct", |p| &p.direct),
                 ("indirect", |p| &p.indirect),
             ];
             for (name, get) in layers {
-                d.set_item(name, self.rgb(py, |p| get(p).mean))?;
-                d.set_item(
-                    format!("{name}_variance"),
-                    self.rgb(py, |p| get(p).variance),
-                )?;
+                let plane = |f: fn(&rendeq::film::Moments) -> glam::DVec3| {
+                    plane_array(py, self.shape(), self.film.layer_plane(|l| f(get(l))))
+                };
+                d.set_item(name, plane(|m| m.mean))?;
+                d.set_item(format!("{name}_variance"), plane(|m| m.variance))?;
             }
         }
         Ok(d)

@@ -4,7 +4,7 @@
 
 use glam::DVec3;
 
-use crate::film::{Film, Moments, Pixel};
+use crate::film::{Film, Moments, PixelLayers};
 
 /// Per pixel, an estimate and the variance of the estimate (not of one
 /// sample), rows top to bottom.
@@ -15,12 +15,23 @@ pub(crate) struct ImageEstimate {
 }
 
 impl ImageEstimate {
-    /// One layer of a film: each pixel's mean and the variance of its mean.
-    pub(crate) fn of_layer(film: &Film, layer: fn(&Pixel) -> &Moments) -> Self {
+    /// The beauty of a film: each pixel's mean and the variance of its mean.
+    pub(crate) fn of_beauty(film: &Film) -> Self {
         let (mean, variance) = film
             .pixels
             .iter()
-            .map(|p| (layer(p).mean, layer(p).variance))
+            .map(|p| (p.beauty.mean, p.beauty.variance))
+            .unzip();
+        Self { mean, variance }
+    }
+
+    /// One layer of a film's light decomposition, as [`Self::of_beauty`].
+    pub(crate) fn of_layer(film: &Film, layer: fn(&PixelLayers) -> &Moments) -> Self {
+        let (mean, variance) = (0..film.pixels.len())
+            .map(|i| {
+                let l = film.layer(i);
+                (layer(&l).mean, layer(&l).variance)
+            })
             .unzip();
         Self { mean, variance }
     }

@@ -224,7 +224,7 @@ fn compare_in_pool(scene: &Scene, opts: &CompareOptions) -> Result<Comparison> {
     // the scene without its emitters (whose punctual stand-ins they would shadow)
     let prepared = PreparedScene::new(scene);
     let (film, _) = path_trace(&prepared, &ro)?;
-    let beauty = ImageEstimate::of_layer(&film, |p| &p.beauty);
+    let beauty = ImageEstimate::of_beauty(&film);
     let emitted = ImageEstimate::of_layer(&film, |p| &p.emitted);
     let direct = ImageEstimate::of_layer(&film, |p| &p.direct);
     let indirect = ImageEstimate::of_layer(&film, |p| &p.indirect);

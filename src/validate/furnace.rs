@@ -428,12 +428,10 @@ pub(crate) fn direct_only_row(
     expected_from: &str,
     film: &Film,
 ) -> Check {
-    let (worst, at) = film
-        .pixels
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let off = p.emitted.mean.abs() + p.indirect.mean.abs();
+    let (worst, at) = (0..film.pixels.len())
+        .map(|i| {
+            let l = film.layer(i);
+            let off = l.emitted.mean.abs() + l.indirect.mean.abs();
             (off.max_element(), i)
         })
         .fold((0.0f64, 0), |a, b| if b.0 > a.0 { b } else { a });
