@@ -205,7 +205,7 @@ impl PixelSums {
     /// Adds one sample of a film without replicates, and its light
     /// decomposition to `layers` if given.
     #[inline]
-    pub fn add(&mut self, s: &PathSample, layers: Option<&mut LayerSums>) {
+    pub(crate) fn add(&mut self, s: &PathSample, layers: Option<&mut LayerSums>) {
         self.n += 1;
         self.beauty.add(s.radiance());
         if let Some(l) = layers {

@@ -315,7 +315,10 @@ fn broken_state_files_are_errors_naming_them() {
 /// States of format version 4 (written by rendeq 8481ce5, in
 /// `tests/fixtures/`: AOVs as exact sums, a replicated film's totals beside
 /// its replicates) merge with this build's parts to the bits of one render,
-/// but for the AOVs, converted to fixed point within 2^-28 per sample.
+/// but for the AOVs, converted to fixed point within 2^-28 per sample (and
+/// then rounded to f32 in the EXR). The fixtures hold 8481ce5's samples: a
+/// change of what a sample is (the sampler, the integrator, the scene)
+/// fails this test as it would fail a user's merge of old and new parts.
 #[test]
 fn version_4_states_merge_to_one_render() {
     let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
@@ -361,12 +364,14 @@ fn version_4_states_merge_to_one_render() {
         for (channel, w) in &want {
             let g = &got[channel];
             if channel.starts_with("albedo") || channel.starts_with("normal") {
-                let worst = w
-                    .iter()
-                    .zip(g)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f32::max);
-                assert!(worst <= 2f32.powi(-27), "{name} {channel}: {worst}");
+                // 2^-28 per sample, and an f32 ulp of the mean either way
+                for (a, b) in w.iter().zip(g) {
+                    let ulp = f32::EPSILON * a.abs().max(b.abs());
+                    assert!(
+                        (a - b).abs() <= 2f32.powi(-27) + ulp,
+                        "{name} {channel}: {a} vs {b}"
+                    );
+                }
             } else {
                 let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(bits(w), bits(g), "{name} {channel}");
