@@ -253,17 +253,6 @@ fn total(replicates: &ReplicateSums) -> ReproSum3 {
     t
 }
 
-/// The moments of `sums`, whose `sum` is `replicates`' total when given.
-fn with_total(sums: &ReproMoments3, replicates: Option<&ReplicateSums>) -> ReproMoments3 {
-    match replicates {
-        Some(r) => ReproMoments3 {
-            sum: total(r),
-            squares: sums.squares,
-        },
-        None => *sums,
-    }
-}
-
 /// The path tracer's film: a width x height grid of [`PixelSums`], rows top to
 /// bottom. The sums are exact, so any split of the samples into parts
 /// accumulated apart and merged ([`Accumulator::merge`]) gives the same bits.
@@ -502,7 +491,14 @@ impl Accumulator {
             let counts = self.replicates.as_ref().map(|r| &r[i].n);
             let moments = |sums: &ReproMoments3, reps: Option<&ReplicateSums>| match (counts, reps)
             {
-                (Some(c), Some(r)) => Moments::of_replicates(&with_total(sums, reps), n, c, r),
+                (Some(c), Some(r)) => {
+                    // the replicates' total is the sum; the pixel keeps the squares
+                    let sums = ReproMoments3 {
+                        sum: total(r),
+                        squares: sums.squares,
+                    };
+                    Moments::of_replicates(&sums, n, c, r)
+                }
                 _ => Moments::of(sums, n),
             };
             *out = Pixel {
